@@ -1,0 +1,111 @@
+"""The ``gpat`` command line."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from gpat_env.categories import TRAIN_CATEGORIES, parse_categories
+
+
+def _add_dataset(commands: argparse._SubParsersAction) -> None:
+    dataset = commands.add_parser("dataset", help="generate or inspect sample files")
+    sub = dataset.add_subparsers(dest="dataset_command", required=True)
+    gen = sub.add_parser("generate", help="write K procedural samples and an index.json")
+    gen.add_argument("--split", default="train", help="train, val or test")
+    gen.add_argument("--categories", default=",".join(TRAIN_CATEGORIES),
+                     help="comma-separated categories, or train / held_out / all")  # fmt: skip
+    gen.add_argument("--num", type=int, default=10, help="number of samples")
+    gen.add_argument("--seed", type=int, default=0, help="first instance index of each category")
+    gen.add_argument("--random-pose", action="store_true", help="rotate targets on SO(3)")
+    gen.add_argument("--non-exact", action="store_true", help="replace parts by primitives")
+    gen.add_argument("--workers", type=int, default=1, help="parallel processes")
+    gen.add_argument("--out", type=Path, required=True, help="output directory")
+    gen.set_defaults(run=_dataset_generate)
+    show = sub.add_parser("show", help="draw a sample: target by part label beside the parts")
+    show.add_argument("file", type=Path)
+    show.add_argument("--out", type=Path, required=True, help="PNG to write")
+    show.set_defaults(run=_dataset_show)
+
+
+def _dataset_generate(args: argparse.Namespace) -> int:
+    from gpat_env.categories import check_split
+    from gpat_env.dataset import dataset_specs, generate_dataset
+    from gpat_env.prepare import Scenario
+
+    specs = dataset_specs(
+        check_split(args.split),
+        parse_categories(args.categories),
+        args.num,
+        args.seed,
+        Scenario(random_pose=args.random_pose, non_exact=args.non_exact),
+    )
+    index = generate_dataset(specs, args.out, workers=args.workers)
+    print(f"wrote {len(specs)} samples and {index}")
+    return 0
+
+
+def _dataset_show(args: argparse.Namespace) -> int:
+    from gpat_env.sample import load_sample
+    from gpat_env.viz import draw_sample
+
+    print(f"wrote {draw_sample(load_sample(args.file), args.out)}")
+    return 0
+
+
+def _add_demo(commands: argparse._SubParsersAction) -> None:
+    demo = commands.add_parser("demo", help="the main job on the embedded default")
+    demo.add_argument("--out", type=Path, default=Path("out/demo"), help="output directory")
+    demo.add_argument("--num", type=int, default=3, help="samples to generate")
+    demo.add_argument("--categories", default="chair,table,lamp")
+    demo.add_argument("--seed", type=int, default=0)
+    demo.set_defaults(run=_demo)
+
+
+def _demo(args: argparse.Namespace) -> int:
+    from gpat_env.dataset import SampleSpec, make_sample
+    from gpat_env.metrics import assembly_metrics
+    from gpat_env.prepare import Scenario
+    from gpat_env.viz import draw_sample
+
+    categories = parse_categories(args.categories)
+    args.out.mkdir(parents=True, exist_ok=True)
+    print(f"{'sample':<34} {'parts':>5} {'CD x1000':>9} {'PA %':>6} {'SR':>3}")
+    for j in range(args.num):
+        spec = SampleSpec(categories[j % len(categories)], "test", args.seed + j // len(categories),
+                          Scenario(random_pose=j % 2 == 1))  # fmt: skip
+        sample = make_sample(spec)
+        metrics = assembly_metrics(
+            sample.part_points, sample.gt_poses, sample.gt_poses, sample.equiv, sample.target_points
+        )
+        name = f"{spec.category}_{spec.instance}_{spec.scenario.name}"
+        sample.save(args.out / f"{name}.npz")
+        draw_sample(sample, args.out / f"{name}.png")
+        print(f"{name:<34} {sample.num_parts:>5} {metrics['cd'] * 1000:>9.2f} "
+              f"{metrics['pa'] * 100:>6.1f} {int(metrics['success']):>3}")  # fmt: skip
+    print(f"pictures and sample files in {args.out}/")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="gpat", description=__doc__)
+    commands = parser.add_subparsers(dest="command", required=True)
+    _add_demo(commands)
+    _add_dataset(commands)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.run(args)
+    except (ValueError, FileNotFoundError) as error:
+        print(f"gpat {args.command}: error: {error}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

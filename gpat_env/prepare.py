@@ -1,0 +1,183 @@
+"""From a part-segmented object to an assembly sample (the paper's recipe).
+
+1. Every part gets its canonical frame (:func:`gpat_env.geometry.canonical_frame`) and box
+   extents in it. The object is scaled so that the largest extent over all part boxes is 1.
+2. Non-exact scenario: every part is replaced by its library primitive
+   (:mod:`gpat_env.nonexact`). The sample is rejected (:class:`RejectedSample`) when the
+   primitive assembly is too far from the target: chamfer distance with unsquared distances
+   ``mean_a min_b |a-b| + mean_b min_a |a-b|`` above :data:`MAX_PRIMITIVE_CHAMFER` (0.1).
+3. Target: a dense area-weighted surface sampling of the union of the exact parts
+   (``dense_factor`` x ``target_points`` points), reduced by farthest point sampling; each point
+   keeps the index of the part it was sampled from. The target is zero-centred (centroid).
+4. Parts: ``part_dense`` surface samples of each part in its canonical frame, reduced by FPS
+   to ``part_points``. Ground-truth pose = canonical frame in the centred target frame.
+5. Random-pose scenario: the target (points and ground-truth poses) is rotated by a rotation
+   uniform on SO(3); parts stay canonical, labels unchanged.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from gpat_env.equivalence import equivalence_classes, renumber
+from gpat_env.geometry import (
+    Mesh,
+    apply_pose,
+    canonical_frame,
+    farthest_point_sample,
+    invert_pose,
+    make_pose,
+    merge_meshes,
+    random_rotation,
+    sample_surface,
+)
+from gpat_env.nonexact import replace_part
+from gpat_env.sample import AssemblySample
+from gpat_env.shapes.part import ShapeObject
+from gpat_env.shapes.primitives import Piece
+
+MAX_PRIMITIVE_CHAMFER = 0.1
+
+
+class RejectedSample(Exception):
+    """The primitive assembly of a non-exact sample is too far from its target."""
+
+
+@dataclass(frozen=True)
+class SampleConfig:
+    """Point counts of a sample (the paper's defaults)."""
+
+    target_points: int = 5000
+    part_points: int = 1000
+    dense_factor: int = 10
+    part_dense: int = 4000
+
+    def __post_init__(self) -> None:
+        for name in ("target_points", "part_points", "dense_factor", "part_dense"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"SampleConfig.{name} must be >= 1, got {getattr(self, name)}")
+        if self.part_dense < self.part_points:
+            raise ValueError(
+                f"SampleConfig.part_dense ({self.part_dense}) must be >= part_points "
+                f"({self.part_points})"
+            )
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """Target orientation and part exactness of a sample."""
+
+    random_pose: bool = False
+    non_exact: bool = False
+
+    @property
+    def name(self) -> str:
+        return f"{'random' if self.random_pose else 'canonical'}_" + (
+            "nonexact" if self.non_exact else "exact"
+        )
+
+    @staticmethod
+    def from_name(name: str) -> Scenario:
+        valid = [f"{p}_{e}" for p in ("canonical", "random") for e in ("exact", "nonexact")]
+        if name not in valid:
+            raise ValueError(f"unknown scenario {name!r}; expected one of {', '.join(valid)}")
+        pose, parts = name.split("_")
+        return Scenario(random_pose=pose == "random", non_exact=parts == "nonexact")
+
+
+def _sample_part(piece: Piece, config: SampleConfig, rng: np.random.Generator) -> np.ndarray:
+    dense, _ = sample_surface(piece.mesh, config.part_dense, rng)
+    return dense[farthest_point_sample(dense, config.part_points)]
+
+
+def unsquared_chamfer(a: np.ndarray, b: np.ndarray) -> float:
+    """``mean_a min_b |a-b| + mean_b min_a |a-b|`` (the official rejection distance)."""
+    return float(cKDTree(b).query(a)[0].mean() + cKDTree(a).query(b)[0].mean())
+
+
+def prepare_sample(
+    obj: ShapeObject,
+    scenario: Scenario,
+    rng: np.random.Generator,
+    config: SampleConfig = SampleConfig(),
+) -> AssemblySample:
+    """Build the assembly sample of ``obj`` under ``scenario``; see the module docstring."""
+    frames = [canonical_frame(part.mesh) for part in obj.parts]
+    local = [
+        part.piece.transformed(invert_pose(f)) for part, f in zip(obj.parts, frames, strict=True)
+    ]
+    extents = np.array([np.ptp(p.mesh.vertices, axis=0) for p in local])
+    scale = 1.0 / float(extents.max())
+    frames = [make_pose(f[:3, :3], f[:3, 3] * scale) for f in frames]
+    local = [Piece(p.mesh.scaled(scale), tuple(h * scale for h in p.hulls)) for p in local]
+    extents = extents * scale
+
+    # Target from the exact parts, labelled by source part.
+    world = merge_meshes([p.mesh.transformed(f) for p, f in zip(local, frames, strict=True)])
+    face_part = np.repeat(np.arange(len(local)), [len(p.mesh.faces) for p in local])
+    dense, faces = sample_surface(world, config.target_points * config.dense_factor, rng)
+    keep = farthest_point_sample(dense, config.target_points)
+    target, labels = dense[keep], face_part[faces[keep]]
+    center = target.mean(axis=0)
+    target = target - center
+
+    if scenario.non_exact:
+        parts, keys = [], []
+        for piece in local:
+            points, _ = sample_surface(piece.mesh, 256, rng)
+            primitive, replacement = replace_part(points, np.ptp(piece.mesh.vertices, axis=0), rng)
+            parts.append(replacement)
+            keys.append(primitive.class_key)
+        # re-canonicalise the primitives so their frames follow the same convention
+        frames_new = []
+        for k, (piece, frame) in enumerate(zip(parts, frames, strict=True)):
+            inner = canonical_frame(piece.mesh)
+            parts[k] = piece.transformed(invert_pose(inner))
+            frames_new.append(frame @ inner)
+        frames = frames_new
+        equiv = renumber(np.array(keys))
+    else:
+        parts = local
+        equiv = equivalence_classes(obj.labels, extents)
+
+    gt_poses = np.stack([make_pose(f[:3, :3], f[:3, 3] - center) for f in frames])
+    part_points = np.stack([_sample_part(p, config, rng) for p in parts])
+    if scenario.non_exact:
+        built = np.concatenate(
+            [apply_pose(T, pts) for T, pts in zip(gt_poses, part_points, strict=True)]
+        )
+        distance = unsquared_chamfer(target, built)
+        if distance > MAX_PRIMITIVE_CHAMFER:
+            raise RejectedSample(
+                f"{obj.category}/{obj.variant}: primitive assembly chamfer {distance:.3f} > "
+                f"{MAX_PRIMITIVE_CHAMFER}"
+            )
+    if scenario.random_pose:
+        rotation = make_pose(random_rotation(rng), np.zeros(3))
+        target = apply_pose(rotation, target)
+        gt_poses = rotation @ gt_poses
+
+    meshes = tuple(
+        Piece(
+            Mesh(p.mesh.vertices.astype(np.float32), p.mesh.faces.astype(np.int64)),
+            tuple(h.astype(np.float32) for h in p.hulls),
+        )
+        for p in parts
+    )
+    return AssemblySample(
+        target_points=target.astype(np.float32),
+        target_labels=labels.astype(np.int64),
+        part_points=part_points.astype(np.float32),
+        gt_poses=gt_poses.astype(np.float32),
+        equiv=equiv,
+        part_labels=tuple(obj.labels),
+        category=obj.category,
+        variant=obj.variant,
+        scale=1.0 / scale,
+        random_pose=scenario.random_pose,
+        non_exact=scenario.non_exact,
+        meshes=meshes,
+    )

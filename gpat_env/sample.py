@@ -1,0 +1,257 @@
+"""The assembly sample: the one value every stage of the pipeline speaks, and its file format.
+
+On disk a sample is one ``.npz`` file (no pickles) holding
+
+======================  ==============  ==========================================================
+key                     shape, dtype    meaning
+======================  ==============  ==========================================================
+``format_version``      () int64        :data:`FORMAT_VERSION`
+``target_points``       (M, 3) float32  target cloud, in the (possibly rotated) target frame
+``target_labels``       (M,) int64      index of the part each target point came from, -1 = none
+``part_points``         (N, P, 3) f32   part clouds, each in its own canonical frame
+``gt_poses``            (N, 4, 4) f32   canonical part frame -> target frame
+``equiv``               (N,) int64      geometric-equivalence class of each part (0..C-1)
+``part_labels``         (N,) str        semantic label (PartNet level-3 leaf name)
+``category``            () str          object category
+``variant``             () str          structural variant ('' when unknown)
+``scale``               () float64      metres per normalised unit (1.0 when unknown)
+``random_pose``         () bool         target rotated uniformly on SO(3)
+``non_exact``           () bool         parts replaced by primitives
+``mesh_vertices``       (V, 3) float32  part meshes in canonical frames, concatenated (optional)
+``mesh_faces``          (F, 3) int64    faces, indices local to each part's vertices
+``mesh_vertex_counts``  (N,) int64      vertices per part
+``mesh_face_counts``    (N,) int64      faces per part
+``hull_vertices``       (H, 3) float32  vertices of the convex pieces, concatenated
+``hull_vertex_counts``  (K,) int64      vertices per convex piece
+``hull_counts``         (N,) int64      convex pieces per part
+======================  ==============  ==========================================================
+
+All lengths are in normalised units: the largest extent of the largest part's box is 1.
+"""
+
+from __future__ import annotations
+
+import zipfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from gpat_env.geometry import Mesh
+from gpat_env.shapes.primitives import Piece
+
+FORMAT_VERSION = 1
+
+_REQUIRED = {
+    "target_points": (np.float32, 2),
+    "target_labels": (np.int64, 1),
+    "part_points": (np.float32, 3),
+    "gt_poses": (np.float32, 3),
+    "equiv": (np.int64, 1),
+}
+_MESH_KEYS = (
+    "mesh_vertices",
+    "mesh_faces",
+    "mesh_vertex_counts",
+    "mesh_face_counts",
+    "hull_vertices",
+    "hull_vertex_counts",
+    "hull_counts",
+)
+
+
+class SampleFormatError(ValueError):
+    """A sample file or array is missing a key, or has the wrong shape or dtype."""
+
+
+@dataclass(frozen=True, eq=False)
+class AssemblySample:
+    """A target cloud with its part-level segmentation and the parts that can build it."""
+
+    target_points: np.ndarray
+    target_labels: np.ndarray
+    part_points: np.ndarray
+    gt_poses: np.ndarray
+    equiv: np.ndarray
+    part_labels: tuple[str, ...]
+    category: str
+    variant: str = ""
+    scale: float = 1.0
+    random_pose: bool = False
+    non_exact: bool = False
+    meshes: tuple[Piece, ...] | None = field(default=None)
+
+    def __post_init__(self) -> None:
+        validate_arrays(self.__dict__, where="AssemblySample")
+        n = len(self.part_points)
+        if len(self.part_labels) != n:
+            raise SampleFormatError(
+                f"AssemblySample: part_labels has {len(self.part_labels)} entries, expected {n}"
+            )
+        if self.meshes is not None and len(self.meshes) != n:
+            raise SampleFormatError(
+                f"AssemblySample: meshes has {len(self.meshes)} entries, expected {n}"
+            )
+
+    @property
+    def num_parts(self) -> int:
+        return len(self.part_points)
+
+    @property
+    def scenario(self) -> str:
+        pose = "random" if self.random_pose else "canonical"
+        parts = "nonexact" if self.non_exact else "exact"
+        return f"{pose}_{parts}"
+
+    def save(self, path: str | Path) -> Path:
+        """Write the sample to ``path`` (``.npz``, compressed); returns the path written."""
+        path = Path(path)
+        arrays: dict[str, np.ndarray] = {
+            "format_version": np.int64(FORMAT_VERSION),
+            "target_points": self.target_points,
+            "target_labels": self.target_labels,
+            "part_points": self.part_points,
+            "gt_poses": self.gt_poses,
+            "equiv": self.equiv,
+            "part_labels": np.array(self.part_labels, dtype=np.str_),
+            "category": np.array(self.category),
+            "variant": np.array(self.variant),
+            "scale": np.float64(self.scale),
+            "random_pose": np.bool_(self.random_pose),
+            "non_exact": np.bool_(self.non_exact),
+        }
+        if self.meshes is not None:
+            arrays.update(_pack_meshes(self.meshes))
+        np.savez_compressed(path, **arrays)
+        return path if path.suffix == ".npz" else path.with_name(path.name + ".npz")
+
+
+def validate_arrays(arrays: dict, where: str) -> None:
+    """Check the required arrays' presence, dtypes and mutually consistent shapes."""
+    for key, (dtype, ndim) in _REQUIRED.items():
+        if key not in arrays:
+            raise SampleFormatError(f"{where}: missing key '{key}'")
+        value = arrays[key]
+        if not isinstance(value, np.ndarray) or value.dtype != dtype or value.ndim != ndim:
+            got = f"{getattr(value, 'dtype', type(value).__name__)} with {np.ndim(value)} dims"
+            raise SampleFormatError(
+                f"{where}: '{key}' must be {np.dtype(dtype).name} with {ndim} dims, got {got}"
+            )
+    m = len(arrays["target_points"])
+    n, p = arrays["part_points"].shape[:2]
+    expected = {
+        "target_points": (m, 3),
+        "target_labels": (m,),
+        "part_points": (n, p, 3),
+        "gt_poses": (n, 4, 4),
+        "equiv": (n,),
+    }
+    for key, shape in expected.items():
+        if arrays[key].shape != shape:
+            raise SampleFormatError(
+                f"{where}: '{key}' has shape {arrays[key].shape}, expected {shape}"
+            )
+    labels = arrays["target_labels"]
+    if labels.size and (labels.min() < -1 or labels.max() >= n):
+        raise SampleFormatError(
+            f"{where}: 'target_labels' must lie in [-1, {n - 1}], got [{labels.min()}, "
+            f"{labels.max()}]"
+        )
+    for key in ("target_points", "part_points", "gt_poses"):
+        if not np.all(np.isfinite(arrays[key])):
+            raise SampleFormatError(f"{where}: '{key}' contains non-finite values")
+
+
+def _pack_meshes(meshes: tuple[Piece, ...]) -> dict[str, np.ndarray]:
+    hulls = [h for piece in meshes for h in piece.hulls]
+    return {
+        "mesh_vertices": np.concatenate([p.mesh.vertices for p in meshes]).astype(np.float32),
+        "mesh_faces": np.concatenate([p.mesh.faces for p in meshes]).astype(np.int64),
+        "mesh_vertex_counts": np.array([len(p.mesh.vertices) for p in meshes], dtype=np.int64),
+        "mesh_face_counts": np.array([len(p.mesh.faces) for p in meshes], dtype=np.int64),
+        "hull_vertices": np.concatenate(hulls).astype(np.float32),
+        "hull_vertex_counts": np.array([len(h) for h in hulls], dtype=np.int64),
+        "hull_counts": np.array([len(p.hulls) for p in meshes], dtype=np.int64),
+    }
+
+
+def _unpack_meshes(arrays: dict[str, np.ndarray], n: int, where: str) -> tuple[Piece, ...]:
+    counts = {k: arrays[k] for k in _MESH_KEYS if k.endswith("counts")}
+    for key, value in counts.items():
+        expected = int(counts["hull_counts"].sum()) if key == "hull_vertex_counts" else n
+        if value.shape != (expected,):
+            raise SampleFormatError(
+                f"{where}: '{key}' has shape {value.shape}, expected ({expected},)"
+            )
+    for key, count_key in (
+        ("mesh_vertices", "mesh_vertex_counts"),
+        ("mesh_faces", "mesh_face_counts"),
+        ("hull_vertices", "hull_vertex_counts"),
+    ):
+        expected = (int(counts[count_key].sum()), 3)
+        if arrays[key].shape != expected:
+            raise SampleFormatError(
+                f"{where}: '{key}' has shape {arrays[key].shape}, expected {expected}"
+            )
+    vertices = np.split(arrays["mesh_vertices"], np.cumsum(counts["mesh_vertex_counts"])[:-1])
+    faces = np.split(arrays["mesh_faces"], np.cumsum(counts["mesh_face_counts"])[:-1])
+    hulls = np.split(arrays["hull_vertices"], np.cumsum(counts["hull_vertex_counts"])[:-1])
+    hull_groups = np.split(np.arange(len(hulls)), np.cumsum(counts["hull_counts"])[:-1])
+    pieces = []
+    for k in range(n):
+        if faces[k].size and (faces[k].min() < 0 or faces[k].max() >= len(vertices[k])):
+            raise SampleFormatError(f"{where}: 'mesh_faces' of part {k} index missing vertices")
+        pieces.append(Piece(Mesh(vertices[k], faces[k]), tuple(hulls[i] for i in hull_groups[k])))
+    return tuple(pieces)
+
+
+def load_sample(path: str | Path) -> AssemblySample:
+    """Read and validate a sample file written by :meth:`AssemblySample.save`.
+
+    Raises :class:`SampleFormatError` naming the file and the key for any missing, corrupt or
+    inconsistent content.
+    """
+    path = Path(path)
+    where = str(path)
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            arrays = {key: data[key] for key in data.files}
+    except FileNotFoundError:
+        raise
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as error:
+        raise SampleFormatError(f"{where}: not a readable sample file ({error})") from error
+    version = arrays.get("format_version")
+    if version is None or int(version) != FORMAT_VERSION:
+        raise SampleFormatError(
+            f"{where}: 'format_version' is {version}, expected {FORMAT_VERSION}"
+        )
+    validate_arrays(arrays, where)
+    for key in ("part_labels", "category"):
+        if key not in arrays:
+            raise SampleFormatError(f"{where}: missing key '{key}'")
+    n = len(arrays["part_points"])
+    if arrays["part_labels"].shape != (n,):
+        raise SampleFormatError(
+            f"{where}: 'part_labels' has shape {arrays['part_labels'].shape}, expected ({n},)"
+        )
+    meshes = None
+    present = [k for k in _MESH_KEYS if k in arrays]
+    if present:
+        missing = [k for k in _MESH_KEYS if k not in arrays]
+        if missing:
+            raise SampleFormatError(f"{where}: mesh data incomplete, missing {missing}")
+        meshes = _unpack_meshes(arrays, n, where)
+    return AssemblySample(
+        target_points=arrays["target_points"],
+        target_labels=arrays["target_labels"],
+        part_points=arrays["part_points"],
+        gt_poses=arrays["gt_poses"],
+        equiv=arrays["equiv"],
+        part_labels=tuple(str(s) for s in arrays["part_labels"]),
+        category=str(arrays["category"]),
+        variant=str(arrays.get("variant", "")),
+        scale=float(arrays.get("scale", 1.0)),
+        random_pose=bool(arrays.get("random_pose", False)),
+        non_exact=bool(arrays.get("non_exact", False)),
+        meshes=meshes,
+    )

@@ -1,0 +1,1 @@
+"""Procedural part-segmented shapes: primitives, parts, and one generator per category."""
