@@ -24,6 +24,18 @@ def _add_dataset(commands: argparse._SubParsersAction) -> None:
     gen.add_argument("--workers", type=int, default=1, help="parallel processes")
     gen.add_argument("--out", type=Path, required=True, help="output directory")
     gen.set_defaults(run=_dataset_generate)
+    partnet = sub.add_parser("partnet", help="write samples from a PartNet v0 checkout")
+    partnet.add_argument("--root", type=Path, required=True, help="PartNet data/ directory")
+    partnet.add_argument("--category", required=True, help="e.g. chair, storage_furniture")
+    partnet.add_argument("--stats", type=Path, help="<Category>-level-3.txt (default: shipped)")
+    ids = partnet.add_mutually_exclusive_group(required=True)
+    ids.add_argument("--split-file", type=Path, help="PartNet split json (list of anno_id)")
+    ids.add_argument("--anno-ids", help="comma-separated annotation ids")
+    partnet.add_argument("--random-pose", action="store_true")
+    partnet.add_argument("--non-exact", action="store_true")
+    partnet.add_argument("--seed", type=int, default=0)
+    partnet.add_argument("--out", type=Path, required=True)
+    partnet.set_defaults(run=_dataset_partnet)
     show = sub.add_parser("show", help="draw a sample: target by part label beside the parts")
     show.add_argument("file", type=Path)
     show.add_argument("--out", type=Path, required=True, help="PNG to write")
@@ -44,6 +56,31 @@ def _dataset_generate(args: argparse.Namespace) -> int:
     )
     index = generate_dataset(specs, args.out, workers=args.workers)
     print(f"wrote {len(specs)} samples and {index}")
+    return 0
+
+
+def _dataset_partnet(args: argparse.Namespace) -> int:
+    import json
+
+    from tqdm import tqdm
+
+    from gpat_env.partnet import PartNetSource, read_split
+    from gpat_env.prepare import Scenario
+
+    source = PartNetSource.open(args.root, args.category, args.stats)
+    anno_ids = read_split(args.split_file) if args.split_file else args.anno_ids.split(",")
+    scenario = Scenario(random_pose=args.random_pose, non_exact=args.non_exact)
+    args.out.mkdir(parents=True, exist_ok=True)
+    entries = []
+    samples = source.samples(anno_ids, scenario, seed=args.seed)
+    for j, sample in enumerate(tqdm(samples, total=len(anno_ids), desc="partnet", unit="obj")):
+        name = f"{j:06d}_{sample.variant.replace('/', '_')}_{scenario.name}.npz"
+        sample.save(args.out / name)
+        entries.append({"file": name, "category": sample.category, "split": "partnet",
+                        "instance": j, "scenario": scenario.name, "variant": sample.variant,
+                        "num_parts": sample.num_parts})  # fmt: skip
+    (args.out / "index.json").write_text(json.dumps({"format_version": 1, "samples": entries}))
+    print(f"wrote {len(entries)} samples of {len(anno_ids)} objects to {args.out}")
     return 0
 
 

@@ -45,13 +45,14 @@ class SampleSpec:
 def make_sample(spec: SampleSpec) -> AssemblySample:
     """Generate the sample of ``spec`` (deterministic on every machine)."""
     check_split(spec.split)
-    scenario_key = zlib.crc32(spec.scenario.name.encode())
+    category_key = zlib.crc32(spec.category.encode())
     for attempt in range(MAX_ATTEMPTS):
         seed = split_seed(spec.split, spec.instance + _RETRY_STRIDE * attempt)
         obj = generate_object(spec.category, seed)
-        rng = np.random.default_rng([seed, zlib.crc32(spec.category.encode()), scenario_key])
+        rng = np.random.default_rng([seed, category_key, int(spec.scenario.non_exact)])
+        pose_rng = np.random.default_rng([seed, category_key, 2])
         try:
-            return prepare_sample(obj, spec.scenario, rng, spec.config)
+            return prepare_sample(obj, spec.scenario, rng, spec.config, pose_rng)
         except RejectedSample:
             continue
     raise RuntimeError(

@@ -103,8 +103,13 @@ def prepare_sample(
     scenario: Scenario,
     rng: np.random.Generator,
     config: SampleConfig = SampleConfig(),
+    pose_rng: np.random.Generator | None = None,
 ) -> AssemblySample:
-    """Build the assembly sample of ``obj`` under ``scenario``; see the module docstring."""
+    """Build the assembly sample of ``obj`` under ``scenario``; see the module docstring.
+
+    ``rng`` drives the point sampling; ``pose_rng`` (default ``rng``) draws the target rotation,
+    so that with separate generators a random-pose sample is its canonical twin, rotated.
+    """
     frames = [canonical_frame(part.mesh) for part in obj.parts]
     local = [
         part.piece.transformed(invert_pose(f)) for part, f in zip(obj.parts, frames, strict=True)
@@ -156,7 +161,7 @@ def prepare_sample(
                 f"{MAX_PRIMITIVE_CHAMFER}"
             )
     if scenario.random_pose:
-        rotation = make_pose(random_rotation(rng), np.zeros(3))
+        rotation = make_pose(random_rotation(pose_rng or rng), np.zeros(3))
         target = apply_pose(rotation, target)
         gt_poses = rotation @ gt_poses
 

@@ -7,11 +7,11 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from gpat_env.geometry import apply_pose  # noqa: E402
-from gpat_env.sample import AssemblySample  # noqa: E402
+from gpat_env.geometry import apply_pose
+from gpat_env.sample import AssemblySample
 
 _UNLABELLED = np.array([0.6, 0.6, 0.6, 1.0])
 

@@ -1,0 +1,31 @@
+"""Shared fixtures: small samples so the suite stays fast on two cores."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gpat_env.dataset import SampleSpec, make_sample
+from gpat_env.prepare import SampleConfig, Scenario
+
+SMALL = SampleConfig(target_points=1000, part_points=200, dense_factor=5, part_dense=600)
+
+
+@pytest.fixture(scope="session")
+def small_config() -> SampleConfig:
+    return SMALL
+
+
+@pytest.fixture(scope="session")
+def chair_sample():
+    return make_sample(SampleSpec("chair", "test", 1, Scenario(), SMALL))
+
+
+@pytest.fixture(scope="session")
+def random_chair_sample():
+    return make_sample(SampleSpec("chair", "test", 1, Scenario(random_pose=True), SMALL))
+
+
+@pytest.fixture()
+def rng() -> np.random.Generator:
+    return np.random.default_rng(0)

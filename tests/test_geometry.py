@@ -1,0 +1,97 @@
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from gpat_env.geometry import (
+    Mesh,
+    apply_pose,
+    canonical_frame,
+    farthest_point_sample,
+    invert_pose,
+    make_pose,
+    merge_meshes,
+    random_rotation,
+    rotation_about,
+    sample_surface,
+    surface_moments,
+)
+from gpat_env.shapes import primitives as P
+
+
+def _asymmetric_mesh() -> Mesh:
+    """A box with a cone on one end and a sphere off to one side: no symmetry."""
+    return merge_meshes(
+        [
+            P.box((1.0, 0.5, 0.2)).mesh,
+            P.placed(P.cone(0.2, 0.4), (0.6, 0.1, 0.0), rotation_about("y", np.pi / 2)).mesh,
+            P.placed(P.sphere(0.12), (-0.3, 0.3, 0.05)).mesh,
+        ]
+    )
+
+
+def test_pose_inverse_round_trip(rng):
+    pose = make_pose(random_rotation(rng), rng.normal(size=3))
+    points = rng.normal(size=(20, 3))
+    np.testing.assert_allclose(apply_pose(invert_pose(pose), apply_pose(pose, points)), points, atol=1e-12)
+
+
+def test_random_rotation_is_proper(rng):
+    for _ in range(10):
+        r = random_rotation(rng)
+        np.testing.assert_allclose(r @ r.T, np.eye(3), atol=1e-12)
+        assert np.isclose(np.linalg.det(r), 1.0)
+
+
+def test_box_surface_moments_exact():
+    # Unit cube surface: centroid 0; per-axis variance = (2 faces at +-1/2 and 4 faces spanning
+    # uniform [-1/2, 1/2]) = (2 * 1/4 + 4 * 1/12) / 6 = 5/36.
+    moments = surface_moments(P.box((1, 1, 1)).mesh)
+    assert np.isclose(moments.area, 6.0)
+    np.testing.assert_allclose(moments.centroid, 0, atol=1e-12)
+    np.testing.assert_allclose(moments.covariance, np.eye(3) * 5 / 36, atol=1e-12)
+
+
+def test_surface_samples_lie_on_the_surface(rng):
+    points, faces = sample_surface(P.box((2, 1, 1)).mesh, 500, rng)
+    on_face = np.isclose(np.abs(points), [1.0, 0.5, 0.5], atol=1e-9).any(axis=1)
+    assert on_face.all() and len(faces) == 500
+    assert np.all(np.abs(points) <= np.array([1.0, 0.5, 0.5]) + 1e-9)
+
+
+def test_farthest_point_sample_is_deterministic_and_spread(rng):
+    points = rng.random((3000, 3))
+    a = farthest_point_sample(points, 100)
+    b = farthest_point_sample(points, 100)
+    np.testing.assert_array_equal(a, b)
+    assert len(np.unique(a)) == 100
+    chosen = points[a]
+    nearest = np.sort(np.linalg.norm(chosen[:, None] - chosen[None], axis=-1), axis=1)[:, 1]
+    assert nearest.min() > 0.05  # random picks of 100 would have near-duplicates
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 2**31 - 1))
+def test_canonical_frame_moves_with_the_part(seed):
+    rng = np.random.default_rng(seed)
+    mesh = _asymmetric_mesh()
+    pose = make_pose(random_rotation(rng), rng.normal(size=3))
+    frame = canonical_frame(mesh)
+    moved = canonical_frame(mesh.transformed(pose))
+    np.testing.assert_allclose(moved, pose @ frame, atol=1e-7)
+
+
+def test_canonical_frame_is_box_centred_principal_frame():
+    mesh = P.placed(P.box((0.2, 1.0, 0.5)), (1, 2, 3)).mesh
+    frame = canonical_frame(mesh)
+    local = apply_pose(invert_pose(frame), mesh.vertices)
+    np.testing.assert_allclose(np.ptp(local, axis=0), [1.0, 0.5, 0.2], atol=1e-9)
+    np.testing.assert_allclose(local.max(0) + local.min(0), 0, atol=1e-9)
+    assert np.isclose(np.linalg.det(frame[:3, :3]), 1.0)
+
+
+def test_square_cross_section_is_aligned_to_its_box(rng):
+    # Two equal principal variances: the in-plane angle comes from the min-area rectangle.
+    mesh = P.box((0.1, 0.1, 1.0)).mesh.transformed(make_pose(random_rotation(rng), np.zeros(3)))
+    frame = canonical_frame(mesh)
+    local = apply_pose(invert_pose(frame), mesh.vertices)
+    np.testing.assert_allclose(np.sort(np.ptp(local, axis=0)), [0.1, 0.1, 1.0], atol=1e-7)

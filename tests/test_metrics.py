@@ -1,0 +1,100 @@
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from gpat_env.geometry import make_pose
+from gpat_env.metrics import assembly_metrics, chamfer_distance, segmentation_accuracy
+
+
+def test_chamfer_by_hand():
+    a = np.array([[0.0, 0, 0], [1, 0, 0]])
+    b = np.array([[0.0, 0, 0]])
+    # a -> b: (0 + 1) / 2 ; b -> a: 0
+    assert chamfer_distance(a, b) == pytest.approx(0.5)
+    c = np.array([[0.0, 0, 0.1], [1, 0, 0.1]])
+    # every point 0.1 away both ways: 0.01 + 0.01
+    assert chamfer_distance(a, c) == pytest.approx(0.02)
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.integers(0, 10_000))
+def test_chamfer_is_symmetric_and_zero_on_itself(seed):
+    rng = np.random.default_rng(seed)
+    a, b = rng.normal(size=(30, 3)), rng.normal(size=(17, 3))
+    assert chamfer_distance(a, b) == pytest.approx(chamfer_distance(b, a))
+    assert chamfer_distance(a, a) == 0.0
+
+
+def _two_legs():
+    rng = np.random.default_rng(1)
+    leg = rng.uniform(-0.05, 0.05, size=(200, 3)) * [1, 1, 8]
+    parts = np.stack([leg, leg, rng.uniform(-0.3, 0.3, size=(200, 3)) * [1, 1, 0.1]])
+    gt = np.stack([make_pose(np.eye(3), t) for t in ([-0.3, 0, 0], [0.3, 0, 0], [0, 0, 0.45])])
+    target = np.concatenate([p @ g[:3, :3].T + g[:3, 3] for p, g in zip(parts, gt)])
+    return parts, gt, np.array([0, 0, 1]), target
+
+
+def test_ground_truth_poses_score_perfectly():
+    parts, gt, equiv, target = _two_legs()
+    m = assembly_metrics(parts, gt, gt, equiv, target)
+    assert m["pa"] == 1.0 and m["success"] and m["cd"] == pytest.approx(0.0, abs=1e-12)
+    np.testing.assert_allclose(m["part_cd"], 0, atol=1e-12)
+
+
+def test_swapping_equivalent_parts_changes_nothing():
+    parts, gt, equiv, target = _two_legs()
+    swapped = gt[[1, 0, 2]]
+    m = assembly_metrics(parts, swapped, gt, equiv, target)
+    assert m["pa"] == 1.0 and m["success"]
+    # but swapping non-equivalent parts is wrong
+    m = assembly_metrics(parts, gt, gt, np.array([0, 1, 2]), target)
+    assert m["pa"] == 1.0
+    m = assembly_metrics(parts, swapped, gt, np.array([0, 1, 2]), target)
+    assert m["pa"] == pytest.approx(1 / 3) and not m["success"]
+
+
+def test_a_shifted_part_is_counted_wrong():
+    parts, gt, equiv, target = _two_legs()
+    pred = gt.copy()
+    pred[2, :3, 3] += [0, 0, 0.2]  # the 0.06-thick seat moves 0.2 up
+    m = assembly_metrics(parts, pred, gt, equiv, target)
+    assert m["pa"] == pytest.approx(2 / 3)
+    # every nearest distance lies in [0.2 - 0.06, 0.2], both ways
+    assert 2 * 0.14**2 <= m["part_cd"][2] <= 2 * 0.2**2
+
+
+def test_unused_parts_are_misplaced():
+    parts, gt, equiv, target = _two_legs()
+    m = assembly_metrics(parts, gt, gt, equiv, target, used=np.array([True, False, True]))
+    assert m["pa"] == pytest.approx(2 / 3) and np.isinf(m["part_cd"]).sum() == 1
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        ({"pred_poses": np.full((3, 4, 4), np.nan)}, "pred_poses"),
+        ({"gt_poses": np.zeros((2, 4, 4))}, "gt_poses"),
+        ({"target_points": np.zeros((5, 2))}, "target_points"),
+        ({"equiv": np.array([0.0, 0.0, 1.0])}, "equiv"),
+    ],
+)
+def test_bad_input_names_the_argument(kwargs, name):
+    parts, gt, equiv, target = _two_legs()
+    args = {"part_points": parts, "pred_poses": gt, "gt_poses": gt, "equiv": equiv, "target_points": target}
+    args.update(kwargs)
+    with pytest.raises(ValueError, match=name):
+        assembly_metrics(**args)
+    with pytest.raises(ValueError, match="a "):
+        chamfer_distance(np.array([[np.inf, 0, 0]]), target)
+
+
+def test_segmentation_accuracy_up_to_equivalence():
+    gt = np.array([0, 0, 1, 1, 2, 2, -1])
+    equiv = np.array([0, 0, 1])
+    assert segmentation_accuracy(gt, gt, equiv) == 1.0
+    assert segmentation_accuracy(np.array([1, 1, 0, 0, 2, 2, 0]), gt, equiv) == 1.0  # legs swapped
+    assert segmentation_accuracy(np.array([1, 1, 0, 0, 2, 2, 0]), gt, np.array([0, 1, 2])) == pytest.approx(2 / 6)
+    assert segmentation_accuracy(np.array([0, 0, 1, 1, -1, 2, 0]), gt, equiv) == pytest.approx(5 / 6)
+    with pytest.raises(ValueError, match="pred_labels"):
+        segmentation_accuracy(np.array([0, 0, 1, 1, 5, 2, 0]), gt, equiv)
