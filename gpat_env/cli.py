@@ -126,11 +126,101 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_bench(commands: argparse._SubParsersAction) -> None:
+    bench = commands.add_parser("bench", help="compare planners on the 8 scenarios (or --data)")
+    bench.add_argument("--planners", default="oracle,opt,icp", help="comma-separated names")
+    source = bench.add_mutually_exclusive_group()
+    source.add_argument("--data", type=Path, help="evaluate this directory of sample files")
+    source.add_argument("--num", type=int, default=20, help="samples per scenario")
+    bench.add_argument("--seed", type=int, default=0, help="first instance index")
+    bench.add_argument("--scenarios", default="all", help="'all' or comma-separated names")
+    bench.add_argument("--workers", type=int, default=1, help="parallel processes")
+    bench.add_argument("--option", action="append", default=[], metavar="PLANNER.KEY=VALUE",
+                       help="planner option, e.g. opt.max_evals=500 (repeatable)")  # fmt: skip
+    bench.add_argument("--out", type=Path, required=True, help="output directory")
+    bench.set_defaults(run=_bench)
+
+
+def parse_planner_options(items: list[str]) -> dict[str, dict]:
+    """``["opt.max_evals=500", "oracle.icp_iterations=3"]`` -> nested dict of JSON values."""
+    import json
+
+    options: dict[str, dict] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        planner, dot, name = key.partition(".")
+        if not (sep and dot and planner and name):
+            raise ValueError(f"planner option {item!r} must look like PLANNER.KEY=VALUE")
+        try:
+            parsed = json.loads(value)
+        except json.JSONDecodeError:
+            parsed = value
+        options.setdefault(planner, {})[name] = parsed
+    return options
+
+
+def _bench(args: argparse.Namespace) -> int:
+    from planner.benchmark import BenchmarkConfig, format_table, parse_scenarios, run_benchmark
+    from planner.registry import available_planners
+
+    planners = tuple(p.strip() for p in args.planners.split(","))
+    for name in planners:
+        if name not in available_planners():
+            raise ValueError(
+                f"unknown planner {name!r}; available: {', '.join(available_planners())}"
+            )
+    config = BenchmarkConfig(
+        planners=planners,
+        scenarios=parse_scenarios(args.scenarios),
+        num=args.num,
+        seed=args.seed,
+        data_dir=None if args.data is None else str(args.data),
+        planner_options=parse_planner_options(args.option),
+    )
+    results = run_benchmark(config, args.out, workers=args.workers)
+    print(format_table(results))
+    print(f"\nwrote {args.out / 'results.json'} and {args.out / 'results.md'}")
+    return 0
+
+
+def _add_show_plan(commands: argparse._SubParsersAction) -> None:
+    show = commands.add_parser("show-plan", help="draw a planner's segmentation and posed parts")
+    show.add_argument("file", type=Path, help="a sample file")
+    show.add_argument("--planner", default="oracle")
+    show.add_argument("--option", action="append", default=[], metavar="PLANNER.KEY=VALUE")
+    show.add_argument("--out", type=Path, required=True, help="PNG to write")
+    show.set_defaults(run=_show_plan)
+
+
+def _show_plan(args: argparse.Namespace) -> int:
+    from gpat_env.sample import load_sample
+    from gpat_env.viz import draw_plan
+    from planner.benchmark import evaluate_plan
+    from planner.registry import load_planner
+
+    sample = load_sample(args.file)
+    planner = load_planner(args.planner, **parse_planner_options(args.option).get(args.planner, {}))
+    kwargs = (
+        {"target_labels": sample.target_labels}
+        if getattr(planner, "needs_ground_truth", False)
+        else {}
+    )
+    plan = planner.plan(sample.target_points, sample.part_points, **kwargs)
+    scores = evaluate_plan(planner, sample)
+    title = (f"{args.planner} on {args.file.name}: CD x1000 {scores['cd'] * 1000:.2f}, "
+             f"PA {scores['pa'] * 100:.0f} %, success {scores['success']}")  # fmt: skip
+    print(title)
+    print(f"wrote {draw_plan(sample, plan.poses, plan.labels, args.out, title)}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="gpat", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
     _add_demo(commands)
     _add_dataset(commands)
+    _add_bench(commands)
+    _add_show_plan(commands)
     return parser
 
 

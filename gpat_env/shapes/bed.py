@@ -22,7 +22,9 @@ _ALONG_Y = rotation_about("x", np.pi / 2)
 _ALONG_X = rotation_about("y", np.pi / 2)
 
 
-def _board(rng: np.random.Generator, size: tuple[float, float, float], soft: bool = False):
+def _board(
+    rng: np.random.Generator, size: tuple[float, float, float], soft: bool = False
+) -> P.Piece:
     """A plain, bevelled or (``soft``) rounded board."""
     if soft:
         return P.superellipsoid(size, uniform(rng, 0.15, 0.3), segments=24, rings=12)
@@ -31,8 +33,18 @@ def _board(rng: np.random.Generator, size: tuple[float, float, float], soft: boo
     return P.bevelled_box(size, uniform(rng, 0.15, 0.4) * min(size))
 
 
-def _at(label: str, piece: P.Piece, xyz: tuple[float, float, float], rot=None) -> Part:
+def _at(
+    label: str, piece: P.Piece, xyz: tuple[float, float, float], rot: np.ndarray | None = None
+) -> Part:
     return Part(label, P.placed(piece, xyz, rot))
+
+
+def _bar(length: float, width: float, axis: str, round_bar: bool) -> P.Piece:
+    """A square or round bar of ``length`` along x or y, centred at the origin."""
+    if round_bar:
+        rot = _ALONG_X if axis == "x" else _ALONG_Y
+        return P.placed(P.cylinder(width / 2, length, 12), (0.0, 0.0, 0.0), rot)
+    return P.box((length, width, width) if axis == "x" else (width, length, width))
 
 
 def _sleep_area(
@@ -289,7 +301,9 @@ def _posts(rng: np.random.Generator, head: str, foot: bool) -> tuple[list[Part],
         for sx in (-1, 1)
     ]
     rail = _board(rng, (rail_t, 2 * ya - pw, rail_h))
-    parts += [_at("bed_side_surface_panel", rail, (sx * xa, 0, rail_z + rail_h / 2)) for sx in (-1, 1)]
+    parts += [
+        _at("bed_side_surface_panel", rail, (sx * xa, 0, rail_z + rail_h / 2)) for sx in (-1, 1)
+    ]
     deck = P.box((2 * xa - rail_t, 2 * ya - pw, deck_t))
     parts.append(_at("frame_horizontal_hard_surface", deck, (0, 0, z_deck - deck_t / 2)))
     inner_w = 2 * xa - pw
@@ -300,19 +314,12 @@ def _posts(rng: np.random.Generator, head: str, foot: bool) -> tuple[list[Part],
     parts.append(_at("bed_side_surface_panel", board, (0, -ya, (zf + rail_z) / 2)))
     parts += _sleep_area(rng, mw, ml, mt, 0.0, z_deck, 2)
     if canopy:
-        round_bar = style == 2
-        sides = P.cylinder(bar_w / 2, 2 * ya - pw, 12) if round_bar else P.box((bar_w,) * 3)
-        if not round_bar:
-            sides = P.box((bar_w, 2 * ya - pw, bar_w))
-        rot = _ALONG_Y if round_bar else None
         label = "bed_side_surface_horizontal_bar"
-        parts += [_at(label, sides, (sx * xa, 0, canopy_z), rot) for sx in (-1, 1)]
+        sides = _bar(2 * ya - pw, bar_w, "y", style == 2)
+        parts += [_at(label, sides, (sx * xa, 0, canopy_z)) for sx in (-1, 1)]
         if canopy == 4:
-            ends = (
-                P.cylinder(bar_w / 2, inner_w, 12) if round_bar else P.box((inner_w, bar_w, bar_w))
-            )
-            rot = _ALONG_X if round_bar else None
-            parts += [_at(label, ends, (0, sy * ya, canopy_z), rot) for sy in (-1, 1)]
+            ends = _bar(inner_w, bar_w, "x", style == 2)
+            parts += [_at(label, ends, (0, sy * ya, canopy_z)) for sy in (-1, 1)]
     thick = min(uniform(rng, 0.025, 0.1), 0.9 * pw)
     budget = MAX_PARTS - len(parts)
     parts += _headboard(rng, head, inner_w, thick, ya, rail_z, z1, rail_z, budget, False)
@@ -336,7 +343,9 @@ def _bunk(rng: np.random.Generator, head: str) -> tuple[list[Part], str]:
         post = P.cylinder(pw / 2, height, 16)
     else:
         post = _board(rng, (pw, pw, height))
-    parts = [_at("bed_post", post, (sx * xa, sy * ya, height / 2)) for sy in (1, -1) for sx in (-1, 1)]
+    parts = [
+        _at("bed_post", post, (sx * xa, sy * ya, height / 2)) for sy in (1, -1) for sx in (-1, 1)
+    ]
     deck = P.box((2 * half_w, 2 * ya - pw, deck_t))
     levels = [z_up] if loft else [z_low, z_up]
     for z in levels:
@@ -370,7 +379,7 @@ def _bunk(rng: np.random.Generator, head: str) -> tuple[list[Part], str]:
     ys = (lad_y0 + bar_r, lad_y0 + lad_w - bar_r)
     lx = -half_w - bar_r + 0.002  # bolted to the deck edge
     parts += [_at("ladder_vertical_bar", bar, (lx, y, guard_top / 2)) for y in ys]
-    rung = P.cylinder(uniform(rng, 0.4, 0.8) * bar_r, lad_w - 4 * bar_r, 12)
+    rung = P.cylinder(uniform(rng, 0.4, 0.8) * bar_r, lad_w - 3 * bar_r, 12)  # ends sunk in
     for k in range(rungs):
         z = z_first + (z_last - z_first) * k / (rungs - 1)
         parts.append(_at("rung", rung, (lx, lad_y0 + lad_w / 2, z), _ALONG_Y))

@@ -171,7 +171,7 @@ def _back(
     def at(offset: np.ndarray) -> np.ndarray:
         return base + rot @ offset
 
-    if style == "solid":
+    if style == "solid" or budget < 4:  # a frame back needs posts, a top rail and a slat
         size = (w * uniform(rng, 0.8, 1.0), thick, height)
         piece = P.rounded_box(size, uniform(rng, 0.1, 0.3)) if rng.random() < 0.5 else P.box(size)
         return [Part("back_single_surface", P.placed(piece, at(np.array([0, 0, height / 2])), rot))]

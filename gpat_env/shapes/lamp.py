@@ -1,7 +1,8 @@
-"""Lamps: floor (disc or tripod base, pole, harp, shade), torchiere (up-lighting bowl), arc floor
-lamp (pole curving over a hanging dome), desk lamp (jointed arm of two or three straight or
-curved bars, single or parallel pairs), table lamp (solid turned body), pendant (canopy, cord
-or chain, shade) and chandelier (canopy, chain, body, identical arms with shades or candles).
+"""Lamps: floor (disc or tripod base, pole, socket, harp fitter, shade, finial), torchiere
+(up-lighting bowl), arc floor lamp (pole curving over a hanging shade), desk lamp (jointed arm of
+two or three straight or curved bars, single or parallel pairs, hinges), table lamp (solid turned
+body), pendant (canopy, cord or chain, shade, bulb) and chandelier (canopy, chain, body,
+identical arms with shades, hanging shades or bare candle bulbs).
 
 Frame: z up, metres, lamp axis through x = y = 0, standing lamps on z = 0; pendants and
 chandeliers hang from a canopy whose top is at ceiling height (2.3 to 2.9 m). Arms of desk and
@@ -15,7 +16,7 @@ import itertools
 import numpy as np
 from scipy.interpolate import PchipInterpolator
 
-from gpat_env.geometry import Mesh, make_pose, rotation_about
+from gpat_env.geometry import Mesh, rotation_about
 from gpat_env.shapes import primitives as P
 from gpat_env.shapes.part import Part, ShapeObject, uniform
 
@@ -70,6 +71,17 @@ def _shell(radii: np.ndarray, heights: np.ndarray, thickness: float, segments: i
     return P.Piece(Mesh(vertices, faces.astype(np.int64)), tuple(hulls))
 
 
+def _posed(
+    piece: P.Piece, rotation: np.ndarray | None = None, translation: np.ndarray | tuple = (0, 0, 0)
+) -> P.Piece:
+    """Like ``P.placed`` but moves all convex pieces in one product (shells have many)."""
+    rot = np.eye(3) if rotation is None else rotation
+    shift = np.asarray(translation, dtype=float)
+    moved = np.concatenate(piece.hulls) @ rot.T + shift
+    hulls = np.split(moved, np.cumsum([len(h) for h in piece.hulls])[:-1])
+    return P.Piece(Mesh(piece.mesh.vertices @ rot.T + shift, piece.mesh.faces), tuple(hulls))
+
+
 def _ball(radius: float, rings: int = 8, segments: int = 16) -> P.Piece:
     """A sphere as a lathe (much cheaper than a hull-based sphere)."""
     phi = np.linspace(-np.pi / 2, np.pi / 2, rings + 1)
@@ -120,18 +132,26 @@ def _bulb(rng: np.random.Generator, candle: bool = False) -> tuple[P.Piece, floa
 
 
 def _chain(top: np.ndarray, length: float, rng: np.random.Generator) -> P.Piece:
-    """Interlocked round links hanging straight down from ``top``."""
-    minor = uniform(rng, 0.0015, 0.0028)
-    major = max(uniform(rng, 0.006, 0.012), length / 80 + minor)
-    pitch = 2 * (major - minor)
-    count = max(2, int(length / pitch))
-    link = P.placed(P.torus(major, minor), (0, 0, 0), rotation_about("x", np.pi / 2))
-    turned = P.placed(link, (0, 0, 0), rotation_about("z", np.pi / 2))
-    pieces = [
-        P.placed(turned if k % 2 else link, top - [0, 0, major - minor + k * length / count])
-        for k in range(count)
-    ]
-    return P.union(pieces)
+    """Interlocked oval links hanging straight down from ``top``."""
+    wire = uniform(rng, 0.0015, 0.0028)
+    half = max(uniform(rng, 0.007, 0.014), length / 80 + wire)  # centreline half-length
+    width = half * uniform(rng, 0.55, 0.75)
+    count = max(2, int(length / (2 * (half - wire))))
+    pitch = length / count
+    s = np.linspace(0, 2 * np.pi, 13)
+    loop = np.stack([width * np.sin(s), np.zeros_like(s), half * np.cos(s)], axis=1)
+    links = [P.tube(loop, wire, 8)]
+    links.append(P.placed(links[0], (0, 0, 0), rotation_about("z", np.pi / 2)))
+    centers = top - np.outer(np.arange(count) * pitch + half - wire, [0.0, 0.0, 1.0])
+    vertices, faces, hulls = [], [], []
+    offset = 0
+    for k, center in enumerate(centers):  # translated copies, built without pose matrices
+        link = links[k % 2]
+        vertices.append(link.mesh.vertices + center)
+        faces.append(link.mesh.faces + offset)
+        hulls += [h + center for h in link.hulls]
+        offset += len(link.mesh.vertices)
+    return P.Piece(Mesh(np.concatenate(vertices), np.concatenate(faces)), tuple(hulls))
 
 
 def _disc_base(rng: np.random.Generator, radius: float, height: float) -> P.Piece:
@@ -216,7 +236,8 @@ def _harp_head(rng: np.random.Generator, z: float, scale: float) -> list[Part]:
     wire = uniform(rng, 0.0015, 0.003)
     half = max(socket_r + 0.01, 0.045 + uniform(rng, 0.0, 0.02))
     harp = np.array([[-half, 0, z + 0.01], [-half, 0, top], [half, 0, top], [half, 0, z + 0.01]])
-    fitter = [P.tube(_round_corners(harp, 0.8 * half), wire, 8)]
+    saddle = _bar(np.array([-half, 0, z + 0.01]), np.array([half, 0, z + 0.01]), 1.5 * wire)
+    fitter = [P.tube(_round_corners(harp, 0.8 * half), wire, 8), saddle]
     spokes = int(rng.integers(2, 5))
     for k in range(spokes):
         rot = rotation_about("z", np.pi / 2 + np.pi * k / spokes)
@@ -246,7 +267,7 @@ def _hanging_head(
     bulb, bulb_len = _bulb(rng)
     height = max(height, bulb_len + 0.015)
     radii, heights, style = _closed_shade_profile(rng, max(radius, 0.6 * height), height)
-    shade = P.placed(_shell(radii, heights, uniform(rng, 0.002, 0.004)), top)
+    shade = _posed(_shell(radii, heights, uniform(rng, 0.002, 0.004)), None, top)
     parts = [
         Part("lamp_shade", shade),
         Part("light_bulb", P.placed(bulb, top - [0, 0, 0.002], _FLIP)),
@@ -401,7 +422,7 @@ def _desk(rng: np.random.Generator) -> tuple[list[Part], str]:
         ),
         Part(
             "lamp_shade",
-            P.placed(_shell(radii, heights, uniform(rng, 0.0015, 0.003)), pose_top, rot),
+            _posed(_shell(radii, heights, uniform(rng, 0.0015, 0.003)), rot, pose_top),
         ),
         Part("light_bulb", P.placed(bulb, pose_top - rot @ [0, 0, 0.002], rot @ _FLIP)),
     ]
@@ -513,12 +534,12 @@ def _chandelier(rng: np.random.Generator) -> tuple[list[Part], str]:
         st = sb * uniform(rng, 0.4, 0.7)
         base_z = cup_z + 0.008 + bulb_len - sh
         shade = _shell(np.array([sb, st, 0.0]), base_z + np.array([0.0, sh, sh]), 0.002)
-        shade = P.placed(shade, (reach, 0, 0))
+        shade = _posed(shade, None, (reach, 0, 0))
         bulb = P.placed(bulb, (reach, 0, cup_z + 0.005))
     elif style == "down":
         sh = max(uniform(rng, 0.07, 0.13), bulb_len + 0.012)
         radii, heights, _ = _closed_shade_profile(rng, max(uniform(rng, 0.06, 0.11), 0.6 * sh), sh)
-        shade = P.placed(_shell(radii, heights, 0.002), (reach, 0, cup_z - 0.005))
+        shade = _posed(_shell(radii, heights, 0.002), None, (reach, 0, cup_z - 0.005))
         bulb = P.placed(bulb, (reach, 0, cup_z - 0.007), _FLIP)
     else:
         bulb = P.placed(bulb, (reach, 0, cup_z + 0.005))
@@ -529,11 +550,10 @@ def _chandelier(rng: np.random.Generator) -> tuple[list[Part], str]:
     ]
     for k in range(count):
         rot = rotation_about("z", 2 * np.pi * k / count)
-        pose = make_pose(rot, np.zeros(3))
-        parts.append(Part("lamp_arm", arm.transformed(pose)))
-        parts.append(Part("light_bulb", bulb.transformed(pose)))
+        parts.append(Part("lamp_arm", _posed(arm, rot)))
+        parts.append(Part("light_bulb", _posed(bulb, rot)))
         if shade is not None:
-            parts.append(Part("lamp_shade", shade.transformed(pose)))
+            parts.append(Part("lamp_shade", _posed(shade, rot)))
     return parts, f"chandelier/{style}/{count}"
 
 
@@ -554,6 +574,5 @@ def generate(rng: np.random.Generator) -> ShapeObject:
     parts, variant = _BUILDERS[kind](rng)
     if kind not in ("pendant", "chandelier"):  # rest exactly on the floor
         low = min(float(p.mesh.vertices[:, 2].min()) for p in parts)
-        pose = make_pose(np.eye(3), np.array([0.0, 0.0, -low]))
-        parts = [Part(p.label, p.piece.transformed(pose)) for p in parts]
+        parts = [Part(p.label, _posed(p.piece, None, (0.0, 0.0, -low))) for p in parts]
     return ShapeObject("lamp", variant, tuple(parts))

@@ -92,6 +92,22 @@ def _round_corners(path: np.ndarray, radius: float, steps: int = 5) -> np.ndarra
     return np.array(out)
 
 
+def _rounded_rect(w: float, d: float, t: float, radius: float, top: float, bottom: float) -> P.Piece:
+    """A flat slab with corners rounded in plan and chamfered top / bottom edges."""
+    radius = min(radius, 0.49 * min(w, d))
+    top, bottom = min(top, 0.9 * radius, 0.45 * t), min(bottom, 0.9 * radius, 0.45 * t)
+    arc = np.linspace(0, np.pi / 2, 7)
+    points = []
+    for sx in (-1, 1):
+        for sy in (-1, 1):
+            cx, cy = sx * (w / 2 - radius), sy * (d / 2 - radius)
+            a = arc + {(1, 1): 0, (-1, 1): 0.5, (-1, -1): 1, (1, -1): 1.5}[(sx, sy)] * np.pi
+            for r, z in ((radius - bottom, -t / 2), (radius, bottom - t / 2),
+                         (radius, t / 2 - top), (radius - top, t / 2)):  # fmt: skip
+                points += [[cx + r * np.cos(b), cy + r * np.sin(b), z] for b in a]
+    return P.convex_hull(np.array(points))
+
+
 def _slab(rng: np.random.Generator, shape: str, w: float, d: float, t: float) -> P.Piece:
     """A top, bench or shelf centred at the origin: ``rect``, ``round`` or ``oval`` (w x d)."""
     if shape == "rect":
@@ -99,7 +115,8 @@ def _slab(rng: np.random.Generator, shape: str, w: float, d: float, t: float) ->
         if style == 0:
             return P.box((w, d, t))
         if style == 1:
-            return P.rounded_box((w, d, t), uniform(rng, 0.04, 0.15))
+            corner = uniform(rng, 0.02, 0.3) * min(w, d)
+            return _rounded_rect(w, d, t, corner, uniform(rng, 0.0, 0.5) * t, 0.2 * t * rng.random())
         return P.bevelled_box((w, d, t), uniform(rng, 0.2, 0.45) * t)
     if rng.random() < 0.5:
         disc = P.cylinder(0.5, t, 48)
@@ -207,7 +224,7 @@ def _four_leg(
     if rng.random() < 0.5:
         z = leg_bot_z + uniform(rng, 0.12, 0.3) * (leg_top - leg_bot_z)
         s = uniform(rng, 0.4, 0.7) * thick
-        kinds = ["H", "box", "X", "sides"] + (["ring", "ring"] if shape != "rect" else [])
+        kinds = ["H", "box", "X", "sides"] + (["ring"] * 3 if shape != "rect" else [])
         kind = str(rng.choice(kinds))
         pairs = {
             "H": [(0, 1), (2, 3)],
@@ -266,7 +283,7 @@ def _pedestal(
 ) -> list[Part]:
     under = height - top_t
     span = min(w, d)
-    base_r = float(np.clip(uniform(rng, 0.28, 0.42) * span, 0.16, 0.4))
+    base_r = float(np.clip(uniform(rng, 0.28, 0.4) * (w + d) / 2, 0.16, 0.42))
     col_r = uniform(rng, 0.03, 0.07)
     style = int(rng.integers(4))
     base_t = uniform(rng, 0.02, 0.05)
@@ -312,7 +329,7 @@ def _pedestal(
 def _star(rng: np.random.Generator, w: float, d: float, height: float, top_t: float) -> list[Part]:
     under = height - top_t
     n = int(rng.choice([3, 4, 4, 5]))
-    reach = float(np.clip(uniform(rng, 0.3, 0.45) * min(w, d), 0.22, 0.42))
+    reach = float(np.clip(uniform(rng, 0.34, 0.46) * min(w, d), 0.24, 0.45))
     col_r = uniform(rng, 0.025, 0.05)
     style = str(rng.choice(["flat", "sloped", "bent"]))
     legs_w = uniform(rng, 0.035, 0.07)
@@ -332,8 +349,8 @@ def _star(rng: np.random.Generator, w: float, d: float, height: float, top_t: fl
         angle = uniform(rng, 0.9, 1.5)
         h0 = uniform(rng, 0.1, 0.22)
         bend = uniform(rng, 0.03, min(0.1, 0.8 * (h0 - tr) / (1 - np.cos(angle))))
-        first = uniform(rng, 0.2, 0.6) * reach
         second = (h0 - tr - bend * (1 - np.cos(angle))) / np.sin(angle)
+        first = max(0.05, reach - bend * np.sin(angle) - second * np.cos(angle))
         path = P.bent_path((first, second), bend, angle) @ rotation_about("y", np.pi / 2).T
         leg = P.tube(path + [0, 0, h0], tr, 12)
         col_bot = h0 - 2 * tr
@@ -364,7 +381,7 @@ def _trestle(
     leg_top = under - (ch if conn else 0.0)
     runner = style != "x" or rng.random() < 0.4
     rounded = rng.random() < 0.5
-    run_piece = P.rounded_box((rw, run_len, rh), 0.25) if rounded else P.box((rw, run_len, rh))
+    run_piece = P.bevelled_box((rw, run_len, rh), 0.3 * rh) if rounded else P.box((rw, run_len, rh))
     leg_bot = rh if runner else 0.0
     if style == "slab":
         depth = d * uniform(rng, 0.15, 0.5)
@@ -387,7 +404,7 @@ def _trestle(
             for sx in (-1, 1)
             for sy in (-1, 1)
         ]
-        stretch_y = [0.0] if rng.random() < 0.5 else [-yl, yl]
+        stretch_y = [-yl, yl] if rng.random() < 0.6 or not runner else [None]
     else:
         yb, yt = run_len / 2 - 0.03, uniform(rng, 0.3, 0.45) * d
         lw = uniform(rng, 0.06, 0.1)
@@ -414,6 +431,8 @@ def _trestle(
     sw, sh = uniform(rng, 0.03, 0.06), uniform(rng, 0.04, 0.12)
     round_s = rng.random() < 0.3
     for y in stretch_y:
+        if y is None:  # one low stretcher resting on the runners
+            y, zs = 0.0, rh + sh / 2 - 0.002
         piece = _bar((-end_x, y, zs), (end_x, y, zs), sw, sh, round_s)
         parts.append(Part("bar_stretcher", piece))
     return parts
@@ -451,10 +470,10 @@ def _drawers(
 ) -> list[Part]:
     """``count`` identical stacked drawer fronts between heights z0 and z1, with handles."""
     gap = 0.004
-    fh = (z1 - z0 - (count + 1) * gap) / count
+    fh = (z1 - z0 - (count - 1) * gap) / count
     parts = []
     for k in range(count):
-        zc = z0 + gap + fh / 2 + k * (fh + gap)
+        zc = z0 + fh / 2 + k * (fh + gap)
         parts.append(Part("drawer_front", front(np.array([x, zc, fh]))))
         parts.append(Part("handle", handle(np.array([x, y_face, zc + 0.3 * fh]))))
     return parts
@@ -606,6 +625,36 @@ def _tube_frames(
     return parts
 
 
+def _glass_legs(
+    rng: np.random.Generator, shape: str, w: float, d: float, under: float
+) -> list[Part]:
+    """Four legs carrying a frame (``bar``s, or one ring for round glass) under the glass."""
+    fh, ft = uniform(rng, 0.02, 0.05), uniform(rng, 0.015, 0.03)
+    inset = uniform(rng, 0.01, 0.06)
+    style = str(rng.choice(["square", "round", "tapered_round"]))
+    lt = uniform(rng, 0.025, 0.05)
+    parts = []
+    if shape == "rect":
+        fx, fy = w / 2 - inset - ft / 2, d / 2 - inset - ft / 2
+        for sy in (-1, 1):
+            bar = P.box((2 * fx + ft, ft, fh))
+            parts.append(Part("bar", P.placed(bar, (0, sy * fy, under - fh / 2))))
+        for sx in (-1, 1):
+            bar = P.box((ft, 2 * fy - ft, fh))
+            parts.append(Part("bar", P.placed(bar, (sx * fx, 0, under - fh / 2))))
+        px, py = fx + ft / 2 - lt / 2, fy + ft / 2 - lt / 2
+    else:
+        rx, ry = w / 2 - inset - ft / 2, d / 2 - inset - ft / 2
+        ring = _scaled(P.torus(rx, ft / 2), 1.0, ry / rx, fh / ft)
+        parts.append(Part("bar", P.placed(ring, (0, 0, under - fh / 2))))
+        px, py = rx / np.sqrt(2), ry / np.sqrt(2)
+    leg = _leg_piece(rng, style, under - fh, lt)
+    for sx in (-1, 1):
+        for sy in (-1, 1):
+            parts.append(Part("leg", P.placed(leg, (sx * px, sy * py, (under - fh) / 2))))
+    return parts
+
+
 def _picnic(rng: np.random.Generator) -> list[Part]:
     length, depth = uniform(rng, 1.5, 2.2), uniform(rng, 0.6, 0.8)
     height, t = uniform(rng, 0.72, 0.78), uniform(rng, 0.035, 0.05)
@@ -642,9 +691,11 @@ def _ping_pong(rng: np.random.Generator) -> list[Part]:
     height, t = uniform(rng, 0.74, 0.78), uniform(rng, 0.016, 0.03)
     under = height - t
     parts = [_top(rng, "rect", w, d, t, height, "tabletop_surface")]
-    nh, ny = uniform(rng, 0.14, 0.16), d / 2 + uniform(rng, 0.1, 0.16)
-    net = [P.placed(P.box((0.004, 2 * ny, nh)), (0, 0, height + nh / 2 + 0.005))]
-    net += [P.placed(P.cylinder(0.01, nh + 0.02, 10), (0, sy * ny, height + nh / 2 + 0.005))
+    nh, pr = uniform(rng, 0.14, 0.16), uniform(rng, 0.008, 0.014)
+    ny = d / 2 + pr - 0.002  # posts clamped to the table's sides
+    net = [P.placed(P.box((0.004, 2 * ny, nh)), (0, 0, height + nh / 2 + 0.004))]
+    post_h = nh + 0.04
+    net += [P.placed(P.cylinder(pr, post_h, 10), (0, sy * ny, height + nh + 0.01 - post_h / 2))
             for sy in (-1, 1)]  # fmt: skip
     parts.append(Part("ping_pong_net", P.union(net)))
     lt = uniform(rng, 0.04, 0.06)
@@ -681,16 +732,16 @@ def _pool(rng: np.random.Generator) -> list[Part]:
         return P.rounded_box(size, 0.15)
 
     for sy in (-1, 1):
-        parts.append(
-            Part("bar", P.placed(rail((w + 2 * rw, rw, rh)), (0, sy * (d / 2 + rw / 2), zr)))
-        )
+        center = (0, sy * (d / 2 + rw / 2 - 0.005), zr)
+        parts.append(Part("bar", P.placed(rail((w + 2 * rw, rw, rh)), center)))
     for sx in (-1, 1):
-        parts.append(Part("bar", P.placed(rail((rw, d, rh)), (sx * (w / 2 + rw / 2), 0, zr))))
+        center = (sx * (w / 2 + rw / 2 - 0.005), 0, zr)
+        parts.append(Part("bar", P.placed(rail((rw, d, rh)), center)))
     style = str(rng.choice(["square", "tapered_square", "turned", "tapered_round"]))
     lt = uniform(rng, 0.1, 0.18)
     leg_top = height - tb
     leg = _leg_piece(rng, style, leg_top, lt)
-    px, py = w / 2 + rw - lt / 2 - uniform(rng, 0.0, 0.06), d / 2 + rw - lt / 2
+    px, py = w / 2 + uniform(rng, -0.3, 0.3) * lt, d / 2 + uniform(rng, -0.3, 0.3) * lt
     xs = [-px, px] + ([0.0] if rng.random() < 0.4 else [])
     for x in xs:
         for sy in (-1, 1):
@@ -768,7 +819,10 @@ def generate(rng: np.random.Generator) -> ShapeObject:
         w, d = _size(rng, shape, "coffee")
         gt = uniform(rng, 0.008, 0.015)
         parts = [_top(rng, shape, w, d, gt, height, "glass")]
-        parts += _tube_frames(rng, shape, w, d, height - gt)
+        if rng.random() < 0.6:
+            parts += _tube_frames(rng, shape, w, d, height - gt)
+        else:
+            parts += _glass_legs(rng, shape, w, d, height - gt)
     elif base == "picnic":
         parts = _picnic(rng)
         variant = "picnic/rect"

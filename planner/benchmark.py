@@ -1,0 +1,242 @@
+"""The planning benchmark: planners side by side on the paper's 8 scenarios.
+
+A scenario is ``{unseen_instance,unseen_category}_{canonical,random}_{exact,nonexact}``:
+unseen instance = the test split of the training categories, unseen category = the test split
+of the held-out categories. Sample ``j`` of a scenario cycles through its categories (instance
+``seed + j // C``), so every planner sees the same samples. With a data directory, the single
+scenario ``data`` holds its files.
+
+Per-sample records go to ``samples.jsonl`` as they finish; a rerun with the same settings and
+output directory skips the records already there (resume). Results are deterministic for a
+given seed whatever the worker count: each job depends only on its own sample.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from tqdm import tqdm
+
+from gpat_env.categories import HELD_OUT_CATEGORIES, TRAIN_CATEGORIES
+from gpat_env.dataset import SampleSpec, dataset_specs, make_sample, sample_files
+from gpat_env.metrics import assembly_metrics, segmentation_accuracy
+from gpat_env.prepare import Scenario
+from gpat_env.sample import AssemblySample, load_sample
+from planner.plan import Plan
+from planner.registry import load_planner
+
+SCENARIOS: tuple[str, ...] = tuple(
+    f"{group}_{pose}_{parts}"
+    for group in ("unseen_instance", "unseen_category")
+    for pose in ("canonical", "random")
+    for parts in ("exact", "nonexact")
+)
+DATA_SCENARIO = "data"
+
+
+def parse_scenarios(text: str) -> tuple[str, ...]:
+    """'all' or a comma-separated list of scenario names."""
+    if text == "all":
+        return SCENARIOS
+    names = tuple(n.strip() for n in text.split(","))
+    for name in names:
+        if name not in SCENARIOS:
+            raise ValueError(
+                f"unknown scenario {name!r}; expected 'all' or some of {', '.join(SCENARIOS)}"
+            )
+    return names
+
+
+def scenario_specs(scenario: str, num: int, seed: int) -> list[SampleSpec]:
+    """The samples of a benchmark scenario."""
+    group, pose, parts = scenario.rsplit("_", 2)
+    categories = TRAIN_CATEGORIES if group == "unseen_instance" else HELD_OUT_CATEGORIES
+    return dataset_specs(
+        "test", categories, num, seed, Scenario(pose == "random", parts == "nonexact")
+    )
+
+
+@dataclass(frozen=True)
+class BenchmarkConfig:
+    planners: tuple[str, ...]
+    scenarios: tuple[str, ...] = SCENARIOS
+    num: int = 100
+    seed: int = 0
+    data_dir: str | None = None
+    planner_options: dict[str, dict[str, Any]] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class _Job:
+    scenario: str
+    index: int
+    source: SampleSpec | str  # a spec to generate, or a file to load
+    planners: tuple[str, ...]
+    planner_options: dict[str, dict[str, Any]]
+
+
+_PLANNERS: dict[tuple[str, str], Any] = {}
+
+
+def _planner(name: str, options: dict[str, Any]) -> Any:
+    key = (name, json.dumps(options, sort_keys=True))
+    if key not in _PLANNERS:
+        _PLANNERS[key] = load_planner(name, **options)
+    return _PLANNERS[key]
+
+
+def evaluate_plan(planner: Any, sample: AssemblySample) -> tuple[dict[str, Any], Plan]:
+    """Run one planner on one sample: the metrics of its plan and planning time, and the plan."""
+    kwargs = (
+        {"target_labels": sample.target_labels}
+        if getattr(planner, "needs_ground_truth", False)
+        else {}
+    )
+    start = time.perf_counter()
+    plan = planner.plan(sample.target_points, sample.part_points, **kwargs)
+    plan_ms = (time.perf_counter() - start) * 1000
+    metrics = assembly_metrics(sample.part_points, plan.poses, sample.gt_poses, sample.equiv,
+                               sample.target_points, plan.used)  # fmt: skip
+    seg = None
+    if plan.labels is not None:
+        seg = segmentation_accuracy(plan.labels, sample.target_labels, sample.equiv)
+    return {"cd": metrics["cd"], "pa": metrics["pa"], "success": metrics["success"],
+            "seg_acc": seg, "plan_ms": plan_ms, "num_parts": sample.num_parts}, plan  # fmt: skip
+
+
+def _run_job(job: _Job) -> list[dict[str, Any]]:
+    sample = (
+        make_sample(job.source) if isinstance(job.source, SampleSpec) else load_sample(job.source)
+    )
+    records = []
+    for name in job.planners:
+        planner = _planner(name, job.planner_options.get(name, {}))
+        record, _ = evaluate_plan(planner, sample)
+        record.update(
+            planner=name, scenario=job.scenario, index=job.index, category=sample.category
+        )
+        records.append(record)
+    return records
+
+
+def _jobs(config: BenchmarkConfig) -> list[_Job]:
+    jobs = []
+    if config.data_dir is not None:
+        for j, path in enumerate(sample_files(config.data_dir)):
+            jobs.append(_Job(DATA_SCENARIO, j, str(path), config.planners, config.planner_options))
+        return jobs
+    for scenario in config.scenarios:
+        for j, spec in enumerate(scenario_specs(scenario, config.num, config.seed)):
+            jobs.append(_Job(scenario, j, spec, config.planners, config.planner_options))
+    return jobs
+
+
+def aggregate(records: list[dict[str, Any]], planners: tuple[str, ...]) -> dict[str, Any]:
+    """The results document: per planner, per scenario, the means (and median time)."""
+    out: dict[str, Any] = {"planners": {}}
+    for name in planners:
+        scenarios: dict[str, Any] = {}
+        mine = [r for r in records if r["planner"] == name]
+        for scenario in dict.fromkeys(r["scenario"] for r in mine):
+            rows = [r for r in mine if r["scenario"] == scenario]
+            segs = [r["seg_acc"] for r in rows if r["seg_acc"] is not None]
+            scenarios[scenario] = {
+                "cd": float(np.mean([r["cd"] for r in rows])),
+                "pa": float(np.mean([r["pa"] for r in rows])),
+                "sr": float(np.mean([r["success"] for r in rows])),
+                "seg_acc": float(np.mean(segs)) if segs else None,
+                "plan_ms_median": float(np.median([r["plan_ms"] for r in rows])),
+                "n": len(rows),
+            }
+        out["planners"][name] = {"scenarios": scenarios}
+    return out
+
+
+def _short(scenario: str) -> str:
+    if scenario == DATA_SCENARIO:
+        return "data"
+    group, pose, parts = scenario.rsplit("_", 2)
+    return f"{'UI' if group == 'unseen_instance' else 'UC'} {pose[:3]} {parts}"
+
+
+def format_table(results: dict[str, Any]) -> str:
+    """Markdown: the paper's layout (CD x 1000 / PA % / SR %), then seg. accuracy and time."""
+    planners = results["planners"]
+    scenarios = list(dict.fromkeys(s for p in planners.values() for s in p["scenarios"]))
+    head = "| planner | " + " | ".join(_short(s) for s in scenarios) + " |"
+    rule = "|---|" + "---|" * len(scenarios)
+    lines = ["CD x1000 / PA % / SR %", "", head, rule]
+    for name, block in planners.items():
+        cells = []
+        for s in scenarios:
+            r = block["scenarios"].get(s)
+            cells.append(
+                "-"
+                if r is None
+                else f"{r['cd'] * 1000:.1f} / {r['pa'] * 100:.1f} / {r['sr'] * 100:.1f}"
+            )
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    lines += ["", "segmentation accuracy % / median planning ms", "", head, rule]
+    for name, block in planners.items():
+        cells = []
+        for s in scenarios:
+            r = block["scenarios"].get(s)
+            if r is None:
+                cells.append("-")
+                continue
+            seg = "-" if r["seg_acc"] is None else f"{r['seg_acc'] * 100:.1f}"
+            cells.append(f"{seg} / {r['plan_ms_median']:.0f}")
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def run_benchmark(
+    config: BenchmarkConfig, out_dir: str | Path, workers: int = 1, progress: bool = True
+) -> dict[str, Any]:
+    """Evaluate, write ``results.json``, ``results.md`` and ``samples.jsonl``; return results."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    settings = json.dumps(asdict(config), sort_keys=True)
+    settings_file, records_file = out / "settings.json", out / "samples.jsonl"
+    done: dict[tuple[str, str, int], dict[str, Any]] = {}
+    if settings_file.exists() and settings_file.read_text() == settings and records_file.exists():
+        for line in records_file.read_text().splitlines():
+            if line.strip():
+                r = json.loads(line)
+                done[(r["planner"], r["scenario"], r["index"])] = r
+    else:
+        records_file.write_text("")
+        settings_file.write_text(settings)
+    jobs = [j for j in _jobs(config)
+            if any((p, j.scenario, j.index) not in done for p in j.planners)]  # fmt: skip
+    with records_file.open("a") as sink, tqdm(total=len(jobs), desc="bench", unit="sample",
+                                               disable=not progress) as bar:  # fmt: skip
+
+        def keep(records: list[dict[str, Any]]) -> None:
+            for r in records:
+                done[(r["planner"], r["scenario"], r["index"])] = r
+                sink.write(json.dumps(r) + "\n")
+            sink.flush()
+            bar.update()
+
+        if workers > 1:
+            with ProcessPoolExecutor(workers) as pool:
+                for records in pool.map(_run_job, jobs):
+                    keep(records)
+        else:
+            for job in jobs:
+                keep(_run_job(job))
+    rank = {name: k for k, name in enumerate((*SCENARIOS, DATA_SCENARIO))}
+    ordered = sorted(done.values(), key=lambda r: (rank[r["scenario"]], r["index"], r["planner"]))
+    ordered = [r for r in ordered if r["planner"] in config.planners]
+    results = aggregate(ordered, config.planners)
+    results["config"] = json.loads(settings)
+    (out / "results.json").write_text(json.dumps(results, indent=1))
+    (out / "results.md").write_text(format_table(results) + "\n")
+    return results

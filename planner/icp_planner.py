@@ -1,0 +1,85 @@
+"""ICP: the paper's Go-ICP baseline in spirit, greedy multi-start ICP of each part.
+
+Parts are placed one after another, largest first. Each part is registered by trimmed
+point-to-point ICP to the target points not yet explained, from every combination of
+``rotations`` initial orientations (the 24 rotations of the cube, or a subset) and
+``starts`` initial positions (farthest-point spread over the unexplained points). The pose
+with the lowest trimmed error wins; target points within ``explained_radius`` of the posed
+part are then marked explained.
+"""
+
+from __future__ import annotations
+
+import itertools
+import time
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from gpat_env.geometry import apply_pose, farthest_point_sample, make_pose
+from planner.icp import icp
+from planner.plan import Plan, check_inputs
+
+
+def cube_rotations() -> np.ndarray:
+    """The 24 proper rotations mapping the coordinate axes onto themselves, identity first."""
+    rotations = []
+    for perm in itertools.permutations(range(3)):
+        for signs in itertools.product((1, -1), repeat=3):
+            matrix = np.zeros((3, 3))
+            matrix[list(range(3)), list(perm)] = signs
+            if np.linalg.det(matrix) > 0:
+                rotations.append(matrix)
+    return np.array(rotations)
+
+
+class ICPPlanner:
+    name = "icp"
+    needs_ground_truth = False
+
+    def __init__(
+        self,
+        rotations: int = 24,
+        starts: int = 4,
+        iterations: int = 10,
+        trim: float = 0.8,
+        part_samples: int = 128,
+        explained_radius: float = 0.03,
+    ) -> None:
+        if not 1 <= rotations <= 24:
+            raise ValueError(f"rotations must be in 1..24, got {rotations}")
+        self.rotations = cube_rotations()[:rotations]
+        self.starts, self.iterations, self.trim = starts, iterations, trim
+        self.part_samples, self.explained_radius = part_samples, explained_radius
+
+    def plan(self, target_points: np.ndarray, part_points: np.ndarray) -> Plan:
+        start = time.perf_counter()
+        target, parts = check_inputs(target_points, part_points)
+        n = len(parts)
+        poses = np.tile(make_pose(np.eye(3), target.mean(axis=0)), (n, 1, 1))
+        labels = np.full(len(target), -1, dtype=np.int64)
+        sizes = [np.ptp(p, axis=0).max() for p in parts]
+        for k in np.argsort(sizes)[::-1]:
+            free = np.flatnonzero(labels < 0)
+            if len(free) < 3:
+                break
+            remaining = target[free]
+            tree = cKDTree(remaining)
+            raw = parts[k][np.linspace(0, len(parts[k]) - 1, self.part_samples).astype(int)]
+            mean = raw.mean(axis=0)
+            seeds = remaining[farthest_point_sample(remaining, min(self.starts, len(remaining)))]
+            best_error, best_pose = np.inf, poses[k]
+            for rotation, seed in itertools.product(self.rotations, seeds):
+                pose, error = icp(
+                    raw - mean, tree, make_pose(rotation, seed), self.iterations, self.trim
+                )
+                if error < best_error:
+                    best_error, best_pose = error, pose
+            poses[k] = best_pose @ make_pose(np.eye(3), -mean)  # found for the centred part
+            near = (
+                cKDTree(apply_pose(poses[k], parts[k])).query(remaining)[0] < self.explained_radius
+            )
+            labels[free[near]] = k
+        used = np.ones(n, dtype=bool)
+        ms = (time.perf_counter() - start) * 1000
+        return Plan(poses, used, labels, {"plan_ms": ms})

@@ -1,0 +1,38 @@
+"""The oracle: ground-truth segmentation, then the box pose estimator.
+
+It measures the ceiling of pose estimation: whatever it gets wrong, no segmentation model can
+get right with the same estimator. It is the only planner that sees ground truth, and it says
+so: ``needs_ground_truth = True`` and ``plan`` requires ``target_labels``.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from planner.plan import Plan, check_inputs
+from planner.pose_estimation import PoseEstimatorConfig, estimate_poses
+
+
+class OraclePlanner:
+    name = "oracle"
+    needs_ground_truth = True
+
+    def __init__(self, icp_iterations: int = 0) -> None:
+        self.config = PoseEstimatorConfig(icp_iterations=icp_iterations)
+
+    def plan(
+        self, target_points: np.ndarray, part_points: np.ndarray, *, target_labels: np.ndarray
+    ) -> Plan:
+        start = time.perf_counter()
+        target, parts = check_inputs(target_points, part_points)
+        labels = np.asarray(target_labels)
+        if labels.shape != (len(target),) or not np.issubdtype(labels.dtype, np.integer):
+            raise ValueError(
+                f"target_labels must be integers of shape ({len(target)},), got "
+                f"{labels.dtype} {labels.shape}"
+            )
+        poses, used = estimate_poses(target, labels, parts, self.config)
+        ms = (time.perf_counter() - start) * 1000
+        return Plan(poses, used, labels.astype(np.int64), {"plan_ms": ms})

@@ -1,0 +1,49 @@
+"""End-to-end runs of the ``gpat`` commands."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from gpat_env.cli import main
+from gpat_env.sample import load_sample
+
+
+def test_import_is_light():
+    code = "import sys, gpat_env; assert not {'torch', 'mujoco', 'matplotlib'} & set(sys.modules)"
+    subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_dataset_generate_and_show(tmp_path, capsys):
+    out = tmp_path / "data"
+    assert main(["dataset", "generate", "--split", "val", "--categories", "chair", "--num", "2",
+                 "--random-pose", "--out", str(out)]) == 0  # fmt: skip
+    index = json.loads((out / "index.json").read_text())
+    assert len(index["samples"]) == 2
+    sample = load_sample(out / index["samples"][0]["file"])
+    assert sample.random_pose and sample.target_points.shape == (5000, 3)
+    png = tmp_path / "s.png"
+    assert main(["dataset", "show", str(out / index["samples"][0]["file"]), "--out", str(png)]) == 0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_demo_prints_oracle_metrics(tmp_path, capsys):
+    assert main(["demo", "--num", "2", "--categories", "chair", "--out", str(tmp_path)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    rows = [line.split() for line in lines[1:3]]
+    assert all(float(r[3]) == 100.0 for r in rows)  # PA of the oracle poses
+    assert len(list(tmp_path.glob("*.png"))) == 2
+
+
+def test_bad_arguments_give_clear_errors(tmp_path, capsys):
+    assert main(["dataset", "generate", "--categories", "sofa", "--out", str(tmp_path)]) == 2
+    assert "unknown category 'sofa'" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["dataset", "frobnicate"])
+
+
+def test_console_script_runs():
+    result = subprocess.run(["gpat", "--help"], capture_output=True, text=True, check=True)
+    assert "dataset" in result.stdout and np.char.find(result.stdout, "demo") >= 0

@@ -1,0 +1,50 @@
+import json
+
+import numpy as np
+import pytest
+
+from gpat_env.categories import SPLITS, parse_categories, seed_split, split_seed
+from gpat_env.dataset import SampleSpec, dataset_specs, generate_dataset, make_sample, sample_files
+from gpat_env.prepare import Scenario
+from gpat_env.sample import load_sample
+
+
+def test_splits_are_disjoint_by_construction():
+    seeds = {split: {split_seed(split, i) for i in range(1000)} for split in SPLITS}
+    assert not seeds["train"] & seeds["val"] and not seeds["train"] & seeds["test"]
+    assert not seeds["val"] & seeds["test"]
+    assert all(seed_split(split_seed(s, 7)) == s for s in SPLITS)
+
+
+def test_same_spec_same_sample(small_config):
+    spec = SampleSpec("chair", "val", 3, Scenario(random_pose=True, non_exact=True), small_config)
+    a, b = make_sample(spec), make_sample(spec)
+    np.testing.assert_array_equal(a.target_points, b.target_points)
+    np.testing.assert_array_equal(a.gt_poses, b.gt_poses)
+
+
+def test_unknown_names_list_the_valid_ones():
+    with pytest.raises(ValueError, match="chair, lamp, faucet"):
+        parse_categories("chair,sofa")
+    with pytest.raises(ValueError, match="train, val, test"):
+        make_sample(SampleSpec("chair", "dev", 0))
+    with pytest.raises(ValueError, match="canonical_exact"):
+        Scenario.from_name("upside_down")
+    assert parse_categories("train") == ("chair", "lamp", "faucet")
+
+
+def test_generate_writes_index_and_resumes(tmp_path, small_config):
+    specs = dataset_specs("test", ("chair",), 3, seed=0, config=small_config)
+    index = generate_dataset(specs, tmp_path, progress=False)
+    entries = json.loads(index.read_text())["samples"]
+    assert [e["instance"] for e in entries] == [0, 1, 2]
+    files = sample_files(tmp_path)
+    assert len(files) == 3
+    first = load_sample(files[0])
+    # a corrupt file is regenerated, complete files are kept
+    files[1].write_bytes(b"not a zip")
+    stamp = files[0].stat().st_mtime_ns
+    generate_dataset(specs, tmp_path, progress=False)
+    assert files[0].stat().st_mtime_ns == stamp
+    load_sample(files[1])
+    np.testing.assert_array_equal(load_sample(files[0]).target_points, first.target_points)
