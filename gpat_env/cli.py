@@ -103,25 +103,30 @@ def _add_demo(commands: argparse._SubParsersAction) -> None:
 
 def _demo(args: argparse.Namespace) -> int:
     from gpat_env.dataset import SampleSpec, make_sample
-    from gpat_env.metrics import assembly_metrics
     from gpat_env.prepare import Scenario
-    from gpat_env.viz import draw_sample
+    from gpat_env.viz import draw_plan, draw_sample
+    from planner.benchmark import evaluate_plan
+    from planner.registry import load_planner
 
     categories = parse_categories(args.categories)
+    oracle = load_planner("oracle")
     args.out.mkdir(parents=True, exist_ok=True)
-    print(f"{'sample':<34} {'parts':>5} {'CD x1000':>9} {'PA %':>6} {'SR':>3}")
+    print(
+        f"{'sample (oracle plan)':<34} {'parts':>5} {'CD x1000':>9} {'PA %':>6} {'SR':>3} {'ms':>5}"
+    )
     for j in range(args.num):
         spec = SampleSpec(categories[j % len(categories)], "test", args.seed + j // len(categories),
                           Scenario(random_pose=j % 2 == 1))  # fmt: skip
         sample = make_sample(spec)
-        metrics = assembly_metrics(
-            sample.part_points, sample.gt_poses, sample.gt_poses, sample.equiv, sample.target_points
-        )
+        scores, plan = evaluate_plan(oracle, sample)
         name = f"{spec.category}_{spec.instance}_{spec.scenario.name}"
         sample.save(args.out / f"{name}.npz")
         draw_sample(sample, args.out / f"{name}.png")
-        print(f"{name:<34} {sample.num_parts:>5} {metrics['cd'] * 1000:>9.2f} "
-              f"{metrics['pa'] * 100:>6.1f} {int(metrics['success']):>3}")  # fmt: skip
+        draw_plan(
+            sample, plan.poses, plan.labels, args.out / f"{name}_oracle.png", f"oracle: {name}"
+        )
+        print(f"{name:<34} {sample.num_parts:>5} {scores['cd'] * 1000:>9.2f} "
+              f"{scores['pa'] * 100:>6.1f} {int(scores['success']):>3} {scores['plan_ms']:>5.0f}")  # fmt: skip
     print(f"pictures and sample files in {args.out}/")
     return 0
 

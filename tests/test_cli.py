@@ -33,8 +33,8 @@ def test_demo_prints_oracle_metrics(tmp_path, capsys):
     assert main(["demo", "--num", "2", "--categories", "chair", "--out", str(tmp_path)]) == 0
     lines = capsys.readouterr().out.splitlines()
     rows = [line.split() for line in lines[1:3]]
-    assert all(float(r[3]) == 100.0 for r in rows)  # PA of the oracle poses
-    assert len(list(tmp_path.glob("*.png"))) == 2
+    assert all(float(r[3]) == 100.0 for r in rows)  # PA of the oracle plan on exact chairs
+    assert len(list(tmp_path.glob("*.png"))) == 4  # each sample, and its oracle plan
 
 
 def test_bad_arguments_give_clear_errors(tmp_path, capsys):

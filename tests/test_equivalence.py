@@ -6,7 +6,13 @@ from gpat_env.equivalence import equivalence_classes, renumber
 def test_same_label_and_size_within_ten_percent():
     labels = ["leg", "leg", "leg", "seat", "leg"]
     extents = np.array(
-        [[0.4, 0.03, 0.03], [0.03, 0.4, 0.03], [0.42, 0.03, 0.031], [0.4, 0.03, 0.03], [0.5, 0.03, 0.03]]
+        [
+            [0.4, 0.03, 0.03],
+            [0.03, 0.4, 0.03],
+            [0.42, 0.03, 0.031],
+            [0.4, 0.03, 0.03],
+            [0.5, 0.03, 0.03],
+        ]
     )
     # legs 0-2 agree within 10 % (axis order does not matter); the seat has another label;
     # the last leg is 25 % longer

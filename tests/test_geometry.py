@@ -32,7 +32,9 @@ def _asymmetric_mesh() -> Mesh:
 def test_pose_inverse_round_trip(rng):
     pose = make_pose(random_rotation(rng), rng.normal(size=3))
     points = rng.normal(size=(20, 3))
-    np.testing.assert_allclose(apply_pose(invert_pose(pose), apply_pose(pose, points)), points, atol=1e-12)
+    np.testing.assert_allclose(
+        apply_pose(invert_pose(pose), apply_pose(pose, points)), points, atol=1e-12
+    )
 
 
 def test_random_rotation_is_proper(rng):

@@ -81,7 +81,13 @@ def test_unused_parts_are_misplaced():
 )
 def test_bad_input_names_the_argument(kwargs, name):
     parts, gt, equiv, target = _two_legs()
-    args = {"part_points": parts, "pred_poses": gt, "gt_poses": gt, "equiv": equiv, "target_points": target}
+    args = {
+        "part_points": parts,
+        "pred_poses": gt,
+        "gt_poses": gt,
+        "equiv": equiv,
+        "target_points": target,
+    }
     args.update(kwargs)
     with pytest.raises(ValueError, match=name):
         assembly_metrics(**args)
@@ -94,7 +100,11 @@ def test_segmentation_accuracy_up_to_equivalence():
     equiv = np.array([0, 0, 1])
     assert segmentation_accuracy(gt, gt, equiv) == 1.0
     assert segmentation_accuracy(np.array([1, 1, 0, 0, 2, 2, 0]), gt, equiv) == 1.0  # legs swapped
-    assert segmentation_accuracy(np.array([1, 1, 0, 0, 2, 2, 0]), gt, np.array([0, 1, 2])) == pytest.approx(2 / 6)
-    assert segmentation_accuracy(np.array([0, 0, 1, 1, -1, 2, 0]), gt, equiv) == pytest.approx(5 / 6)
+    assert segmentation_accuracy(
+        np.array([1, 1, 0, 0, 2, 2, 0]), gt, np.array([0, 1, 2])
+    ) == pytest.approx(2 / 6)
+    assert segmentation_accuracy(np.array([0, 0, 1, 1, -1, 2, 0]), gt, equiv) == pytest.approx(
+        5 / 6
+    )
     with pytest.raises(ValueError, match="pred_labels"):
         segmentation_accuracy(np.array([0, 0, 1, 1, 5, 2, 0]), gt, equiv)

@@ -41,7 +41,9 @@ def test_ground_truth_poses_rebuild_the_target(chair_sample):
     rng = np.random.default_rng(0)
     for k, piece in enumerate(chair_sample.meshes):
         mesh = Mesh(piece.mesh.vertices.astype(float), piece.mesh.faces)
-        dense, _ = sample_surface(mesh.transformed(chair_sample.gt_poses[k].astype(float)), 20000, rng)
+        dense, _ = sample_surface(
+            mesh.transformed(chair_sample.gt_poses[k].astype(float)), 20000, rng
+        )
         mine = chair_sample.target_points[chair_sample.target_labels == k].astype(float)
         assert np.percentile(cKDTree(dense).query(mine)[0], 99) < 0.02
 
@@ -91,7 +93,9 @@ def test_far_primitive_assemblies_are_rejected(small_config):
                 center[(axis + 1) % 3], center[(axis + 2) % 3], size[axis] = a, b, 1.0
                 edges.append(P.placed(P.box(size), center))
     frame = Part("frame", P.union(edges))
-    obj = ShapeObject("chair", "wire", (frame, Part("leg", P.placed(P.box((0.1, 0.1, 0.5)), (0, 0, -0.8)))))
+    obj = ShapeObject(
+        "chair", "wire", (frame, Part("leg", P.placed(P.box((0.1, 0.1, 0.5)), (0, 0, -0.8))))
+    )
     with pytest.raises(RejectedSample, match="chamfer"):
         prepare_sample(obj, Scenario(non_exact=True), np.random.default_rng(0), small_config)
     prepare_sample(obj, Scenario(), np.random.default_rng(0), small_config)  # exact is fine

@@ -10,7 +10,12 @@ def _arrays_equal(a: AssemblySample, b: AssemblySample) -> None:
         assert got.dtype == want.dtype
         np.testing.assert_array_equal(got, want)
     assert a.part_labels == b.part_labels and a.category == b.category
-    assert (a.variant, a.scale, a.random_pose, a.non_exact) == (b.variant, b.scale, b.random_pose, b.non_exact)
+    assert (a.variant, a.scale, a.random_pose, a.non_exact) == (
+        b.variant,
+        b.scale,
+        b.random_pose,
+        b.non_exact,
+    )
 
 
 def test_round_trip_is_exact(chair_sample, tmp_path):
@@ -43,7 +48,9 @@ def test_missing_key_names_file_and_key(chair_sample, tmp_path):
 
 def test_wrong_dtype_and_shape_are_named(chair_sample, tmp_path):
     path = chair_sample.save(tmp_path / "s.npz")
-    bad = _rewrite(path, tmp_path / "dtype.npz", target_points=chair_sample.target_points.astype(np.float64))
+    bad = _rewrite(
+        path, tmp_path / "dtype.npz", target_points=chair_sample.target_points.astype(np.float64)
+    )
     with pytest.raises(SampleFormatError, match="target_points.*float32"):
         load_sample(bad)
     bad = _rewrite(path, tmp_path / "shape.npz", equiv=chair_sample.equiv[:-1])

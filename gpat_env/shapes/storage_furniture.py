@@ -30,6 +30,7 @@ _ALONG_Y = rotation_about("x", np.pi / 2)
 _UPRIGHT = rotation_about("y", np.pi / 2)  # a horizontal handle turned vertical
 
 Cell = list  # [kind, weight, inner shelves]
+_Spot = tuple[str, float, float, float, float, float]  # role, x, opening side, z, width, height
 
 
 def _at(
@@ -79,7 +80,9 @@ def _handle(rng: np.random.Generator, style: str, length: float) -> P.Piece:
         return P.union([P.placed(grip, (0, -standoff - bar_w / 2, 0)), *posts])
     rosette_r, rosette_t = uniform(rng, 0.01, 0.018), uniform(rng, 0.005, 0.01)
     ring_r, wire = uniform(rng, 0.015, 0.03), uniform(rng, 0.0025, 0.004)
-    rosette = P.placed(P.cylinder(rosette_r, rosette_t, 16), (0, 0.001 - rosette_t / 2, 0), _ALONG_Y)
+    rosette = P.placed(
+        P.cylinder(rosette_r, rosette_t, 16), (0, 0.001 - rosette_t / 2, 0), _ALONG_Y
+    )
     ring = P.placed(
         P.torus(ring_r, wire), (0, 0.001 - rosette_t - wire, 0.5 * rosette_r - ring_r), _TO_MINUS_Y
     )
@@ -265,34 +268,6 @@ def _layout(rng: np.random.Generator, kind: str, w: float, h: float) -> list[lis
     return columns
 
 
-class _Fronts:
-    """Door and drawer fronts of one object: one style, pieces cached by size."""
-
-    def __init__(self, rng: np.random.Generator, thick: float) -> None:
-        self.thick = thick
-        self.style = int(rng.integers(3))
-        self.bevel = uniform(rng, 0.2, 0.4) * thick
-        self.margin = uniform(rng, 0.06, 0.1)
-        self.relief = uniform(rng, 0.004, 0.008)
-        self.cache: dict[tuple[float, float, bool], P.Piece] = {}
-
-    def piece(self, width: float, height: float, door: bool) -> P.Piece:
-        key = (round(width, 9), round(height, 9), door)
-        if key not in self.cache:
-            size = (width, self.thick, height)
-            if self.style == 0:
-                piece = P.box(size)
-            elif self.style == 1 or not door or min(width, height) < 3 * self.margin:
-                piece = P.bevelled_box(size, self.bevel)
-            else:  # a raised centre panel
-                m, relief = self.margin, self.relief
-                panel = P.bevelled_box((width - 2 * m, relief + 0.001, height - 2 * m), relief)
-                y = -self.thick / 2 - relief / 2 + 0.0005
-                piece = P.union([P.box(size), P.placed(panel, (0, y, 0))])
-            self.cache[key] = piece
-        return self.cache[key]
-
-
 def _assemble(
     rng: np.random.Generator,
     w: float,
@@ -334,10 +309,8 @@ def _assemble(
     for x in x_in[1:-1]:
         parts.append(_at("vertical_divider_panel", divider, (x - t / 2, yc, (z_in + z_out) / 2)))
     x_front = np.concatenate([[-w / 2], x_in[1:-1] - t / 2, [w / 2]])
-    fronts = _Fronts(rng, uniform(rng, 0.016, 0.024))
-    ft, y_front = fronts.thick, -d / 2 - fronts.thick / 2
     shelf_back = uniform(rng, 0.0, 0.03)
-    handles: list[tuple[str, float, float, float, float, float]] = []  # role, x, side, z, w, h
+    handles: list[_Spot] = []
     for col, cells in enumerate(columns):
         xa, xb = x_in[col], x_in[col] + widths[col]
         fa, fb = x_front[col], x_front[col + 1]
@@ -364,9 +337,7 @@ def _assemble(
                 door = name.startswith("door")
                 for leaf, (a, b) in enumerate(pairwise(edges)):
                     fw, fh = b - a - GAP, front_top - front_z - GAP
-                    label = "cabinet_door_surface" if door else "drawer_front"
                     cx, cz = (a + b) / 2, (front_z + front_top) / 2
-                    parts.append(_at(label, fronts.piece(fw, fh, door), (cx, y_front, cz)))
                     if pair:  # hinged on the outer sides, opening in the middle
                         opening = 1.0 if leaf == 0 else -1.0
                     else:
@@ -376,19 +347,21 @@ def _assemble(
                     handles.append(("door" if door else "drawer", cx, opening, cz, fw, fh))
             z = top + (t if sep else 0.0)
             front_z = front_top
-    return parts + _handles(rng, handles, -d / 2 - ft)
+    return parts + _fronts(rng, handles, -d / 2)
 
 
-def _handles(
-    rng: np.random.Generator, spots: list[tuple[str, float, float, float, float, float]], y: float
-) -> list[Part]:
-    """One handle model per role (door, drawer), placed on every front whose face is at ``y``.
+def _fronts(rng: np.random.Generator, spots: list[_Spot], y: float) -> list[Part]:
+    """Door and drawer fronts whose backs are at ``y``, with one handle model per role.
 
-    Drawer handles are centred; door handles sit by the opening edge, near 1 m high.
+    Drawer handles are centred; door handles sit by the opening edge, near 1 m high. Fronts are
+    flat, bevelled, or (doors) frames with a raised centre panel clearing the handles.
     """
-    style = str(rng.choice(HANDLES, p=[0.3, 0.35, 0.2, 0.15]))
+    thick, style = uniform(rng, 0.016, 0.024), int(rng.integers(3))
+    bevel, relief = uniform(rng, 0.2, 0.4) * thick, uniform(rng, 0.004, 0.008)
+    knobs = str(rng.choice(HANDLES, p=[0.3, 0.35, 0.2, 0.15]))
     edge = uniform(rng, 0.03, 0.05)
-    parts = []
+    margin = uniform(rng, 0.06, 0.1)
+    handles: dict[str, P.Piece] = {}
     for role in ("drawer", "door"):
         mine = [s for s in spots if s[0] == role]
         if not mine:
@@ -397,17 +370,35 @@ def _handles(
             length = min(uniform(rng, 0.08, 0.22), 0.6 * min(s[4] for s in mine))
         else:
             length = min(uniform(rng, 0.1, 0.45), 0.5 * min(s[5] for s in mine))
-        turn = role == "door" and style in ("bar", "box")
-        rot = _UPRIGHT if turn else None
-        piece = P.placed(_handle(rng, style, length), (0.0, 0.0, 0.0), rot)
-        lo, hi = piece.mesh.vertices.min(0), piece.mesh.vertices.max(0)
+        rot = _UPRIGHT if role == "door" and knobs in ("bar", "box") else None
+        handles[role] = P.placed(_handle(rng, knobs, length), (0.0, 0.0, 0.0), rot)
+    if "door" in handles:
+        verts = handles["door"].mesh.vertices
+        margin = max(margin, edge + verts[:, 0].max() - verts[:, 0].min() + 0.01)
+    cache: dict[tuple[float, float, str], P.Piece] = {}
+    parts = []
+    for role, x, opening, z, fw, fh in spots:
+        key = (round(fw, 9), round(fh, 9), role)
+        if key not in cache:
+            size = (fw, thick, fh)
+            if style == 0:
+                cache[key] = P.box(size)
+            elif style == 1 or role == "drawer" or min(fw, fh) < 3 * margin:
+                cache[key] = P.bevelled_box(size, bevel)
+            else:  # a frame-and-panel door
+                panel = P.bevelled_box((fw - 2 * margin, relief + 0.001, fh - 2 * margin), relief)
+                offset = (0, -thick / 2 - relief / 2 + 0.0005, 0)
+                cache[key] = P.union([P.box(size), P.placed(panel, offset)])
+        label = "cabinet_door_surface" if role == "door" else "drawer_front"
+        parts.append(_at(label, cache[key], (x, y - thick / 2, z)))
+        handle = handles[role]
+        lo, hi = handle.mesh.vertices.min(0), handle.mesh.vertices.max(0)
         half_x, half_z = (hi[0] - lo[0]) / 2, (hi[2] - lo[2]) / 2
-        for _, x, opening, z, fw, fh in mine:
-            if role == "door":
-                x += opening * (fw / 2 - edge - half_x)
-                low, high = z - fh / 2 + edge + half_z, z + fh / 2 - edge - half_z
-                z = float(np.clip(1.0, low, high)) if high > low else z
-            parts.append(_at("handle", piece, (x, y, z)))
+        if role == "door":
+            x += opening * (fw / 2 - edge - half_x)
+            low, high = z - fh / 2 + edge + half_z, z + fh / 2 - edge - half_z
+            z = float(np.clip(1.0, low, high)) if high > low else z
+        parts.append(_at("handle", handle, (x, y - thick, z)))
     return parts
 
 

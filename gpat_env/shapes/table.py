@@ -92,7 +92,9 @@ def _round_corners(path: np.ndarray, radius: float, steps: int = 5) -> np.ndarra
     return np.array(out)
 
 
-def _rounded_rect(w: float, d: float, t: float, radius: float, top: float, bottom: float) -> P.Piece:
+def _rounded_rect(
+    w: float, d: float, t: float, radius: float, top: float, bottom: float
+) -> P.Piece:
     """A flat slab with corners rounded in plan and chamfered top / bottom edges."""
     radius = min(radius, 0.49 * min(w, d))
     top, bottom = min(top, 0.9 * radius, 0.45 * t), min(bottom, 0.9 * radius, 0.45 * t)
@@ -116,7 +118,9 @@ def _slab(rng: np.random.Generator, shape: str, w: float, d: float, t: float) ->
             return P.box((w, d, t))
         if style == 1:
             corner = uniform(rng, 0.02, 0.3) * min(w, d)
-            return _rounded_rect(w, d, t, corner, uniform(rng, 0.0, 0.5) * t, 0.2 * t * rng.random())
+            return _rounded_rect(
+                w, d, t, corner, uniform(rng, 0.0, 0.5) * t, 0.2 * t * rng.random()
+            )
         return P.bevelled_box((w, d, t), uniform(rng, 0.2, 0.45) * t)
     if rng.random() < 0.5:
         disc = P.cylinder(0.5, t, 48)
@@ -564,7 +568,7 @@ def _desk(
     fixed = 3 * len(sides) + (2 if style == "pedestal" else 0) + 1  # panels, other side, back
     count = int(min(rng.integers(2, 5), (budget - fixed) // (2 * len(sides))))
     plinth = uniform(rng, 0.0, 0.08)
-    fw = cw - 0.004
+    fw = cw + 0.9 * pt  # overlay fronts, half over each panel edge
     front, handle = front_maker(fw), _handle(rng, fw)
     inner = []
     for sx in sides:

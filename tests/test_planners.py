@@ -1,0 +1,124 @@
+import json
+
+import numpy as np
+import pytest
+
+from gpat_env.dataset import SampleSpec, make_sample
+from gpat_env.metrics import assembly_metrics
+from gpat_env.prepare import SampleConfig, Scenario
+from planner import Plan, available_planners, load_planner
+from planner.benchmark import SCENARIOS, BenchmarkConfig, run_benchmark
+
+FAST = {"opt": {"max_evals": 60}, "icp": {"rotations": 2, "starts": 1, "iterations": 3}}
+
+
+def _plan(name, sample):
+    planner = load_planner(name, **FAST.get(name, {}))
+    kwargs = {"target_labels": sample.target_labels} if planner.needs_ground_truth else {}
+    return planner.plan(sample.target_points, sample.part_points, **kwargs)
+
+
+@pytest.mark.parametrize("name", ["oracle", "opt", "icp"])
+def test_each_planner_runs_end_to_end(name, chair_sample):
+    plan = _plan(name, chair_sample)
+    n = chair_sample.num_parts
+    assert isinstance(plan, Plan) and plan.poses.shape == (n, 4, 4) and plan.used.shape == (n,)
+    np.testing.assert_allclose(plan.poses[:, 3], np.tile([0, 0, 0, 1.0], (n, 1)))
+    for pose in plan.poses:
+        np.testing.assert_allclose(pose[:3, :3] @ pose[:3, :3].T, np.eye(3), atol=1e-6)
+    if plan.labels is not None:
+        assert plan.labels.shape == (len(chair_sample.target_points),)
+    m = assembly_metrics(chair_sample.part_points, plan.poses, chair_sample.gt_poses, chair_sample.equiv,
+                         chair_sample.target_points, plan.used)  # fmt: skip
+    assert 0.0 <= m["pa"] <= 1.0
+
+
+@pytest.mark.parametrize("category", ["chair", "lamp", "faucet"])
+@pytest.mark.parametrize("random_pose", [False, True])
+def test_oracle_is_perfect_on_exact_parts(category, random_pose):
+    # the paper's 5000 target points, so that small parts (bulbs) get enough points
+    config = SampleConfig(target_points=5000, part_points=200, dense_factor=4, part_dense=600)
+    for instance in range(2):
+        sample = make_sample(SampleSpec(category, "test", instance, Scenario(random_pose), config))
+        plan = _plan("oracle", sample)
+        m = assembly_metrics(sample.part_points, plan.poses, sample.gt_poses, sample.equiv,
+                             sample.target_points, plan.used)  # fmt: skip
+        assert m["pa"] == 1.0, (category, instance, m["part_cd"])
+
+
+def test_any_number_of_parts_from_one_to_twenty(rng):
+    part = rng.normal(size=(64, 3)) * [1.0, 0.5, 0.2]
+    for n in (1, 20):
+        parts = np.stack([part] * n)
+        target = np.concatenate(parts + rng.normal(size=(n, 1, 3)))
+        plan = load_planner("oracle").plan(target, parts, target_labels=np.repeat(np.arange(n), 64))
+        assert plan.poses.shape == (n, 4, 4) and plan.used.all()
+
+
+@pytest.mark.parametrize(
+    ("target", "parts", "message"),
+    [
+        (np.full((50, 3), np.nan), None, "target_points contains NaN"),
+        (None, "nan_part", r"part_points of parts \[1\]"),
+        (np.zeros((50, 3)), None, "identical"),
+        (np.outer(np.linspace(0, 1, 50), [1, 2, 3]), None, "collinear"),
+        (None, "empty", "1 to 20"),
+        (None, "too_many", "1 to 20"),
+        (np.zeros((50, 2)), None, r"\(M, 3\)"),
+    ],
+)
+def test_bad_inputs_raise_clear_errors(target, parts, message, rng):
+    good_target = rng.normal(size=(50, 3))
+    good_parts = rng.normal(size=(2, 30, 3))
+    if parts == "nan_part":
+        good_parts[1, 3, 0] = np.nan
+    elif parts == "empty":
+        good_parts = good_parts[:0]
+    elif parts == "too_many":
+        good_parts = rng.normal(size=(21, 30, 3))
+    for name in ("opt", "icp"):
+        with pytest.raises(ValueError, match=message):
+            load_planner(name).plan(good_target if target is None else target, good_parts)
+
+
+def test_registry_errors_and_oracle_needs_labels(chair_sample):
+    with pytest.raises(ValueError, match="oracle, opt, icp"):
+        load_planner("magic")
+    assert {"oracle", "opt", "icp"} <= set(available_planners())
+    with pytest.raises(TypeError):
+        load_planner("oracle").plan(chair_sample.target_points, chair_sample.part_points)
+    with pytest.raises(ValueError, match="target_labels"):
+        load_planner("oracle").plan(chair_sample.target_points, chair_sample.part_points,
+                                    target_labels=np.zeros(3, dtype=np.int64))  # fmt: skip
+
+
+def test_benchmark_json_schema_and_determinism(tmp_path):
+    config = BenchmarkConfig(planners=("oracle", "icp"), scenarios=SCENARIOS[:2] + SCENARIOS[-1:],
+                             num=2, planner_options=FAST)  # fmt: skip
+    results = run_benchmark(config, tmp_path / "a", workers=1, progress=False)
+    doc = json.loads((tmp_path / "a" / "results.json").read_text())
+    assert set(doc["planners"]) == {"oracle", "icp"}
+    for block in doc["planners"].values():
+        assert set(block["scenarios"]) == set(config.scenarios)
+        for cell in block["scenarios"].values():
+            assert set(cell) == {"cd", "pa", "sr", "seg_acc", "plan_ms_median", "n"}
+            assert (
+                cell["n"] == 2 and 0 <= cell["pa"] <= 1 and 0 <= cell["sr"] <= 1 and cell["cd"] >= 0
+            )
+            assert cell["seg_acc"] is None or 0 <= cell["seg_acc"] <= 1
+    assert doc["planners"]["oracle"]["scenarios"][SCENARIOS[0]]["pa"] == 1.0
+    assert "| oracle |" in (tmp_path / "a" / "results.md").read_text()
+    parallel = run_benchmark(config, tmp_path / "b", workers=2, progress=False)
+    for name in ("oracle", "icp"):
+        for s in config.scenarios:
+            a, b = (
+                results["planners"][name]["scenarios"][s],
+                parallel["planners"][name]["scenarios"][s],
+            )
+            assert {k: a[k] for k in ("cd", "pa", "sr", "seg_acc")} == {
+                k: b[k] for k in ("cd", "pa", "sr", "seg_acc")
+            }
+    # resume: a rerun with the same settings evaluates nothing new
+    lines = (tmp_path / "a" / "samples.jsonl").read_text().count("\n")
+    run_benchmark(config, tmp_path / "a", workers=1, progress=False)
+    assert (tmp_path / "a" / "samples.jsonl").read_text().count("\n") == lines

@@ -1,0 +1,82 @@
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation
+
+from gpat_env.geometry import (
+    apply_pose,
+    make_pose,
+    merge_meshes,
+    random_rotation,
+    rotation_about,
+    sample_surface,
+)
+from gpat_env.metrics import chamfer_distance
+from gpat_env.shapes import primitives as P
+from planner.icp import icp, kabsch
+from planner.pose_estimation import (
+    PoseEstimatorConfig,
+    estimate_pose,
+    estimate_poses,
+    filter_outliers,
+)
+
+
+def _asymmetric_part(rng) -> np.ndarray:
+    """An L-shaped bracket with a knob: no rotational symmetry."""
+    mesh = merge_meshes([
+        P.box((1.0, 0.3, 0.1)).mesh,
+        P.placed(P.box((0.1, 0.3, 0.5)), (0.45, 0, 0.3)).mesh,
+        P.placed(P.sphere(0.08), (-0.3, 0.1, 0.1)).mesh,
+    ])  # fmt: skip
+    points, _ = sample_surface(mesh, 1000, rng)
+    return points - 0.5 * (points.max(0) + points.min(0))
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 2**31 - 1))
+def test_recovers_a_random_pose_of_an_asymmetric_part(seed):
+    rng = np.random.default_rng(seed)
+    part = _asymmetric_part(rng)
+    truth = make_pose(random_rotation(rng), rng.normal(size=3))
+    segment = apply_pose(truth, part)[rng.permutation(len(part))]
+    pose = estimate_pose(segment, part)
+    angle = Rotation.from_matrix(pose[:3, :3] @ truth[:3, :3].T).magnitude()
+    assert np.degrees(angle) < 3.0
+    assert chamfer_distance(apply_pose(pose, part), segment) < 1e-3
+
+
+def test_icp_refinement_converges_to_the_exact_pose(rng):
+    part = _asymmetric_part(rng)
+    truth = make_pose(rotation_about("z", 0.4), np.array([0.1, -0.2, 0.3]))
+    segment = apply_pose(truth, part)
+    start = make_pose(rotation_about("z", 0.3), np.array([0.12, -0.18, 0.31]))
+    pose, error = icp(part, segment, start, iterations=30)
+    np.testing.assert_allclose(pose, truth, atol=1e-6)
+    assert error < 1e-10
+    np.testing.assert_allclose(kabsch(part, segment), truth, atol=1e-9)
+
+
+def test_symmetric_part_is_recovered_up_to_its_symmetry(rng):
+    points, _ = sample_surface(P.box((1.0, 0.4, 0.1)).mesh, 1000, rng)
+    truth = make_pose(random_rotation(rng), np.zeros(3))
+    segment = apply_pose(truth, points)
+    pose = estimate_pose(segment, points)
+    assert chamfer_distance(apply_pose(pose, points), segment) < 3e-3  # sampling noise only
+
+
+def test_outliers_beyond_one_std_are_dropped():
+    points = np.concatenate([np.zeros((50, 3)), np.full((1, 3), 10.0)])
+    assert len(filter_outliers(points)) == 50
+
+
+def test_tiny_or_empty_segment_marks_the_part_unused(rng):
+    part = _asymmetric_part(rng)
+    target = np.concatenate([part, rng.normal(size=(5, 3))])
+    labels = np.array([0] * len(part) + [1] * 5)
+    poses, used = estimate_poses(
+        target, labels, np.stack([part, part, part]), PoseEstimatorConfig(min_points=10)
+    )
+    assert used.tolist() == [True, False, False]
+    np.testing.assert_allclose(poses[1], make_pose(np.eye(3), target.mean(axis=0)))
