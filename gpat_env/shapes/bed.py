@@ -158,8 +158,11 @@ def _post(
     canopy_z: float | None,
     finial: float,
 ) -> P.Piece:
-    """A bed post standing on z = 0: square, bevelled, or turned (full radius up to
-    ``block_top`` and around ``canopy_z``, a turned shaft between, a ball finial on top)."""
+    """A bed post standing on z = 0: square, bevelled or turned.
+
+    A turned post keeps its full radius up to ``block_top`` (where rails and boards join) and
+    around ``canopy_z``, has a vase-shaped shaft between, and a ball finial on top.
+    """
     if style == 0:
         return P.placed(P.box((width, width, height)), (0, 0, height / 2))
     if style == 1:

@@ -10,7 +10,7 @@ import numpy as np
 
 from gpat_env.geometry import rotation_about
 from gpat_env.shapes import primitives as P
-from gpat_env.shapes.part import Part, ShapeObject, uniform
+from gpat_env.shapes.part import Part, ShapeObject, standing_on_floor, uniform
 
 BASES = ("four_legs", "swivel", "sled", "pedestal")
 BACKS = ("solid", "vertical_slats", "horizontal_slats", "none")
@@ -272,4 +272,4 @@ def generate(rng: np.random.Generator) -> ShapeObject:
         parts += _arms(rng, arms, w, d, seat_z + seat_t)
     if back != "none":
         parts += _back(rng, back, w, d, seat_z + seat_t, budget=20 - len(parts))
-    return ShapeObject("chair", f"{base}/{back}/{arms}", tuple(parts))
+    return ShapeObject("chair", f"{base}/{back}/{arms}", tuple(standing_on_floor(parts)))

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -103,12 +104,30 @@ def _grounded(parts: list[Part]) -> list[Part]:
 # ----------------------------------------------------------------------------- screens
 
 
+@dataclass
 class _Screen:
-    """A screen piece in its own frame (centred, facing -y), its size and its back: the depth
-    ``back`` of the back face behind the centre and that face's half width ``back_x``."""
+    """A screen piece in its own frame (centred, facing -y), its size, and its back face: depth
+    ``back`` behind the centre, half width ``back_x``, centre height ``back_z``, half height
+    ``back_zh``; ``radius`` is the bend radius of a curved panel (0 when flat)."""
 
-    def __init__(self, piece: P.Piece, w: float, h: float, back: float, back_x: float) -> None:
-        self.piece, self.w, self.h, self.back, self.back_x = piece, w, h, back, back_x
+    piece: P.Piece
+    w: float
+    h: float
+    back: float
+    back_x: float
+    back_z: float = 0.0
+    back_zh: float = 0.0
+    radius: float = 0.0
+
+    def mount(self, z_frac: float = 0.0) -> np.ndarray:
+        """A point just inside the back face, ``z_frac`` in [-1, 1] of its height up."""
+        return np.array([0.0, self.back - 0.005, self.back_z + z_frac * self.back_zh])
+
+    def mid_y(self, x: float) -> float:
+        """The panel's mid-surface depth at ``x`` (curved panels come forward at the sides)."""
+        if not self.radius:
+            return 0.0
+        return -self.radius + float(np.sqrt(self.radius**2 - x**2))
 
 
 def _screen(rng: np.random.Generator, kind: str, tv: bool) -> _Screen:
@@ -136,10 +155,12 @@ def _screen(rng: np.random.Generator, kind: str, tv: bool) -> _Screen:
         near = np.array([[0.95 * w * x, 0.0, h * z] for x in xs for z in zs])
         far = np.array([[k * w * x, depth, h * (-0.5 + kz * (z + 0.5))] for x in xs for z in zs])
         tube = P.convex_hull(np.concatenate([near, far]))  # flat bottom, tapered top and sides
-        return _Screen(P.union([front, tube]), w, h, depth, k * w / 2)
+        back_zh = 0.5 * kz * h
+        return _Screen(P.union([front, tube]), w, h, depth, k * w / 2, -0.5 * h + back_zh, back_zh)
     t = uniform(rng, 0.008, 0.03) if tv else uniform(rng, 0.012, 0.045)
+    radius = uniform(rng, 1.0, 4.0) * max(1.0, w / 0.8) if kind == "curved" else 0.0
     if kind == "curved":
-        panel = _curved_panel(w, h, t, uniform(rng, 1.0, 4.0))
+        panel = _curved_panel(w, h, t, radius)
     else:
         style = int(rng.integers(3))
         if style == 0:
@@ -148,7 +169,7 @@ def _screen(rng: np.random.Generator, kind: str, tv: bool) -> _Screen:
             panel = P.rounded_box((w, t, h), uniform(rng, 0.04, 0.1))
         else:
             panel = P.bevelled_box((w, t, h), uniform(rng, 0.2, 0.45) * t)
-    back, back_x = t / 2, w / 2
+    back, back_x, back_z, back_zh = t / 2, 0.45 * w, 0.0, 0.45 * h
     if rng.random() < 0.6:  # rear housing (electronics, speakers)
         hw, hh = w * uniform(rng, 0.4, 0.85), h * uniform(rng, 0.4, 0.8)
         hd = uniform(rng, 0.015, 0.06)
@@ -156,17 +177,17 @@ def _screen(rng: np.random.Generator, kind: str, tv: bool) -> _Screen:
         if rng.random() < 0.5:
             housing = P.rounded_box((hw, 2 * hd, hh), uniform(rng, 0.15, 0.35))
             housing = P.placed(housing, (0, t / 2 - 0.002, dz))
-            back_x = 0.35 * hw
+            back_x, back_z, back_zh = 0.35 * hw, dz, 0.35 * hh
         else:  # tapered back
             k = uniform(rng, 0.5, 0.85)
             rect = np.array([[x, z] for x in (-0.5, 0.5) for z in (-0.5, 0.5)])
             near = np.column_stack([hw * rect[:, 0], np.full(4, 0.0), hh * rect[:, 1]])
             far = np.column_stack([k * hw * rect[:, 0], np.full(4, hd), k * hh * rect[:, 1]])
             housing = P.placed(P.convex_hull(np.concatenate([near, far])), (0, t / 2 - 0.002, dz))
-            back_x = 0.5 * k * hw
+            back_x, back_z, back_zh = 0.45 * k * hw, dz, 0.45 * k * hh
         panel = P.union([panel, housing])
         back = back + hd - 0.002
-    return _Screen(panel, w, h, back, back_x)
+    return _Screen(panel, w, h, back, back_x, back_z, back_zh, radius)
 
 
 def _place_screen(
@@ -232,7 +253,7 @@ def _post(rng: np.random.Generator, scr: _Screen, tv: bool) -> tuple[list[Part],
     tilt = uniform(rng, 0.0, 0.15)
     zc = ft + clearance + scr.h / 2 + 0.02
     screen, world = _place_screen(scr, zc, tilt)
-    attach = world((0, scr.back - 0.005, -uniform(rng, 0.0, 0.3) * scr.h))
+    attach = world(scr.mount(-uniform(rng, 0.0, 0.8)))
     style = int(rng.integers(6))
     base = np.array([0.0, attach[1] + uniform(rng, 0.0, 0.06), ft / 2])
     nw, nd = uniform(rng, 0.03, 0.08), uniform(rng, 0.015, 0.04)
@@ -276,22 +297,23 @@ def _two_feet(rng: np.random.Generator, scr: _Screen) -> tuple[list[Part], str]:
         bw, bd = uniform(rng, 0.012, 0.03), uniform(rng, 0.008, 0.02)
         bar_style = int(rng.integers(3))
         for sx in (-1, 1):
-            top = np.array([sx * x0, 0.0, top_z])
+            top = np.array([sx * x0, scr.mid_y(x0), top_z])
             legs = [_bar(top, (sx * (x0 + dx), sy * dy, 0.0), bw, bd, bar_style) for sy in (-1, 1)]
             parts.append(Part("base_support", P.union(legs)))
         return parts, "two_feet_lambda"
     pad_w, pad_d = uniform(rng, 0.04, 0.12), uniform(rng, 0.15, 0.3)
     pad_t = uniform(rng, 0.008, 0.02)
     pad = P.rounded_box((pad_w, pad_d, pad_t), 0.2)
+    blade = (uniform(rng, 0.006, 0.012), uniform(rng, 0.04, 0.1), top_z - pad_t)
+    post_w = uniform(rng, 0.015, 0.03)
     for sx in (-1, 1):
-        x = sx * x0
+        x, y = sx * x0, scr.mid_y(x0)
         if style == "blade_pad":
-            blade = P.box((uniform(rng, 0.006, 0.012), uniform(rng, 0.04, 0.1), top_z - pad_t))
-            leg = P.placed(blade, (x, 0, (top_z + pad_t) / 2))
+            leg = P.placed(P.box(blade), (x, y, (top_z + pad_t) / 2))
         else:
-            leg = _bar((x, 0.0, pad_t), (x, 0.0, top_z), uniform(rng, 0.015, 0.03), 0.02, 2)
+            leg = _bar((x, y, pad_t), (x, y, top_z), post_w, post_w, 2)
         parts.append(Part("base_support", leg))
-        parts.append(Part("surface", P.placed(pad, (x, 0, pad_t / 2))))
+        parts.append(Part("surface", P.placed(pad, (x, y, pad_t / 2))))
     return parts, f"two_feet_{style}"
 
 
@@ -299,7 +321,7 @@ def _floor_stand(rng: np.random.Generator, scr: _Screen) -> tuple[list[Part], st
     lift = uniform(rng, 0.5, 0.9)
     zc = lift + scr.h / 2
     screen, world = _place_screen(scr, zc, 0.0)
-    attach = world((0, scr.back - 0.005, 0.0))
+    attach = world(scr.mount())
     pole_r = uniform(rng, 0.02, 0.045)
     y = attach[1] + pole_r
     parts = [screen]
@@ -329,10 +351,11 @@ def _floor_stand(rng: np.random.Generator, scr: _Screen) -> tuple[list[Part], st
 def _arm_segments(
     rng: np.random.Generator, points: list[np.ndarray], width: float, style: int
 ) -> list[Part]:
-    """Arm segments between consecutive points, each with a joint ball at its far end."""
+    """Arm segments between consecutive points, each with a joint at its far end."""
     parts = []
+    depth = width * uniform(rng, 0.6, 1.0)
     for p, q in itertools.pairwise(points):
-        seg = _bar(p, q, width, width * uniform(rng, 0.6, 1.0), style)
+        seg = _bar(p, q, width, depth, style)
         joint = P.placed(P.cylinder(0.6 * width, 1.2 * width, 16), q)
         parts.append(Part("base_support", P.union([seg, joint])))
     return parts
@@ -342,14 +365,14 @@ def _wall(rng: np.random.Generator, scr: _Screen) -> tuple[list[Part], str]:
     zc = scr.h / 2
     tilt = uniform(rng, 0.0, 0.12) if rng.random() < 0.5 else 0.0
     screen, world = _place_screen(scr, zc, tilt)
-    attach = world((0, scr.back - 0.005, 0.0))
+    attach = world(scr.mount())
     segments = int(rng.choice([1, 1, 2, 3]))
     reach = uniform(rng, 0.03, 0.12) if segments == 1 else uniform(rng, 0.15, 0.5)
     wall_y = attach[1] + reach
     pw, ph, pt = uniform(rng, 0.1, 0.4), uniform(rng, 0.1, 0.35), uniform(rng, 0.005, 0.015)
     ph = min(ph, 0.8 * scr.h)
     plate = P.rounded_box((pw, pt, ph), 0.1) if rng.random() < 0.5 else P.box((pw, pt, ph))
-    parts = [screen, Part("surface", P.placed(plate, (0, wall_y + pt / 2, zc)))]
+    parts = [screen, Part("surface", P.placed(plate, (0, wall_y + pt / 2, attach[2])))]
     width = uniform(rng, 0.025, 0.05)
     style = int(rng.integers(3))
     if segments == 1:
@@ -362,12 +385,12 @@ def _wall(rng: np.random.Generator, scr: _Screen) -> tuple[list[Part], str]:
             parts.append(Part("base_support", bar))
         return parts, f"wall_{rails}_rail"
     sway = uniform(rng, 0.1, 0.3) * rng.choice([-1, 1])
-    points = [np.array([0.0, wall_y, zc])]
+    start, end = np.array([0.0, wall_y + pt / 2, attach[2]]), attach + [0, -0.005, 0]
+    points = [start]
     for k in range(1, segments):
-        frac = k / segments
         x = sway * (1 if k % 2 else -1)
-        points.append(np.array([x, wall_y - frac * (wall_y - attach[1]), zc]))
-    points.append(attach + [0, -0.005, 0])
+        points.append(start + k / segments * (end - start) + [x, 0, 0])
+    points.append(end)
     parts += _arm_segments(rng, points, width, style)
     return parts, f"wall_arm{segments}"
 
@@ -376,7 +399,7 @@ def _desk_arm(rng: np.random.Generator, scr: _Screen) -> tuple[list[Part], str]:
     lift = uniform(rng, 0.1, 0.3)
     zc = lift + scr.h / 2
     screen, world = _place_screen(scr, zc, uniform(rng, 0.0, 0.1))
-    attach = world((0, scr.back - 0.005, 0.0))
+    attach = world(scr.mount())
     pole_y = attach[1] + uniform(rng, 0.15, 0.35)
     pole_x = uniform(rng, -0.3, 0.3) * scr.w
     pole_r = uniform(rng, 0.012, 0.025)

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gpat_env.geometry import Mesh
+from gpat_env.geometry import Mesh, make_pose
 from gpat_env.shapes.primitives import Piece
 
 
@@ -44,3 +44,10 @@ class ShapeObject:
 def uniform(rng: np.random.Generator, low: float, high: float) -> float:
     """One float uniform in [low, high)."""
     return float(rng.uniform(low, high))
+
+
+def standing_on_floor(parts: list[Part]) -> list[Part]:
+    """``parts`` moved vertically so that their lowest point is at z = 0."""
+    low = min(float(p.mesh.vertices[:, 2].min()) for p in parts)
+    lift = make_pose(np.eye(3), np.array([0.0, 0.0, -low]))
+    return [Part(p.label, p.piece.transformed(lift)) for p in parts]

@@ -25,8 +25,7 @@ HANDLES = ("knob", "bar", "box", "ring")
 MAX_PARTS = 20
 GAP = 0.003  # between neighbouring fronts
 _COST = {"door": 2, "door2": 4, "drawer": 2, "drawer2": 4, "open": 0}
-_TO_MINUS_Y = rotation_about("x", np.pi / 2)  # maps +z to -y
-_ALONG_Y = rotation_about("x", np.pi / 2)
+_TO_MINUS_Y = rotation_about("x", np.pi / 2)  # maps +z to -y: a z-axis solid along y
 _UPRIGHT = rotation_about("y", np.pi / 2)  # a horizontal handle turned vertical
 
 Cell = list  # [kind, weight, inner shelves]
@@ -59,10 +58,13 @@ def _u_path(length: float, standoff: float, radius: float) -> np.ndarray:
     return np.column_stack([xy, np.zeros(len(xy))])
 
 
-def _handle(rng: np.random.Generator, style: str, length: float) -> P.Piece:
-    """A handle with its long axis along x, standing out from a front at y = 0 towards -y."""
+def _handle(rng: np.random.Generator, style: str, length: float, room: float) -> P.Piece:
+    """A handle with its long axis along x, standing out from a front at y = 0 towards -y.
+
+    ``room`` bounds its size across the long axis (the front it sits on is not much taller).
+    """
     if style == "knob":
-        r, h = uniform(rng, 0.009, 0.018), uniform(rng, 0.022, 0.035)
+        r, h = min(uniform(rng, 0.009, 0.018), 0.3 * room), uniform(rng, 0.022, 0.035)
         radii = np.array([0.55, 0.4, 0.45, 0.8, 1.0, 0.95, 0.6, 0.05]) * r
         heights = np.array([0.0, 0.3, 0.45, 0.65, 0.8, 0.9, 0.97, 1.0]) * h - 0.001
         return P.placed(P.lathe(radii, heights, 16), (0, 0, 0), _TO_MINUS_Y)
@@ -71,17 +73,17 @@ def _handle(rng: np.random.Generator, style: str, length: float) -> P.Piece:
         standoff = uniform(rng, 0.025, 0.04)
         return P.tube(_u_path(length, standoff, min(0.4 * standoff, 0.012)), tube_r, 10)
     if style == "box":
-        bar_w, bar_h = uniform(rng, 0.008, 0.016), uniform(rng, 0.01, 0.025)
+        bar_w, bar_h = uniform(rng, 0.008, 0.016), min(uniform(rng, 0.01, 0.025), 0.3 * room)
         standoff = uniform(rng, 0.015, 0.03)
         grip = P.bevelled_box((length, bar_w, bar_h), 0.3 * bar_w)
         post = P.cylinder(0.35 * min(bar_w, bar_h), standoff + 0.001, 10)
         x = length / 2 - uniform(rng, 0.01, 0.2) * length
-        posts = [P.placed(post, (sx * x, -standoff / 2 + 0.0005, 0), _ALONG_Y) for sx in (-1, 1)]
+        posts = [P.placed(post, (sx * x, -standoff / 2 + 0.0005, 0), _TO_MINUS_Y) for sx in (-1, 1)]
         return P.union([P.placed(grip, (0, -standoff - bar_w / 2, 0)), *posts])
-    rosette_r, rosette_t = uniform(rng, 0.01, 0.018), uniform(rng, 0.005, 0.01)
-    ring_r, wire = uniform(rng, 0.015, 0.03), uniform(rng, 0.0025, 0.004)
+    rosette_r, rosette_t = min(uniform(rng, 0.01, 0.018), 0.25 * room), uniform(rng, 0.005, 0.01)
+    ring_r, wire = min(uniform(rng, 0.015, 0.03), 0.3 * room), uniform(rng, 0.0025, 0.004)
     rosette = P.placed(
-        P.cylinder(rosette_r, rosette_t, 16), (0, 0.001 - rosette_t / 2, 0), _ALONG_Y
+        P.cylinder(rosette_r, rosette_t, 16), (0, 0.001 - rosette_t / 2, 0), _TO_MINUS_Y
     )
     ring = P.placed(
         P.torus(ring_r, wire), (0, 0.001 - rosette_t - wire, 0.5 * rosette_r - ring_r), _TO_MINUS_Y
@@ -94,7 +96,7 @@ def _handle(rng: np.random.Generator, style: str, length: float) -> P.Piece:
 
 def _foot(rng: np.random.Generator, width: float, height: float) -> P.Piece:
     """A foot centred at the origin: tapered, turned, block or bun."""
-    style, r = int(rng.integers(4)), width / 2
+    style, r = int(rng.integers(4 if height < 1.6 * width else 3)), width / 2
     if style == 0:
         return P.frustum(r * uniform(rng, 0.45, 0.75), r, height, 16)
     if style == 1:
@@ -198,9 +200,9 @@ def _fit(columns: list[list[Cell]], budget: int) -> None:
         tallest = max(columns, key=len)
         if shelved:
             max(shelved, key=lambda c: c[2])[2] -= 1
-        elif len(tallest) > 1:
-            top = tallest.pop()
-            tallest[-1][1] += top[1]
+        elif len(tallest) > 1:  # drop the top drawer or open compartment (else the top cell)
+            spare = [k for k, c in enumerate(tallest) if c[0] in ("drawer", "open")]
+            tallest.pop(spare[-1] if spare else -1)
         else:
             paired = [c for cells in columns for c in cells if c[0].endswith("2")]
             if not paired:
@@ -226,6 +228,7 @@ def _layout(rng: np.random.Generator, kind: str, w: float, h: float) -> list[lis
     if kind == "drawer_chest":
         two = w > 0.8 and rng.random() < 0.4
         rows = int(rng.integers(2, 5)) if two else int(rng.integers(3, 7))
+        rows = min(rows, max(2, int(0.75 * h / 0.13)))  # drawers at least ~10 cm tall
         grade = uniform(rng, 0.2, 0.6) if rng.random() < 0.5 else 0.0
         weights = [1.0 + grade * (rows - 1 - k) / max(rows - 1, 1) for k in range(rows)]
         columns = [[["drawer", wk, 0] for wk in weights] for _ in range(2 if two else 1)]
@@ -261,6 +264,7 @@ def _layout(rng: np.random.Generator, kind: str, w: float, h: float) -> list[lis
         return columns
     two = w > 0.8 and rng.random() < 0.4
     rows = int(rng.integers(3, 7)) if h > 1.2 else int(rng.integers(2, 4))
+    rows = min(rows, max(2, int(0.9 * h / 0.24)))  # shelves at least ~20 cm apart
     columns = [[["open", 1.0, 0] for _ in range(rows)] for _ in range(2 if two else 1)]
     if rng.random() < 0.3:
         for cells in columns:
@@ -300,8 +304,8 @@ def _assemble(
     depth, yc = d - tb, -tb / 2
     # columns: interior x ranges and front x ranges (fronts overlay the carcass edges)
     weights = np.array([uniform(rng, 0.8, 1.2) for _ in columns])
-    if len(columns) == 3:
-        weights[2] = weights[0]
+    if len(columns) == 3 or (len(columns) == 2 and columns[0] == columns[1]):
+        weights[-1] = weights[0]  # symmetric: outer columns (or twin columns) alike
     inner = w - 2 * t - (len(columns) - 1) * t
     widths = inner * weights / weights.sum()
     x_in = -w / 2 + t + np.concatenate([[0.0], np.cumsum(widths + t)])
@@ -323,11 +327,13 @@ def _assemble(
             top = z + avail * weight / total
             last = k == len(cells) - 1
             sep = not last and _separated(name, cells[k + 1][0])
-            front_top = z_out + t if last and not top_over else (z_out if last else top)
-            if sep:
+            if last:  # fronts cover the top panel's edge unless it overhangs them
+                front_top = z_out if top_over else z_out + t
+            elif sep:
                 front_top = top + t / 2
-                sy = yc + shelf_back / 2
-                parts.append(_at("shelf", shelf, ((xa + xb) / 2, sy, top + t / 2)))
+                parts.append(_at("shelf", shelf, ((xa + xb) / 2, yc + shelf_back / 2, front_top)))
+            else:
+                front_top = top
             for j in range(inner_shelves):
                 zs = z + (top - z) * (j + 1) / (inner_shelves + 1)
                 parts.append(_at("shelf", shelf, ((xa + xb) / 2, yc + shelf_back / 2, zs)))
@@ -340,10 +346,10 @@ def _assemble(
                     cx, cz = (a + b) / 2, (front_z + front_top) / 2
                     if pair:  # hinged on the outer sides, opening in the middle
                         opening = 1.0 if leaf == 0 else -1.0
+                    elif abs(cx) > 1e-6:  # hinged on the side nearer the carcass edge
+                        opening = 1.0 if cx < 0 else -1.0
                     else:
-                        opening = (
-                            1.0 if cx < -1e-6 or (abs(cx) <= 1e-6 and rng.random() < 0.5) else -1.0
-                        )
+                        opening = 1.0 if rng.random() < 0.5 else -1.0
                     handles.append(("door" if door else "drawer", cx, opening, cz, fw, fh))
             z = top + (t if sep else 0.0)
             front_z = front_top
@@ -366,12 +372,13 @@ def _fronts(rng: np.random.Generator, spots: list[_Spot], y: float) -> list[Part
         mine = [s for s in spots if s[0] == role]
         if not mine:
             continue
+        width, height = min(s[4] for s in mine), min(s[5] for s in mine)
         if role == "drawer":
-            length = min(uniform(rng, 0.08, 0.22), 0.6 * min(s[4] for s in mine))
+            length, room = min(uniform(rng, 0.08, 0.22), 0.6 * width), 0.7 * height
         else:
-            length = min(uniform(rng, 0.1, 0.45), 0.5 * min(s[5] for s in mine))
+            length, room = min(uniform(rng, 0.1, 0.45), 0.5 * height), 0.4 * width
         rot = _UPRIGHT if role == "door" and knobs in ("bar", "box") else None
-        handles[role] = P.placed(_handle(rng, knobs, length), (0.0, 0.0, 0.0), rot)
+        handles[role] = P.placed(_handle(rng, knobs, length, room), (0.0, 0.0, 0.0), rot)
     if "door" in handles:
         verts = handles["door"].mesh.vertices
         margin = max(margin, edge + verts[:, 0].max() - verts[:, 0].min() + 0.01)

@@ -110,14 +110,16 @@ def _rounded_rect(
     return P.convex_hull(np.array(points))
 
 
-def _slab(rng: np.random.Generator, shape: str, w: float, d: float, t: float) -> P.Piece:
+def _slab(
+    rng: np.random.Generator, shape: str, w: float, d: float, t: float, rounded: bool = True
+) -> P.Piece:
     """A top, bench or shelf centred at the origin: ``rect``, ``round`` or ``oval`` (w x d)."""
     if shape == "rect":
-        style = int(rng.integers(3))
+        style = int(rng.integers(3)) if rounded else 2 * int(rng.integers(2))
         if style == 0:
             return P.box((w, d, t))
         if style == 1:
-            corner = uniform(rng, 0.02, 0.3) * min(w, d)
+            corner = uniform(rng, 0.01, 0.05)  # supports are inset at least 0.3 x this
             return _rounded_rect(
                 w, d, t, corner, uniform(rng, 0.0, 0.5) * t, 0.2 * t * rng.random()
             )
@@ -133,10 +135,17 @@ def _slab(rng: np.random.Generator, shape: str, w: float, d: float, t: float) ->
 
 
 def _top(
-    rng: np.random.Generator, shape: str, w: float, d: float, t: float, height: float, label: str
+    rng: np.random.Generator,
+    shape: str,
+    w: float,
+    d: float,
+    t: float,
+    height: float,
+    label: str,
+    rounded: bool = True,
 ) -> Part:
-    """The top slab with its upper face at ``height``."""
-    return Part(label, P.placed(_slab(rng, shape, w, d, t), (0, 0, height - t / 2)))
+    """The top slab with its upper face at ``height`` (``rounded``: allow rounded corners)."""
+    return Part(label, P.placed(_slab(rng, shape, w, d, t, rounded), (0, 0, height - t / 2)))
 
 
 def _leg_piece(rng: np.random.Generator, style: str, length: float, thick: float) -> P.Piece:
@@ -183,7 +192,7 @@ def _four_leg(
     thick = uniform(rng, 0.035, 0.075) if height > 0.55 else uniform(rng, 0.03, 0.055)
     leg_top = height - top_t
     if shape == "rect":
-        inset = uniform(rng, 0.0, 0.08) * min(1.0, d)
+        inset = uniform(rng, 0.015, 0.08) * min(1.0, d)
         px, py = w / 2 - inset - thick / 2, d / 2 - inset - thick / 2
     else:
         f = uniform(rng, 0.68, 0.88) / np.sqrt(2)
@@ -399,7 +408,7 @@ def _trestle(
                    for x in half for s in (-1, 1) for z in (-hl / 2, hl / 2)]  # fmt: skip
             leg = P.convex_hull(np.array(pts))
         legs = [P.placed(leg, (sx * end_x, 0, leg_bot + hl / 2)) for sx in (-1, 1)]
-        stretch_y = [0.0]
+        stretch_y, top_y = [0.0], depth / 2
     elif style == "twin":
         yl = run_len / 2 - uniform(rng, 0.03, 0.12)
         round_ = rng.random() < 0.4
@@ -408,21 +417,22 @@ def _trestle(
             for sx in (-1, 1)
             for sy in (-1, 1)
         ]
-        stretch_y = [-yl, yl] if rng.random() < 0.6 or not runner else [None]
+        stretch_y = [-yl, yl] if rng.random() < 0.6 else [None]
+        top_y = yl + lt / 2
     else:
-        yb, yt = run_len / 2 - 0.03, uniform(rng, 0.3, 0.45) * d
+        yb, yt = run_len / 2 - 0.03, uniform(rng, 0.28, 0.4) * d
         lw = uniform(rng, 0.06, 0.1)
         legs = [
             _bar((sx * end_x, -sy * yb, leg_bot), (sx * end_x, sy * yt, leg_top), lt, lw)
             for sx in (-1, 1)
             for sy in (-1, 1)
         ]
-        stretch_y = [0.0]
+        stretch_y, top_y = [0.0], yt + lw / 2
     parts += [Part("leg", piece) for piece in legs]
     if runner:
         parts += [Part("runner", P.placed(run_piece, (sx * end_x, 0, rh / 2))) for sx in (-1, 1)]
     if conn:
-        cl = d * uniform(rng, 0.6, 0.9)
+        cl = min(max(d * uniform(rng, 0.6, 0.9), 2 * top_y), d - 0.03)
         parts += [
             Part(
                 "tabletop_connector", P.placed(P.box((lt, cl, ch)), (sx * end_x, 0, under - ch / 2))
@@ -436,7 +446,7 @@ def _trestle(
     round_s = rng.random() < 0.3
     for y in stretch_y:
         if y is None:  # one low stretcher resting on the runners
-            y, zs = 0.0, rh + sh / 2 - 0.002
+            y, zs = 0.0, rh + sh / 2 - 0.3 * rh
         piece = _bar((-end_x, y, zs), (end_x, y, zs), sw, sh, round_s)
         parts.append(Part("bar_stretcher", piece))
     return parts
@@ -634,7 +644,7 @@ def _glass_legs(
 ) -> list[Part]:
     """Four legs carrying a frame (``bar``s, or one ring for round glass) under the glass."""
     fh, ft = uniform(rng, 0.02, 0.05), uniform(rng, 0.015, 0.03)
-    inset = uniform(rng, 0.01, 0.06)
+    inset = uniform(rng, 0.015, 0.06)
     style = str(rng.choice(["square", "round", "tapered_round"]))
     lt = uniform(rng, 0.025, 0.05)
     parts = []
@@ -814,7 +824,7 @@ def generate(rng: np.random.Generator) -> ShapeObject:
     elif base == "desk":
         height, top_t = uniform(rng, 0.72, 0.77), uniform(rng, 0.02, 0.035)
         w, d = uniform(rng, 1.0, 1.7), uniform(rng, 0.55, 0.8)
-        parts = [_top(rng, "rect", w, d, top_t, height, "tabletop_surface")]
+        parts = [_top(rng, "rect", w, d, top_t, height, "tabletop_surface", rounded=False)]
         desk, style = _desk(rng, w, d, height, top_t, 20 - len(parts))
         parts += desk
         variant = f"desk/{style}"

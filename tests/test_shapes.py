@@ -1,0 +1,58 @@
+"""Every category's generator: part counts, labels, determinism, geometry."""
+
+import numpy as np
+import pytest
+
+from gpat_env.categories import CATEGORIES, HELD_OUT_CATEGORIES, TRAIN_CATEGORIES, generate_object
+from gpat_env.partnet import level3_leaf_names
+
+SEEDS = range(40)
+
+
+@pytest.mark.parametrize("category", CATEGORIES)
+def test_objects_are_valid_and_varied(category):
+    leaves = level3_leaf_names(category)
+    variants, counts = set(), []
+    for seed in SEEDS:
+        obj = generate_object(category, seed)
+        assert obj.category == category
+        assert 2 <= len(obj.parts) <= 20
+        counts.append(len(obj.parts))
+        variants.add(obj.variant.split("/")[0])
+        for part in obj.parts:
+            assert part.label in leaves, f"{category}: {part.label} is no level-3 leaf"
+            assert part.mesh.area() > 0 and np.all(np.isfinite(part.mesh.vertices))
+            assert part.piece.hulls and all(len(h) >= 4 for h in part.piece.hulls)
+        low = min(p.mesh.vertices[:, 2].min() for p in obj.parts)
+        assert low >= -1e-6, f"{category} seed {seed} reaches below the floor ({low})"
+    assert len(variants) >= 3, f"{category} has only the structural variants {variants}"
+    assert len(set(counts)) >= 3  # part counts vary too
+
+
+@pytest.mark.parametrize("category", CATEGORIES)
+def test_same_seed_same_object(category):
+    a, b = generate_object(category, 11), generate_object(category, 11)
+    assert a.variant == b.variant and a.labels == b.labels
+    for p, q in zip(a.parts, b.parts):
+        np.testing.assert_array_equal(p.mesh.vertices, q.mesh.vertices)
+    c = generate_object(category, 12)
+    assert c.variant != a.variant or any(
+        p.mesh.vertices.shape != q.mesh.vertices.shape
+        or not np.array_equal(p.mesh.vertices, q.mesh.vertices)
+        for p, q in zip(a.parts, c.parts)
+    )
+
+
+def test_category_lists_are_fixed():
+    assert TRAIN_CATEGORIES == ("chair", "lamp", "faucet")
+    assert {"table", "display"} <= set(HELD_OUT_CATEGORIES) and len(HELD_OUT_CATEGORIES) >= 4
+    assert not set(TRAIN_CATEGORIES) & set(HELD_OUT_CATEGORIES)
+
+
+def test_geometry_is_richer_than_boxes():
+    # non-box parts (more than 8 vertices) appear in every category
+    for category in CATEGORIES:
+        rich = sum(
+            len(p.mesh.vertices) > 8 for s in range(10) for p in generate_object(category, s).parts
+        )
+        assert rich > 0, category
