@@ -125,8 +125,9 @@ def _demo(args: argparse.Namespace) -> int:
         draw_plan(
             sample, plan.poses, plan.labels, args.out / f"{name}_oracle.png", f"oracle: {name}"
         )
-        print(f"{name:<34} {sample.num_parts:>5} {scores['cd'] * 1000:>9.2f} "
-              f"{scores['pa'] * 100:>6.1f} {int(scores['success']):>3} {scores['plan_ms']:>5.0f}")  # fmt: skip
+        cd, pa, ms = scores["cd"] * 1000, scores["pa"] * 100, scores["plan_ms"]
+        print(f"{name:<34} {sample.num_parts:>5} {cd:>9.2f} {pa:>6.1f} "
+              f"{int(scores['success']):>3} {ms:>5.0f}")  # fmt: skip
     print(f"pictures and sample files in {args.out}/")
     return 0
 

@@ -45,11 +45,11 @@ def _four_legs(rng: np.random.Generator, w: float, d: float, seat_z: float) -> l
     splay = uniform(rng, 0.0, 0.12) if rng.random() < 0.4 else 0.0
     parts = []
     height = seat_z
+    leg = _leg_piece(rng, style, height / np.cos(splay), thick)  # one shape for all four
     for sx in (-1, 1):
         for sy in (-1, 1):
             top = np.array([sx * (w / 2 - inset - thick / 2), sy * (d / 2 - inset - thick / 2)])
-            tilt = rotation_about((-sy, sx, 0), splay) if splay else np.eye(3)
-            leg = _leg_piece(rng, style, height / np.cos(splay), thick)
+            tilt = rotation_about((sy, -sx, 0), splay) if splay else np.eye(3)  # feet outward
             center = np.array([*top, height]) - tilt @ np.array([0, 0, height / 2 / np.cos(splay)])
             parts.append(Part("leg", P.placed(leg, center, tilt)))
     if rng.random() < 0.5:

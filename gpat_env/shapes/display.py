@@ -1,11 +1,11 @@
 """Displays: monitors, TVs and CRTs, with PartNet's three level-3 leaves ``display_screen``,
 ``base_support`` (necks, legs, poles, arms) and ``surface`` (feet, pads, wall and clamp plates).
 
-Variants (``variant`` is ``"<stand>/<screen>"``):
+Variants (``variant`` is ``"<stand>_<style>/<screen>"``, e.g. ``"post_crescent/curved"``):
 - stands: ``post`` (one neck: box, rounded, round, tapered, leaning blade or bent tube, on a
   rectangular, oval, round, domed, V or crescent foot), ``two_feet`` (TV feet at the screen's
-  ends: inverted V legs, or blades / posts standing on pads), ``floor_stand`` (a pole on three to
-  five flat legs or on a plate), ``wall`` (a wall plate and one to three arm segments),
+  ends: inverted V legs, or blades / posts standing on pads), ``floor_stand`` (a pole on three or
+  four flat legs or on a plate), ``wall`` (a wall plate and one to three arm segments),
   ``desk_arm`` (clamp plate, pole and one or two arm segments), ``crt`` (a swivel foot, with or
   without a short neck);
 - screens: ``flat`` (thin panel of any aspect and bezel, optional rear housing), ``curved``
@@ -26,7 +26,7 @@ import numpy as np
 
 from gpat_env.geometry import Mesh, make_pose, rotation_about
 from gpat_env.shapes import primitives as P
-from gpat_env.shapes.part import Part, ShapeObject, uniform
+from gpat_env.shapes.part import Part, ShapeObject, standing_on_floor, uniform
 
 STANDS = ("post", "two_feet", "floor_stand", "wall", "desk_arm", "crt")
 _WEIGHTS = np.array([0.32, 0.18, 0.1, 0.14, 0.12, 0.14])
@@ -93,14 +93,6 @@ def _curved_panel(w: float, h: float, t: float, radius: float) -> P.Piece:
     return _sweep(rings)
 
 
-def _grounded(parts: list[Part]) -> list[Part]:
-    """Shift all parts so that the lowest vertex lies on z = 0."""
-    low = min(float(p.mesh.vertices[:, 2].min()) for p in parts)
-    if abs(low) < 1e-9:
-        return parts
-    return [Part(p.label, P.placed(p.piece, (0, 0, -low))) for p in parts]
-
-
 # ----------------------------------------------------------------------------- screens
 
 
@@ -136,7 +128,7 @@ def _screen(rng: np.random.Generator, kind: str, tv: bool) -> _Screen:
         diag, aspect = uniform(rng, 0.35, 0.6), 4 / 3
     else:
         diag = uniform(rng, 0.8, 1.6) if tv else uniform(rng, 0.45, 0.85)
-        aspect = float(rng.choice(ASPECTS[:2] if tv else ASPECTS, p=None))
+        aspect = float(rng.choice(ASPECTS[:2] if tv else ASPECTS))
         if kind == "curved" and aspect < 1.5:
             aspect = 21 / 9
     bezel = uniform(rng, 0.004, 0.03)
@@ -146,8 +138,9 @@ def _screen(rng: np.random.Generator, kind: str, tv: bool) -> _Screen:
     if kind == "crt":
         fd = uniform(rng, 0.04, 0.09)
         case = (w, fd, h)
-        front = P.bevelled_box(case, uniform(rng, 0.1, 0.4) * fd)
         if rng.random() < 0.5:
+            front = P.bevelled_box(case, uniform(rng, 0.1, 0.4) * fd)
+        else:
             front = P.rounded_box(case, uniform(rng, 0.1, 0.2))
         k, depth = uniform(rng, 0.35, 0.65), uniform(rng, 0.6, 0.95) * w
         kz = uniform(rng, 0.4, 0.7)
@@ -190,15 +183,13 @@ def _screen(rng: np.random.Generator, kind: str, tv: bool) -> _Screen:
     return _Screen(panel, w, h, back, back_x, back_z, back_zh, radius)
 
 
-def _place_screen(
-    scr: _Screen, zc: float, tilt: float, y: float = 0.0
-) -> tuple[Part, Callable[[Vec], np.ndarray]]:
-    """The screen part tilted back by ``tilt`` about its centre at (0, y, zc).
+def _place_screen(scr: _Screen, zc: float, tilt: float) -> tuple[Part, Callable[[Vec], np.ndarray]]:
+    """The screen part tilted back by ``tilt`` about its centre at (0, 0, zc).
 
     Also returns a map from screen-local points to world points (for attaching stands).
     """
     rot = rotation_about("x", -tilt)
-    origin = np.array([0.0, y, zc])
+    origin = np.array([0.0, 0.0, zc])
 
     def world(local: Vec) -> np.ndarray:
         return rot @ np.asarray(local, dtype=float) + origin
@@ -236,7 +227,7 @@ def _foot(rng: np.random.Generator, fw: float, fd: float, ft: float) -> tuple[P.
             rot = rotation_about("z", s * spread)
             arms.append(P.placed(arm, rot @ np.array([0, -length / 2 + arm_w / 2, 0]), rot))
         return P.placed(P.union(arms), (0, fd / 2, 0)), style
-    major, minor = 0.5 * fw, uniform(rng, 0.015, 0.03)  # crescent opening to the back
+    major, minor = 0.5 * fw, uniform(rng, 0.015, 0.03)  # crescent opening to the front
     angle = uniform(rng, 2.0, 3.0)
     arc = P.placed(
         P.torus(major, minor, angle), (0, 0, 0), rotation_about("z", np.pi / 2 - angle / 2)
@@ -453,7 +444,7 @@ def generate(rng: np.random.Generator) -> ShapeObject:
     if stand == "crt":
         scr = _screen(rng, "crt", False)
         parts, name = _crt(rng, scr)
-        return ShapeObject("display", f"{name}/crt", tuple(_grounded(parts)))
+        return ShapeObject("display", f"{name}/crt", tuple(standing_on_floor(parts)))
     tv = {"post": 0.3, "two_feet": 1.0, "floor_stand": 1.0, "wall": 0.7, "desk_arm": 0.0}[stand]
     tv_screen = bool(rng.random() < tv)
     kind = "curved" if rng.random() < (0.1 if tv_screen else 0.25) else "flat"
@@ -468,4 +459,4 @@ def generate(rng: np.random.Generator) -> ShapeObject:
         parts, name = _wall(rng, scr)
     else:
         parts, name = _desk_arm(rng, scr)
-    return ShapeObject("display", f"{name}/{kind}", tuple(_grounded(parts)))
+    return ShapeObject("display", f"{name}/{kind}", tuple(standing_on_floor(parts)))

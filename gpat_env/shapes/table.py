@@ -1,10 +1,11 @@
 """Tables, with PartNet level-3 leaf labels.
 
-Variants (``variant`` is ``"<base>/<top shape>"``):
-- ``four_leg``: rectangular, round or oval top on four square, tapered, round or turned legs
-  (optionally splayed), optional apron ``bar`` frame, ``bar_stretcher`` H / box / X or a
-  ``circular_stretcher`` ring, optional ``foot`` pads or casters (``wheel`` + ``caster_stem``),
-  optional hanging or raised ``tabletop_dropleaf``s; dining, coffee, side or bar height;
+Variants (``variant`` is ``"<base>/<top shape>"``, or ``"desk/<style>"``):
+- ``four_leg``: rectangular, round or oval top (sometimes ``glass``) on four square, tapered,
+  round or turned legs (optionally splayed), optional apron ``bar`` frame, ``bar_stretcher``
+  H / box / X / sides or a ``circular_stretcher`` ring, optional ``foot`` pads or casters
+  (``wheel`` + ``caster_stem``), optional hanging or raised ``tabletop_dropleaf``s; dining,
+  coffee, side or bar height;
 - ``pedestal``: ``pedestal`` foot (disc, dome, square or cross), ``central_support`` column
   (plain, tapered, square or turned), optional ``tabletop_connector`` plate;
 - ``star``: ``central_support`` with 3 to 5 flat, sloped or bent-tube star ``leg``s;
@@ -29,7 +30,7 @@ import numpy as np
 
 from gpat_env.geometry import make_pose, rotation_about
 from gpat_env.shapes import primitives as P
-from gpat_env.shapes.part import Part, ShapeObject, uniform
+from gpat_env.shapes.part import Part, ShapeObject, standing_on_floor, uniform
 
 VARIANTS = (
     "four_leg",
@@ -166,14 +167,6 @@ def _leg_piece(rng: np.random.Generator, style: str, length: float, thick: float
     m = [0.5, 0.62, 0.48, uniform(rng, 0.55, 0.7), uniform(rng, 0.72, 0.95)]
     m += [uniform(rng, 0.5, 0.65), 0.5, uniform(rng, 0.65, 0.8), 0.95, 0.95]
     return P.lathe(np.array(m) * thick / 2, (f - 0.5) * length, 16)
-
-
-def _grounded(parts: list[Part]) -> list[Part]:
-    """Shift all parts so that the lowest vertex lies on z = 0."""
-    low = min(float(p.mesh.vertices[:, 2].min()) for p in parts)
-    if abs(low) < 1e-9:
-        return parts
-    return [Part(p.label, P.placed(p.piece, (0, 0, -low))) for p in parts]
 
 
 # ----------------------------------------------------------------------------- four legs
@@ -444,6 +437,7 @@ def _trestle(
         zs = leg_bot + (leg_top - leg_bot) * yb / (yb + yt)  # the crossing point
     sw, sh = uniform(rng, 0.03, 0.06), uniform(rng, 0.04, 0.12)
     round_s = rng.random() < 0.3
+    sh = sw if round_s else sh
     for y in stretch_y:
         if y is None:  # one low stretcher resting on the runners
             y, zs = 0.0, rh + sh / 2 - 0.3 * rh
@@ -692,7 +686,8 @@ def _picnic(rng: np.random.Generator) -> list[Part]:
     ch, reach = uniform(rng, 0.07, 0.12), yb + bench_w / 2
     for sx in (-1, 1):
         conn = P.box((lw, 2 * reach, ch))
-        parts.append(Part("bench_connector", P.placed(conn, (sx * (end_x + lw), 0, zb - ch / 2))))
+        center = (sx * (end_x + 0.9 * lw), 0, zb - ch / 2)
+        parts.append(Part("bench_connector", P.placed(conn, center)))
     bench_len = length * uniform(rng, 0.9, 1.02)
     for sy in (-1, 1):
         bench = P.box((bench_len, bench_w, bt))
@@ -761,13 +756,13 @@ def _pool(rng: np.random.Generator) -> list[Part]:
         for sy in (-1, 1):
             parts.append(Part("leg", P.placed(leg, (x, sy * py, leg_top / 2))))
     br = uniform(rng, 0.026, 0.03)
-    ball = P.sphere(br, 16)
+    ball, m = P.sphere(br, 16), br + 0.006
     count = int(rng.integers(2, 20 - len(parts) + 1))
     placed_xy: list[np.ndarray] = []
     for _ in range(8 * count):
         if len(placed_xy) == count:
             break
-        xy = rng.uniform([-w / 2 + br, -d / 2 + br], [w / 2 - br, d / 2 - br])
+        xy = rng.uniform([-w / 2 + m, -d / 2 + m], [w / 2 - m, d / 2 - m])
         if all(np.linalg.norm(xy - q) > 2.05 * br for q in placed_xy):
             placed_xy.append(xy)
     for xy in placed_xy:
@@ -846,4 +841,4 @@ def generate(rng: np.random.Generator) -> ShapeObject:
     else:
         parts = _pool(rng)
         variant = "pool/rect"
-    return ShapeObject("table", variant, tuple(_grounded(parts)))
+    return ShapeObject("table", variant, tuple(standing_on_floor(parts)))

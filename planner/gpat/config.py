@@ -1,0 +1,86 @@
+"""GPAT model configuration and its presets."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+MODEL_KINDS = ("gpat", "tf", "reg")
+
+
+@dataclass(frozen=True)
+class GPATConfig:
+    """Sizes of the General Part Assembly Transformer.
+
+    ``k_schedule`` gives, per layer, the number of nearest target tokens each token attends to;
+    a value >= ``num_tokens`` means global attention. ``kind`` selects the model: ``gpat``
+    (multi-scale local attention), ``tf`` (the paper's TF ablation: global attention in every
+    layer) or ``reg`` (the Reg ablation: pose regression head instead of segmentation).
+    The target PointNet runs on the first ``target_input_points`` target points (a farthest
+    point prefix of the sample's FPS-ordered cloud); tokens are its first ``num_tokens``.
+    """
+
+    kind: str = "gpat"
+    hidden: int = 256
+    heads: int = 4
+    k_schedule: tuple[int, ...] = (16, 16, 32, 32, 64, 64, 500, 500)
+    num_tokens: int = 500
+    target_input_points: int = 5000
+    part_input_points: int = 1000
+    pool_neighbours: int = 16
+    pointnet_widths: tuple[int, ...] = (64, 128, 256)
+    max_parts: int = 20
+    ffn_ratio: int = 2
+    dropout: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.kind not in MODEL_KINDS:
+            raise ValueError(f"unknown model kind {self.kind!r}; expected one of {MODEL_KINDS}")
+        if self.hidden % self.heads:
+            raise ValueError(f"hidden ({self.hidden}) must be divisible by heads ({self.heads})")
+        if not self.k_schedule:
+            raise ValueError("k_schedule needs at least one layer")
+        if self.num_tokens > self.target_input_points:
+            raise ValueError(
+                f"num_tokens ({self.num_tokens}) exceeds target_input_points "
+                f"({self.target_input_points})"
+            )
+
+    @property
+    def layers(self) -> int:
+        return len(self.k_schedule)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @staticmethod
+    def from_dict(data: dict) -> GPATConfig:
+        data = dict(data)
+        for key in ("k_schedule", "pointnet_widths"):
+            if key in data:
+                data[key] = tuple(data[key])
+        return GPATConfig(**data)
+
+
+PRESETS: dict[str, GPATConfig] = {
+    "paper": GPATConfig(),
+    "small": GPATConfig(
+        hidden=128,
+        heads=4,
+        k_schedule=(16, 16, 32, 32, 256, 256),
+        num_tokens=256,
+        target_input_points=1024,
+        part_input_points=256,
+        pointnet_widths=(64, 128, 128),
+    ),
+}
+
+
+def preset(name: str, kind: str = "gpat") -> GPATConfig:
+    """A named preset (``paper`` or ``small``) for a model kind."""
+    if name not in PRESETS:
+        raise ValueError(f"unknown preset {name!r}; expected one of {', '.join(PRESETS)}")
+    base = PRESETS[name].to_dict()
+    base["kind"] = kind
+    if kind == "tf":
+        base["k_schedule"] = tuple(base["num_tokens"] for _ in base["k_schedule"])
+    return GPATConfig.from_dict(base)
