@@ -16,7 +16,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from gpat_env.geometry import sample_surface
+from gpat_env.geometry import make_pose, sample_surface
 from gpat_env.metrics import chamfer_distance
 from gpat_env.shapes import primitives as P
 
@@ -60,22 +60,35 @@ def primitive_piece(kind: str, size_along_axes: np.ndarray) -> P.Piece:
 
 def replace_part(
     canonical_points: np.ndarray, extents: np.ndarray, rng: np.random.Generator
-) -> tuple[Primitive, P.Piece]:
+) -> tuple[Primitive, P.Piece, np.ndarray]:
     """The primitive replacing a part, as a piece in the part's canonical frame.
 
     ``canonical_points`` (P, 3) and ``extents`` (3,) describe the part in its canonical frame,
-    whose origin is its box centre.
+    whose origin is its box centre. Also returns P surface samples of the chosen primitive.
     """
     size_index = closest_size(extents)
     order = np.argsort(-np.asarray(extents))  # canonical axis holding the k-th largest extent
     along_axes = np.empty(3)
     along_axes[order] = PRIMITIVE_SIZES[size_index]
-    best: tuple[float, Primitive, P.Piece] | None = None
+    best: tuple[float, Primitive, P.Piece, np.ndarray] | None = None
     for kind in PRIMITIVE_KINDS:
         piece = primitive_piece(kind, along_axes)
         points, _ = sample_surface(piece.mesh, len(canonical_points), rng)
         distance = chamfer_distance(points, canonical_points)
         if best is None or distance < best[0]:
-            best = (distance, Primitive(kind, size_index), piece)
+            best = (distance, Primitive(kind, size_index), piece, points)
     assert best is not None
-    return best[1], best[2]
+    return best[1], best[2], best[3]
+
+
+def primitive_frame(size_along_axes: np.ndarray) -> np.ndarray:
+    """Canonical frame (4, 4) of an axis-aligned primitive: its axes by decreasing size.
+
+    A cuboid or ellipsoid is symmetric under every axis flip, so the signs are free; the last
+    axis completes a right-handed frame. This equals :func:`gpat_env.geometry.canonical_frame`
+    of the primitive up to those symmetries, at no cost.
+    """
+    order = np.argsort(-np.asarray(size_along_axes), kind="stable")
+    axes = np.eye(3)[:, order]
+    axes[:, 2] = np.cross(axes[:, 0], axes[:, 1])
+    return make_pose(axes, np.zeros(3))

@@ -5,7 +5,9 @@
 2. Non-exact scenario: every part is replaced by its library primitive
    (:mod:`gpat_env.nonexact`). The sample is rejected (:class:`RejectedSample`) when the
    primitive assembly is too far from the target: chamfer distance with unsquared distances
-   ``mean_a min_b |a-b| + mean_b min_a |a-b|`` above :data:`MAX_PRIMITIVE_CHAMFER` (0.1).
+   ``mean_a min_b |a-b| + mean_b min_a |a-b|`` between :data:`CHECK_TARGET_SAMPLES`
+   area-weighted samples of the exact union and :data:`REPLACEMENT_SAMPLES` surface samples
+   of every primitive, above :data:`MAX_PRIMITIVE_CHAMFER` (0.1).
 3. Target: a dense area-weighted surface sampling of the union of the exact parts
    (``dense_factor`` x ``target_points`` points), reduced by farthest point sampling; each point
    keeps the index of the part it was sampled from. The target is zero-centred (centroid).
@@ -34,12 +36,14 @@ from gpat_env.geometry import (
     random_rotation,
     sample_surface,
 )
-from gpat_env.nonexact import replace_part
+from gpat_env.nonexact import primitive_frame, replace_part
 from gpat_env.sample import AssemblySample
 from gpat_env.shapes.part import ShapeObject
 from gpat_env.shapes.primitives import Piece
 
 MAX_PRIMITIVE_CHAMFER = 0.1
+REPLACEMENT_SAMPLES = 300  # surface samples per part for choosing and checking primitives
+CHECK_TARGET_SAMPLES = 2000  # area-weighted samples of the exact union for the check
 
 
 class RejectedSample(Exception):
@@ -52,8 +56,8 @@ class SampleConfig:
 
     target_points: int = 5000
     part_points: int = 1000
-    dense_factor: int = 10
-    part_dense: int = 4000
+    dense_factor: int = 8
+    part_dense: int = 2500
 
     def __post_init__(self) -> None:
         for name in ("target_points", "part_points", "dense_factor", "part_dense"):
@@ -120,8 +124,34 @@ def prepare_sample(
     local = [Piece(p.mesh.scaled(scale), tuple(h * scale for h in p.hulls)) for p in local]
     extents = extents * scale
 
-    # Target from the exact parts, labelled by source part.
     world = merge_meshes([p.mesh.transformed(f) for p, f in zip(local, frames, strict=True)])
+    if scenario.non_exact:
+        parts, keys, check = [], [], []
+        for piece, frame in zip(local, frames, strict=True):
+            points, _ = sample_surface(piece.mesh, REPLACEMENT_SAMPLES, rng)
+            extents_k = np.ptp(piece.mesh.vertices, axis=0)
+            primitive, replacement, surface = replace_part(points, extents_k, rng)
+            parts.append(replacement)
+            keys.append(primitive.class_key)
+            check.append(apply_pose(frame, surface))
+        # checked before the (costly) target is built: a rejected object costs little
+        reference, _ = sample_surface(world, CHECK_TARGET_SAMPLES, rng)
+        distance = unsquared_chamfer(reference, np.concatenate(check))
+        if distance > MAX_PRIMITIVE_CHAMFER:
+            raise RejectedSample(
+                f"{obj.category}/{obj.variant}: primitive assembly chamfer {distance:.3f} > "
+                f"{MAX_PRIMITIVE_CHAMFER}"
+            )
+        # re-canonicalise the primitives so their frames follow the same convention
+        inner = [primitive_frame(np.ptp(piece.mesh.vertices, axis=0)) for piece in parts]
+        parts = [piece.transformed(invert_pose(f)) for piece, f in zip(parts, inner, strict=True)]
+        frames = [frame @ f for frame, f in zip(frames, inner, strict=True)]
+        equiv = renumber(np.array(keys))
+    else:
+        parts = local
+        equiv = equivalence_classes(obj.labels, extents)
+
+    # Target from the exact parts, labelled by source part.
     face_part = np.repeat(np.arange(len(local)), [len(p.mesh.faces) for p in local])
     dense, faces = sample_surface(world, config.target_points * config.dense_factor, rng)
     keep = farthest_point_sample(dense, config.target_points)
@@ -129,37 +159,8 @@ def prepare_sample(
     center = target.mean(axis=0)
     target = target - center
 
-    if scenario.non_exact:
-        parts, keys = [], []
-        for piece in local:
-            points, _ = sample_surface(piece.mesh, 256, rng)
-            primitive, replacement = replace_part(points, np.ptp(piece.mesh.vertices, axis=0), rng)
-            parts.append(replacement)
-            keys.append(primitive.class_key)
-        # re-canonicalise the primitives so their frames follow the same convention
-        frames_new = []
-        for k, (piece, frame) in enumerate(zip(parts, frames, strict=True)):
-            inner = canonical_frame(piece.mesh)
-            parts[k] = piece.transformed(invert_pose(inner))
-            frames_new.append(frame @ inner)
-        frames = frames_new
-        equiv = renumber(np.array(keys))
-    else:
-        parts = local
-        equiv = equivalence_classes(obj.labels, extents)
-
     gt_poses = np.stack([make_pose(f[:3, :3], f[:3, 3] - center) for f in frames])
     part_points = np.stack([_sample_part(p, config, rng) for p in parts])
-    if scenario.non_exact:
-        built = np.concatenate(
-            [apply_pose(T, pts) for T, pts in zip(gt_poses, part_points, strict=True)]
-        )
-        distance = unsquared_chamfer(target, built)
-        if distance > MAX_PRIMITIVE_CHAMFER:
-            raise RejectedSample(
-                f"{obj.category}/{obj.variant}: primitive assembly chamfer {distance:.3f} > "
-                f"{MAX_PRIMITIVE_CHAMFER}"
-            )
     if scenario.random_pose:
         rotation = make_pose(random_rotation(pose_rng or rng), np.zeros(3))
         target = apply_pose(rotation, target)

@@ -6,8 +6,9 @@ of the held-out categories. Sample ``j`` of a scenario cycles through its catego
 ``seed + j // C``), so every planner sees the same samples. With a data directory, the single
 scenario ``data`` holds its files.
 
-Per-sample records go to ``samples.jsonl`` as they finish; a rerun with the same settings and
-output directory skips the records already there (resume). Results are deterministic for a
+Per-sample records go to ``samples.jsonl`` as they finish; a rerun into the same output
+directory with the same samples and planner options skips the (planner, sample) records already
+there, so an interrupted run resumes and planners can be added to a finished table. Results are deterministic for a
 given seed whatever the worker count: each job depends only on its own sample.
 """
 
@@ -202,7 +203,10 @@ def run_benchmark(
     """Evaluate, write ``results.json``, ``results.md`` and ``samples.jsonl``; return results."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    settings = json.dumps(asdict(config), sort_keys=True)
+    # records are keyed by (planner, scenario, sample); everything else must match to reuse them
+    settings = json.dumps(
+        {k: v for k, v in asdict(config).items() if k != "planners"}, sort_keys=True
+    )
     settings_file, records_file = out / "settings.json", out / "samples.jsonl"
     done: dict[tuple[str, str, int], dict[str, Any]] = {}
     if settings_file.exists() and settings_file.read_text() == settings and records_file.exists():
@@ -236,7 +240,7 @@ def run_benchmark(
     ordered = sorted(done.values(), key=lambda r: (rank[r["scenario"]], r["index"], r["planner"]))
     ordered = [r for r in ordered if r["planner"] in config.planners]
     results = aggregate(ordered, config.planners)
-    results["config"] = json.loads(settings)
+    results["config"] = asdict(config)
     (out / "results.json").write_text(json.dumps(results, indent=1))
     (out / "results.md").write_text(format_table(results) + "\n")
     return results

@@ -18,10 +18,10 @@ def test_closest_size_ignores_axis_order():
 def test_boxy_part_becomes_an_aligned_cuboid_and_round_part_an_ellipsoid(rng):
     slab = P.box((0.3, 0.9, 0.1)).mesh
     points, _ = sample_surface(slab, 500, rng)
-    primitive, piece = replace_part(points, np.array([0.3, 0.9, 0.1]), rng)
+    primitive, piece, _ = replace_part(points, np.array([0.3, 0.9, 0.1]), rng)
     assert primitive.kind == "cuboid"
     np.testing.assert_allclose(np.ptp(piece.mesh.vertices, axis=0), [0.3, 0.9, 0.1])
     ball = P.sphere(0.25).mesh
     points, _ = sample_surface(ball, 500, rng)
-    primitive, _ = replace_part(points, np.array([0.5, 0.5, 0.5]), rng)
+    primitive, _, _ = replace_part(points, np.array([0.5, 0.5, 0.5]), rng)
     assert primitive.kind == "ellipsoid"

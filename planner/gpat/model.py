@@ -1,0 +1,258 @@
+"""The General Part Assembly Transformer (PyTorch, CPU or CUDA, no custom extensions).
+
+Shapes: B batch, M target points fed to the PointNet, T target tokens, N parts (padded),
+P points per part, H hidden size, K neighbours.
+
+- Target encoder: a per-point PointNet (shared MLP, per-point feature concatenated with the
+  max-pooled global feature, projected to H) on the M target points. Tokens are the first T
+  target points (the cloud is FPS-ordered, so its prefix is a farthest point sample); each token
+  takes the mean feature of its ``pool_neighbours`` nearest input points.
+- Part encoder: the same PointNet design, max-pooled per part, plus a learned instance slot
+  embedding; the slots are a random permutation per forward in training, so identical parts
+  can be told apart without the model keying on part order.
+- Layers (pre-norm, residual): (1) point self-attention over the k nearest tokens in 3-D
+  (neighbour sets computed once per forward with ``torch.cdist`` + ``topk``; relative position
+  encoding MLP(p_i - p_j) added to keys and values) or over all tokens when k >= T;
+  (2) part self-attention with padding mask; (3) point-to-part and (4) part-to-point
+  cross-attention; (5) feed-forward on both. Attention is ``F.scaled_dot_product_attention``.
+- Heads: ``gpat`` / ``tf``: logits_{t,i} = <W_T v_t, W_P u_i> / sqrt(H), padded parts masked
+  (the softmax over parts is taken by the loss and at inference). ``reg``: an MLP per part
+  regressing a translation and a 6-D rotation (two columns, Gram-Schmidt).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from planner.gpat.config import GPATConfig
+
+
+def knn_indices(queries: torch.Tensor, points: torch.Tensor, k: int) -> torch.Tensor:
+    """(B, Q, k) indices of the k nearest ``points`` (B, S, 3) of each query (B, Q, 3)."""
+    return torch.cdist(queries, points).topk(k, dim=-1, largest=False).indices
+
+
+def gather_rows(values: torch.Tensor, index: torch.Tensor) -> torch.Tensor:
+    """``values`` (B, S, C) gathered at ``index`` (B, Q, K) -> (B, Q, K, C)."""
+    b, q, k = index.shape
+    flat = index.reshape(b, q * k, 1).expand(-1, -1, values.shape[-1])
+    return values.gather(1, flat).reshape(b, q, k, values.shape[-1])
+
+
+class PointNet(nn.Module):
+    """Shared per-point MLP; ``per_point`` concatenates the global max feature to each point."""
+
+    def __init__(self, widths: tuple[int, ...], hidden: int, per_point: bool) -> None:
+        super().__init__()
+        layers: list[nn.Module] = []
+        previous = 3
+        for width in widths:
+            layers += [nn.Linear(previous, width), nn.LayerNorm(width), nn.GELU()]
+            previous = width
+        self.mlp = nn.Sequential(*layers)
+        self.per_point = per_point
+        self.project = nn.Linear(2 * previous if per_point else previous, hidden)
+
+    def forward(self, points: torch.Tensor) -> torch.Tensor:
+        features = self.mlp(points)  # (..., P, C)
+        pooled = features.max(dim=-2).values  # (..., C)
+        if not self.per_point:
+            return self.project(pooled)  # (..., H)
+        return self.project(torch.cat([features, pooled.unsqueeze(-2).expand_as(features)], -1))
+
+
+class Attention(nn.Module):
+    """Multi-head attention of queries (B, Lq, H) over a context (B, Lk, H)."""
+
+    def __init__(self, hidden: int, heads: int, dropout: float) -> None:
+        super().__init__()
+        self.heads, self.dropout = heads, dropout
+        self.query, self.key, self.value = (nn.Linear(hidden, hidden) for _ in range(3))
+        self.out = nn.Linear(hidden, hidden)
+
+    def _split(self, x: torch.Tensor) -> torch.Tensor:
+        *lead, length, hidden = x.shape
+        return x.reshape(*lead, length, self.heads, hidden // self.heads).transpose(-3, -2)
+
+    def forward(
+        self, x: torch.Tensor, context: torch.Tensor, key_mask: torch.Tensor | None = None
+    ) -> torch.Tensor:
+        q, k, v = (
+            self._split(self.query(x)),
+            self._split(self.key(context)),
+            self._split(self.value(context)),
+        )
+        mask = None if key_mask is None else key_mask[:, None, None, :]  # (B, 1, 1, Lk)
+        drop = self.dropout if self.training else 0.0
+        out = F.scaled_dot_product_attention(q, k, v, attn_mask=mask, dropout_p=drop)
+        return self.out(out.transpose(-3, -2).flatten(-2))
+
+
+class LocalAttention(Attention):
+    """Each token attends to its K nearest tokens, with relative position encoding."""
+
+    def __init__(self, hidden: int, heads: int, dropout: float) -> None:
+        super().__init__(hidden, heads, dropout)
+        width = max(16, hidden // 4)
+        self.position = nn.Sequential(nn.Linear(3, width), nn.GELU(), nn.Linear(width, hidden))
+
+    def forward_local(
+        self, x: torch.Tensor, xyz: torch.Tensor, neighbours: torch.Tensor
+    ) -> torch.Tensor:
+        b, t, h = x.shape
+        k = neighbours.shape[-1]
+        relative = self.position(xyz.unsqueeze(2) - gather_rows(xyz, neighbours))  # (B, T, K, H)
+        keys = gather_rows(self.key(x), neighbours) + relative
+        values = gather_rows(self.value(x), neighbours) + relative
+        d = h // self.heads
+        q = self.query(x).reshape(b * t, 1, self.heads, d).transpose(1, 2)  # (BT, heads, 1, d)
+        keys = keys.reshape(b * t, k, self.heads, d).transpose(1, 2)  # (BT, heads, K, d)
+        values = values.reshape(b * t, k, self.heads, d).transpose(1, 2)
+        drop = self.dropout if self.training else 0.0
+        out = F.scaled_dot_product_attention(q, keys, values, dropout_p=drop)
+        return self.out(out.transpose(1, 2).reshape(b, t, h))
+
+
+def _feed_forward(hidden: int, ratio: int) -> nn.Sequential:
+    return nn.Sequential(
+        nn.Linear(hidden, ratio * hidden), nn.GELU(), nn.Linear(ratio * hidden, hidden)
+    )
+
+
+class GPATLayer(nn.Module):
+    """Point self-attention (local or global), part self-attention, two cross-attentions, FFNs."""
+
+    def __init__(self, config: GPATConfig, k: int) -> None:
+        super().__init__()
+        h, heads, p = config.hidden, config.heads, config.dropout
+        self.k = k
+        self.local = k < config.num_tokens
+        self.point_attention = LocalAttention(h, heads, p) if self.local else Attention(h, heads, p)
+        self.part_attention = Attention(h, heads, p)
+        self.point_to_part = Attention(h, heads, p)
+        self.part_to_point = Attention(h, heads, p)
+        self.point_ffn, self.part_ffn = (
+            _feed_forward(h, config.ffn_ratio),
+            _feed_forward(h, config.ffn_ratio),
+        )
+        self.norms = nn.ModuleList(nn.LayerNorm(h) for _ in range(8))
+
+    def forward(
+        self,
+        x: torch.Tensor,  # (B, T, H) token features
+        u: torch.Tensor,  # (B, N, H) part features
+        xyz: torch.Tensor,  # (B, T, 3)
+        part_mask: torch.Tensor,  # (B, N) True for real parts
+        neighbours: torch.Tensor | None,  # (B, T, K), None for global attention
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        n = self.norms
+        y = n[0](x)
+        if neighbours is None:
+            x = x + self.point_attention(y, y)
+        else:
+            x = x + self.point_attention.forward_local(y, xyz, neighbours)
+        y = n[1](u)
+        u = u + self.part_attention(y, y, part_mask)
+        x = x + self.point_to_part(n[2](x), n[3](u), part_mask)
+        u = u + self.part_to_point(n[4](u), n[5](x))
+        x = x + self.point_ffn(n[6](x))
+        u = u + self.part_ffn(n[7](u))
+        return x, u
+
+
+@dataclass
+class GPATOutput:
+    """``logits`` (B, T, N) token-part scores (segmenting kinds) or ``pose`` (B, N, 9)."""
+
+    logits: torch.Tensor | None
+    pose: torch.Tensor | None
+    token_xyz: torch.Tensor  # (B, T, 3)
+
+
+def rotation_from_6d(x: torch.Tensor) -> torch.Tensor:
+    """(..., 6) -> (..., 3, 3): Gram-Schmidt on two predicted columns (Zhou et al. 2019)."""
+    a = F.normalize(x[..., :3], dim=-1)
+    b = F.normalize(x[..., 3:] - (a * x[..., 3:]).sum(-1, keepdim=True) * a, dim=-1)
+    return torch.stack([a, b, torch.cross(a, b, dim=-1)], dim=-1)
+
+
+class GPAT(nn.Module):
+    """Target tokens and parts in, segmentation logits (or part poses) out."""
+
+    def __init__(self, config: GPATConfig) -> None:
+        super().__init__()
+        self.config = config
+        h = config.hidden
+        self.target_encoder = PointNet(config.pointnet_widths, h, per_point=True)
+        self.part_encoder = PointNet(config.pointnet_widths, h, per_point=False)
+        self.instance_slots = nn.Embedding(config.max_parts, h)
+        self.layers = nn.ModuleList(GPATLayer(config, k) for k in config.k_schedule)
+        self.final_point, self.final_part = nn.LayerNorm(h), nn.LayerNorm(h)
+        if config.kind == "reg":
+            self.pose_head = nn.Sequential(nn.Linear(h, h), nn.GELU(), nn.Linear(h, 9))
+        else:
+            self.point_head = nn.Sequential(nn.Linear(h, h), nn.GELU(), nn.Linear(h, h))
+            self.part_head = nn.Sequential(nn.Linear(h, h), nn.GELU(), nn.Linear(h, h))
+
+    def random_slots(
+        self, part_mask: torch.Tensor, generator: torch.Generator | None = None
+    ) -> torch.Tensor:
+        """(B, N) distinct instance slots per sample, a random permutation of 0..max_parts-1."""
+        b, n = part_mask.shape
+        noise = torch.rand(b, self.config.max_parts, generator=generator, device=part_mask.device)
+        return noise.argsort(dim=1)[:, :n]
+
+    def forward(
+        self,
+        target: torch.Tensor,  # (B, M, 3), FPS-ordered
+        parts: torch.Tensor,  # (B, N, P, 3)
+        part_mask: torch.Tensor,  # (B, N) bool
+        slots: torch.Tensor | None = None,  # (B, N) instance slots; random in training
+    ) -> GPATOutput:
+        config = self.config
+        b, m, _ = target.shape
+        t = min(config.num_tokens, m)
+        if slots is None:
+            if self.training:
+                slots = self.random_slots(part_mask)
+            else:
+                slots = torch.arange(parts.shape[1], device=parts.device).expand(b, -1)
+        point_features = self.target_encoder(target)  # (B, M, H)
+        xyz = target[:, :t]  # (B, T, 3)
+        pool = knn_indices(xyz, target, min(config.pool_neighbours, m))
+        x = gather_rows(point_features, pool).mean(dim=2)  # (B, T, H)
+        u = self.part_encoder(parts) + self.instance_slots(slots)  # (B, N, H)
+        token_distances = torch.cdist(xyz, xyz)  # neighbour sets, computed once per k
+        cache: dict[int, torch.Tensor] = {}
+        for layer in self.layers:
+            neighbours = None
+            if layer.local:
+                k = min(layer.k, t)
+                if k not in cache:
+                    cache[k] = token_distances.topk(k, dim=-1, largest=False).indices
+                neighbours = cache[k]
+            x, u = layer(x, u, xyz, part_mask, neighbours)
+        x, u = self.final_point(x), self.final_part(u)
+        if config.kind == "reg":
+            return GPATOutput(None, self.pose_head(u), xyz)
+        logits = torch.einsum("bth,bnh->btn", self.point_head(x), self.part_head(u)) / math.sqrt(
+            config.hidden
+        )
+        logits = logits.masked_fill(~part_mask[:, None, :], float("-inf"))
+        return GPATOutput(logits, None, xyz)
+
+
+def point_logits(output: GPATOutput, points: torch.Tensor) -> torch.Tensor:
+    """(B, M, N) logits of every target point: those of its nearest token."""
+    nearest = torch.cdist(points, output.token_xyz).argmin(dim=-1)  # (B, M)
+    index = nearest.unsqueeze(-1).expand(-1, -1, output.logits.shape[-1])
+    return output.logits.gather(1, index)
+
+
+def count_parameters(model: nn.Module) -> int:
+    return sum(p.numel() for p in model.parameters())
