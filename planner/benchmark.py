@@ -8,8 +8,8 @@ scenario ``data`` holds its files.
 
 Per-sample records go to ``samples.jsonl`` as they finish; a rerun into the same output
 directory with the same samples and planner options skips the (planner, sample) records already
-there, so an interrupted run resumes and planners can be added to a finished table. Results are deterministic for a
-given seed whatever the worker count: each job depends only on its own sample.
+there, so an interrupted run resumes and planners can be added to a finished table. Results
+are deterministic for a given seed whatever the worker count: a job depends only on its sample.
 """
 
 from __future__ import annotations
