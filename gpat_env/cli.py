@@ -220,6 +220,40 @@ def _show_plan(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_train(commands: argparse._SubParsersAction) -> None:
+    train = commands.add_parser("train", help="train gpat, tf or reg on the training categories")
+    train.add_argument("--model", default="gpat", choices=("gpat", "tf", "reg"))
+    train.add_argument("--preset", default="small", choices=("small", "paper"))
+    train.add_argument("--out", type=Path, required=True, help="run directory")
+    train.add_argument("--steps", type=int, default=3000)
+    train.add_argument("--batch-size", type=int, default=8)
+    train.add_argument("--lr", type=float, default=4e-4)
+    train.add_argument("--cache-instances", type=int, default=2000,
+                       help="training instances cached (each exact and non-exact)")  # fmt: skip
+    train.add_argument("--cache-dir", type=Path, help="shared sample cache (default OUT/cache)")
+    train.add_argument("--val-every", type=int, default=250)
+    train.add_argument("--val-samples", type=int, default=48)
+    train.add_argument("--ckpt-every", type=int, default=100)
+    train.add_argument("--seed", type=int, default=0)
+    train.add_argument("--workers", type=int, default=2, help="processes generating the cache")
+    train.add_argument("--resume", action="store_true", help="continue OUT/last.pt exactly")
+    train.set_defaults(run=_train)
+
+
+def _train(args: argparse.Namespace) -> int:
+    from planner.gpat.train import TrainConfig, train
+
+    options = TrainConfig(
+        model=args.model, preset=args.preset, steps=args.steps, batch_size=args.batch_size,
+        lr=args.lr, cache_instances=args.cache_instances,
+        cache_dir=None if args.cache_dir is None else str(args.cache_dir),
+        val_every=args.val_every, val_samples=args.val_samples, ckpt_every=args.ckpt_every,
+        seed=args.seed, workers=args.workers,
+    )  # fmt: skip
+    print(f"wrote {train(options, args.out, resume=args.resume)}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="gpat", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
@@ -227,6 +261,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_dataset(commands)
     _add_bench(commands)
     _add_show_plan(commands)
+    _add_train(commands)
     return parser
 
 

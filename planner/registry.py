@@ -12,6 +12,9 @@ _REGISTRY: dict[str, str] = {
     "oracle": "planner.oracle:OraclePlanner",
     "opt": "planner.opt:OptPlanner",
     "icp": "planner.icp_planner:ICPPlanner",
+    "gpat": "planner.gpat.planner:gpat_planner",
+    "tf": "planner.gpat.planner:tf_planner",
+    "reg": "planner.gpat.planner:reg_planner",
 }
 
 

@@ -14,7 +14,7 @@ class GPATConfig:
     ``k_schedule`` gives, per layer, the number of nearest target tokens each token attends to;
     a value >= ``num_tokens`` means global attention. ``kind`` selects the model: ``gpat``
     (multi-scale local attention), ``tf`` (the paper's TF ablation: global attention in every
-    layer) or ``reg`` (the Reg ablation: pose regression head instead of segmentation).
+    layer, whatever the schedule) or ``reg`` (the Reg ablation: pose regression head instead of segmentation).
     The target PointNet runs on the first ``target_input_points`` target points (a farthest
     point prefix of the sample's FPS-ordered cloud); tokens are its first ``num_tokens``.
     """
@@ -81,6 +81,4 @@ def preset(name: str, kind: str = "gpat") -> GPATConfig:
         raise ValueError(f"unknown preset {name!r}; expected one of {', '.join(PRESETS)}")
     base = PRESETS[name].to_dict()
     base["kind"] = kind
-    if kind == "tf":
-        base["k_schedule"] = tuple(base["num_tokens"] for _ in base["k_schedule"])
     return GPATConfig.from_dict(base)

@@ -131,7 +131,7 @@ class GPATLayer(nn.Module):
         super().__init__()
         h, heads, p = config.hidden, config.heads, config.dropout
         self.k = k
-        self.local = k < config.num_tokens
+        self.local = config.kind != "tf" and k < config.num_tokens  # tf: global everywhere
         self.point_attention = LocalAttention(h, heads, p) if self.local else Attention(h, heads, p)
         self.part_attention = Attention(h, heads, p)
         self.point_to_part = Attention(h, heads, p)

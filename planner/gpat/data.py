@@ -1,0 +1,154 @@
+"""Training data: a cached set of procedural samples, augmented on the fly.
+
+Generating a sample costs 50-100 ms of one core while a ``small`` training step on this CPU
+takes about as long per sample, so generating on the fly would halve the training speed on two
+cores. The trainer therefore generates a cache once (``num_instances`` training instances of
+the training categories, each as an exact and a non-exact sample, canonical pose, in parallel
+processes, resumable) and augments every draw: the exact or the non-exact version (70 %
+non-exact, the official recipe) and a uniform SO(3) rotation of the target. Only the
+training categories are ever loaded: the held-out categories never reach the trainer.
+
+Targets are stored FPS-ordered, so the first ``k`` points of a target are a farthest point
+sample of it; parts likewise. A model that reads fewer points takes prefixes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from gpat_env.categories import TRAIN_CATEGORIES
+from gpat_env.dataset import dataset_specs, generate_dataset, sample_files
+from gpat_env.geometry import random_rotation
+from gpat_env.prepare import Scenario
+from gpat_env.sample import AssemblySample, load_sample
+
+
+@dataclass(frozen=True)
+class Item:
+    """One sample reduced to what training reads (prefixes of the FPS-ordered clouds)."""
+
+    target: np.ndarray  # (M, 3) float32
+    labels: np.ndarray  # (M,) int64
+    parts: np.ndarray  # (N, P, 3) float32
+    gt_poses: np.ndarray  # (N, 4, 4) float32
+    equiv: np.ndarray  # (N,) int64
+
+    @staticmethod
+    def from_sample(sample: AssemblySample, target_points: int, part_points: int) -> Item:
+        return Item(
+            sample.target_points[:target_points].copy(),
+            sample.target_labels[:target_points].copy(),
+            sample.part_points[:, :part_points].copy(),
+            sample.gt_poses.copy(),
+            sample.equiv.copy(),
+        )
+
+
+@dataclass
+class Batch:
+    target: torch.Tensor  # (B, M, 3)
+    labels: torch.Tensor  # (B, M) int64
+    parts: torch.Tensor  # (B, N, P, 3), zero padded
+    part_mask: torch.Tensor  # (B, N) bool
+    gt_poses: torch.Tensor  # (B, N, 4, 4), identity padded
+    equiv: torch.Tensor  # (B, N) int64, -1 padded
+
+    def to(self, device: torch.device) -> Batch:
+        return Batch(*(getattr(self, f).to(device) for f in self.__dataclass_fields__))
+
+
+def collate(items: list[Item]) -> Batch:
+    """Stack items, padding parts to the largest part count."""
+    n = max(len(item.parts) for item in items)
+    b, p = len(items), items[0].parts.shape[1]
+    parts = np.zeros((b, n, p, 3), dtype=np.float32)
+    mask = np.zeros((b, n), dtype=bool)
+    poses = np.tile(np.eye(4, dtype=np.float32), (b, n, 1, 1))
+    equiv = np.full((b, n), -1, dtype=np.int64)
+    for k, item in enumerate(items):
+        count = len(item.parts)
+        parts[k, :count], mask[k, :count] = item.parts, True
+        poses[k, :count], equiv[k, :count] = item.gt_poses, item.equiv
+    return Batch(
+        torch.from_numpy(np.stack([item.target for item in items])),
+        torch.from_numpy(np.stack([item.labels for item in items])),
+        torch.from_numpy(parts),
+        torch.from_numpy(mask),
+        torch.from_numpy(poses),
+        torch.from_numpy(equiv),
+    )
+
+
+def rotated(item: Item, rotation: np.ndarray) -> Item:
+    """The item with its target (points and ground-truth poses) rotated; parts unchanged."""
+    pose = np.eye(4, dtype=np.float32)
+    pose[:3, :3] = rotation
+    return Item(
+        (item.target @ rotation.T).astype(np.float32),
+        item.labels,
+        item.parts,
+        (pose @ item.gt_poses).astype(np.float32),
+        item.equiv,
+    )
+
+
+def build_cache(cache_dir: str | Path, num_instances: int, workers: int = 1) -> tuple[Path, Path]:
+    """Generate (or complete) the training cache; returns the exact and non-exact folders."""
+    root = Path(cache_dir)
+    folders = []
+    for non_exact in (False, True):
+        folder = root / ("nonexact" if non_exact else "exact")
+        specs = dataset_specs(
+            "train", TRAIN_CATEGORIES, num_instances, 0, Scenario(non_exact=non_exact)
+        )
+        generate_dataset(specs, folder, workers=workers)
+        folders.append(folder)
+    return folders[0], folders[1]
+
+
+class TrainingSet:
+    """In-memory cache of exact and non-exact training items with on-the-fly augmentation."""
+
+    def __init__(
+        self,
+        exact: list[Item],
+        nonexact: list[Item],
+        nonexact_fraction: float = 0.7,
+        random_pose: bool = True,
+    ) -> None:
+        if not exact and not nonexact:
+            raise ValueError("the training set is empty")
+        self.exact, self.nonexact = exact, nonexact
+        self.nonexact_fraction = nonexact_fraction if exact and nonexact else float(bool(nonexact))
+        self.random_pose = random_pose
+
+    @staticmethod
+    def load(
+        folders: tuple[Path, Path], target_points: int, part_points: int, **options: float
+    ) -> TrainingSet:
+        lists = []
+        for folder in folders:
+            items = []
+            for path in sample_files(folder):
+                sample = load_sample(path)
+                if sample.category not in TRAIN_CATEGORIES:
+                    raise ValueError(
+                        f"{path}: category {sample.category} is held out from training"
+                    )
+                items.append(Item.from_sample(sample, target_points, part_points))
+            lists.append(items)
+        return TrainingSet(lists[0], lists[1], **options)
+
+    def draw(self, batch_size: int, rng: np.random.Generator) -> Batch:
+        items = []
+        for _ in range(batch_size):
+            pool = self.nonexact if rng.random() < self.nonexact_fraction else self.exact
+            item = pool[int(rng.integers(len(pool)))]
+            if self.random_pose:
+                item = rotated(item, random_rotation(rng).astype(np.float32))
+            items.append(item)
+        return collate(items)

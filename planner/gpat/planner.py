@@ -1,0 +1,121 @@
+"""The learned planners ``gpat``, ``tf`` (segmenting) and ``reg`` (pose regression).
+
+Inference on any target and parts: the target is reordered by farthest point sampling (so its
+prefix is the model's token sample), parts are reduced by FPS to the model's point count,
+instance slots are 0..N-1. Segmenting kinds label every target point with the most likely part
+of its nearest token and hand the segmentation to the box pose estimator; ``reg`` returns its
+regressed poses directly.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from gpat_env.geometry import farthest_point_sample, make_pose
+from planner.gpat.checkpoint import load_model
+from planner.gpat.model import GPAT, rotation_from_6d
+from planner.plan import Plan, check_inputs
+from planner.pose_estimation import PoseEstimatorConfig, estimate_poses
+
+WEIGHTS = Path(__file__).resolve().parent.parent / "weights"
+
+
+def shipped_checkpoint(kind: str) -> Path:
+    """The checkpoint shipped in the package for a model kind (``small`` preset)."""
+    path = WEIGHTS / f"{kind}_small.pt"
+    if not path.exists():
+        raise FileNotFoundError(
+            f"no shipped checkpoint for '{kind}' at {path}; train one with "
+            f"`gpat train --model {kind} --preset small --out DIR`"
+        )
+    return path
+
+
+def _device(name: str) -> torch.device:
+    if name == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    return torch.device(name)
+
+
+def _fps_order(points: np.ndarray, count: int) -> np.ndarray:
+    count = min(count, len(points))
+    return points[farthest_point_sample(points, count)]
+
+
+class GPATPlanner:
+    """A trained GPAT-family model as a planner."""
+
+    needs_ground_truth = False
+
+    def __init__(
+        self,
+        kind: str = "gpat",
+        checkpoint: str | Path | None = None,
+        device: str = "auto",
+        icp_iterations: int = 0,
+        threads: int | None = None,
+    ) -> None:
+        path = shipped_checkpoint(kind) if checkpoint is None else Path(checkpoint)
+        self.device = _device(device)
+        self.model = load_model(path, kind, self.device)
+        self.name = kind
+        self.estimator = PoseEstimatorConfig(icp_iterations=icp_iterations)
+        if threads is not None:
+            torch.set_num_threads(threads)
+
+    @classmethod
+    def from_model(cls, model: GPAT, device: torch.device | str = "cpu") -> GPATPlanner:
+        planner = cls.__new__(cls)
+        planner.model, planner.device, planner.name = model, torch.device(device), model.config.kind
+        planner.estimator = PoseEstimatorConfig()
+        return planner
+
+    def _batch(self, array: np.ndarray) -> torch.Tensor:
+        return torch.as_tensor(array, dtype=torch.float32, device=self.device)[None]
+
+    @torch.inference_mode()
+    def plan(self, target_points: np.ndarray, part_points: np.ndarray) -> Plan:
+        start = time.perf_counter()
+        target, parts = check_inputs(target_points, part_points)
+        config = self.model.config
+        ordered = _fps_order(target, config.target_input_points)
+        reduced = np.stack([_fps_order(p, config.part_input_points) for p in parts])
+        if (
+            reduced.shape[1] < config.part_input_points
+        ):  # few points: repeat them, max-pool is unchanged
+            reps = int(np.ceil(config.part_input_points / reduced.shape[1]))
+            reduced = np.tile(reduced, (1, reps, 1))[:, : config.part_input_points]
+        mask = torch.ones(1, len(parts), dtype=torch.bool, device=self.device)
+        output = self.model(self._batch(ordered), self._batch(reduced), mask)
+        info: dict = {}
+        if output.pose is not None:
+            pose = output.pose[0].float().cpu()
+            rotations = rotation_from_6d(pose[:, 3:]).numpy().astype(np.float64)
+            poses = np.stack(
+                [make_pose(r, t) for r, t in zip(rotations, pose[:, :3].numpy(), strict=True)]
+            )
+            info["plan_ms"] = (time.perf_counter() - start) * 1000
+            return Plan(poses, np.ones(len(parts), dtype=bool), None, info)
+        tokens = output.token_xyz[0]
+        token_labels = output.logits[0].argmax(dim=-1)  # (T,)
+        nearest = torch.cdist(self._batch(target)[0], tokens).argmin(dim=-1)
+        labels = token_labels[nearest].cpu().numpy().astype(np.int64)
+        poses, used = estimate_poses(target, labels, parts, self.estimator)
+        info["plan_ms"] = (time.perf_counter() - start) * 1000
+        return Plan(poses, used, labels, info)
+
+
+def gpat_planner(**options) -> GPATPlanner:
+    return GPATPlanner(kind="gpat", **options)
+
+
+def tf_planner(**options) -> GPATPlanner:
+    return GPATPlanner(kind="tf", **options)
+
+
+def reg_planner(**options) -> GPATPlanner:
+    return GPATPlanner(kind="reg", **options)

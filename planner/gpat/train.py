@@ -1,0 +1,223 @@
+"""Training GPAT and its ablations: ``gpat train --model gpat --preset small --out DIR``.
+
+- Data: :mod:`planner.gpat.data` (a cached training set of the training categories only,
+  70 % non-exact, random SO(3) targets).
+- Adam; device chosen automatically (CUDA when present, bf16 autocast there).
+- Every ``val_every`` steps: segmentation accuracy, PA and SR on a fixed validation set (the
+  val split of the training categories, all four pose/exactness scenarios), through the same
+  planner path as inference (segmentation, then the box pose estimator).
+- Every ``ckpt_every`` steps: ``last.pt`` with model, optimizer, step, RNG states and history;
+  ``--resume`` continues from it exactly, losing at most one interval. At the end ``model.pt``
+  holds the weights alone (what ships).
+- Multi-GPU: launch with ``torchrun --nproc_per_node K -m gpat_env.cli train ...``; each rank
+  draws its own batches, gradients are averaged by DistributedDataParallel, rank 0 writes.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from gpat_env.categories import TRAIN_CATEGORIES
+from gpat_env.dataset import SampleSpec, make_sample
+from gpat_env.metrics import assembly_metrics, segmentation_accuracy
+from gpat_env.prepare import Scenario
+from gpat_env.sample import AssemblySample
+from planner.gpat.checkpoint import read_checkpoint, save_checkpoint
+from planner.gpat.config import GPATConfig, preset
+from planner.gpat.data import Batch, TrainingSet, build_cache
+from planner.gpat.loss import regression_loss, segmentation_loss
+from planner.gpat.model import GPAT, point_logits
+from planner.gpat.planner import GPATPlanner
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Options of a training run (recorded in its checkpoints)."""
+
+    model: str = "gpat"
+    preset: str = "small"
+    steps: int = 3000
+    batch_size: int = 8
+    lr: float = 4e-4
+    nonexact_fraction: float = 0.7
+    cache_instances: int = 2000
+    cache_dir: str | None = None
+    val_every: int = 250
+    val_samples: int = 48
+    ckpt_every: int = 100
+    seed: int = 0
+    workers: int = 2
+
+
+def pick_device() -> torch.device:
+    return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+
+
+def training_loss(model: torch.nn.Module, config: GPATConfig, batch: Batch) -> torch.Tensor:
+    """The loss of one batch for any model kind."""
+    output = model(batch.target, batch.parts, batch.part_mask)
+    if config.kind == "reg":
+        return regression_loss(output.pose.float(), batch.gt_poses, batch.equiv)
+    loss, _ = segmentation_loss(point_logits(output, batch.target), batch.labels, batch.equiv)
+    return loss
+
+
+def validation_items(count: int) -> list[AssemblySample]:
+    """Fixed validation samples: val split of the training categories, four scenarios."""
+    scenarios = [Scenario(p, e) for p in (False, True) for e in (False, True)]
+    samples = []
+    for j in range(count):
+        category = TRAIN_CATEGORIES[j % len(TRAIN_CATEGORIES)]
+        scenario = scenarios[(j // len(TRAIN_CATEGORIES)) % len(scenarios)]
+        samples.append(make_sample(SampleSpec(category, "val", j, scenario)))
+    return samples
+
+
+def validate(model: GPAT, samples: list[AssemblySample], device: torch.device) -> dict[str, float]:
+    """Mean segmentation accuracy (segmenting kinds), PA and SR of the model's plans."""
+    planner = GPATPlanner.from_model(model, device=device)
+    segs, pas, srs = [], [], []
+    for sample in samples:
+        plan = planner.plan(sample.target_points, sample.part_points)
+        m = assembly_metrics(sample.part_points, plan.poses, sample.gt_poses, sample.equiv,
+                             sample.target_points, plan.used)  # fmt: skip
+        pas.append(m["pa"])
+        srs.append(m["success"])
+        if plan.labels is not None:
+            segs.append(segmentation_accuracy(plan.labels, sample.target_labels, sample.equiv))
+    return {"seg_acc": float(np.mean(segs)) if segs else float("nan"),
+            "pa": float(np.mean(pas)), "sr": float(np.mean(srs))}  # fmt: skip
+
+
+def _distributed() -> tuple[int, int]:
+    world = int(os.environ.get("WORLD_SIZE", "1"))
+    if world > 1 and not torch.distributed.is_initialized():
+        backend = "nccl" if torch.cuda.is_available() else "gloo"
+        torch.distributed.init_process_group(backend)
+    rank = torch.distributed.get_rank() if world > 1 else 0
+    return rank, world
+
+
+def train(
+    options: TrainConfig, out_dir: str | Path, resume: bool = False, progress: bool = True
+) -> Path:
+    """Train a model; returns the path of the final weights (``model.pt``)."""
+    out = Path(out_dir)
+    rank, world = _distributed()
+    device = pick_device()
+    if device.type == "cuda" and world > 1:
+        device = torch.device("cuda", int(os.environ.get("LOCAL_RANK", rank)))
+        torch.cuda.set_device(device)
+    config = preset(options.preset, options.model)
+    last = out / "last.pt"
+    state: dict[str, Any] | None = None
+    if resume:
+        if not last.exists():
+            raise FileNotFoundError(f"--resume: no checkpoint at {last}")
+        state = read_checkpoint(last, options.model)
+        saved = state["train_config"]
+        changed = sorted(
+            k for k, v in asdict(options).items() if k != "steps" and saved.get(k) != v
+        )
+        if changed:
+            raise ValueError(
+                f"--resume with options other than those {last} was made with: {changed}"
+            )
+        config = GPATConfig.from_dict(state["config"])
+
+    torch.manual_seed(options.seed + rank)
+    model = GPAT(config).to(device)
+    optimizer = torch.optim.Adam(model.parameters(), lr=options.lr)
+    rng = np.random.default_rng([options.seed, rank])
+    step, history = 0, []
+    if state is not None:
+        model.load_state_dict(state["model"])
+        optimizer.load_state_dict(state["optimizer"])
+        step, history = int(state["step"]), list(state["history"])
+        if rank == 0:  # exact continuation; other ranks reseed from the step
+            rng.bit_generator.state = json.loads(state["numpy_rng"])
+            torch.set_rng_state(state["torch_rng"])
+        else:
+            rng = np.random.default_rng([options.seed, rank, step])
+    trained = model
+    if world > 1:
+        trained = torch.nn.parallel.DistributedDataParallel(
+            model, device_ids=[device] if device.type == "cuda" else None
+        )
+
+    cache = Path(options.cache_dir) if options.cache_dir else out / "cache"
+    if rank == 0:
+        build_cache(cache, options.cache_instances, workers=options.workers)
+    if world > 1:
+        torch.distributed.barrier()
+    folders = (cache / "exact", cache / "nonexact")
+    data = TrainingSet.load(folders, config.target_input_points, config.part_input_points,
+                            nonexact_fraction=options.nonexact_fraction)  # fmt: skip
+    val = validation_items(options.val_samples) if rank == 0 else []
+    autocast = (
+        torch.autocast("cuda", dtype=torch.bfloat16)
+        if device.type == "cuda"
+        else torch.autocast("cpu", enabled=False)
+    )
+
+    def training_state() -> dict[str, Any]:
+        return {
+            "optimizer": optimizer.state_dict(),
+            "step": step,
+            "history": history,
+            "numpy_rng": json.dumps(rng.bit_generator.state),
+            "torch_rng": torch.get_rng_state(),
+            "train_config": asdict(options),
+        }
+
+    bar = tqdm(total=options.steps, initial=step, desc=f"train {options.model}", unit="step",
+               disable=not progress or rank != 0)  # fmt: skip
+    window: list[float] = []
+    started, samples_seen = time.perf_counter(), 0
+    model.train()
+    while step < options.steps:
+        batch = data.draw(options.batch_size, rng).to(device)
+        with autocast:
+            loss = training_loss(trained, config, batch)
+        optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
+        optimizer.step()
+        step += 1
+        samples_seen += options.batch_size * world
+        window = (window + [loss.item()])[-50:]
+        rate = samples_seen / (time.perf_counter() - started)
+        bar.set_postfix(loss=f"{np.mean(window):.3f}", samples_s=f"{rate:.1f}")
+        bar.update()
+        if rank != 0:
+            continue
+        record: dict[str, Any] = {
+            "step": step,
+            "loss": float(np.mean(window)),
+            "samples_per_s": rate,
+        }
+        if step % options.val_every == 0 or step == options.steps:
+            model.eval()
+            record.update(validate(model, val, device))
+            model.train()
+            bar.write(json.dumps(record))
+            history.append(record)
+        if step % options.ckpt_every == 0 or step == options.steps:
+            save_checkpoint(last, model, **training_state())
+    bar.close()
+    final = out / "model.pt"
+    if rank == 0:
+        save_checkpoint(final, model, history=history, train_config=asdict(options))
+        (out / "history.json").write_text(json.dumps(history, indent=1))
+    if world > 1:
+        torch.distributed.destroy_process_group()
+    return final

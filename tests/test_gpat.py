@@ -1,0 +1,164 @@
+"""The GPAT model, its loss, training loop and checkpoints, on tiny configurations."""
+
+import numpy as np
+import pytest
+import torch
+
+from planner.gpat.checkpoint import CheckpointError, load_model, read_checkpoint, save_checkpoint
+from planner.gpat.config import GPATConfig, preset
+from planner.gpat.data import Item, collate
+from planner.gpat.loss import match_labels, regression_loss, segmentation_loss
+from planner.gpat.model import GPAT, point_logits, rotation_from_6d
+from planner.gpat.planner import GPATPlanner
+
+TINY = dict(hidden=32, heads=2, k_schedule=(8, 16, 64), num_tokens=64, target_input_points=128,
+            part_input_points=32, pointnet_widths=(16, 32), max_parts=20)  # fmt: skip
+
+
+def tiny(kind="gpat") -> GPATConfig:
+    return GPATConfig(kind=kind, **TINY)
+
+
+def _batch(b=2, n=4, seed=0):
+    rng = np.random.default_rng(seed)
+    items = []
+    for k in range(b):
+        count = n - k  # different part counts: padding
+        sizes = np.array([[0.3, 0.1, 0.1], [0.3, 0.1, 0.1], [0.1, 0.3, 0.05], [0.05, 0.05, 0.4]])
+        parts = (rng.normal(size=(count, 32, 3)) * sizes[:count, None]).astype(np.float32)
+        offsets = rng.normal(size=(count, 3))
+        poses = np.tile(np.eye(4, dtype=np.float32), (count, 1, 1))
+        poses[:, :3, 3] = offsets
+        target = np.concatenate([p + o for p, o in zip(parts, offsets)]).astype(np.float32)
+        labels = np.repeat(np.arange(count), 32)
+        order = (
+            rng.permutation(len(target))[:128]
+            if len(target) >= 128
+            else rng.permutation(len(target))
+        )
+        target, labels = target[order], labels[order]
+        if len(target) < 128:  # pad by repetition
+            reps = int(np.ceil(128 / len(target)))
+            target, labels = np.tile(target, (reps, 1))[:128], np.tile(labels, reps)[:128]
+        equiv = np.arange(count)
+        equiv[:2] = 0  # the first two parts are equivalent
+        items.append(Item(target, labels.astype(np.int64), parts, poses, equiv.astype(np.int64)))
+    return collate(items)
+
+
+@pytest.mark.parametrize("kind", ["gpat", "tf", "reg"])
+def test_output_shapes(kind):
+    model = GPAT(tiny(kind)).eval()
+    batch = _batch()
+    out = model(batch.target, batch.parts, batch.part_mask)
+    b, n = batch.part_mask.shape
+    assert out.token_xyz.shape == (b, 64, 3)
+    if kind == "reg":
+        assert out.pose.shape == (b, n, 9) and out.logits is None
+    else:
+        assert out.logits.shape == (b, 64, n)
+        assert torch.isinf(out.logits[1, :, -1]).all()  # the padded part is masked
+        assert point_logits(out, batch.target).shape == (b, 128, n)
+
+
+def test_tf_ablation_is_global_and_presets_match_the_paper():
+    assert all(not layer.local for layer in GPAT(tiny("tf")).layers)
+    assert [layer.local for layer in GPAT(tiny("gpat")).layers] == [True, True, False]
+    paper = preset("paper")
+    assert (paper.hidden, paper.heads, paper.layers, paper.num_tokens) == (256, 4, 8, 500)
+    assert paper.k_schedule == (16, 16, 32, 32, 64, 64, 500, 500)
+    with pytest.raises(ValueError, match="preset"):
+        preset("huge")
+
+
+def test_permuting_parts_permutes_the_segmentation():
+    torch.manual_seed(0)
+    model = GPAT(tiny()).eval()
+    batch = _batch(b=1, n=4)
+    slots = torch.arange(4)[None]
+    out = model(batch.target, batch.parts, batch.part_mask, slots)
+    perm = torch.tensor([2, 0, 3, 1])
+    out_p = model(batch.target, batch.parts[:, perm], batch.part_mask[:, perm], slots[:, perm])
+    torch.testing.assert_close(out_p.logits, out.logits[..., perm], atol=1e-4, rtol=1e-4)
+
+
+def test_equivalence_aware_loss_ignores_permutations_of_equivalent_labels():
+    torch.manual_seed(0)
+    logits = torch.randn(1, 50, 3)
+    labels = torch.tensor([[0] * 20 + [1] * 20 + [2] * 10])
+    swapped = torch.tensor([[1] * 20 + [0] * 20 + [2] * 10])
+    equiv = torch.tensor([[0, 0, 1]])
+    a, _ = segmentation_loss(logits, labels, equiv)
+    b, _ = segmentation_loss(logits, swapped, equiv)
+    assert torch.isclose(a, b)
+    plain = [segmentation_loss(logits, y, torch.tensor([[0, 1, 2]]))[0] for y in (labels, swapped)]
+    assert not torch.isclose(plain[0], plain[1])
+    assert torch.isclose(a, torch.minimum(*plain))  # the cheaper of the two labellings
+    # the matched labels are the cheapest assignment
+    log_probs = np.log(np.array([[0.9, 0.1], [0.9, 0.1], [0.1, 0.9]]))
+    np.testing.assert_array_equal(
+        match_labels(log_probs, np.array([1, 1, 0]), np.array([0, 0])), [0, 0, 1]
+    )
+
+
+def test_regression_loss_is_zero_on_truth_and_matches_equivalents():
+    poses = torch.eye(4).repeat(1, 3, 1, 1)
+    poses[0, :, :3, 3] = torch.tensor([[0.0, 0, 0], [1, 0, 0], [0, 2, 0]])
+    pred = torch.zeros(1, 3, 9)
+    pred[0, :, :3] = poses[0, :, :3, 3]
+    pred[0, :, 3:] = torch.tensor([1.0, 0, 0, 0, 1, 0])  # identity rotation in 6-D
+    equiv = torch.tensor([[0, 0, 1]])
+    assert regression_loss(pred, poses, equiv) < 1e-10
+    assert regression_loss(pred[:, [1, 0, 2]], poses, equiv) < 1e-10  # equivalent swap is free
+    assert regression_loss(pred[:, [2, 1, 0]], poses, equiv) > 0.1
+    torch.testing.assert_close(rotation_from_6d(pred[0, 0, 3:]), torch.eye(3))
+
+
+def test_a_few_training_steps_reduce_the_loss():
+    torch.manual_seed(0)
+    model = GPAT(tiny())
+    optimizer = torch.optim.Adam(model.parameters(), lr=1e-3)
+    batch = _batch()
+    losses = []
+    for _ in range(150):
+        out = model(batch.target, batch.parts, batch.part_mask)
+        loss, _ = segmentation_loss(point_logits(out, batch.target), batch.labels, batch.equiv)
+        optimizer.zero_grad()
+        loss.backward()
+        optimizer.step()
+        losses.append(loss.item())
+    assert np.mean(losses[-10:]) < 0.6 * losses[0]
+
+
+def test_checkpoint_round_trip_gives_identical_predictions(tmp_path, chair_sample):
+    torch.manual_seed(0)
+    model = GPAT(tiny()).eval()
+    path = save_checkpoint(tmp_path / "m.pt", model)
+    loaded = load_model(path, "gpat")
+    batch = _batch()
+    torch.testing.assert_close(loaded(batch.target, batch.parts, batch.part_mask).logits,
+                               model(batch.target, batch.parts, batch.part_mask).logits)  # fmt: skip
+    planner = GPATPlanner(kind="gpat", checkpoint=path, device="cpu")
+    a = planner.plan(chair_sample.target_points, chair_sample.part_points)
+    b = GPATPlanner.from_model(model).plan(chair_sample.target_points, chair_sample.part_points)
+    np.testing.assert_array_equal(a.labels, b.labels)
+    np.testing.assert_allclose(a.poses, b.poses)
+    assert a.labels.shape == (len(chair_sample.target_points),)
+
+
+def test_wrong_checkpoints_are_refused(tmp_path):
+    model = GPAT(tiny("tf"))
+    path = save_checkpoint(tmp_path / "tf.pt", model)
+    with pytest.raises(CheckpointError, match="'tf' model, expected 'gpat'"):
+        read_checkpoint(path, "gpat")
+    payload = torch.load(path, weights_only=True)
+    payload["version"] = 99
+    torch.save(payload, tmp_path / "old.pt")
+    with pytest.raises(CheckpointError, match="version 99"):
+        read_checkpoint(tmp_path / "old.pt")
+    torch.save({"weights": torch.zeros(3)}, tmp_path / "other.pt")
+    with pytest.raises(CheckpointError, match="not a GPAT checkpoint"):
+        read_checkpoint(tmp_path / "other.pt")
+    (tmp_path / "junk.pt").write_bytes(b"junk")
+    with pytest.raises(CheckpointError, match="junk.pt"):
+        read_checkpoint(tmp_path / "junk.pt")
