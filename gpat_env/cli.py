@@ -237,6 +237,7 @@ def _add_train(commands: argparse._SubParsersAction) -> None:
     train.add_argument("--seed", type=int, default=0)
     train.add_argument("--workers", type=int, default=2, help="processes generating the cache")
     train.add_argument("--resume", action="store_true", help="continue OUT/last.pt exactly")
+    train.add_argument("--init", type=Path, help="start from these weights, fresh optimizer")
     train.set_defaults(run=_train)
 
 
@@ -249,6 +250,7 @@ def _train(args: argparse.Namespace) -> int:
         cache_dir=None if args.cache_dir is None else str(args.cache_dir),
         val_every=args.val_every, val_samples=args.val_samples, ckpt_every=args.ckpt_every,
         seed=args.seed, workers=args.workers,
+        init=None if args.init is None else str(args.init),
     )  # fmt: skip
     print(f"wrote {train(options, args.out, resume=args.resume)}")
     return 0

@@ -14,7 +14,8 @@ class GPATConfig:
     ``k_schedule`` gives, per layer, the number of nearest target tokens each token attends to;
     a value >= ``num_tokens`` means global attention. ``kind`` selects the model: ``gpat``
     (multi-scale local attention), ``tf`` (the paper's TF ablation: global attention in every
-    layer, whatever the schedule) or ``reg`` (the Reg ablation: pose regression head instead of segmentation).
+    layer, whatever the schedule) or ``reg`` (the Reg ablation: pose regression head instead
+    of segmentation).
     The target PointNet runs on the first ``target_input_points`` target points (a farthest
     point prefix of the sample's FPS-ordered cloud); tokens are its first ``num_tokens``.
     """
@@ -69,8 +70,8 @@ PRESETS: dict[str, GPATConfig] = {
         k_schedule=(16, 16, 32, 32, 256, 256),
         num_tokens=256,
         target_input_points=1024,
-        part_input_points=256,
-        pointnet_widths=(64, 128, 128),
+        part_input_points=128,
+        pointnet_widths=(64, 64, 128),
     ),
 }
 

@@ -11,8 +11,9 @@ P points per part, H hidden size, K neighbours.
   embedding; the slots are a random permutation per forward in training, so identical parts
   can be told apart without the model keying on part order.
 - Layers (pre-norm, residual): (1) point self-attention over the k nearest tokens in 3-D
-  (neighbour sets computed once per forward with ``torch.cdist`` + ``topk``; relative position
-  encoding MLP(p_i - p_j) added to keys and values) or over all tokens when k >= T;
+  (neighbour sets computed once per forward with ``torch.cdist`` + ``topk``; a relative
+  position encoding MLP(p_i - p_j) as a per-head attention bias) or over all tokens when
+  k >= T;
   (2) part self-attention with padding mask; (3) point-to-part and (4) part-to-point
   cross-attention; (5) feed-forward on both. Attention is ``F.scaled_dot_product_attention``.
 - Heads: ``gpat`` / ``tf``: logits_{t,i} = <W_T v_t, W_P u_i> / sqrt(H), padded parts masked
@@ -94,28 +95,28 @@ class Attention(nn.Module):
 
 
 class LocalAttention(Attention):
-    """Each token attends to its K nearest tokens, with relative position encoding."""
+    """Each token attends to its K nearest tokens, with a relative position encoding.
+
+    Implemented as dense attention over the T tokens with an additive mask: -inf outside the
+    neighbour set, and a learned bias MLP(p_i - p_j) per head inside it. For the token counts
+    used here (T <= 500) this is faster than gathering K neighbours per token.
+    """
 
     def __init__(self, hidden: int, heads: int, dropout: float) -> None:
         super().__init__(hidden, heads, dropout)
-        width = max(16, hidden // 4)
-        self.position = nn.Sequential(nn.Linear(3, width), nn.GELU(), nn.Linear(width, hidden))
+        self.position = nn.Sequential(nn.Linear(3, 16), nn.GELU(), nn.Linear(16, heads))
 
     def forward_local(
         self, x: torch.Tensor, xyz: torch.Tensor, neighbours: torch.Tensor
     ) -> torch.Tensor:
-        b, t, h = x.shape
-        k = neighbours.shape[-1]
-        relative = self.position(xyz.unsqueeze(2) - gather_rows(xyz, neighbours))  # (B, T, K, H)
-        keys = gather_rows(self.key(x), neighbours) + relative
-        values = gather_rows(self.value(x), neighbours) + relative
-        d = h // self.heads
-        q = self.query(x).reshape(b * t, 1, self.heads, d).transpose(1, 2)  # (BT, heads, 1, d)
-        keys = keys.reshape(b * t, k, self.heads, d).transpose(1, 2)  # (BT, heads, K, d)
-        values = values.reshape(b * t, k, self.heads, d).transpose(1, 2)
+        """``x`` (B, T, H), ``xyz`` (B, T, 3), ``neighbours`` (B, T, T) bool."""
+        relative = xyz.unsqueeze(2) - xyz.unsqueeze(1)  # (B, T, T, 3): p_i - p_j
+        bias = self.position(relative).permute(0, 3, 1, 2)  # (B, heads, T, T)
+        bias = bias.masked_fill(~neighbours[:, None], float("-inf")).to(x.dtype)
+        q, k, v = self._split(self.query(x)), self._split(self.key(x)), self._split(self.value(x))
         drop = self.dropout if self.training else 0.0
-        out = F.scaled_dot_product_attention(q, keys, values, dropout_p=drop)
-        return self.out(out.transpose(1, 2).reshape(b, t, h))
+        out = F.scaled_dot_product_attention(q, k, v, attn_mask=bias, dropout_p=drop)
+        return self.out(out.transpose(-3, -2).flatten(-2))
 
 
 def _feed_forward(hidden: int, ratio: int) -> nn.Sequential:
@@ -148,7 +149,7 @@ class GPATLayer(nn.Module):
         u: torch.Tensor,  # (B, N, H) part features
         xyz: torch.Tensor,  # (B, T, 3)
         part_mask: torch.Tensor,  # (B, N) True for real parts
-        neighbours: torch.Tensor | None,  # (B, T, K), None for global attention
+        neighbours: torch.Tensor | None,  # (B, T, T) bool neighbour sets, None for global
     ) -> tuple[torch.Tensor, torch.Tensor]:
         n = self.norms
         y = n[0](x)
@@ -234,7 +235,9 @@ class GPAT(nn.Module):
             if layer.local:
                 k = min(layer.k, t)
                 if k not in cache:
-                    cache[k] = token_distances.topk(k, dim=-1, largest=False).indices
+                    index = token_distances.topk(k, dim=-1, largest=False).indices  # (B, T, k)
+                    mask = torch.zeros_like(token_distances, dtype=torch.bool)
+                    cache[k] = mask.scatter_(2, index, True)  # (B, T, T) neighbour sets
                 neighbours = cache[k]
             x, u = layer(x, u, xyz, part_mask, neighbours)
         x, u = self.final_point(x), self.final_part(u)

@@ -6,9 +6,9 @@
 - Every ``val_every`` steps: segmentation accuracy, PA and SR on a fixed validation set (the
   val split of the training categories, all four pose/exactness scenarios), through the same
   planner path as inference (segmentation, then the box pose estimator).
-- Every ``ckpt_every`` steps: ``last.pt`` with model, optimizer, step, RNG states and history;
-  ``--resume`` continues from it exactly, losing at most one interval. At the end ``model.pt``
-  holds the weights alone (what ships).
+- Every ``ckpt_every`` steps: ``last.pt`` with model, optimizer, step, RNG states and history
+  (``--resume`` continues from it exactly, losing at most one interval) and ``model.pt`` with
+  the weights alone (what ships). ``--init`` starts from given weights with a fresh optimizer.
 - Multi-GPU: launch with ``torchrun --nproc_per_node K -m gpat_env.cli train ...``; each rank
   draws its own batches, gradients are averaged by DistributedDataParallel, rank 0 writes.
 """
@@ -56,6 +56,7 @@ class TrainConfig:
     ckpt_every: int = 100
     seed: int = 0
     workers: int = 2
+    init: str | None = None  # start from these weights (a fresh optimizer)
 
 
 def pick_device() -> torch.device:
@@ -139,6 +140,13 @@ def train(
     optimizer = torch.optim.Adam(model.parameters(), lr=options.lr)
     rng = np.random.default_rng([options.seed, rank])
     step, history = 0, []
+    if state is None and options.init is not None:
+        init = read_checkpoint(options.init, options.model)
+        if GPATConfig.from_dict(init["config"]) != config:
+            raise ValueError(
+                f"--init {options.init} has another configuration than preset {options.preset}"
+            )
+        model.load_state_dict(init["model"])
     if state is not None:
         model.load_state_dict(state["model"])
         optimizer.load_state_dict(state["optimizer"])
@@ -213,10 +221,11 @@ def train(
             history.append(record)
         if step % options.ckpt_every == 0 or step == options.steps:
             save_checkpoint(last, model, **training_state())
+            save_checkpoint(out / "model.pt", model, step=step, train_config=asdict(options))
     bar.close()
     final = out / "model.pt"
     if rank == 0:
-        save_checkpoint(final, model, history=history, train_config=asdict(options))
+        save_checkpoint(final, model, step=step, history=history, train_config=asdict(options))
         (out / "history.json").write_text(json.dumps(history, indent=1))
     if world > 1:
         torch.distributed.destroy_process_group()
