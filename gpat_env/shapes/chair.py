@@ -129,20 +129,8 @@ def _sled(rng: np.random.Generator, w: float, d: float, seat_z: float) -> list[P
             [[x, front, seat_z], [x, front, bend], [x, front + bend, 0.0], [x, back - bend, 0.0],
              [x, back, bend], [x, back, seat_z]]
         )  # fmt: skip
-        parts.append(Part("runner", P.tube(_round_corners(path, bend), radius, 12)))
+        parts.append(Part("runner", P.tube(P.round_corners(path, bend, 4), radius, 12)))
     return parts
-
-
-def _round_corners(path: np.ndarray, radius: float, steps: int = 4) -> np.ndarray:
-    """Replace each interior corner of a polyline by a quadratic Bezier of ``steps`` points."""
-    out = [path[0]]
-    for a, b, c in zip(path[:-2], path[1:-1], path[2:], strict=True):
-        p0 = b + (a - b) * min(0.5, radius / max(np.linalg.norm(a - b), 1e-9))
-        p2 = b + (c - b) * min(0.5, radius / max(np.linalg.norm(c - b), 1e-9))
-        for s in np.linspace(0, 1, steps):
-            out.append((1 - s) ** 2 * p0 + 2 * s * (1 - s) * b + s**2 * p2)
-    out.append(path[-1])
-    return np.array(out)
 
 
 def _pedestal(rng: np.random.Generator, seat_z: float) -> list[Part]:

@@ -26,18 +26,6 @@ _HALF_TURN = rotation_about("z", np.pi)
 # ---------------------------------------------------------------------------- helpers
 
 
-def _round_corners(path: np.ndarray, radius: float, steps: int = 6) -> np.ndarray:
-    """Replace each interior corner of a polyline by a quadratic Bezier of ``steps`` points."""
-    out = [path[0]]
-    for a, b, c in zip(path[:-2], path[1:-1], path[2:], strict=True):
-        p0 = b + (a - b) * min(0.5, radius / max(np.linalg.norm(a - b), 1e-9))
-        p2 = b + (c - b) * min(0.5, radius / max(np.linalg.norm(c - b), 1e-9))
-        for t in np.linspace(0, 1, steps):
-            out.append((1 - t) ** 2 * p0 + 2 * t * (1 - t) * b + t**2 * p2)
-    out.append(path[-1])
-    return np.array(out)
-
-
 def _align(direction: np.ndarray) -> np.ndarray:
     """A rotation taking local +z to ``direction``."""
     d = np.asarray(direction, float) / np.linalg.norm(direction)
@@ -150,12 +138,12 @@ def _deck_spout(
             [[0, -0.3 * body_r, z], [0, -body_r - 0.5 * reach, z + lift],
              [0, -body_r - reach, z + 0.4 * lift], [0, -body_r - reach, z + 0.4 * lift - drop]]
         )  # fmt: skip
-        path = _round_corners(corners, 0.5 * reach)
+        path = P.round_corners(corners, 0.5 * reach, 6)
     else:
         corners = np.array(
             [[0, -0.3 * body_r, z], [0, -body_r - reach, z], [0, -body_r - reach, z - drop]]
         )
-        path = _round_corners(corners, min(drop, 0.5 * reach) * uniform(rng, 0.4, 0.9))
+        path = P.round_corners(corners, min(drop, 0.5 * reach) * uniform(rng, 0.4, 0.9), 6)
     return _spout_tube(path, radius)
 
 
@@ -266,7 +254,7 @@ def _wall(rng: np.random.Generator) -> tuple[list[Part], str]:
         reach = uniform(rng, 0.1, 0.22)
         y0 = -plate_t - body_l
         corners = np.array([[0, y0 + 0.01, 0], [0, y0 - reach, 0], [0, y0 - reach, -0.03]])
-        path = _round_corners(corners, uniform(rng, 0.01, 0.03))
+        path = P.round_corners(corners, uniform(rng, 0.01, 0.03), 6)
         lever = _lever(rng, body_r * uniform(rng, 0.6, 0.85), uniform(rng, 0.015, 0.03))
         lever = P.placed(lever, (0, -plate_t - 0.6 * body_l, body_r - 0.003))
         parts = [
@@ -304,7 +292,7 @@ def _wall(rng: np.random.Generator) -> tuple[list[Part], str]:
     )
     reach, drop = uniform(rng, 0.1, 0.2), uniform(rng, 0.02, 0.05)
     corners = np.array([[0, y_bar, 0], [0, y_bar - reach, 0], [0, y_bar - reach, -drop]])
-    path = _round_corners(corners, uniform(rng, 0.5, 0.9) * drop)
+    path = P.round_corners(corners, uniform(rng, 0.5, 0.9) * drop, 6)
     parts.append(Part("tube", _spout_tube(path, min(spout_r, 0.7 * bar_r))))
     return parts, f"wall/bar_mixer/{handle}"
 
@@ -373,7 +361,7 @@ def _shower(rng: np.random.Generator) -> tuple[list[Part], str]:
         corners = np.array(
             [[x_pipe, -off, top - bend], [x_pipe, -off, top], [x_pipe, -off - arm_l, top]]
         )
-        arm = P.tube(_round_corners(corners, bend, 8), pipe_r * 0.9, 16)
+        arm = P.tube(P.round_corners(corners, bend, 8), pipe_r * 0.9, 16)
         parts.append(Part("horizontal_support", arm))
         head, _ = _shower_head(rng)
         parts.append(
@@ -433,7 +421,7 @@ def _shower(rng: np.random.Generator) -> tuple[list[Part], str]:
         z = valve_z - uniform(rng, 0.3, 0.5)
         reach = uniform(rng, 0.1, 0.18)
         corners = np.array([[0, 0.0, z], [0, -reach, z], [0, -reach, z - 0.04]])
-        spout = _spout_tube(_round_corners(corners, 0.03), uniform(rng, 0.012, 0.018))
+        spout = _spout_tube(P.round_corners(corners, 0.03, 6), uniform(rng, 0.012, 0.018))
         flange = P.placed(P.cylinder(0.03, plate_t, 20), (0, -plate_t / 2, z), _TO_FRONT)
         parts.append(Part("tube", P.union([spout, flange])))
     return parts, f"shower/{kind}"

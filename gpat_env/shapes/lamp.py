@@ -88,18 +88,6 @@ def _ball(radius: float, rings: int = 8, segments: int = 16) -> P.Piece:
     return P.lathe(radius * np.cos(phi), radius * np.sin(phi), segments)
 
 
-def _round_corners(path: np.ndarray, radius: float, steps: int = 5) -> np.ndarray:
-    """Replace each interior corner of a polyline by a quadratic Bezier of ``steps`` points."""
-    out = [path[0]]
-    for a, b, c in zip(path[:-2], path[1:-1], path[2:], strict=True):
-        p0 = b + (a - b) * min(0.5, radius / max(np.linalg.norm(a - b), 1e-9))
-        p2 = b + (c - b) * min(0.5, radius / max(np.linalg.norm(c - b), 1e-9))
-        for t in np.linspace(0, 1, steps):
-            out.append((1 - t) ** 2 * p0 + 2 * t * (1 - t) * b + t**2 * p2)
-    out.append(path[-1])
-    return np.array(out)
-
-
 def _bar(start: np.ndarray, end: np.ndarray, radius: float, sag: float = 0.0) -> P.Piece:
     """A round bar from ``start`` to ``end``, bowed by ``sag`` in the xz-plane when nonzero."""
     t = np.linspace(0, 1, 12 if sag else 2)[:, None]
@@ -237,7 +225,7 @@ def _harp_head(rng: np.random.Generator, z: float, scale: float) -> list[Part]:
     half = max(socket_r + 0.01, 0.045 + uniform(rng, 0.0, 0.02))
     harp = np.array([[-half, 0, z + 0.01], [-half, 0, top], [half, 0, top], [half, 0, z + 0.01]])
     saddle = _bar(np.array([-half, 0, z + 0.01]), np.array([half, 0, z + 0.01]), 1.5 * wire)
-    fitter = [P.tube(_round_corners(harp, 0.8 * half), wire, 8), saddle]
+    fitter = [P.tube(P.round_corners(harp, 0.8 * half), wire, 8), saddle]
     spokes = int(rng.integers(2, 5))
     for k in range(spokes):
         rot = rotation_about("z", np.pi / 2 + np.pi * k / spokes)
@@ -340,7 +328,7 @@ def _arc(rng: np.random.Generator) -> tuple[list[Part], str]:
     bend_r, angle = uniform(rng, 0.45, 0.8), uniform(rng, 0.55, 0.8) * np.pi
     arc = P.arc_path(bend_r, angle, 20) + [0, 0, pole_top]
     drop = uniform(rng, 0.08, 0.2)
-    tail = _round_corners(np.array([arc[-2], arc[-1], arc[-1] - [0, 0, drop]]), 0.06)
+    tail = P.round_corners(np.array([arc[-2], arc[-1], arc[-1] - [0, 0, drop]]), 0.06)
     path = np.concatenate([arc[:-1], tail[1:]])
     tip = path[-1]
     socket_h = uniform(rng, 0.03, 0.06)
@@ -520,7 +508,7 @@ def _chandelier(rng: np.random.Generator) -> tuple[list[Part], str]:
         [[r0, 0, z_arm], [0.5 * (r0 + reach), 0, z_arm - droop], [reach, 0, z_arm - 0.3 * droop],
          [reach, 0, z_arm + rise]]
     )  # fmt: skip
-    path = _round_corners(path, 0.5 * min(droop + 0.03, abs(rise)), 6)
+    path = P.round_corners(path, 0.5 * min(droop + 0.03, abs(rise)), 6)
     tip = path[-1]
     cup_r = uniform(rng, 0.015, 0.03)
     cup_z = tip[2] + (0.005 if rise > 0 else -0.005)

@@ -228,6 +228,21 @@ def bent_path(lengths: tuple[float, float], bend_radius: float, angle: float) ->
     return np.concatenate([first, arc, second])
 
 
+def round_corners(path: np.ndarray, radius: float, steps: int = 5) -> np.ndarray:
+    """Replace each interior corner of a polyline by a quadratic Bezier of ``steps`` points.
+
+    The curve starts and ends ``radius`` (at most half a segment) away from the corner.
+    """
+    out = [path[0]]
+    for a, b, c in zip(path[:-2], path[1:-1], path[2:], strict=True):
+        p0 = b + (a - b) * min(0.5, radius / max(np.linalg.norm(a - b), 1e-9))
+        p2 = b + (c - b) * min(0.5, radius / max(np.linalg.norm(c - b), 1e-9))
+        for t in np.linspace(0, 1, steps):
+            out.append((1 - t) ** 2 * p0 + 2 * t * (1 - t) * b + t**2 * p2)
+    out.append(path[-1])
+    return np.array(out)
+
+
 def torus(major_radius: float, minor_radius: float, angle: float = 2 * np.pi) -> Piece:
     """A torus (or a torus segment of ``angle``) in the xy-plane, centred at the origin."""
     steps = max(6, int(np.ceil(angle / (np.pi / 12))))

@@ -81,18 +81,6 @@ def _scaled(piece: P.Piece, sx: float, sy: float, sz: float = 1.0) -> P.Piece:
     return piece.transformed(make_pose(np.diag([sx, sy, sz]), np.zeros(3)))
 
 
-def _round_corners(path: np.ndarray, radius: float, steps: int = 5) -> np.ndarray:
-    """Replace each interior corner of a polyline by a quadratic Bezier of ``steps`` points."""
-    out = [path[0]]
-    for a, b, c in zip(path[:-2], path[1:-1], path[2:], strict=True):
-        p0 = b + (a - b) * min(0.5, radius / max(np.linalg.norm(a - b), 1e-9))
-        p2 = b + (c - b) * min(0.5, radius / max(np.linalg.norm(c - b), 1e-9))
-        for s in np.linspace(0, 1, steps):
-            out.append((1 - s) ** 2 * p0 + 2 * s * (1 - s) * b + s**2 * p2)
-    out.append(path[-1])
-    return np.array(out)
-
-
 def _rounded_rect(
     w: float, d: float, t: float, radius: float, top: float, bottom: float
 ) -> P.Piece:
@@ -456,7 +444,7 @@ def _handle(rng: np.random.Generator, front_w: float) -> Callable[[np.ndarray], 
     if style == 0:  # bar pull: U-shaped tube
         off, r = uniform(rng, 0.02, 0.035), uniform(rng, 0.004, 0.007)
         path = np.array([[-hl / 2, 0, 0], [-hl / 2, -off, 0], [hl / 2, -off, 0], [hl / 2, 0, 0]])
-        piece = P.tube(_round_corners(path, 0.01), r, 10)
+        piece = P.tube(P.round_corners(path, 0.01), r, 10)
     elif style == 1:  # knob
         r, depth = uniform(rng, 0.01, 0.02), uniform(rng, 0.02, 0.035)
         radii = np.array([0.5 * r, 0.4 * r, r, 0.8 * r, 0.0])
@@ -625,7 +613,7 @@ def _tube_frames(
     parts = []
     for sx in (-1, 1):
         path = np.array([[sx * xf, y, z] for y, z in yz])
-        parts.append(Part("leg", P.tube(_round_corners(path, bend), r, 12)))
+        parts.append(Part("leg", P.tube(P.round_corners(path, bend), r, 12)))
     if rng.random() < 0.5:
         for y in (-a, a) if len(yz) == 4 else (0.0,):
             z = r if len(yz) == 4 else zt
