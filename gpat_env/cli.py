@@ -206,13 +206,7 @@ def _show_plan(args: argparse.Namespace) -> int:
 
     sample = load_sample(args.file)
     planner = load_planner(args.planner, **parse_planner_options(args.option).get(args.planner, {}))
-    kwargs = (
-        {"target_labels": sample.target_labels}
-        if getattr(planner, "needs_ground_truth", False)
-        else {}
-    )
-    plan = planner.plan(sample.target_points, sample.part_points, **kwargs)
-    scores = evaluate_plan(planner, sample)
+    scores, plan = evaluate_plan(planner, sample)
     title = (f"{args.planner} on {args.file.name}: CD x1000 {scores['cd'] * 1000:.2f}, "
              f"PA {scores['pa'] * 100:.0f} %, success {scores['success']}")  # fmt: skip
     print(title)

@@ -47,3 +47,29 @@ def test_bad_arguments_give_clear_errors(tmp_path, capsys):
 def test_console_script_runs():
     result = subprocess.run(["gpat", "--help"], capture_output=True, text=True, check=True)
     assert "dataset" in result.stdout and np.char.find(result.stdout, "demo") >= 0
+
+
+def test_bench_on_a_data_directory_and_show_plan(tmp_path, capsys):
+    data = tmp_path / "data"
+    assert main(["dataset", "generate", "--split", "test", "--categories", "table", "--num", "2",
+                 "--out", str(data)]) == 0  # fmt: skip
+    out = tmp_path / "bench"
+    assert main(["bench", "--planners", "oracle,icp", "--data", str(data), "--option", "icp.rotations=2",
+                 "--option", "icp.starts=1", "--out", str(out)]) == 0  # fmt: skip
+    doc = json.loads((out / "results.json").read_text())
+    assert set(doc["planners"]["oracle"]["scenarios"]) == {"data"}
+    assert doc["planners"]["oracle"]["scenarios"]["data"]["n"] == 2
+    assert doc["planners"]["oracle"]["scenarios"]["data"]["pa"] == 1.0
+    assert "| icp |" in capsys.readouterr().out
+    first = sorted(data.glob("*.npz"))[0]
+    png = tmp_path / "plan.png"
+    assert main(["show-plan", str(first), "--planner", "oracle", "--out", str(png)]) == 0
+    assert png.stat().st_size > 10_000
+
+
+def test_planner_option_syntax_is_checked(tmp_path, capsys):
+    assert main(["bench", "--planners", "oracle", "--num", "1", "--option", "max_evals=3",
+                 "--out", str(tmp_path)]) == 2  # fmt: skip
+    assert "PLANNER.KEY=VALUE" in capsys.readouterr().err
+    assert main(["bench", "--planners", "magic", "--num", "1", "--out", str(tmp_path)]) == 2
+    assert "available: oracle" in capsys.readouterr().err
