@@ -1,6 +1,6 @@
-"""Planning time per assembly (median over samples with exactly 10 parts), one thread.
+"""Planning time per assembly (median over samples with exactly 10 parts).
 
-    python benchmarks/bench_planning_time.py [--planners oracle,icp,opt] [--samples 20]
+    python benchmarks/bench_planning_time.py [--planners oracle,icp,opt] [--samples 20] [--threads 1]
 
 Samples are test-split samples of every category (canonical pose, exact parts) that have 10
 parts; each planner plans each once after one warm-up call. Prints a markdown table.
@@ -9,10 +9,7 @@ parts; each planner plans each once after one warm-up call. Prints a markdown ta
 from __future__ import annotations
 
 import argparse
-import os
 import time
-
-os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np
 
@@ -36,15 +33,13 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--planners", default="oracle,icp,opt")
     parser.add_argument("--samples", type=int, default=20)
+    parser.add_argument("--threads", type=int, default=1, help="torch threads (learned planners)")
     args = parser.parse_args()
-    try:
-        import torch
+    import torch
 
-        torch.set_num_threads(1)
-    except ImportError:
-        pass
+    torch.set_num_threads(args.threads)
     samples = ten_part_samples(args.samples)
-    print(f"{len(samples)} samples with 10 parts, one thread")
+    print(f"{len(samples)} samples with 10 parts, {args.threads} torch thread(s)")
     print("| planner | median ms | p90 ms |")
     print("|---|---|---|")
     for name in args.planners.split(","):

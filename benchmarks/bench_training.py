@@ -1,0 +1,67 @@
+"""Training throughput (samples/s) of gpat, tf and reg on this machine.
+
+    python benchmarks/bench_training.py [--preset small] [--steps 20] [--batch-size 8]
+
+Builds a small cache of real training samples, then times full training steps (forward, loss
+with equivalence matching, backward, Adam) after two warm-up steps. Uses CUDA when present.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from planner.gpat.config import preset
+from planner.gpat.data import TrainingSet, build_cache
+from planner.gpat.model import GPAT
+from planner.gpat.train import pick_device, training_loss
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--preset", default="small")
+    parser.add_argument("--steps", type=int, default=20)
+    parser.add_argument("--batch-size", type=int, default=8)
+    parser.add_argument("--cache", type=Path, help="reuse a sample cache directory")
+    args = parser.parse_args()
+    device = pick_device()
+    cache = args.cache or Path(tempfile.mkdtemp()) / "cache"
+    folders = build_cache(cache, 24, workers=2)
+    print(f"device: {device}, torch threads: {torch.get_num_threads()}, preset {args.preset}, "
+          f"batch {args.batch_size}")  # fmt: skip
+    print("| model | parameters | samples/s | ms/step |")
+    print("|---|---|---|---|")
+    for kind in ("gpat", "tf", "reg"):
+        config = preset(args.preset, kind)
+        data = TrainingSet.load(folders, config.target_input_points, config.part_input_points)
+        model = GPAT(config).to(device).train()
+        optimizer = torch.optim.Adam(model.parameters(), lr=1e-4)
+        rng = np.random.default_rng(0)
+        autocast = torch.autocast("cuda", dtype=torch.bfloat16, enabled=device.type == "cuda")
+        times = []
+        for step in range(args.steps + 2):
+            batch = data.draw(args.batch_size, rng).to(device)
+            start = time.perf_counter()
+            with autocast:
+                loss = training_loss(model, config, batch)
+            optimizer.zero_grad()
+            loss.backward()
+            optimizer.step()
+            if device.type == "cuda":
+                torch.cuda.synchronize()
+            if step >= 2:
+                times.append(time.perf_counter() - start)
+        per_step = float(np.median(times))
+        params = sum(p.numel() for p in model.parameters())
+        print(
+            f"| {kind} | {params / 1e6:.2f} M | {args.batch_size / per_step:.1f} | {per_step * 1000:.0f} |"
+        )
+
+
+if __name__ == "__main__":
+    main()
