@@ -162,3 +162,19 @@ def test_wrong_checkpoints_are_refused(tmp_path):
     (tmp_path / "junk.pt").write_bytes(b"junk")
     with pytest.raises(CheckpointError, match="junk.pt"):
         read_checkpoint(tmp_path / "junk.pt")
+
+
+def test_half_precision_export_loads_into_float32(tmp_path, chair_sample):
+    from planner.gpat.checkpoint import export_weights
+
+    torch.manual_seed(0)
+    model = GPAT(tiny()).eval()
+    full = save_checkpoint(tmp_path / "m.pt", model, optimizer={"x": torch.zeros(2)})
+    half = export_weights(full, tmp_path / "half.pt")
+    assert half.stat().st_size < 0.7 * full.stat().st_size
+    loaded = load_model(half, "gpat")
+    assert all(p.dtype == torch.float32 for p in loaded.parameters())
+    batch = _batch()
+    torch.testing.assert_close(loaded(batch.target, batch.parts, batch.part_mask).logits,
+                               model(batch.target, batch.parts, batch.part_mask).logits,
+                               atol=2e-2, rtol=2e-2)  # fmt: skip

@@ -70,3 +70,21 @@ def load_model(
     model = GPAT(GPATConfig.from_dict(payload["config"]))
     model.load_state_dict(payload["model"])
     return model.to(device).eval()
+
+
+def export_weights(source: str | Path, destination: str | Path, half: bool = True) -> Path:
+    """Copy a checkpoint's config and weights (no training state), in float16 if ``half``.
+
+    This is how the shipped checkpoints are made: half precision keeps the ``small`` models
+    under 10 MB; :func:`load_model` reads them back into float32 parameters.
+    """
+    payload = read_checkpoint(source)
+    weights = {
+        k: v.half() if half and v.is_floating_point() else v for k, v in payload["model"].items()
+    }
+    slim = {k: payload[k] for k in ("format", "version", "kind", "config")}
+    slim.update(model=weights, step=payload.get("step"), train_config=payload.get("train_config"))
+    destination = Path(destination)
+    destination.parent.mkdir(parents=True, exist_ok=True)
+    torch.save(slim, destination)
+    return destination
