@@ -14,8 +14,10 @@ For a segment S (target points labelled with part i) and the part cloud P:
    with the lowest chamfer distance between the posed part and the segment.
 4. Optional: a few point-to-point ICP iterations from that pose.
 
-A segment of fewer than ``min_points`` points (or a degenerate one) marks the part unused; its
-pose is then the identity rotation at the target centroid.
+A segment of fewer than ``min_points`` (3) points, or of identical points, marks the part
+unused; its pose is then the identity rotation at the target centroid. Small parts (a handle
+of a cabinet) often get only a handful of the 5000 target points, so the threshold is low:
+a few points still place a small part well.
 """
 
 from __future__ import annotations
@@ -37,7 +39,7 @@ _SIGNS = [np.array(s, dtype=float) for s in itertools.product((1, -1), repeat=3)
 class PoseEstimatorConfig:
     """Options of the box pose estimator."""
 
-    min_points: int = 10
+    min_points: int = 3
     score_points: int = 128
     icp_iterations: int = 0
     extent_rtol: float = EXTENT_RTOL
@@ -135,11 +137,8 @@ def estimate_poses(
     used = np.zeros(n, dtype=bool)
     for k in range(n):
         segment = target_points[labels == k]
-        if len(segment) < config.min_points:
-            continue
-        centered = segment - segment.mean(axis=0)
-        if np.linalg.svd(centered, compute_uv=False)[1] <= 1e-9:
-            continue  # collinear segment: no box
+        if len(segment) < config.min_points or np.ptp(segment, axis=0).max() <= 1e-9:
+            continue  # too few (or identical) points: unused
         poses[k] = estimate_pose(segment, part_points[k], config)
         used[k] = True
     return poses, used
