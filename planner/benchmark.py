@@ -17,7 +17,7 @@ from __future__ import annotations
 import json
 import time
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -217,8 +217,11 @@ def run_benchmark(
     else:
         records_file.write_text("")
         settings_file.write_text(settings)
-    jobs = [j for j in _jobs(config)
-            if any((p, j.scenario, j.index) not in done for p in j.planners)]  # fmt: skip
+    jobs = []
+    for job in _jobs(config):  # run only the planners a job has no record of yet
+        missing = tuple(p for p in job.planners if (p, job.scenario, job.index) not in done)
+        if missing:
+            jobs.append(replace(job, planners=missing))
     with records_file.open("a") as sink, tqdm(total=len(jobs), desc="bench", unit="sample",
                                                disable=not progress) as bar:  # fmt: skip
 

@@ -1,4 +1,5 @@
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -118,7 +119,13 @@ def test_benchmark_json_schema_and_determinism(tmp_path):
             assert {k: a[k] for k in ("cd", "pa", "sr", "seg_acc")} == {
                 k: b[k] for k in ("cd", "pa", "sr", "seg_acc")
             }
-    # resume: a rerun with the same settings evaluates nothing new
-    lines = (tmp_path / "a" / "samples.jsonl").read_text().count("\n")
+    # resume: a rerun with the same settings evaluates nothing new; an added planner only itself
+    records = tmp_path / "a" / "samples.jsonl"
+    lines = records.read_text().count("\n")
     run_benchmark(config, tmp_path / "a", workers=1, progress=False)
-    assert (tmp_path / "a" / "samples.jsonl").read_text().count("\n") == lines
+    assert records.read_text().count("\n") == lines
+    more = replace(config, planners=("oracle", "icp", "opt"), planner_options=FAST)
+    results = run_benchmark(more, tmp_path / "a", workers=1, progress=False)
+    new = [json.loads(line)["planner"] for line in records.read_text().splitlines()[lines:]]
+    assert set(new) == {"opt"} and len(new) == 2 * len(config.scenarios)
+    assert set(results["planners"]) == {"oracle", "icp", "opt"}
