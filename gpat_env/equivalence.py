@@ -20,9 +20,10 @@ def equivalence_classes(
     labels: Sequence[str], extents: np.ndarray, rtol: float = EQUIVALENCE_RTOL
 ) -> np.ndarray:
     """Class id (N,) int64 of each part from its label and its (N, 3) box extents."""
-    extents = np.sort(np.asarray(extents, dtype=float), axis=1)
+    extents = np.asarray(extents, dtype=float)
     if extents.shape != (len(labels), 3):
         raise ValueError(f"extents must have shape ({len(labels)}, 3), got {extents.shape}")
+    extents = np.sort(extents, axis=1)
     same_label = np.array(labels)[:, None] == np.array(labels)[None, :]
     a, b = extents[:, None, :], extents[None, :, :]
     close = np.all(np.abs(a - b) <= rtol * np.maximum(a, b), axis=-1)

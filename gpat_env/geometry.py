@@ -104,16 +104,20 @@ def sample_surface(
     return points, face_idx
 
 
-def farthest_point_sample(points: np.ndarray, count: int, start: int = 0) -> np.ndarray:
-    """Indices of ``count`` points chosen by farthest point sampling, starting at ``start``.
+def farthest_point_sample(points: np.ndarray, count: int) -> np.ndarray:
+    """Indices of ``count`` points chosen by farthest point sampling, in selection order.
 
-    Uses fpsample's bucket (QuickFPS) implementation, deterministic for a given start index.
+    Uses fpsample's bucket (QuickFPS) implementation, deterministic for a given cloud. The
+    order makes every prefix of the result a farthest point sample itself.
     """
-    if count > len(points):
+    if not 1 <= count <= len(points):
         raise ValueError(f"cannot pick {count} points by FPS from a cloud of {len(points)}")
     height = 3 if len(points) < 2000 else 5 if len(points) < 20000 else 7
+    height = min(height, int(np.log2(len(points))))  # fpsample needs 2**h <= points
+    if height < 1:
+        return np.arange(count, dtype=np.int64)
     indices = fpsample.bucket_fps_kdline_sampling(
-        np.ascontiguousarray(points, dtype=np.float32), count, h=height, start_idx=start
+        np.ascontiguousarray(points, dtype=np.float32), count, h=height, start_idx=0
     )
     return np.asarray(indices, dtype=np.int64)
 

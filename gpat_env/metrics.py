@@ -99,8 +99,10 @@ def assembly_metrics(
                     forward = np.mean(truth_trees[i].query(predicted[j])[0] ** 2)
                     backward = np.mean(pred_trees[j].query(truth[i])[0] ** 2)
                     cost[r, c] = forward + backward
-        finite = np.where(np.isfinite(cost), cost, 1e6)
-        ranked = finite + 1e3 * (finite >= PART_ACCURACY_THRESHOLD)
+        # every inaccurate pair costs the same, more than all accurate pairs together: the
+        # matching maximises the number of accurate parts, then minimises their summed CD
+        worse = len(members) * PART_ACCURACY_THRESHOLD + 1.0
+        ranked = np.where(cost < PART_ACCURACY_THRESHOLD, cost, worse)
         rows, cols = linear_sum_assignment(ranked)
         part_cd[members[rows]] = cost[rows, cols]
     accurate = part_cd < PART_ACCURACY_THRESHOLD

@@ -19,6 +19,7 @@ with fewer than 2 or more than 20 parts are skipped, as in the paper.
 from __future__ import annotations
 
 import json
+import zlib
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -156,12 +157,12 @@ class PartNetSource:
     ) -> Iterator[AssemblySample]:
         """Samples of the given annotations, skipping objects with < 2 or > 20 parts and
         non-exact samples whose primitive assembly is rejected."""
-        for k, anno_id in enumerate(anno_ids):
+        for anno_id in anno_ids:
             try:
                 obj = self.load_object(anno_id)
             except UnusableObject:
                 continue
-            rng = np.random.default_rng([seed, k])
+            rng = np.random.default_rng([seed, zlib.crc32(str(anno_id).encode())])
             try:
                 yield prepare_sample(obj, scenario, rng, config)
             except RejectedSample:

@@ -6,9 +6,10 @@ of the held-out categories. Sample ``j`` of a scenario cycles through its catego
 ``seed + j // C``), so every planner sees the same samples. With a data directory, the single
 scenario ``data`` holds its files.
 
-Per-sample records go to ``samples.jsonl`` as they finish; a rerun into the same output
-directory with the same samples and planner options skips the (planner, sample) records already
-there, so an interrupted run resumes and planners can be added to a finished table. Results
+Per-sample records go to ``samples.jsonl`` as they finish, keyed by planner, planner options
+and sample; a rerun into the same output directory skips the records already there, so an
+interrupted run resumes and planners (or other options) can be added to a finished table. An
+output directory made for other samples (scenarios, number, seed, data) is refused. Results
 are deterministic for a given seed whatever the worker count: a job depends only on its sample.
 """
 
@@ -203,23 +204,38 @@ def run_benchmark(
     """Evaluate, write ``results.json``, ``results.md`` and ``samples.jsonl``; return results."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    # records are keyed by (planner, scenario, sample); everything else must match to reuse them
+    # records are keyed by planner, its options and the sample; the samples must match to reuse
     settings = json.dumps(
-        {k: v for k, v in asdict(config).items() if k != "planners"}, sort_keys=True
+        {k: v for k, v in asdict(config).items() if k not in ("planners", "planner_options")},
+        sort_keys=True,
     )
     settings_file, records_file = out / "settings.json", out / "samples.jsonl"
-    done: dict[tuple[str, str, int], dict[str, Any]] = {}
-    if settings_file.exists() and settings_file.read_text() == settings and records_file.exists():
+
+    def options_of(planner: str) -> str:
+        return json.dumps(config.planner_options.get(planner, {}), sort_keys=True)
+
+    def key(planner: str, options: str, scenario: str, index: int) -> tuple[str, str, str, int]:
+        return planner, options, scenario, index
+
+    done: dict[tuple[str, str, str, int], dict[str, Any]] = {}
+    if settings_file.exists() and records_file.exists():
+        if settings_file.read_text() != settings:
+            raise ValueError(
+                f"{out} holds results for other samples ({settings_file.read_text()}); "
+                f"use another --out or delete it"
+            )
         for line in records_file.read_text().splitlines():
             if line.strip():
                 r = json.loads(line)
-                done[(r["planner"], r["scenario"], r["index"])] = r
+                done[key(r["planner"], r["options"], r["scenario"], r["index"])] = r
     else:
         records_file.write_text("")
         settings_file.write_text(settings)
     jobs = []
     for job in _jobs(config):  # run only the planners a job has no record of yet
-        missing = tuple(p for p in job.planners if (p, job.scenario, job.index) not in done)
+        missing = tuple(
+            p for p in job.planners if key(p, options_of(p), job.scenario, job.index) not in done
+        )
         if missing:
             jobs.append(replace(job, planners=missing))
     with records_file.open("a") as sink, tqdm(total=len(jobs), desc="bench", unit="sample",
@@ -227,7 +243,8 @@ def run_benchmark(
 
         def keep(records: list[dict[str, Any]]) -> None:
             for r in records:
-                done[(r["planner"], r["scenario"], r["index"])] = r
+                r["options"] = options_of(r["planner"])
+                done[key(r["planner"], r["options"], r["scenario"], r["index"])] = r
                 sink.write(json.dumps(r) + "\n")
             sink.flush()
             bar.update()
@@ -241,7 +258,8 @@ def run_benchmark(
                 keep(_run_job(job))
     rank = {name: k for k, name in enumerate((*SCENARIOS, DATA_SCENARIO))}
     ordered = sorted(done.values(), key=lambda r: (rank[r["scenario"]], r["index"], r["planner"]))
-    ordered = [r for r in ordered if r["planner"] in config.planners]
+    ordered = [r for r in ordered if r["planner"] in config.planners
+               and r["options"] == options_of(r["planner"])]  # fmt: skip
     results = aggregate(ordered, config.planners)
     results["config"] = asdict(config)
     (out / "results.json").write_text(json.dumps(results, indent=1))

@@ -11,7 +11,8 @@ For a segment S (target points labelled with part i) and the part cloud P:
    degree flip) and, for near-equal extents, the axis order ambiguous. We enumerate the proper
    rotations: every axis order allowed by extents within :data:`EXTENT_RTOL` of each other,
    times the 4 sign patterns with determinant +1, with ``t = c_S - R c_P``, and keep the one
-   with the lowest chamfer distance between the posed part and the segment.
+   with the lowest chamfer distance between the whole posed part and the filtered segment
+   (the part is clean; the segment may carry mislabelled points).
 4. Optional: a few point-to-point ICP iterations from that pose.
 
 A segment of fewer than ``min_points`` (3) points, or of identical points, marks the part

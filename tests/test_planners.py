@@ -124,8 +124,19 @@ def test_benchmark_json_schema_and_determinism(tmp_path):
     lines = records.read_text().count("\n")
     run_benchmark(config, tmp_path / "a", workers=1, progress=False)
     assert records.read_text().count("\n") == lines
-    more = replace(config, planners=("oracle", "icp", "opt"), planner_options=FAST)
+    more = replace(config, planners=("oracle", "icp", "opt"),
+                   planner_options={**FAST, "opt": {"max_evals": 30}})  # fmt: skip
     results = run_benchmark(more, tmp_path / "a", workers=1, progress=False)
     new = [json.loads(line)["planner"] for line in records.read_text().splitlines()[lines:]]
     assert set(new) == {"opt"} and len(new) == 2 * len(config.scenarios)
     assert set(results["planners"]) == {"oracle", "icp", "opt"}
+    with pytest.raises(ValueError, match="other samples"):
+        run_benchmark(replace(config, num=3), tmp_path / "a", workers=1, progress=False)
+
+
+@pytest.mark.parametrize("name", ["opt", "icp"])
+def test_tiny_clouds_plan_without_crashing(name, rng):
+    target = rng.normal(size=(6, 3))
+    parts = rng.normal(size=(2, 5, 3))
+    plan = load_planner(name, **FAST.get(name, {})).plan(target, parts)
+    assert plan.poses.shape == (2, 4, 4) and np.all(np.isfinite(plan.poses))

@@ -103,10 +103,11 @@ def test_far_primitive_assemblies_are_rejected(small_config):
 
 def test_equivalent_legs(small_config):
     # a four-legged chair's legs form one class
-    for seed in range(60):
-        obj = generate_object("chair", seed)
-        if obj.variant.startswith("four_legs"):
-            break
+    obj = next(
+        o
+        for o in (generate_object("chair", s) for s in range(200))
+        if o.variant.startswith("four_legs")
+    )
     sample = prepare_sample(obj, Scenario(), np.random.default_rng(0), small_config)
     legs = [k for k, label in enumerate(sample.part_labels) if label == "leg"]
     assert len(legs) == 4 and len(set(sample.equiv[legs])) == 1

@@ -154,12 +154,16 @@ def train(
         if rank == 0:  # exact continuation; other ranks reseed from the step
             rng.bit_generator.state = json.loads(state["numpy_rng"])
             torch.set_rng_state(state["torch_rng"])
+            if device.type == "cuda" and state.get("cuda_rng"):
+                torch.cuda.set_rng_state_all(state["cuda_rng"])
         else:
             rng = np.random.default_rng([options.seed, rank, step])
     trained = model
     if world > 1:
         trained = torch.nn.parallel.DistributedDataParallel(
-            model, device_ids=[device] if device.type == "cuda" else None
+            model,
+            device_ids=[device] if device.type == "cuda" else None,
+            find_unused_parameters=config.kind == "reg",  # reg leaves the point branch's end unused
         )
 
     cache = Path(options.cache_dir) if options.cache_dir else out / "cache"
@@ -184,6 +188,7 @@ def train(
             "history": history,
             "numpy_rng": json.dumps(rng.bit_generator.state),
             "torch_rng": torch.get_rng_state(),
+            "cuda_rng": torch.cuda.get_rng_state_all() if device.type == "cuda" else [],
             "train_config": asdict(options),
         }
 
