@@ -9,7 +9,7 @@ from planner import load_planner
 from planner.gpat.planner import shipped_checkpoint
 
 # measured for the shipped gpat_small.pt on these 12 samples: see the README; floors leave margin
-SEG_FLOOR, PA_FLOOR = 0.6, 0.35  # measured 0.72 and 0.50 (step 4900)
+SEG_FLOOR, PA_FLOOR = 0.6, 0.35  # measured 0.75 and 0.55 (step 6250)
 
 
 def test_shipped_gpat_is_the_default_and_scores_above_a_floor():
