@@ -28,9 +28,9 @@ from tqdm import tqdm
 
 from gpat_env.categories import TRAIN_CATEGORIES
 from gpat_env.dataset import SampleSpec, make_sample
-from gpat_env.metrics import assembly_metrics, segmentation_accuracy
 from gpat_env.prepare import Scenario
 from gpat_env.sample import AssemblySample
+from planner.benchmark import evaluate_plan
 from planner.gpat.checkpoint import read_checkpoint, save_checkpoint
 from planner.gpat.config import GPATConfig, preset
 from planner.gpat.data import Batch, TrainingSet, build_cache
@@ -86,17 +86,11 @@ def validation_items(count: int) -> list[AssemblySample]:
 def validate(model: GPAT, samples: list[AssemblySample], device: torch.device) -> dict[str, float]:
     """Mean segmentation accuracy (segmenting kinds), PA and SR of the model's plans."""
     planner = GPATPlanner.from_model(model, device=device)
-    segs, pas, srs = [], [], []
-    for sample in samples:
-        plan = planner.plan(sample.target_points, sample.part_points)
-        m = assembly_metrics(sample.part_points, plan.poses, sample.gt_poses, sample.equiv,
-                             sample.target_points, plan.used)  # fmt: skip
-        pas.append(m["pa"])
-        srs.append(m["success"])
-        if plan.labels is not None:
-            segs.append(segmentation_accuracy(plan.labels, sample.target_labels, sample.equiv))
+    records = [evaluate_plan(planner, sample)[0] for sample in samples]
+    segs = [r["seg_acc"] for r in records if r["seg_acc"] is not None]
     return {"seg_acc": float(np.mean(segs)) if segs else float("nan"),
-            "pa": float(np.mean(pas)), "sr": float(np.mean(srs))}  # fmt: skip
+            "pa": float(np.mean([r["pa"] for r in records])),
+            "sr": float(np.mean([r["success"] for r in records]))}  # fmt: skip
 
 
 def _distributed() -> tuple[int, int]:
