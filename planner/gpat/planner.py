@@ -35,7 +35,8 @@ def shipped_checkpoint(kind: str) -> Path:
     return path
 
 
-def _device(name: str) -> torch.device:
+def pick_device(name: str = "auto") -> torch.device:
+    """``auto``: CUDA when present, else the CPU; any other name as given."""
     if name == "auto":
         return torch.device("cuda" if torch.cuda.is_available() else "cpu")
     return torch.device(name)
@@ -60,7 +61,7 @@ class GPATPlanner:
         threads: int | None = None,
     ) -> None:
         path = shipped_checkpoint(kind) if checkpoint is None else Path(checkpoint)
-        self.device = _device(device)
+        self.device = pick_device(device)
         self.model = load_model(path, kind, self.device)
         self.name = kind
         self.estimator = PoseEstimatorConfig(icp_iterations=icp_iterations)

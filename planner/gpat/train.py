@@ -36,7 +36,7 @@ from planner.gpat.config import GPATConfig, preset
 from planner.gpat.data import Batch, TrainingSet, build_cache
 from planner.gpat.loss import regression_loss, segmentation_loss
 from planner.gpat.model import GPAT, point_logits
-from planner.gpat.planner import GPATPlanner
+from planner.gpat.planner import GPATPlanner, pick_device
 
 
 @dataclass(frozen=True)
@@ -57,10 +57,6 @@ class TrainConfig:
     seed: int = 0
     workers: int = 2
     init: str | None = None  # start from these weights (a fresh optimizer)
-
-
-def pick_device() -> torch.device:
-    return torch.device("cuda" if torch.cuda.is_available() else "cpu")
 
 
 def training_loss(model: torch.nn.Module, config: GPATConfig, batch: Batch) -> torch.Tensor:
