@@ -161,6 +161,7 @@ def prepare_sample(
 
     gt_poses = np.stack([make_pose(f[:3, :3], f[:3, 3] - center) for f in frames])
     part_points = np.stack([_sample_part(p, config, rng) for p in parts])
+    rotation = np.eye(4)
     if scenario.random_pose:
         rotation = make_pose(random_rotation(pose_rng or rng), np.zeros(3))
         target = apply_pose(rotation, target)
@@ -186,4 +187,5 @@ def prepare_sample(
         random_pose=scenario.random_pose,
         non_exact=scenario.non_exact,
         meshes=meshes,
+        target_rotation=rotation[:3, :3].astype(np.float32),
     )

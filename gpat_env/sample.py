@@ -17,6 +17,8 @@ key                     shape, dtype    meaning
 ``scale``               () float64      metres per normalised unit (1.0 when unknown)
 ``random_pose``         () bool         target rotated uniformly on SO(3)
 ``non_exact``           () bool         parts replaced by primitives
+``target_rotation``     (3, 3) f32      upright object frame -> target frame (optional; identity
+                                        for canonical targets)
 ``mesh_vertices``       (V, 3) float32  part meshes in canonical frames, concatenated (optional)
 ``mesh_faces``          (F, 3) int64    faces, indices local to each part's vertices
 ``mesh_vertex_counts``  (N,) int64      vertices per part
@@ -80,6 +82,7 @@ class AssemblySample:
     random_pose: bool = False
     non_exact: bool = False
     meshes: tuple[Piece, ...] | None = field(default=None)
+    target_rotation: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         validate_arrays(self.__dict__, where="AssemblySample")
@@ -88,6 +91,14 @@ class AssemblySample:
             raise SampleFormatError(
                 f"AssemblySample: part_labels has {len(self.part_labels)} entries, expected {n}"
             )
+        if self.target_rotation is not None:
+            rotation = np.asarray(self.target_rotation, dtype=float)
+            if rotation.shape != (3, 3) or not np.allclose(
+                rotation @ rotation.T, np.eye(3), atol=1e-4
+            ):
+                raise SampleFormatError(
+                    f"AssemblySample: target_rotation must be a (3, 3) rotation, got {rotation}"
+                )
         if self.meshes is not None and len(self.meshes) != n:
             raise SampleFormatError(
                 f"AssemblySample: meshes has {len(self.meshes)} entries, expected {n}"
@@ -96,6 +107,19 @@ class AssemblySample:
     @property
     def num_parts(self) -> int:
         return len(self.part_points)
+
+    def upright_rotation(self) -> np.ndarray:
+        """(3, 3) rotation from the upright object frame to the target frame.
+
+        Raises :class:`SampleFormatError` for a random-pose sample that does not record it.
+        """
+        if self.target_rotation is not None:
+            return np.asarray(self.target_rotation, dtype=float)
+        if self.random_pose:
+            raise SampleFormatError(
+                "AssemblySample: random-pose sample without 'target_rotation'; regenerate it"
+            )
+        return np.eye(3)
 
     @property
     def scenario(self) -> str:
@@ -120,6 +144,8 @@ class AssemblySample:
             "random_pose": np.bool_(self.random_pose),
             "non_exact": np.bool_(self.non_exact),
         }
+        if self.target_rotation is not None:
+            arrays["target_rotation"] = np.asarray(self.target_rotation, dtype=np.float32)
         if self.meshes is not None:
             arrays.update(_pack_meshes(self.meshes))
         np.savez_compressed(path, **arrays)
@@ -254,4 +280,5 @@ def load_sample(path: str | Path) -> AssemblySample:
         random_pose=bool(arrays.get("random_pose", False)),
         non_exact=bool(arrays.get("non_exact", False)),
         meshes=meshes,
+        target_rotation=arrays.get("target_rotation"),
     )

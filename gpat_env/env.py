@@ -1,0 +1,424 @@
+"""``GPATAssembly-v0``: parts on a table, a target ghost, and a robot arm under mink IK control.
+
+Episode: :meth:`reset` draws an assembly sample (seeded), scales it to the robot and table
+(:func:`gpat_env.layout.physical_scale`), lays its parts in stable rest poses in the staging area
+(:mod:`gpat_env.spawn`), shows the target cloud as a ghost at the assembly area, upright
+(:class:`gpat_env.assembly_frame.AssemblyFrame`), and settles the physics before the first
+observation.
+
+``control_mode="ee"``: the action is ``[dx, dy, dz, rx, ry, rz, grip, fasten]`` in ``[-1, 1]``.
+The end-effector target moves by ``max_translation * (dx, dy, dz)`` metres (world frame, clipped
+to the workspace box above the table) and turns by the rotation vector
+``max_rotation * (rx, ry, rz)`` (world frame); mink solves the arm joints each control step and
+the position actuators track them. ``grip`` maps ``-1 .. 1`` to open .. closed. ``fasten > 0``
+fastens every part that is at rest (speed below ``0.02`` m/s), touches no robot geom and lies
+outside the staging area: a weld to the world is switched on at the part's actual pose.
+
+Reward: 0 on every step but the last; at episode end (all parts fastened, or ``max_steps``)
+``reward = pa - cd_weight * cd``, with ``cd`` the shape chamfer distance (normalised units,
+squared distances) and ``pa`` the part accuracy of the parts where they really are, mapped back
+to the observed target frame. ``info`` then carries ``cd``, ``pa``, ``success``, ``is_success``.
+A physics blow-up (a MuJoCo warning or a non-finite state) truncates the episode with
+``info["error"]``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+from gymnasium import spaces
+
+from gpat_env.assembly_frame import AssemblyFrame
+from gpat_env.env_config import EnvConfig
+from gpat_env.geometry import apply_pose, rotation_about
+from gpat_env.layout import physical_scale
+from gpat_env.metrics import assembly_metrics
+from gpat_env.sample import AssemblySample
+from gpat_env.sample_source import SampleSource
+from gpat_env.scene import ROBOT_PREFIX, TABLE_GEOM, compose_scene
+from gpat_env.shapes.primitives import Piece
+from gpat_env.spawn import spawn_poses
+from robots.catalog import get_robot
+from robots.controller import IKController
+
+REST_SPEED = 0.02  # m/s
+_BLOWUP_WARNINGS = (
+    mujoco.mjtWarning.mjWARN_BADQACC,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+)
+
+
+def _rotation_vector(vector: np.ndarray) -> np.ndarray:
+    angle = float(np.linalg.norm(vector))
+    return np.eye(3) if angle < 1e-12 else rotation_about(vector / angle, angle)
+
+
+def _quat(rotation: np.ndarray) -> np.ndarray:
+    quat = np.empty(4)
+    mujoco.mju_mat2Quat(quat, np.ascontiguousarray(rotation, dtype=float).ravel())
+    return quat
+
+
+class GPATAssemblyEnv(gym.Env):
+    """The general part assembly task in MuJoCo; options in :class:`EnvConfig`."""
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 25}
+
+    def __init__(self, render_mode: str | None = None, **options: Any) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"unknown render_mode {render_mode!r}; expected one of "
+                f"{self.metadata['render_modes']} or None"
+            )
+        self.config = EnvConfig.from_options(options)
+        self.render_mode = render_mode
+        self.robot = get_robot(self.config.robot)
+        self.source = SampleSource(self.config)
+        self.metadata = {**self.metadata, "render_fps": round(1.0 / self.config.control_dt)}
+
+        ik_model = compose_scene(self.robot, self.config.layout)
+        self.controller = IKController(self.robot, ik_model, ROBOT_PREFIX, TABLE_GEOM)
+        self._robot_joints = [ROBOT_PREFIX + j for j in self.robot.arm_joints]
+        self._robot_joints += [ROBOT_PREFIX + j for j in self.robot.gripper_joints]
+        ik_index = [ik_model.jnt_qposadr[ik_model.joint(j).id] for j in self._robot_joints]
+        self._ik_index = np.array(ik_index)
+
+        cfg = self.config
+        n, nr = cfg.max_parts, len(self._robot_joints)
+        box = lambda shape, low=-np.inf, high=np.inf: spaces.Box(low, high, shape, np.float32)  # noqa: E731
+        self.observation_space = spaces.Dict(
+            {
+                "target_points": box((cfg.target_points, 3)),
+                "part_points": box((n, cfg.part_points, 3)),
+                "part_mask": spaces.MultiBinary(n),
+                "part_poses": box((n, 7)),
+                "placed": spaces.MultiBinary(n),
+                "robot_qpos": box((nr,)),
+                "robot_qvel": box((nr,)),
+                "ee_pose": box((7,)),
+                "gripper": box((1,), 0.0, 1.0),
+            }
+        )
+        self.action_space = spaces.Box(-1.0, 1.0, (8,), np.float32)
+        self.model: mujoco.MjModel | None = None
+        self.data: mujoco.MjData | None = None
+        self._renderer: mujoco.Renderer | None = None
+        self._viewer = None
+        low, high = cfg.layout.table_size
+        top = cfg.layout.table_top
+        self._workspace = (
+            np.array([-0.5 * low, -0.5 * high, top + 0.005]),
+            np.array([0.5 * low, 0.5 * high, top + 0.6]),
+        )
+
+    # ------------------------------------------------------------------ episode
+    def reset(
+        self, *, seed: int | None = None, options: dict | None = None
+    ) -> tuple[dict, dict]:
+        """Start an episode; ``options={"sample": AssemblySample}`` builds that sample."""
+        super().reset(seed=seed)
+        options = dict(options or {})
+        sample = options.pop("sample", None)
+        if options:
+            raise ValueError(f"unknown reset option(s) {sorted(options)}; valid: ['sample']")
+        if sample is None:
+            sample = self.source.draw(self.np_random)
+        self._load(sample)
+        return self._observation(), self._info()
+
+    def _load(self, sample: AssemblySample) -> None:
+        cfg, layout = self.config, self.config.layout
+        if sample.meshes is None:
+            raise ValueError("the sample has no part meshes; the simulator needs them")
+        if sample.num_parts > cfg.max_parts:
+            raise ValueError(f"sample has {sample.num_parts} parts; max_parts is {cfg.max_parts}")
+        if len(sample.target_points) < cfg.target_points:
+            raise ValueError(
+                f"sample has {len(sample.target_points)} target points; the env observes "
+                f"target_points={cfg.target_points}"
+            )
+        if sample.part_points.shape[1] != cfg.part_points:
+            raise ValueError(
+                f"sample has {sample.part_points.shape[1]} points per part; the env observes "
+                f"part_points={cfg.part_points}"
+            )
+        rotation = sample.upright_rotation()
+        upright = [  # (R^T (P v)) as rows: (P v) @ R
+            apply_pose(pose, piece.mesh.vertices) @ rotation
+            for piece, pose in zip(sample.meshes, sample.gt_poses.astype(float), strict=True)
+        ]
+        everything = np.concatenate(upright)
+        extents = np.array([np.ptp(p.mesh.vertices, axis=0) for p in sample.meshes])
+        scale = physical_scale(
+            float(np.ptp(everything, axis=0).max()), extents, self.robot.max_opening, layout
+        )
+        self.sample = sample
+        self.frame = AssemblyFrame.on_table(
+            rotation, scale, float(everything[:, 2].min()), layout.assembly_center,
+            layout.table_top,
+        )  # fmt: skip
+        self.pieces = [
+            Piece(p.mesh.scaled(scale), tuple(np.asarray(h, float) * scale for h in p.hulls))
+            for p in sample.meshes
+        ]
+        low, high = layout.staging_bounds()
+        self.spawn = spawn_poses(self.pieces, low, high, layout.table_top, self.np_random)
+        ghost = self.frame.points_to_world(sample.target_points[: cfg.ghost_points])
+        self.model = compose_scene(
+            self.robot, layout, self.pieces, self.spawn, ghost,
+            shadows=cfg.shadows, multisample=cfg.multisample,
+        )  # fmt: skip
+        self.model.opt.timestep = min(self.model.opt.timestep, cfg.control_dt)
+        self.data = mujoco.MjData(self.model)
+        self._index_model()
+        self._close_renderer()
+
+        home = self.controller.home_q
+        self.data.qpos[self._qpos] = home[self._ik_index]
+        self.data.ctrl[self._arm_act] = self.robot.home
+        self.data.ctrl[self._grip_act] = self.robot.gripper_command(0.0)
+        mujoco.mj_forward(self.model, self.data)
+        self.placed = np.zeros(sample.num_parts, dtype=bool)
+        self.steps = 0
+        self.error: str | None = None
+        self.final: dict | None = None
+        self._settle()
+        self.controller.reset(self._robot_q())
+        self.ee_target = self.controller.ee_pose()
+
+    def _settle(self, max_time: float = 2.0) -> None:
+        """Step until every part is at rest: ``settle_time`` at least, ``max_time`` at most."""
+        chunk = max(round(self.config.settle_time / self.model.opt.timestep), 1)
+        mujoco.mj_step(self.model, self.data, nstep=chunk)
+        while self.data.time < max_time and self.part_speeds().max() > 0.1 * REST_SPEED:
+            mujoco.mj_step(self.model, self.data, nstep=50)
+        self._check_physics()
+
+    def _index_model(self) -> None:
+        m = self.model
+        self._qpos = np.array([m.jnt_qposadr[m.joint(j).id] for j in self._robot_joints])
+        self._qvel = np.array([m.jnt_dofadr[m.joint(j).id] for j in self._robot_joints])
+        self._arm_act = np.array(
+            [m.actuator(ROBOT_PREFIX + a).id for a in self.robot.arm_actuators]
+        )
+        self._grip_act = np.array(
+            [m.actuator(ROBOT_PREFIX + a).id for a in self.robot.gripper_actuators]
+        )
+        self._ee_site = m.site(ROBOT_PREFIX + self.robot.ee_site).id
+        n = self.sample.num_parts
+        self._part_body = np.array([m.body(f"part{k}").id for k in range(n)])
+        self._part_qpos = np.array(
+            [m.jnt_qposadr[m.joint(f"part{k}/joint").id] for k in range(n)]
+        )
+        self._part_dof = np.array([m.jnt_dofadr[m.joint(f"part{k}/joint").id] for k in range(n)])
+        self._weld = np.array([m.equality(f"part{k}/fasten").id for k in range(n)])
+        robot_bodies = [b for b in range(m.nbody) if m.body(b).name.startswith(ROBOT_PREFIX)]
+        self._robot_body = np.zeros(m.nbody, dtype=bool)
+        self._robot_body[robot_bodies] = True
+
+    def _robot_q(self) -> np.ndarray:
+        q = self.controller.q.copy()
+        q[self._ik_index] = self.data.qpos[self._qpos]
+        return q
+
+    # ------------------------------------------------------------------ step
+    def _check_action(self, action: Any) -> np.ndarray:
+        action = np.asarray(action, dtype=np.float64)
+        if action.shape != self.action_space.shape:
+            raise ValueError(
+                f"action must have shape {self.action_space.shape}, got {action.shape}"
+            )
+        if not np.all(np.isfinite(action)):
+            raise ValueError(f"action must be finite, got {action.tolist()}")
+        if np.any(np.abs(action) > 1.0 + 1e-6):
+            raise ValueError(f"action must lie in [-1, 1], got {action.tolist()}")
+        return action
+
+    def step(self, action: Any) -> tuple[dict, float, bool, bool, dict]:
+        if self.data is None:
+            raise RuntimeError("call reset() before step()")
+        if self.final is not None:
+            raise RuntimeError("the episode has ended; call reset()")
+        action = self._check_action(action)
+        cfg = self.config
+        target = self.ee_target.copy()
+        target[:3, 3] = np.clip(
+            target[:3, 3] + cfg.max_translation * action[:3], *self._workspace
+        )
+        target[:3, :3] = _rotation_vector(cfg.max_rotation * action[3:6]) @ target[:3, :3]
+        self.ee_target = target
+        self.data.ctrl[self._arm_act] = self.controller.solve(target, cfg.control_dt)
+        self.data.ctrl[self._grip_act] = self.robot.gripper_command(0.5 * (action[6] + 1.0))
+        if action[7] > 0:
+            self.fasten(self.fastenable())
+        substeps = max(round(cfg.control_dt / self.model.opt.timestep), 1)
+        mujoco.mj_step(self.model, self.data, nstep=substeps)
+        self.steps += 1
+        self._check_physics()
+        terminated = bool(self.placed.all()) and self.error is None
+        truncated = self.error is not None or self.steps >= cfg.max_steps
+        reward = 0.0
+        if terminated or truncated:
+            self.final = self.evaluate()
+            reward = self.final["reward"]
+        return self._observation(), reward, terminated, truncated, self._info()
+
+    def _check_physics(self) -> None:
+        if self.error is not None:
+            return
+        warnings = [w for w in _BLOWUP_WARNINGS if self.data.warning[w].number > 0]
+        finite = np.all(np.isfinite(self.data.qpos)) and np.all(np.isfinite(self.data.qvel))
+        if warnings or not finite:
+            names = [mujoco.mjtWarning(w).name for w in warnings] or ["non-finite state"]
+            self.error = f"physics blow-up at step {self.steps}: {', '.join(names)}"
+
+    # ------------------------------------------------------------------ fastening
+    def part_speeds(self) -> np.ndarray:
+        """(N,) linear speed of each part's centre, m/s."""
+        qvel = self.data.qvel
+        return np.array([np.linalg.norm(qvel[d : d + 3]) for d in self._part_dof])
+
+    def touching_robot(self) -> np.ndarray:
+        """(N,) whether each part is in contact with a robot geom."""
+        touching = np.zeros(self.sample.num_parts, dtype=bool)
+        part_of_body = {int(b): k for k, b in enumerate(self._part_body)}
+        bodies = self.model.geom_bodyid
+        for contact in self.data.contact[: self.data.ncon]:
+            b1, b2 = bodies[contact.geom1], bodies[contact.geom2]
+            for mine, other in ((b1, b2), (b2, b1)):
+                if mine in part_of_body and self._robot_body[other]:
+                    touching[part_of_body[mine]] = True
+        return touching
+
+    def fastenable(self) -> np.ndarray:
+        """(N,) parts the ``ee`` fasten command fastens: at rest, free of the robot, off staging."""
+        low, high = self.config.layout.staging_bounds()
+        xy = self.data.xpos[self._part_body, :2]
+        in_staging = np.all((xy >= low) & (xy <= high), axis=1)
+        return (
+            ~self.placed
+            & (self.part_speeds() < REST_SPEED)
+            & ~self.touching_robot()
+            & ~in_staging
+        )
+
+    def fasten(self, which: np.ndarray) -> None:
+        """Weld the parts ``which`` (N,) bool to the world where they are now."""
+        for k in np.flatnonzero(which):
+            body = self._part_body[k]
+            quat = self.data.xquat[body].copy()
+            inverse = np.empty(4)
+            mujoco.mju_negQuat(inverse, quat)
+            relpos = np.empty(3)
+            mujoco.mju_rotVecQuat(relpos, -self.data.xpos[body], inverse)
+            eq = self._weld[k]
+            self.model.eq_data[eq, 0:3] = 0.0
+            self.model.eq_data[eq, 3:6] = relpos  # the world origin seen from the part
+            self.model.eq_data[eq, 6:10] = inverse
+            self.model.body_gravcomp[body] = 1.0  # the weld then holds without sagging
+            self.data.eq_active[eq] = 1
+            self.placed[k] = True
+
+    # ------------------------------------------------------------------ evaluation
+    def part_world_poses(self) -> np.ndarray:
+        """(N, 4, 4) current world poses of the parts' canonical frames (metres)."""
+        n = self.sample.num_parts
+        poses = np.tile(np.eye(4), (n, 1, 1))
+        poses[:, :3, :3] = self.data.xmat[self._part_body].reshape(n, 3, 3)
+        poses[:, :3, 3] = self.data.xpos[self._part_body]
+        return poses
+
+    def evaluate(self) -> dict:
+        """Metrics of the parts where they are: ``cd``, ``pa``, ``success``, ``reward``."""
+        sample = self.sample
+        poses = self.frame.poses_from_world(self.part_world_poses())
+        if not np.all(np.isfinite(poses)):
+            return {"cd": float("inf"), "pa": 0.0, "success": False, "reward": -1.0}
+        metrics = assembly_metrics(
+            sample.part_points, poses, sample.gt_poses, sample.equiv, sample.target_points
+        )
+        reward = metrics["pa"] - self.config.cd_weight * min(metrics["cd"], 1.0)
+        return {
+            "cd": float(metrics["cd"]),
+            "pa": float(metrics["pa"]),
+            "success": bool(metrics["success"]),
+            "reward": float(reward),
+        }
+
+    # ------------------------------------------------------------------ observation
+    def _observation(self) -> dict:
+        cfg, sample, data = self.config, self.sample, self.data
+        n = sample.num_parts
+        part_points = np.zeros((cfg.max_parts, cfg.part_points, 3), np.float32)
+        part_points[:n] = sample.part_points
+        mask = np.zeros(cfg.max_parts, np.int8)
+        mask[:n] = 1
+        poses = np.zeros((cfg.max_parts, 7), np.float32)
+        poses[:n, :3] = data.xpos[self._part_body]
+        poses[:n, 3:] = data.xquat[self._part_body]
+        placed = np.zeros(cfg.max_parts, np.int8)
+        placed[:n] = self.placed
+        ee = np.empty(7)
+        ee[:3] = data.site_xpos[self._ee_site]
+        ee[3:] = _quat(data.site_xmat[self._ee_site].reshape(3, 3))
+        gripper_q = data.qpos[self._qpos[len(self.robot.arm_joints) :]]
+        return {
+            "target_points": np.ascontiguousarray(
+                sample.target_points[: cfg.target_points], np.float32
+            ),
+            "part_points": part_points,
+            "part_mask": mask,
+            "part_poses": poses,
+            "placed": placed,
+            "robot_qpos": data.qpos[self._qpos].astype(np.float32),
+            "robot_qvel": data.qvel[self._qvel].astype(np.float32),
+            "ee_pose": ee.astype(np.float32),
+            "gripper": np.array([self.robot.gripper_opening(gripper_q)], np.float32),
+        }
+
+    def _info(self) -> dict:
+        info: dict[str, Any] = {
+            "num_parts": self.sample.num_parts,
+            "category": self.sample.category,
+            "scale": self.frame.scale,
+            "steps": self.steps,
+        }
+        if self.error is not None:
+            info["error"] = self.error
+        if self.final is not None:
+            info.update({k: self.final[k] for k in ("cd", "pa", "success")})
+            info["is_success"] = self.final["success"]
+        return info
+
+    # ------------------------------------------------------------------ rendering
+    def render(self) -> np.ndarray | None:
+        if self.render_mode is None or self.data is None:
+            return None
+        if self.render_mode == "rgb_array":
+            if self._renderer is None:
+                self._renderer = mujoco.Renderer(
+                    self.model, self.config.height, self.config.width, max_geom=20_000
+                )
+            self._renderer.update_scene(self.data, camera=self.config.camera)
+            return self._renderer.render()
+        if self._viewer is None:
+            from mujoco import viewer
+
+            self._viewer = viewer.launch_passive(self.model, self.data)
+        self._viewer.sync()
+        return None
+
+    def _close_renderer(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+        if self._viewer is not None:
+            self._viewer.close()
+            self._viewer = None
+
+    def close(self) -> None:
+        self._close_renderer()

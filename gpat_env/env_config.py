@@ -1,0 +1,90 @@
+"""The options of ``GPATAssembly-v0`` (everything ``gym.make(..., **options)`` accepts)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields
+
+from gpat_env.categories import CATEGORIES, check_split, parse_categories
+from gpat_env.layout import Layout
+
+CONTROL_MODES = ("ee",)
+CAMERAS = ("front", "overhead", "side")
+MAX_EPISODE_STEPS = 500
+
+
+@dataclass(frozen=True)
+class EnvConfig:
+    """Options of the assembly environment; see the README's environment section.
+
+    Sample source: the procedural generator (``categories``, ``split``, ``num_parts`` as an
+    inclusive ``(low, high)`` range, ``non_exact``, ``random_pose``) or, when ``data_dir`` is
+    given, the sample files of that directory. ``max_parts`` fixes the observation's padding.
+    """
+
+    robot: str = "panda"
+    control_mode: str = "ee"
+    categories: tuple[str, ...] = CATEGORIES
+    split: str = "test"
+    num_parts: tuple[int, int] = (2, 20)
+    non_exact: bool = False
+    random_pose: bool = False
+    data_dir: str | None = None
+    max_parts: int = 20
+    target_points: int = 5000
+    part_points: int = 1000
+    ghost_points: int = 800
+    control_dt: float = 0.04
+    max_steps: int = MAX_EPISODE_STEPS
+    max_translation: float = 0.02
+    max_rotation: float = 0.1
+    settle_time: float = 0.3
+    cd_weight: float = 10.0
+    camera: str = "front"
+    width: int = 320
+    height: int = 240
+    shadows: bool = False
+    multisample: bool = False
+    layout: Layout = field(default_factory=Layout)
+
+    def __post_init__(self) -> None:
+        from robots.catalog import available_robots
+
+        if self.robot not in available_robots():
+            raise ValueError(f"unknown robot {self.robot!r}; expected one of {available_robots()}")
+        if self.control_mode not in CONTROL_MODES:
+            raise ValueError(
+                f"unknown control_mode {self.control_mode!r}; expected one of {CONTROL_MODES}"
+            )
+        if self.camera not in CAMERAS:
+            raise ValueError(f"unknown camera {self.camera!r}; expected one of {CAMERAS}")
+        object.__setattr__(self, "categories", parse_categories(self.categories))
+        check_split(self.split)
+        parts = self.num_parts
+        if isinstance(parts, int):
+            parts = (parts, parts)
+        parts = tuple(int(n) for n in parts)
+        if len(parts) != 2 or not 2 <= parts[0] <= parts[1] <= self.max_parts:
+            raise ValueError(
+                f"num_parts must be an int or (low, high) with 2 <= low <= high <= max_parts "
+                f"({self.max_parts}), got {self.num_parts}"
+            )
+        object.__setattr__(self, "num_parts", parts)
+        positive = (
+            "max_parts", "target_points", "part_points", "ghost_points", "control_dt",
+            "max_steps", "max_translation", "max_rotation", "width", "height",
+        )  # fmt: skip
+        for name in positive:
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+        for name in ("settle_time", "cd_weight"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")
+
+    @classmethod
+    def from_options(cls, options: dict) -> EnvConfig:
+        """The config of ``options``; unknown keys get an error listing the valid ones."""
+        valid = [f.name for f in fields(cls)]
+        unknown = sorted(set(options) - set(valid))
+        if unknown:
+            raise ValueError(f"unknown option(s) {unknown}; valid options are {valid}")
+        return cls(**options)

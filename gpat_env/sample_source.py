@@ -1,0 +1,50 @@
+"""Where the environment's assemblies come from: the generator, or a directory of sample files."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gpat_env.dataset import SampleSpec, make_sample, sample_files
+from gpat_env.env_config import EnvConfig
+from gpat_env.prepare import SampleConfig, Scenario
+from gpat_env.sample import AssemblySample, load_sample
+
+MAX_DRAWS = 64
+
+
+class SampleSource:
+    """Draws an :class:`AssemblySample` per episode from the config's source."""
+
+    def __init__(self, config: EnvConfig) -> None:
+        self.config = config
+        self.files = sample_files(config.data_dir) if config.data_dir else None
+        self.sample_config = SampleConfig(
+            target_points=config.target_points,
+            part_points=config.part_points,
+            part_dense=max(SampleConfig.part_dense, config.part_points),
+        )
+
+    def draw(self, rng: np.random.Generator) -> AssemblySample:
+        """A sample whose part count lies in ``config.num_parts`` (bounded number of draws)."""
+        low, high = self.config.num_parts
+        counts = []
+        for _ in range(MAX_DRAWS):
+            sample = self._one(rng)
+            if low <= sample.num_parts <= high:
+                return sample
+            counts.append(sample.num_parts)
+        raise RuntimeError(
+            f"no sample with {low}..{high} parts in {MAX_DRAWS} draws from "
+            f"{self.config.data_dir or self.config.categories} (drew part counts "
+            f"{sorted(set(counts))})"
+        )
+
+    def _one(self, rng: np.random.Generator) -> AssemblySample:
+        if self.files is not None:
+            return load_sample(self.files[int(rng.integers(len(self.files)))])
+        category = self.config.categories[int(rng.integers(len(self.config.categories)))]
+        scenario = Scenario(random_pose=self.config.random_pose, non_exact=self.config.non_exact)
+        spec = SampleSpec(
+            category, self.config.split, int(rng.integers(1_000_000)), scenario, self.sample_config
+        )
+        return make_sample(spec)

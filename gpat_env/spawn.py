@@ -1,0 +1,157 @@
+"""Stable rest poses of parts on the table and non-overlapping placement in the staging area.
+
+A rigid part lying on a plane rests on a facet of its convex hull; the facet is stable when the
+centre of mass projects inside it. Among the stable facets the one with the lowest centre of mass
+is taken (the broadest, flattest way to lie), then the part is turned by a random yaw and placed
+by rejection sampling: its footprint (the convex polygon of its vertices seen from above) must lie
+inside the staging area and keep ``gap`` from every footprint placed before (separating axis
+test). Larger footprints are placed first. After a bounded number of attempts per part the
+placement fails with :class:`SpawnError`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from scipy.spatial import ConvexHull
+
+from gpat_env.geometry import make_pose, rotation_about
+from gpat_env.shapes.primitives import Piece
+
+
+class SpawnError(RuntimeError):
+    """The parts could not be placed in the staging area without overlap."""
+
+
+def _tetra_centroid_volume(points: np.ndarray) -> tuple[np.ndarray, float]:
+    hull = ConvexHull(points)
+    apex = points[hull.vertices].mean(axis=0)
+    a, b, c = (points[hull.simplices[:, k]] for k in range(3))
+    volumes = np.abs(np.einsum("ij,ij->i", np.cross(a - apex, b - apex), c - apex)) / 6.0
+    centroids = (a + b + c + apex) / 4.0
+    total = float(volumes.sum())
+    return (volumes @ centroids) / total, total
+
+
+def center_of_mass(piece: Piece) -> np.ndarray:
+    """Volume centroid of the union of the convex pieces (their overlaps counted twice)."""
+    parts = [_tetra_centroid_volume(np.asarray(h, float)) for h in piece.hulls if len(h) >= 4]
+    weights = np.array([v for _, v in parts])
+    return np.array([c for c, _ in parts]).T @ weights / weights.sum()
+
+
+def rest_rotation(piece: Piece) -> np.ndarray:
+    """(3, 3) rotation laying ``piece`` on its most stable hull facet (facet normal to -z)."""
+    vertices = np.concatenate([np.asarray(h, float) for h in piece.hulls])
+    hull = ConvexHull(vertices)
+    com = center_of_mass(piece)
+    best, best_height = None, np.inf
+    for normal in np.unique(np.round(hull.equations[:, :3], 9), axis=0):
+        normal = normal / np.linalg.norm(normal)
+        plane = np.max(vertices @ normal)
+        height = plane - com @ normal
+        on_plane = vertices[np.abs(vertices @ normal - plane) < 1e-6]
+        if len(on_plane) < 3 or height >= best_height:
+            continue
+        basis = _plane_basis(normal)
+        polygon = on_plane @ basis.T
+        if _inside_convex(com @ basis.T, polygon, margin=1e-4):
+            best, best_height = normal, height
+    if best is None:  # numerically no facet qualifies: take the lowest centre of mass anyway
+        best = hull.equations[np.argmin(hull.equations[:, 3] + hull.equations[:, :3] @ com)][:3]
+    return _rotation_taking(best, np.array([0.0, 0.0, -1.0]))
+
+
+def _plane_basis(normal: np.ndarray) -> np.ndarray:
+    helper = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    u = np.cross(normal, helper)
+    u /= np.linalg.norm(u)
+    return np.stack([u, np.cross(normal, u)])
+
+
+def _inside_convex(point: np.ndarray, polygon: np.ndarray, margin: float) -> bool:
+    try:
+        hull = ConvexHull(polygon)
+    except Exception:
+        return False
+    return bool(np.all(hull.equations[:, :2] @ point + hull.equations[:, 2] < -margin))
+
+
+def _rotation_taking(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The smallest rotation taking unit vector ``a`` to unit vector ``b``."""
+    a, b = a / np.linalg.norm(a), b / np.linalg.norm(b)
+    axis = np.cross(a, b)
+    sine, cosine = np.linalg.norm(axis), float(a @ b)
+    if sine < 1e-9:
+        if cosine > 0:
+            return np.eye(3)
+        other = _plane_basis(a)[0]
+        return rotation_about(other, np.pi)
+    return rotation_about(axis / sine, float(np.arctan2(sine, cosine)))
+
+
+def footprint(points: np.ndarray) -> np.ndarray:
+    """Counter-clockwise convex polygon (K, 2) of ``points`` seen from above."""
+    xy = np.asarray(points, float)[:, :2]
+    return xy[ConvexHull(xy).vertices]
+
+
+def polygons_apart(a: np.ndarray, b: np.ndarray, gap: float) -> bool:
+    """Whether convex polygons ``a`` and ``b`` are separated by at least ``gap`` on some axis."""
+    for polygon in (a, b):
+        edges = np.roll(polygon, -1, axis=0) - polygon
+        normals = np.stack([edges[:, 1], -edges[:, 0]], axis=1)
+        normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+        pa, pb = a @ normals.T, b @ normals.T
+        if np.any(
+            (pb.min(axis=0) - pa.max(axis=0) >= gap) | (pa.min(axis=0) - pb.max(axis=0) >= gap)
+        ):
+            return True
+    return False
+
+
+def spawn_poses(
+    pieces: Sequence[Piece],
+    low: np.ndarray,
+    high: np.ndarray,
+    table_top: float,
+    rng: np.random.Generator,
+    *,
+    gap: float = 0.01,
+    attempts: int = 300,
+    lift: float = 0.001,
+) -> np.ndarray:
+    """(N, 4, 4) world poses of ``pieces`` at rest, non-overlapping, within ``[low, high]`` (xy)."""
+    low, high = np.asarray(low, float), np.asarray(high, float)
+    rested = []
+    for piece in pieces:
+        rotation = rest_rotation(piece)
+        vertices = np.asarray(piece.mesh.vertices, float) @ rotation.T
+        rested.append((rotation, vertices))
+    areas = [ConvexHull(v[:, :2]).volume for _, v in rested]
+    poses = np.zeros((len(pieces), 4, 4))
+    placed: list[np.ndarray] = []
+    for k in np.argsort(areas)[::-1]:
+        rotation, vertices = rested[k]
+        for _ in range(attempts):
+            yaw = rotation_about("z", float(rng.uniform(-np.pi, np.pi)))
+            turned = vertices @ yaw.T
+            shape = footprint(turned)
+            room_low, room_high = low - shape.min(axis=0), high - shape.max(axis=0)
+            if np.any(room_low > room_high):
+                continue  # this yaw does not fit the area; another may
+            offset = rng.uniform(room_low, room_high)
+            candidate = shape + offset
+            if all(polygons_apart(candidate, other, gap) for other in placed):
+                placed.append(candidate)
+                z = table_top + lift - turned[:, 2].min()
+                poses[k] = make_pose(yaw @ rotation, np.array([offset[0], offset[1], z]))
+                break
+        else:
+            size = np.ptp(footprint(vertices), axis=0).round(3).tolist()
+            raise SpawnError(
+                f"part {k} of {len(pieces)} (footprint {size} m): no free place in the staging "
+                f"area {low.round(3).tolist()}..{high.round(3).tolist()} after {attempts} attempts"
+            )
+    return poses

@@ -1,0 +1,82 @@
+"""The robots on offer, by name."""
+
+from __future__ import annotations
+
+import os
+
+from robots.models import (
+    JACO_ARM_JOINTS,
+    JACO_FINGERS,
+    load_jaco,
+    load_menagerie_panda,
+    load_panda,
+)
+from robots.spec import RobotSpec
+
+_PANDA_ARM = tuple(f"robot:panda0_joint{k}" for k in range(1, 8))
+
+PANDA = RobotSpec(
+    name="panda",
+    load=load_panda,
+    arm_joints=_PANDA_ARM,
+    arm_actuators=tuple(f"panda0_joint{k}" for k in range(1, 8)),
+    gripper_actuators=("r_gripper_finger_joint", "l_gripper_finger_joint"),
+    gripper_open=(0.04, 0.04),
+    gripper_closed=(0.0, 0.0),
+    gripper_joints=("robot:panda0_finger_joint1", "robot:panda0_finger_joint2"),
+    gripper_joint_open=(0.04, 0.04),
+    gripper_joint_closed=(0.0, 0.0),
+    ee_site="end_effector",
+    home=(0.0, -0.11, 0.0, -2.273, 0.0, 0.594, 0.0),
+    max_opening=0.08,
+    finger_bodies=("panda0_leftfinger", "panda0_rightfinger"),
+)
+
+JACO = RobotSpec(
+    name="jaco",
+    load=load_jaco,
+    arm_joints=JACO_ARM_JOINTS,
+    arm_actuators=JACO_ARM_JOINTS,
+    gripper_actuators=JACO_FINGERS,
+    gripper_open=(0.15, 0.15, 0.15),
+    gripper_closed=(1.35, 1.35, 1.35),
+    gripper_joints=JACO_FINGERS,
+    gripper_joint_open=(0.15, 0.15, 0.15),
+    gripper_joint_closed=(1.35, 1.35, 1.35),
+    ee_site="hand/gripsite",
+    home=(-0.154, 2.564, 4.437, -3.580, 1.507, -2.164),
+    max_opening=0.10,
+    finger_bodies=tuple(f"hand/b_finger_tip_{k}" for k in range(1, 4))
+    + tuple(f"hand/b_finger_{k}" for k in range(1, 4)),
+)
+
+MENAGERIE_PANDA = RobotSpec(
+    name="menagerie_panda",
+    load=load_menagerie_panda,
+    arm_joints=tuple(f"joint{k}" for k in range(1, 8)),
+    arm_actuators=tuple(f"actuator{k}" for k in range(1, 8)),
+    gripper_actuators=("actuator8",),
+    gripper_open=(255.0,),
+    gripper_closed=(0.0,),
+    gripper_joints=("finger_joint1", "finger_joint2"),
+    gripper_joint_open=(0.04, 0.04),
+    gripper_joint_closed=(0.0, 0.0),
+    ee_site="gpat_grasp",
+    home=(0.0, 0.0, 0.0, -1.9, 0.0, 1.9, 0.785),
+    max_opening=0.08,
+    finger_bodies=("left_finger", "right_finger"),
+)
+
+
+def available_robots() -> tuple[str, ...]:
+    """Robot names usable here (Menagerie's only where ``MENAGERIE_ROOT`` is set)."""
+    names = ("panda", "jaco")
+    return (*names, "menagerie_panda") if os.environ.get("MENAGERIE_ROOT") else names
+
+
+def get_robot(name: str) -> RobotSpec:
+    """The robot called ``name``; an unknown name gets an error listing the valid ones."""
+    robots = {"panda": PANDA, "jaco": JACO, "menagerie_panda": MENAGERIE_PANDA}
+    if name not in available_robots():
+        raise ValueError(f"unknown robot {name!r}; expected one of {list(available_robots())}")
+    return robots[name]

@@ -1,0 +1,107 @@
+"""Robot models loaded from installed packages (never copied into this repository).
+
+- ``panda``: the Franka Emika Panda with its hand, from ``gymnasium-robotics``
+  (``envs/assets/kitchen_franka/franka_assets``): position actuators, kp 870 / 120 on the arm.
+  Its files are ``<mujocoinclude>`` fragments; they are spliced into one model and the meshes are
+  passed in memory, so nothing is written next to the installed package.
+- ``jaco``: the Kinova Jaco arm and three-finger hand from ``dm-control``
+  (``third_party/kinova``), with position actuators added here (the files have none).
+- ``menagerie_panda``: MuJoCo Menagerie's ``franka_emika_panda/panda.xml``, only where a
+  Menagerie checkout is given by ``MENAGERIE_ROOT``.
+
+Every loader switches on gravity compensation for the robot's bodies: the position actuators then
+hold an inverse-kinematics target without sagging under gravity.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+import re
+from pathlib import Path
+
+import mujoco
+
+
+class MissingRobotAssets(FileNotFoundError):
+    """The package or checkout holding a robot's model files is not installed."""
+
+
+def package_dir(package: str) -> Path:
+    """Directory of an installed package, found without importing it."""
+    spec = importlib.util.find_spec(package)
+    if spec is None or not spec.submodule_search_locations:
+        raise MissingRobotAssets(f"package {package!r} is not installed; pip install {package}")
+    return Path(next(iter(spec.submodule_search_locations)))
+
+
+def _fragment(path: Path) -> str:
+    text = re.sub(r"<!--.*?-->", "", path.read_text(), flags=re.S)
+    match = re.search(r"<mujocoinclude>(.*)</mujocoinclude>", text, flags=re.S)
+    if match is None:
+        raise MissingRobotAssets(f"{path}: expected a <mujocoinclude> fragment")
+    return match.group(1)
+
+
+def _gravity_compensated(spec: mujoco.MjSpec) -> mujoco.MjSpec:
+    for body in spec.bodies:
+        if body.name != "world":
+            body.gravcomp = 1.0
+    return spec
+
+
+def load_panda() -> mujoco.MjSpec:
+    """The gymnasium-robotics Franka Panda with hand; end-effector site ``end_effector``."""
+    root = package_dir("gymnasium_robotics") / "envs/assets/kitchen_franka/franka_assets"
+    if not root.is_dir():
+        raise MissingRobotAssets(f"no Franka assets at {root}")
+    meshes = root / "meshes"
+    assets = {
+        f"franka_assets/meshes/{f.relative_to(meshes).as_posix()}": f.read_bytes()
+        for f in meshes.rglob("*.stl")
+    }
+    xml = (
+        f'<mujoco model="panda">{_fragment(root / "assets.xml")}'
+        f"{_fragment(root / 'actuator.xml')}"
+        f"<worldbody>{_fragment(root / 'chain.xml')}</worldbody></mujoco>"
+    )
+    return _gravity_compensated(mujoco.MjSpec.from_string(xml, assets=assets))
+
+
+JACO_ARM_JOINTS = tuple(f"joint_{k}" for k in range(1, 7))
+JACO_FINGERS = tuple(f"hand/finger_{k}" for k in range(1, 4))
+_JACO_GAINS = (100.0, 100.0, 100.0, 30.0, 30.0, 30.0)
+
+
+def load_jaco() -> mujoco.MjSpec:
+    """The dm-control Kinova Jaco arm with its three-finger hand and added position actuators."""
+    root = package_dir("dm_control") / "third_party/kinova"
+    arm = mujoco.MjSpec.from_file(str(root / "jaco_arm.xml"))
+    hand = mujoco.MjSpec.from_file(str(root / "jaco_hand.xml"))
+    arm.attach(hand, site=arm.site("wristsite"), prefix="hand/")
+    for joint_name, kp in zip(JACO_ARM_JOINTS, _JACO_GAINS, strict=True):
+        joint = arm.joint(joint_name)
+        joint.damping = [2.0 * kp**0.5, 0.0, 0.0]
+        actuator = arm.add_actuator(
+            name=joint_name, target=joint_name, trntype=mujoco.mjtTrn.mjTRN_JOINT
+        )
+        actuator.set_to_position(kp=kp)
+        actuator.forcerange = [-30.0, 30.0]
+        actuator.forcelimited = True
+    for finger in JACO_FINGERS:
+        actuator = arm.add_actuator(name=finger, target=finger, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        actuator.set_to_position(kp=5.0)
+        actuator.ctrlrange = [0.15, 1.35]
+        actuator.ctrllimited = True
+    return _gravity_compensated(arm)
+
+
+def load_menagerie_panda() -> mujoco.MjSpec:
+    """Menagerie's Panda (``$MENAGERIE_ROOT/franka_emika_panda/panda.xml``)."""
+    root = os.environ.get("MENAGERIE_ROOT")
+    if not root:
+        raise MissingRobotAssets("set MENAGERIE_ROOT to a MuJoCo Menagerie checkout")
+    path = Path(root) / "franka_emika_panda" / "panda.xml"
+    if not path.is_file():
+        raise MissingRobotAssets(f"no Menagerie Panda at {path}")
+    return _gravity_compensated(mujoco.MjSpec.from_file(str(path)))

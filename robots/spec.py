@@ -1,0 +1,92 @@
+"""The declarative robot definition: everything the scene, the controller and the skills need."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+
+class RobotDefinitionError(ValueError):
+    """A robot definition is inconsistent with its own model."""
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """A robot arm with a gripper, described by names in its MuJoCo model.
+
+    ``load`` returns a fresh :class:`mujoco.MjSpec` of the robot alone, base at the origin,
+    z up, facing +x. ``home`` holds the arm joint positions of the ready pose (gripper open,
+    end effector pointing down above the workspace). The gripper is driven by position actuators
+    whose controls go linearly from ``gripper_open`` to ``gripper_closed``; ``gripper_joints`` are
+    the joints whose positions measure the opening, ``0`` at ``gripper_joint_closed`` and ``1`` at
+    ``gripper_joint_open``. ``max_opening`` is the widest graspable extent in metres.
+    ``finger_bodies`` are the bodies that touch a grasped object.
+    """
+
+    name: str
+    load: Callable[[], mujoco.MjSpec]
+    arm_joints: tuple[str, ...]
+    arm_actuators: tuple[str, ...]
+    gripper_actuators: tuple[str, ...]
+    gripper_open: tuple[float, ...]
+    gripper_closed: tuple[float, ...]
+    gripper_joints: tuple[str, ...]
+    gripper_joint_open: tuple[float, ...]
+    gripper_joint_closed: tuple[float, ...]
+    ee_site: str
+    home: tuple[float, ...]
+    max_opening: float
+    finger_bodies: tuple[str, ...]
+    max_joint_velocity: float = 1.5
+
+    def __post_init__(self) -> None:
+        pairs = {
+            "arm_actuators": (self.arm_actuators, len(self.arm_joints)),
+            "home": (self.home, len(self.arm_joints)),
+            "gripper_open": (self.gripper_open, len(self.gripper_actuators)),
+            "gripper_closed": (self.gripper_closed, len(self.gripper_actuators)),
+            "gripper_joint_open": (self.gripper_joint_open, len(self.gripper_joints)),
+            "gripper_joint_closed": (self.gripper_joint_closed, len(self.gripper_joints)),
+        }
+        for field_name, (values, expected) in pairs.items():
+            if len(values) != expected:
+                raise RobotDefinitionError(
+                    f"robot {self.name!r}: {field_name} has {len(values)} entries, expected "
+                    f"{expected}"
+                )
+        if not self.max_opening > 0:
+            raise RobotDefinitionError(
+                f"robot {self.name!r}: max_opening must be > 0, got {self.max_opening}"
+            )
+
+    def check(self, model: mujoco.MjModel, prefix: str = "") -> None:
+        """Raise :class:`RobotDefinitionError` if a named element is missing from ``model``."""
+        kinds = {
+            mujoco.mjtObj.mjOBJ_JOINT: self.arm_joints + self.gripper_joints,
+            mujoco.mjtObj.mjOBJ_ACTUATOR: self.arm_actuators + self.gripper_actuators,
+            mujoco.mjtObj.mjOBJ_SITE: (self.ee_site,),
+            mujoco.mjtObj.mjOBJ_BODY: self.finger_bodies,
+        }
+        for kind, names in kinds.items():
+            for name in names:
+                if mujoco.mj_name2id(model, kind, prefix + name) < 0:
+                    raise RobotDefinitionError(
+                        f"robot {self.name!r}: no {kind.name[6:].lower()} named "
+                        f"{prefix + name!r} in its model"
+                    )
+
+    def gripper_command(self, closure: float) -> np.ndarray:
+        """Actuator controls for ``closure`` in [0, 1] (0 open, 1 closed)."""
+        closure = float(np.clip(closure, 0.0, 1.0))
+        open_, closed = np.asarray(self.gripper_open), np.asarray(self.gripper_closed)
+        return open_ + closure * (closed - open_)
+
+    def gripper_opening(self, joint_positions: np.ndarray) -> float:
+        """Opening in [0, 1] (0 closed, 1 open) from the gripper joint positions."""
+        open_ = np.asarray(self.gripper_joint_open)
+        closed = np.asarray(self.gripper_joint_closed)
+        fraction = (np.asarray(joint_positions) - closed) / (open_ - closed)
+        return float(np.clip(fraction.mean(), 0.0, 1.0))
