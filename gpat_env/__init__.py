@@ -1,0 +1,18 @@
+"""The general part assembly task: shapes, samples, metrics, the MuJoCo env and the CLI.
+
+Importing this package registers ``GPATAssembly-v0`` with Gymnasium and loads neither MuJoCo,
+torch nor matplotlib; the environment's modules are imported by ``gym.make``.
+"""
+
+from gymnasium.envs.registration import register, registry
+
+from gpat_env.env_config import MAX_EPISODE_STEPS
+
+ENV_ID = "GPATAssembly-v0"
+
+if ENV_ID not in registry:
+    register(
+        id=ENV_ID,
+        entry_point="gpat_env.env:GPATAssemblyEnv",
+        max_episode_steps=MAX_EPISODE_STEPS,
+    )

@@ -1,0 +1,53 @@
+"""Rest poses and non-overlapping placement."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gpat_env.geometry import make_pose, random_rotation
+from gpat_env.shapes.primitives import box, cylinder
+from gpat_env.spawn import SpawnError, polygons_apart, rest_rotation, spawn_poses
+
+
+def test_a_box_rests_on_its_broadest_face(rng):
+    plate = box((0.1, 0.06, 0.01)).transformed(make_pose(random_rotation(rng), np.zeros(3)))
+    rotation = rest_rotation(plate)
+    lying = plate.mesh.vertices @ rotation.T
+    assert np.ptp(lying, axis=0)[2] == pytest.approx(0.01, abs=1e-9)  # thickness is vertical
+
+
+def test_a_squat_cylinder_rests_on_a_cap():
+    rotation = rest_rotation(cylinder(0.05, 0.02))
+    assert abs(rotation @ np.array([0.0, 0.0, 1.0]))[2] == pytest.approx(1.0, abs=1e-6)
+
+
+def test_polygons_apart_known_answers():
+    square = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
+    assert polygons_apart(square, square + [1.5, 0], gap=0.4)
+    assert not polygons_apart(square, square + [1.2, 0], gap=0.4)
+    assert not polygons_apart(square, square + [0.5, 0.5], gap=0.0)
+
+
+def test_spawned_footprints_stay_inside_and_apart(rng):
+    pieces = [box((0.05, 0.03, 0.01)), cylinder(0.02, 0.05), box((0.02, 0.02, 0.08))] * 3
+    low, high = np.array([-0.2, -0.2]), np.array([0.2, 0.2])
+    poses = spawn_poses(pieces, low, high, 0.6, rng, gap=0.01)
+    shapes = []
+    for piece, pose in zip(pieces, poses):
+        world = piece.mesh.vertices @ pose[:3, :3].T + pose[:3, 3]
+        assert world[:, 2].min() == pytest.approx(0.601, abs=1e-9)
+        assert np.all(world[:, :2] >= low - 1e-9) and np.all(world[:, :2] <= high + 1e-9)
+        shapes.append(world[:, :2])
+    from scipy.spatial import ConvexHull
+
+    hulls = [s[ConvexHull(s).vertices] for s in shapes]
+    for i in range(len(hulls)):
+        for j in range(i):
+            assert polygons_apart(hulls[i], hulls[j], 0.0099)
+
+
+def test_an_overfull_staging_area_is_a_clear_error(rng):
+    pieces = [box((0.1, 0.1, 0.02))] * 5
+    with pytest.raises(SpawnError, match="no free place in the staging area"):
+        spawn_poses(pieces, np.array([0.0, 0.0]), np.array([0.2, 0.2]), 0.6, rng, attempts=50)
