@@ -309,17 +309,10 @@ class GPATAssemblyEnv(gym.Env):
     def fasten(self, which: np.ndarray) -> None:
         """Weld the parts ``which`` (N,) bool to the world where they are now."""
         for k in np.flatnonzero(which):
-            body = self._part_body[k]
-            quat = self.data.xquat[body].copy()
-            inverse = np.empty(4)
-            mujoco.mju_negQuat(inverse, quat)
-            relpos = np.empty(3)
-            mujoco.mju_rotVecQuat(relpos, -self.data.xpos[body], inverse)
-            eq = self._weld[k]
-            self.model.eq_data[eq, 0:3] = 0.0
-            self.model.eq_data[eq, 3:6] = relpos  # the world origin seen from the part
-            self.model.eq_data[eq, 6:10] = inverse
-            self.model.body_gravcomp[body] = 1.0  # the weld then holds without sagging
+            body, eq = self._part_body[k], self._weld[k]
+            self.model.eq_data[eq, 0:3] = 0.0  # weld point: the part's origin
+            self.model.eq_data[eq, 3:6] = self.data.xpos[body]  # part pose in the world
+            self.model.eq_data[eq, 6:10] = self.data.xquat[body]
             self.data.eq_active[eq] = 1
             self.placed[k] = True
 
@@ -367,9 +360,7 @@ class GPATAssemblyEnv(gym.Env):
         ee[3:] = _quat(data.site_xmat[self._ee_site].reshape(3, 3))
         gripper_q = data.qpos[self._qpos[len(self.robot.arm_joints) :]]
         return {
-            "target_points": np.ascontiguousarray(
-                sample.target_points[: cfg.target_points], np.float32
-            ),
+            "target_points": np.array(sample.target_points[: cfg.target_points], np.float32),
             "part_points": part_points,
             "part_mask": mask,
             "part_poses": poses,

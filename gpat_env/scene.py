@@ -10,7 +10,9 @@ Parts: body ``part{k}`` whose frame is the part's canonical frame, one convex me
 piece of the generator (MuJoCo collides a mesh as its hull, so a non-convex part is a compound of
 convex pieces), a visual mesh of the exact surface, density :data:`PART_DENSITY`, friction
 :data:`PART_FRICTION` with torsional friction (condim 4) and an elliptic cone. Each part has an
-inactive weld ``part{k}/fasten`` to the world that fastening switches on.
+inactive weld ``part{k}/fasten`` from the world (body1) to the part (body2, weld point at
+its origin, the stiff choice: a weld point far from the part makes it sag) that fastening
+switches on.
 """
 
 from __future__ import annotations
@@ -153,7 +155,7 @@ def _add_part(spec: mujoco.MjSpec, k: int, piece: Piece, pose: np.ndarray) -> No
             density=PART_DENSITY, friction=list(PART_FRICTION), condim=4, group=3, rgba=rgba,
         )  # fmt: skip
     weld = spec.add_equality(
-        name=f"part{k}/fasten", type=mujoco.mjtEq.mjEQ_WELD, name1=f"part{k}",
+        name=f"part{k}/fasten", type=mujoco.mjtEq.mjEQ_WELD, name1="world", name2=f"part{k}",
         objtype=mujoco.mjtObj.mjOBJ_BODY, active=False, solref=[0.005, 1.0],
     )  # fmt: skip
     data = np.zeros(len(weld.data))

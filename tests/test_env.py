@@ -1,0 +1,164 @@
+"""The Gymnasium contract of GPATAssembly-v0 (headless rendering through MUJOCO_GL=egl)."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import gpat_env  # noqa: F401 - registers the env
+from gpat_env.env import REST_SPEED, GPATAssemblyEnv
+
+SMALL = {"num_parts": (3, 5), "target_points": 1000, "part_points": 200, "max_parts": 8}
+
+
+@pytest.fixture(scope="module")
+def env():
+    env = GPATAssemblyEnv(render_mode="rgb_array", **SMALL)
+    yield env
+    env.close()
+
+
+def test_registered_and_options_pass_through():
+    env = gym.make("GPATAssembly-v0", robot="jaco", **SMALL)
+    assert env.spec.max_episode_steps == 500
+    obs, _ = env.reset(seed=3)
+    assert env.observation_space.contains(obs)
+    assert env.unwrapped.robot.name == "jaco"
+    env.close()
+
+
+def test_unknown_options_list_the_valid_ones():
+    with pytest.raises(ValueError, match=r"unknown option\(s\) \['colour'\]; valid options.*robot"):
+        gpat_env.env.GPATAssemblyEnv(colour="red")
+    with pytest.raises(ValueError, match="unknown robot 'ur5'"):
+        gpat_env.env.GPATAssemblyEnv(robot="ur5")
+
+
+def test_check_env_passes(env):
+    check_env(env, skip_render_check=False)
+
+
+def test_observation_matches_its_space_exactly(env):
+    obs, info = env.reset(seed=1)
+    for key, space in env.observation_space.spaces.items():
+        assert obs[key].dtype == space.dtype and obs[key].shape == space.shape, key
+    n = info["num_parts"]
+    assert obs["part_mask"].sum() == n and 3 <= n <= 5
+    assert np.all(obs["part_points"][n:] == 0)
+
+
+def _rollout(seed: int) -> list:
+    env = GPATAssemblyEnv(max_steps=12, **SMALL)
+    obs, info = env.reset(seed=seed)
+    actions = np.random.default_rng(0).uniform(-1, 1, size=(12, 8)).astype(np.float32)
+    record = [(obs, 0.0, info)]
+    for action in actions:
+        obs, reward, terminated, truncated, info = env.step(action)
+        record.append((obs, reward, info))
+        if terminated or truncated:
+            break
+    env.close()
+    return record
+
+
+def test_same_seed_same_rollout():
+    first, second = _rollout(7), _rollout(7)
+    assert len(first) == len(second) == 13
+    for (obs_a, reward_a, info_a), (obs_b, reward_b, info_b) in zip(first, second):
+        assert reward_a == reward_b and info_a == info_b
+        for key in obs_a:
+            assert np.array_equal(obs_a[key], obs_b[key]), key
+    assert "pa" in first[-1][2] and "is_success" in first[-1][2]
+
+
+def test_scripted_ee_sequence_reaches_a_commanded_point(env):
+    obs, _ = env.reset(seed=2)
+    goal = obs["ee_pose"][:3].astype(float) + np.array([0.08, 0.1, -0.12])
+    for _ in range(60):
+        step = np.clip((goal - env.ee_target[:3, 3]) / env.config.max_translation, -1, 1)
+        obs, *_ = env.step(np.concatenate([step, np.zeros(3), [-1.0, -1.0]]).astype(np.float32))
+    assert np.linalg.norm(obs["ee_pose"][:3] - goal) < 0.005
+
+
+def test_spawned_parts_are_apart_and_at_rest(env):
+    for seed in range(3):
+        env.reset(seed=seed)
+        parts = set(env._part_body.tolist())
+        bodies = env.model.geom_bodyid
+        for contact in env.data.contact[: env.data.ncon]:
+            pair = {int(bodies[contact.geom1]), int(bodies[contact.geom2])}
+            assert not pair <= parts, "two parts touch after spawning"
+        assert env.part_speeds().max() < REST_SPEED
+        low, high = env.config.layout.staging_bounds()
+        xy = env.data.xpos[env._part_body, :2]
+        assert np.all(xy >= low) and np.all(xy <= high)
+
+
+def test_parts_at_their_goals_score_full_accuracy(env):
+    env.reset(seed=4)
+    assert env.evaluate()["pa"] < 1.0  # still in the staging area
+    goals = env.frame.poses_to_world(env.sample.gt_poses.astype(float))
+    for k, goal in enumerate(goals):
+        adr = env._part_qpos[k]
+        env.data.qpos[adr : adr + 3] = goal[:3, 3]
+        mujoco.mju_mat2Quat(env.data.qpos[adr + 3 : adr + 7], goal[:3, :3].ravel())
+    mujoco.mj_kinematics(env.model, env.data)
+    result = env.evaluate()
+    assert result["pa"] == 1.0 and result["success"] and result["cd"] < 2e-3
+
+
+def test_fastened_part_holds_its_pose_under_a_push(env):
+    env.reset(seed=5)
+    env.fasten(np.array([True] + [False] * (env.sample.num_parts - 1)))
+    before = env.data.xpos[env._part_body[:2]].copy()
+    for body in env._part_body[:2]:  # lift both with three times their weight
+        env.data.xfrc_applied[body, 2] = 3 * 9.81 * env.model.body_subtreemass[body]
+    for _ in range(10):
+        env.step(np.zeros(8, np.float32))
+    moved = np.linalg.norm(env.data.xpos[env._part_body[:2]] - before, axis=1)
+    assert moved[0] < 5e-4 and moved[1] > 0.05
+    assert env.placed[0] and not env.placed[1:].any()
+
+
+def test_rendered_frame_has_the_right_shape_and_shows_the_ghost(env):
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.shape == (240, 320, 3) and frame.dtype == np.uint8
+    assert frame.std() > 10  # not blank
+    ghost_rgba = env.model.geom_rgba[[env.model.geom(f"ghost/{j}").id for j in range(5)]]
+    env.model.geom_rgba[env.model.geom_group == 1, 3] = 0.0  # hide the ghost
+    without = env.render()
+    env.model.geom_rgba[env.model.geom_group == 1] = ghost_rgba[0]
+    assert np.abs(frame.astype(int) - without).sum() > 0  # the ghost is in the frame
+
+
+def test_bad_actions_raise_clear_errors(env):
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"action must have shape \(8,\)"):
+        env.step(np.zeros(7))
+    with pytest.raises(ValueError, match="action must be finite"):
+        env.step(np.full(8, np.nan))
+    with pytest.raises(ValueError, match=r"action must lie in \[-1, 1\]"):
+        env.step(np.full(8, 2.0))
+    assert env.steps == 0  # nothing was simulated
+
+
+def test_physics_blow_up_truncates_with_an_error(env):
+    env.reset(seed=0)
+    env.data.qvel[env._part_dof[0]] = 1e12
+    _, _, terminated, truncated, info = env.step(np.zeros(8, np.float32))
+    assert truncated and not terminated and "physics blow-up" in info["error"]
+
+
+def test_async_vector_env_steps():
+    envs = gym.make_vec("GPATAssembly-v0", num_envs=2, vectorization_mode="async", **SMALL)
+    try:
+        obs, _ = envs.reset(seed=0)
+        assert obs["target_points"].shape == (2, 1000, 3)
+        obs, reward, terminated, truncated, _ = envs.step(envs.action_space.sample())
+        assert reward.shape == (2,) and not truncated.any()
+    finally:
+        envs.close()
