@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from gpat_env.categories import generate_object, split_seed
 from gpat_env.dataset import SampleSpec, make_sample, sample_files
 from gpat_env.env_config import EnvConfig
 from gpat_env.prepare import SampleConfig, Scenario
 from gpat_env.sample import AssemblySample, load_sample
 
-MAX_DRAWS = 64
+MAX_DRAWS = 400
 
 
 class SampleSource:
@@ -25,7 +26,10 @@ class SampleSource:
         )
 
     def draw(self, rng: np.random.Generator) -> AssemblySample:
-        """A sample whose part count lies in ``config.num_parts`` (bounded number of draws)."""
+        """A sample whose part count lies in ``config.num_parts`` (bounded number of draws).
+
+        For the generator the part count is checked on the object, before the costly sampling.
+        """
         low, high = self.config.num_parts
         counts = []
         for _ in range(MAX_DRAWS):
@@ -39,12 +43,22 @@ class SampleSource:
             f"{sorted(set(counts))})"
         )
 
-    def _one(self, rng: np.random.Generator) -> AssemblySample:
+    def _one(self, rng: np.random.Generator) -> AssemblySample | _PartCount:
         if self.files is not None:
             return load_sample(self.files[int(rng.integers(len(self.files)))])
         category = self.config.categories[int(rng.integers(len(self.config.categories)))]
+        instance = int(rng.integers(1_000_000))
+        low, high = self.config.num_parts
+        count = len(generate_object(category, split_seed(self.config.split, instance)).parts)
+        if not low <= count <= high:
+            return _PartCount(count)
         scenario = Scenario(random_pose=self.config.random_pose, non_exact=self.config.non_exact)
-        spec = SampleSpec(
-            category, self.config.split, int(rng.integers(1_000_000)), scenario, self.sample_config
-        )
+        spec = SampleSpec(category, self.config.split, instance, scenario, self.sample_config)
         return make_sample(spec)
+
+
+class _PartCount:
+    """Stands in for a sample whose object was rejected on its part count alone."""
+
+    def __init__(self, num_parts: int) -> None:
+        self.num_parts = num_parts

@@ -58,6 +58,8 @@ def _base_spec(robot: RobotSpec, layout: Layout, shadows: bool, multisample: boo
     spec.option.impratio = 10.0
     spec.visual.quality.shadowsize = 2048 if shadows else 0
     spec.visual.quality.offsamples = 4 if multisample else 0
+    spec.visual.quality.numslices = 8  # coarse spheres: the ghost's hundreds of points render
+    spec.visual.quality.numstacks = 6  # in ~25 ms instead of ~100 ms at 240x320
     spec.visual.global_.offwidth = 1280
     spec.visual.global_.offheight = 960
     spec.visual.headlight.ambient = [0.35, 0.35, 0.35]

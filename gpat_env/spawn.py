@@ -46,20 +46,17 @@ def rest_rotation(piece: Piece) -> np.ndarray:
     vertices = np.concatenate([np.asarray(h, float) for h in piece.hulls])
     hull = ConvexHull(vertices)
     com = center_of_mass(piece)
-    best, best_height = None, np.inf
-    for normal in np.unique(np.round(hull.equations[:, :3], 9), axis=0):
-        normal = normal / np.linalg.norm(normal)
-        plane = np.max(vertices @ normal)
-        height = plane - com @ normal
-        on_plane = vertices[np.abs(vertices @ normal - plane) < 1e-6]
-        if len(on_plane) < 3 or height >= best_height:
-            continue
-        basis = _plane_basis(normal)
-        polygon = on_plane @ basis.T
-        if _inside_convex(com @ basis.T, polygon, margin=1e-4):
-            best, best_height = normal, height
-    if best is None:  # numerically no facet qualifies: take the lowest centre of mass anyway
-        best = hull.equations[np.argmin(hull.equations[:, 3] + hull.equations[:, :3] @ com)][:3]
+    normals = np.unique(np.round(hull.equations[:, :3], 9), axis=0)
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    planes = (vertices @ normals.T).max(axis=0)
+    heights = planes - normals @ com
+    best = normals[np.argmin(heights)]  # fallback: numerically no facet qualifies
+    for j in np.argsort(heights):  # lowest centre of mass first; the first stable facet wins
+        on_plane = vertices[np.abs(vertices @ normals[j] - planes[j]) < 1e-6]
+        basis = _plane_basis(normals[j])
+        if len(on_plane) >= 3 and _inside_convex(com @ basis.T, on_plane @ basis.T, 1e-4):
+            best = normals[j]
+            break
     return _rotation_taking(best, np.array([0.0, 0.0, -1.0]))
 
 

@@ -1,0 +1,95 @@
+"""Speed of GPATAssembly-v0 with 10-part assemblies: physics, IK, env steps, reset, rendering.
+
+    MUJOCO_GL=egl python benchmarks/bench_env.py [--episodes 5] [--steps 100] [--robot panda]
+
+For each episode (seeds 0, 1, ...; generator, 10 parts): the reset time (sample generation, scene
+composition, spawning, settling); raw ``mj_step`` rate of the full scene; one IK solve; env
+``step`` in ``ee`` mode with small random actions; render time at 240x320 and 480x640. Prints a
+markdown table of medians. Overhead = env step / (IK solve + substeps x physics step).
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import mujoco
+import numpy as np
+
+from gpat_env.env import GPATAssemblyEnv
+
+
+def _median_time(fn, repeats: int) -> float:
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--episodes", type=int, default=5)
+    parser.add_argument("--steps", type=int, default=100)
+    parser.add_argument("--robot", default="panda")
+    args = parser.parse_args()
+
+    rows: dict[str, list[float]] = {k: [] for k in ("reset", "physics", "ik", "env", "r240", "r480")}
+    rng = np.random.default_rng(0)
+    substeps = 0
+    for episode in range(args.episodes):
+        env = GPATAssemblyEnv(robot=args.robot, num_parts=(10, 10), render_mode="rgb_array")
+        start = time.perf_counter()
+        env.reset(seed=episode)
+        rows["reset"].append(time.perf_counter() - start)
+        substeps = round(env.config.control_dt / env.model.opt.timestep)
+        actions = rng.uniform(-0.3, 0.3, size=(args.steps, 8)).astype(np.float32)
+        actions[:, 7] = -1.0
+        step_times = []
+        for action in actions:
+            start = time.perf_counter()
+            env.step(action)
+            step_times.append(time.perf_counter() - start)
+        rows["env"].append(statistics.median(step_times))
+        data = mujoco.MjData(env.model)
+        mujoco.mj_copyData(data, env.model, env.data)
+        rows["physics"].append(
+            _median_time(lambda: mujoco.mj_step(env.model, data, nstep=100), 20) / 100
+        )
+        target = env.ee_target.copy()
+        rows["ik"].append(
+            _median_time(lambda: env.controller.solve(target, env.config.control_dt), 50)
+        )
+        for key, (height, width) in (("r240", (240, 320)), ("r480", (480, 640))):
+            renderer = mujoco.Renderer(env.model, height, width, max_geom=20_000)
+            renderer.update_scene(env.data, camera="front")
+            renderer.render()
+
+            def frame(renderer=renderer):
+                renderer.update_scene(env.data, camera="front")
+                renderer.render()
+
+            rows[key].append(_median_time(frame, 20))
+            renderer.close()
+        env.close()
+
+    med = {k: statistics.median(v) for k, v in rows.items()}
+    timestep = 0.002
+    print(f"robot {args.robot}, 10 parts, {args.episodes} episodes, medians\n")
+    print("| quantity | value |")
+    print("|---|---|")
+    print(f"| raw physics steps/s (full scene) | {1 / med['physics']:,.0f} |")
+    print(f"| physics real-time factor | {timestep / med['physics']:.1f}x |")
+    print(f"| IK solve (one control step) | {1e3 * med['ik']:.2f} ms |")
+    print(f"| env steps/s (`ee`, {substeps} substeps) | {1 / med['env']:,.0f} |")
+    overhead = med["env"] / (med["ik"] + substeps * med["physics"])
+    print(f"| env step / (IK + substeps x physics) | {overhead:.2f}x |")
+    print(f"| reset (generate, compose, spawn, settle) | {1e3 * med['reset']:.0f} ms |")
+    print(f"| render 240x320 | {1e3 * med['r240']:.1f} ms |")
+    print(f"| render 480x640 | {1e3 * med['r480']:.1f} ms |")
+
+
+if __name__ == "__main__":
+    main()
