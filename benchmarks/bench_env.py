@@ -29,6 +29,40 @@ def _median_time(fn, repeats: int) -> float:
     return statistics.median(times)
 
 
+def measure_episode(
+    env: GPATAssemblyEnv, seed: int, rng: np.random.Generator, steps: int
+) -> dict[str, float]:
+    """Median seconds of each measured operation on one episode."""
+    result = {}
+    start = time.perf_counter()
+    env.reset(seed=seed)
+    result["reset"] = time.perf_counter() - start
+    actions = rng.uniform(-0.3, 0.3, size=(steps, 8)).astype(np.float32)
+    actions[:, 7] = -1.0
+    step_times = []
+    for action in actions:
+        start = time.perf_counter()
+        env.step(action)
+        step_times.append(time.perf_counter() - start)
+    result["env"] = statistics.median(step_times)
+    data = mujoco.MjData(env.model)
+    mujoco.mj_copyData(data, env.model, env.data)
+    result["physics"] = _median_time(lambda: mujoco.mj_step(env.model, data, nstep=100), 20) / 100
+    target = env.ee_target.copy()
+    result["ik"] = _median_time(lambda: env.controller.solve(target, env.config.control_dt), 50)
+    for key, (height, width) in (("r240", (240, 320)), ("r480", (480, 640))):
+        renderer = mujoco.Renderer(env.model, height, width, max_geom=20_000)
+
+        def frame(renderer: mujoco.Renderer = renderer) -> None:
+            renderer.update_scene(env.data, camera="front")
+            renderer.render()
+
+        frame()
+        result[key] = _median_time(frame, 20)
+        renderer.close()
+    return result
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--episodes", type=int, default=5)
@@ -36,44 +70,16 @@ def main() -> None:
     parser.add_argument("--robot", default="panda")
     args = parser.parse_args()
 
-    rows: dict[str, list[float]] = {k: [] for k in ("reset", "physics", "ik", "env", "r240", "r480")}
+    rows: dict[str, list[float]] = {
+        k: [] for k in ("reset", "physics", "ik", "env", "r240", "r480")
+    }
     rng = np.random.default_rng(0)
-    substeps = 0
     for episode in range(args.episodes):
         env = GPATAssemblyEnv(robot=args.robot, num_parts=(10, 10), render_mode="rgb_array")
-        start = time.perf_counter()
-        env.reset(seed=episode)
-        rows["reset"].append(time.perf_counter() - start)
-        substeps = round(env.config.control_dt / env.model.opt.timestep)
-        actions = rng.uniform(-0.3, 0.3, size=(args.steps, 8)).astype(np.float32)
-        actions[:, 7] = -1.0
-        step_times = []
-        for action in actions:
-            start = time.perf_counter()
-            env.step(action)
-            step_times.append(time.perf_counter() - start)
-        rows["env"].append(statistics.median(step_times))
-        data = mujoco.MjData(env.model)
-        mujoco.mj_copyData(data, env.model, env.data)
-        rows["physics"].append(
-            _median_time(lambda: mujoco.mj_step(env.model, data, nstep=100), 20) / 100
-        )
-        target = env.ee_target.copy()
-        rows["ik"].append(
-            _median_time(lambda: env.controller.solve(target, env.config.control_dt), 50)
-        )
-        for key, (height, width) in (("r240", (240, 320)), ("r480", (480, 640))):
-            renderer = mujoco.Renderer(env.model, height, width, max_geom=20_000)
-            renderer.update_scene(env.data, camera="front")
-            renderer.render()
-
-            def frame(renderer=renderer):
-                renderer.update_scene(env.data, camera="front")
-                renderer.render()
-
-            rows[key].append(_median_time(frame, 20))
-            renderer.close()
+        for key, value in measure_episode(env, episode, rng, args.steps).items():
+            rows[key].append(value)
         env.close()
+    substeps = round(0.04 / 0.002)
 
     med = {k: statistics.median(v) for k, v in rows.items()}
     timestep = 0.002

@@ -7,8 +7,8 @@ sample's rotation from the upright object frame to the observed target frame, ``
 
     ``W_R = R^T P_R``,  ``W_t = o + s R^T P_t``,
 
-and back ``P_R = R W_R``, ``P_t = R (W_t - o) / s``. ``o`` lies above the assembly area's centre,
-high enough that the lowest point of the assembled object touches the table.
+and back ``P_R = R W_R``, ``P_t = R (W_t - o) / s``. ``o`` is placed so that the upright object's
+box is centred on the assembly area and its lowest point touches the table.
 """
 
 from __future__ import annotations
@@ -34,11 +34,19 @@ class AssemblyFrame:
 
     @classmethod
     def on_table(
-        cls, rotation: np.ndarray, scale: float, upright_low: float, center: tuple[float, float],
-        table_top: float,
+        cls, rotation: np.ndarray, scale: float, upright_low: np.ndarray,
+        upright_high: np.ndarray, center: np.ndarray, table_top: float,
     ) -> AssemblyFrame:  # fmt: skip
-        """The frame whose object's lowest upright point ``upright_low`` (units) is on the table."""
-        origin = np.array([center[0], center[1], table_top - scale * upright_low])
+        """The frame putting the upright object's box ``[upright_low, upright_high]`` (units)
+        centred over ``center`` (xy, metres), its bottom on the table."""
+        middle = 0.5 * (np.asarray(upright_low, float) + np.asarray(upright_high, float))
+        origin = np.array(
+            [
+                center[0] - scale * middle[0],
+                center[1] - scale * middle[1],
+                table_top - scale * upright_low[2],
+            ]
+        )
         return cls(np.asarray(rotation, dtype=float), float(scale), origin)
 
     def points_to_world(self, points: np.ndarray) -> np.ndarray:

@@ -24,7 +24,7 @@ A physics blow-up (a MuJoCo warning or a non-finite state) truncates the episode
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import mujoco
@@ -66,7 +66,7 @@ def _quat(rotation: np.ndarray) -> np.ndarray:
 class GPATAssemblyEnv(gym.Env):
     """The general part assembly task in MuJoCo; options in :class:`EnvConfig`."""
 
-    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 25}
+    metadata: ClassVar[dict] = {"render_modes": ["human", "rgb_array"], "render_fps": 25}
 
     def __init__(self, render_mode: str | None = None, **options: Any) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -86,6 +86,8 @@ class GPATAssemblyEnv(gym.Env):
         self._robot_joints += [ROBOT_PREFIX + j for j in self.robot.gripper_joints]
         ik_index = [ik_model.jnt_qposadr[ik_model.joint(j).id] for j in self._robot_joints]
         self._ik_index = np.array(ik_index)
+        self.staging = self.config.layout.staging_area(self.robot.reach)
+        self._staging_m2 = self.staging.area()
 
         cfg = self.config
         n, nr = cfg.max_parts, len(self._robot_joints)
@@ -116,9 +118,7 @@ class GPATAssemblyEnv(gym.Env):
         )
 
     # ------------------------------------------------------------------ episode
-    def reset(
-        self, *, seed: int | None = None, options: dict | None = None
-    ) -> tuple[dict, dict]:
+    def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[dict, dict]:
         """Start an episode; ``options={"sample": AssemblySample}`` builds that sample."""
         super().reset(seed=seed)
         options = dict(options or {})
@@ -153,20 +153,21 @@ class GPATAssemblyEnv(gym.Env):
         ]
         everything = np.concatenate(upright)
         extents = np.array([np.ptp(p.mesh.vertices, axis=0) for p in sample.meshes])
+        reach = self.robot.reach
         scale = physical_scale(
-            float(np.ptp(everything, axis=0).max()), extents, self.robot.max_opening, layout
-        )
+            float(np.ptp(everything, axis=0).max()), extents, self.robot.max_opening,
+            self._staging_m2, layout.object_size(reach), layout,
+        )  # fmt: skip
         self.sample = sample
         self.frame = AssemblyFrame.on_table(
-            rotation, scale, float(everything[:, 2].min()), layout.assembly_center,
-            layout.table_top,
+            rotation, scale, everything.min(axis=0), everything.max(axis=0),
+            layout.assembly_center(reach), layout.table_top,
         )  # fmt: skip
         self.pieces = [
             Piece(p.mesh.scaled(scale), tuple(np.asarray(h, float) * scale for h in p.hulls))
             for p in sample.meshes
         ]
-        low, high = layout.staging_bounds()
-        self.spawn = spawn_poses(self.pieces, low, high, layout.table_top, self.np_random)
+        self.spawn = spawn_poses(self.pieces, self.staging, layout.table_top, self.np_random)
         ghost = self.frame.points_to_world(sample.target_points[: cfg.ghost_points])
         self.model = compose_scene(
             self.robot, layout, self.pieces, self.spawn, ghost,
@@ -211,9 +212,7 @@ class GPATAssemblyEnv(gym.Env):
         self._ee_site = m.site(ROBOT_PREFIX + self.robot.ee_site).id
         n = self.sample.num_parts
         self._part_body = np.array([m.body(f"part{k}").id for k in range(n)])
-        self._part_qpos = np.array(
-            [m.jnt_qposadr[m.joint(f"part{k}/joint").id] for k in range(n)]
-        )
+        self._part_qpos = np.array([m.jnt_qposadr[m.joint(f"part{k}/joint").id] for k in range(n)])
         self._part_dof = np.array([m.jnt_dofadr[m.joint(f"part{k}/joint").id] for k in range(n)])
         self._weld = np.array([m.equality(f"part{k}/fasten").id for k in range(n)])
         robot_bodies = [b for b in range(m.nbody) if m.body(b).name.startswith(ROBOT_PREFIX)]
@@ -246,9 +245,7 @@ class GPATAssemblyEnv(gym.Env):
         action = self._check_action(action)
         cfg = self.config
         target = self.ee_target.copy()
-        target[:3, 3] = np.clip(
-            target[:3, 3] + cfg.max_translation * action[:3], *self._workspace
-        )
+        target[:3, 3] = np.clip(target[:3, 3] + cfg.max_translation * action[:3], *self._workspace)
         target[:3, :3] = _rotation_vector(cfg.max_rotation * action[3:6]) @ target[:3, :3]
         self.ee_target = target
         self.data.ctrl[self._arm_act] = self.controller.solve(target, cfg.control_dt)
@@ -296,14 +293,9 @@ class GPATAssemblyEnv(gym.Env):
 
     def fastenable(self) -> np.ndarray:
         """(N,) parts the ``ee`` fasten command fastens: at rest, free of the robot, off staging."""
-        low, high = self.config.layout.staging_bounds()
-        xy = self.data.xpos[self._part_body, :2]
-        in_staging = np.all((xy >= low) & (xy <= high), axis=1)
+        in_staging = self.staging.contains(self.data.xpos[self._part_body, :2])
         return (
-            ~self.placed
-            & (self.part_speeds() < REST_SPEED)
-            & ~self.touching_robot()
-            & ~in_staging
+            ~self.placed & (self.part_speeds() < REST_SPEED) & ~self.touching_robot() & ~in_staging
         )
 
     def fasten(self, which: np.ndarray) -> None:

@@ -2,8 +2,13 @@
 
 World frame: z up, floor at z = 0, the table centred at the origin with its top at
 ``table_height``. The robot stands on the table top at ``robot_base`` facing +x. Parts are
-spawned in the *staging area* (robot's right, y < 0) and built in the *assembly area* (robot's
-left, y > 0), both within reach of every offered arm.
+spawned in the *staging area* on the robot's right (y <= ``staging_y_max``) and built in the
+*assembly area* on its left. Both follow the robot's top-down reach ``(r_min, r_max)``
+(:attr:`robots.spec.RobotSpec.reach`, measured with its IK): the staging area is the part of the
+right side of the table whose distance from the robot base lies in that ring, and the assembly
+area is a square of side ``min(max_object_size, (r_max - r_min) / sqrt 2)`` centred in the ring
+at ``assembly_bearing`` degrees to the robot's left, so every part can be grasped from above
+where it lies and where it goes.
 """
 
 from __future__ import annotations
@@ -14,6 +19,30 @@ import numpy as np
 
 
 @dataclass(frozen=True)
+class StagingArea:
+    """The xy region where parts are spawned: a box, cut to a ring around the robot base."""
+
+    low: np.ndarray
+    high: np.ndarray
+    center: np.ndarray
+    radii: tuple[float, float]
+
+    def contains(self, points: np.ndarray) -> np.ndarray:
+        """(K,) whether each xy point of ``points`` (K, 2) lies in the area."""
+        points = np.asarray(points, dtype=float)
+        distance = np.linalg.norm(points - self.center, axis=1)
+        inside_box = np.all((points >= self.low) & (points <= self.high), axis=1)
+        return inside_box & (distance >= self.radii[0]) & (distance <= self.radii[1])
+
+    def area(self, resolution: float = 0.005) -> float:
+        """Area in m^2 (counted on a grid of ``resolution``)."""
+        xs = np.arange(self.low[0], self.high[0], resolution) + 0.5 * resolution
+        ys = np.arange(self.low[1], self.high[1], resolution) + 0.5 * resolution
+        grid = np.stack(np.meshgrid(xs, ys), axis=-1).reshape(-1, 2)
+        return float(self.contains(grid).sum() * resolution**2)
+
+
+@dataclass(frozen=True)
 class Layout:
     """Table, robot mount and the two work areas, in metres."""
 
@@ -21,45 +50,76 @@ class Layout:
     table_height: float = 0.6
     table_thickness: float = 0.05
     robot_base: tuple[float, float] = (-0.42, 0.0)
-    staging_center: tuple[float, float] = (0.08, -0.28)
-    staging_size: tuple[float, float] = (0.42, 0.38)
-    assembly_center: tuple[float, float] = (0.1, 0.24)
+    staging_y_max: float = -0.06
+    assembly_bearing: float = 40.0
     max_object_size: float = 0.3
     grip_fraction: float = 0.8
+    staging_fill: float = 0.3
+    edge_margin: float = 0.03
 
     def __post_init__(self) -> None:
         for name in ("table_height", "table_thickness", "max_object_size"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"Layout.{name} must be > 0, got {getattr(self, name)}")
-        if not 0 < self.grip_fraction <= 1:
-            raise ValueError(f"Layout.grip_fraction must be in (0, 1], got {self.grip_fraction}")
+        for name in ("grip_fraction", "staging_fill"):
+            if not 0 < getattr(self, name) <= 1:
+                raise ValueError(f"Layout.{name} must be in (0, 1], got {getattr(self, name)}")
 
     @property
     def table_top(self) -> float:
         return self.table_height
 
-    def staging_bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """(low, high) xy corners of the staging area."""
-        center, half = np.array(self.staging_center), 0.5 * np.array(self.staging_size)
-        return center - half, center + half
+    def object_size(self, reach: tuple[float, float]) -> float:
+        """Side (m) of the square the assembled object's footprint must fit."""
+        return min(self.max_object_size, (reach[1] - reach[0]) / np.sqrt(2.0))
+
+    def assembly_center(self, reach: tuple[float, float]) -> np.ndarray:
+        """(2,) xy centre of the assembly area, mid-ring at ``assembly_bearing``."""
+        bearing = np.deg2rad(self.assembly_bearing)
+        radius = 0.5 * (reach[0] + reach[1])
+        return np.array(self.robot_base) + radius * np.array([np.cos(bearing), np.sin(bearing)])
+
+    def staging_area(self, reach: tuple[float, float]) -> StagingArea:
+        """The staging area of a robot whose top-down reach is ``reach`` (min, max) metres."""
+        half = 0.5 * np.array(self.table_size) - self.edge_margin
+        low = np.array([-half[0], -half[1]])
+        high = np.array([half[0], self.staging_y_max])
+        return StagingArea(low, high, np.array(self.robot_base, dtype=float), tuple(reach))
 
 
 def physical_scale(
-    object_extent: float, part_extents: np.ndarray, max_opening: float, layout: Layout
+    object_extent: float,
+    part_extents: np.ndarray,
+    max_opening: float,
+    staging_area: float,
+    object_size: float,
+    layout: Layout,
 ) -> float:
-    """Metres per normalised unit for one assembly.
+    """Metres per normalised unit for one assembly: the smallest of three limits,
 
-    ``s = min(max_object_size / object_extent, grip_fraction * max_opening / max_k mid_k)``,
-    with ``object_extent`` the largest side of the assembled object's box and ``mid_k`` the middle
-    extent of part ``k``'s canonical box (normalised units). Lying on its broadest face, each part
-    then shows the gripper a horizontal extent it can close on, and the object fits the table.
+    ``s = min(object_size / object_extent,
+              grip_fraction * max_opening / max_k mid_k,
+              sqrt(staging_fill * staging_area / sum_k big_k mid_k))``
+
+    with ``object_extent`` the largest side of the assembled object's box (normalised units),
+    ``object_size`` the side of the assembly area (:meth:`Layout.object_size`), ``big_k >= mid_k``
+    the two largest extents of part ``k``'s canonical box (normalised units). The object then fits
+    the table, every part lying on its broadest face shows the gripper a horizontal extent it
+    can close on, and the parts' broadest faces cover at most ``staging_fill`` of the staging area.
     """
     part_extents = np.asarray(part_extents, dtype=float)
     if part_extents.ndim != 2 or part_extents.shape[1] != 3:
         raise ValueError(f"part_extents must be (N, 3), got {part_extents.shape}")
     if not object_extent > 0:
         raise ValueError(f"object_extent must be > 0, got {object_extent}")
-    mid = np.sort(part_extents, axis=1)[:, 1].max()
+    if not staging_area > 0:
+        raise ValueError(f"staging_area must be > 0, got {staging_area}")
+    ordered = np.sort(part_extents, axis=1)
+    faces = float((ordered[:, 2] * ordered[:, 1]).sum())
     return float(
-        min(layout.max_object_size / object_extent, layout.grip_fraction * max_opening / mid)
+        min(
+            object_size / object_extent,
+            layout.grip_fraction * max_opening / ordered[:, 1].max(),
+            np.sqrt(layout.staging_fill * staging_area / faces),
+        )
     )

@@ -62,8 +62,8 @@ def _base_spec(robot: RobotSpec, layout: Layout, shadows: bool, multisample: boo
     spec.visual.quality.numstacks = 6  # in ~25 ms instead of ~100 ms at 240x320
     spec.visual.global_.offwidth = 1280
     spec.visual.global_.offheight = 960
-    spec.visual.headlight.ambient = [0.35, 0.35, 0.35]
-    spec.visual.headlight.diffuse = [0.5, 0.5, 0.5]
+    spec.visual.headlight.ambient = [0.25, 0.25, 0.25]
+    spec.visual.headlight.diffuse = [0.35, 0.35, 0.35]
     spec.stat.center = [0.0, 0.0, layout.table_top]
     spec.stat.extent = 1.2
 

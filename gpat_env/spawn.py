@@ -4,8 +4,8 @@ A rigid part lying on a plane rests on a facet of its convex hull; the facet is 
 centre of mass projects inside it. Among the stable facets the one with the lowest centre of mass
 is taken (the broadest, flattest way to lie), then the part is turned by a random yaw and placed
 by rejection sampling: its footprint (the convex polygon of its vertices seen from above) must lie
-inside the staging area and keep ``gap`` from every footprint placed before (separating axis
-test). Larger footprints are placed first. After a bounded number of attempts per part the
+inside the staging area (vertices and edge midpoints) and keep ``gap`` from every footprint
+placed before (separating axis test). Larger footprints are placed first. After a bounded number of attempts per part the
 placement fails with :class:`SpawnError`.
 """
 
@@ -17,6 +17,7 @@ import numpy as np
 from scipy.spatial import ConvexHull
 
 from gpat_env.geometry import make_pose, rotation_about
+from gpat_env.layout import StagingArea
 from gpat_env.shapes.primitives import Piece
 
 
@@ -110,8 +111,7 @@ def polygons_apart(a: np.ndarray, b: np.ndarray, gap: float) -> bool:
 
 def spawn_poses(
     pieces: Sequence[Piece],
-    low: np.ndarray,
-    high: np.ndarray,
+    area: StagingArea,
     table_top: float,
     rng: np.random.Generator,
     *,
@@ -119,13 +119,11 @@ def spawn_poses(
     attempts: int = 300,
     lift: float = 0.001,
 ) -> np.ndarray:
-    """(N, 4, 4) world poses of ``pieces`` at rest, non-overlapping, within ``[low, high]`` (xy)."""
-    low, high = np.asarray(low, float), np.asarray(high, float)
+    """(N, 4, 4) world poses of ``pieces`` at rest, non-overlapping, inside ``area``."""
     rested = []
     for piece in pieces:
         rotation = rest_rotation(piece)
-        vertices = np.asarray(piece.mesh.vertices, float) @ rotation.T
-        rested.append((rotation, vertices))
+        rested.append((rotation, np.asarray(piece.mesh.vertices, float) @ rotation.T))
     areas = [ConvexHull(v[:, :2]).volume for _, v in rested]
     poses = np.zeros((len(pieces), 4, 4))
     placed: list[np.ndarray] = []
@@ -135,13 +133,16 @@ def spawn_poses(
             yaw = rotation_about("z", float(rng.uniform(-np.pi, np.pi)))
             turned = vertices @ yaw.T
             shape = footprint(turned)
-            room_low, room_high = low - shape.min(axis=0), high - shape.max(axis=0)
+            room_low, room_high = area.low - shape.min(axis=0), area.high - shape.max(axis=0)
             if np.any(room_low > room_high):
                 continue  # this yaw does not fit the area; another may
-            offset = rng.uniform(room_low, room_high)
-            candidate = shape + offset
+            candidate = shape + rng.uniform(room_low, room_high)
+            outline = np.concatenate([candidate, 0.5 * (candidate + np.roll(candidate, 1, 0))])
+            if not area.contains(outline).all():
+                continue
             if all(polygons_apart(candidate, other, gap) for other in placed):
                 placed.append(candidate)
+                offset = candidate[0] - shape[0]
                 z = table_top + lift - turned[:, 2].min()
                 poses[k] = make_pose(yaw @ rotation, np.array([offset[0], offset[1], z]))
                 break
@@ -149,6 +150,6 @@ def spawn_poses(
             size = np.ptp(footprint(vertices), axis=0).round(3).tolist()
             raise SpawnError(
                 f"part {k} of {len(pieces)} (footprint {size} m): no free place in the staging "
-                f"area {low.round(3).tolist()}..{high.round(3).tolist()} after {attempts} attempts"
+                f"area ({area.area():.3f} m^2) after {attempts} attempts"
             )
     return poses

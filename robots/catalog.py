@@ -26,10 +26,11 @@ PANDA = RobotSpec(
     gripper_joints=("robot:panda0_finger_joint1", "robot:panda0_finger_joint2"),
     gripper_joint_open=(0.04, 0.04),
     gripper_joint_closed=(0.0, 0.0),
-    ee_site="end_effector",
+    ee_site="gpat_grasp",
     home=(0.0, -0.11, 0.0, -2.273, 0.0, 0.594, 0.0),
     max_opening=0.08,
     finger_bodies=("panda0_leftfinger", "panda0_rightfinger"),
+    reach=(0.33, 0.74),
 )
 
 JACO = RobotSpec(
@@ -48,6 +49,7 @@ JACO = RobotSpec(
     max_opening=0.10,
     finger_bodies=tuple(f"hand/b_finger_tip_{k}" for k in range(1, 4))
     + tuple(f"hand/b_finger_{k}" for k in range(1, 4)),
+    reach=(0.35, 0.65),
 )
 
 MENAGERIE_PANDA = RobotSpec(
@@ -65,6 +67,7 @@ MENAGERIE_PANDA = RobotSpec(
     home=(0.0, 0.0, 0.0, -1.9, 0.0, 1.9, 0.785),
     max_opening=0.08,
     finger_bodies=("left_finger", "right_finger"),
+    reach=(0.33, 0.74),
 )
 
 

@@ -51,7 +51,11 @@ def _gravity_compensated(spec: mujoco.MjSpec) -> mujoco.MjSpec:
 
 
 def load_panda() -> mujoco.MjSpec:
-    """The gymnasium-robotics Franka Panda with hand; end-effector site ``end_effector``."""
+    """The gymnasium-robotics Franka Panda with hand.
+
+    Its own ``end_effector`` site sits 5 cm above the fingertips; the added ``gpat_grasp`` site
+    (same orientation) marks the middle of the finger pads, 1.5 cm above the tips.
+    """
     root = package_dir("gymnasium_robotics") / "envs/assets/kitchen_franka/franka_assets"
     if not root.is_dir():
         raise MissingRobotAssets(f"no Franka assets at {root}")
@@ -65,7 +69,11 @@ def load_panda() -> mujoco.MjSpec:
         f"{_fragment(root / 'actuator.xml')}"
         f"<worldbody>{_fragment(root / 'chain.xml')}</worldbody></mujoco>"
     )
-    return _gravity_compensated(mujoco.MjSpec.from_string(xml, assets=assets))
+    spec = mujoco.MjSpec.from_string(xml, assets=assets)
+    spec.body("panda0_link7").add_site(
+        name="gpat_grasp", pos=[0.0, 0.0, 0.245], euler=[0.0, 0.0, -0.785398], size=[0.005, 0, 0]
+    )
+    return _gravity_compensated(spec)
 
 
 JACO_ARM_JOINTS = tuple(f"joint_{k}" for k in range(1, 7))
@@ -97,11 +105,16 @@ def load_jaco() -> mujoco.MjSpec:
 
 
 def load_menagerie_panda() -> mujoco.MjSpec:
-    """Menagerie's Panda (``$MENAGERIE_ROOT/franka_emika_panda/panda.xml``)."""
+    """Menagerie's Panda (``$MENAGERIE_ROOT/franka_emika_panda/panda.xml``).
+
+    Its model has no end-effector site; ``gpat_grasp`` is added between the fingertips.
+    """
     root = os.environ.get("MENAGERIE_ROOT")
     if not root:
         raise MissingRobotAssets("set MENAGERIE_ROOT to a MuJoCo Menagerie checkout")
     path = Path(root) / "franka_emika_panda" / "panda.xml"
     if not path.is_file():
         raise MissingRobotAssets(f"no Menagerie Panda at {path}")
-    return _gravity_compensated(mujoco.MjSpec.from_file(str(path)))
+    spec = mujoco.MjSpec.from_file(str(path))
+    spec.body("hand").add_site(name="gpat_grasp", pos=[0.0, 0.0, 0.1034])
+    return _gravity_compensated(spec)

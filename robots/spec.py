@@ -23,7 +23,9 @@ class RobotSpec:
     whose controls go linearly from ``gripper_open`` to ``gripper_closed``; ``gripper_joints`` are
     the joints whose positions measure the opening, ``0`` at ``gripper_joint_closed`` and ``1`` at
     ``gripper_joint_open``. ``max_opening`` is the widest graspable extent in metres.
-    ``finger_bodies`` are the bodies that touch a grasped object.
+    ``finger_bodies`` are the bodies that touch a grasped object. ``reach`` is the (min, max)
+    horizontal distance from the base at which the IK reaches a top-down pose 4 cm above the
+    table (measured, with a margin).
     """
 
     name: str
@@ -40,6 +42,7 @@ class RobotSpec:
     home: tuple[float, ...]
     max_opening: float
     finger_bodies: tuple[str, ...]
+    reach: tuple[float, float]
     max_joint_velocity: float = 1.5
 
     def __post_init__(self) -> None:
@@ -57,6 +60,11 @@ class RobotSpec:
                     f"robot {self.name!r}: {field_name} has {len(values)} entries, expected "
                     f"{expected}"
                 )
+        if not 0 < self.reach[0] < self.reach[1]:
+            raise RobotDefinitionError(
+                f"robot {self.name!r}: reach must be (min, max) with 0 < min < max, got "
+                f"{self.reach}"
+            )
         if not self.max_opening > 0:
             raise RobotDefinitionError(
                 f"robot {self.name!r}: max_opening must be > 0, got {self.max_opening}"

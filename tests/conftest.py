@@ -6,11 +6,11 @@ import os
 
 os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering, before anything imports MuJoCo
 
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
+import numpy as np
+import pytest
 
-from gpat_env.dataset import SampleSpec, make_sample  # noqa: E402
-from gpat_env.prepare import SampleConfig, Scenario  # noqa: E402
+from gpat_env.dataset import SampleSpec, make_sample
+from gpat_env.prepare import SampleConfig, Scenario
 
 SMALL = SampleConfig(target_points=1000, part_points=200, dense_factor=5, part_dense=600)
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-import gpat_env  # noqa: F401 - registers the env
+import gpat_env  # registers the env
 from gpat_env.env import REST_SPEED, GPATAssemblyEnv
 
 SMALL = {"num_parts": (3, 5), "target_points": 1000, "part_points": 200, "max_parts": 8}
@@ -92,9 +92,7 @@ def test_spawned_parts_are_apart_and_at_rest(env):
             pair = {int(bodies[contact.geom1]), int(bodies[contact.geom2])}
             assert not pair <= parts, "two parts touch after spawning"
         assert env.part_speeds().max() < REST_SPEED
-        low, high = env.config.layout.staging_bounds()
-        xy = env.data.xpos[env._part_body, :2]
-        assert np.all(xy >= low) and np.all(xy <= high)
+        assert env.staging.contains(env.data.xpos[env._part_body, :2]).all()
 
 
 def test_parts_at_their_goals_score_full_accuracy(env):
@@ -158,7 +156,25 @@ def test_async_vector_env_steps():
     try:
         obs, _ = envs.reset(seed=0)
         assert obs["target_points"].shape == (2, 1000, 3)
-        obs, reward, terminated, truncated, _ = envs.step(envs.action_space.sample())
+        obs, reward, _, truncated, _ = envs.step(envs.action_space.sample())
         assert reward.shape == (2,) and not truncated.any()
     finally:
         envs.close()
+
+
+def test_samples_from_a_directory(tmp_path, small_config):
+    from gpat_env.dataset import SampleSpec, make_sample
+    from gpat_env.prepare import Scenario
+
+    spec = SampleSpec("lamp", "test", 0, Scenario(random_pose=True), small_config)
+    make_sample(spec).save(tmp_path / "000000_lamp.npz")
+    env = GPATAssemblyEnv(
+        data_dir=str(tmp_path), target_points=1000, part_points=200, max_parts=20
+    )
+    obs, info = env.reset(seed=0)
+    assert info["category"] == "lamp" and obs["target_points"].shape == (1000, 3)
+    goals = env.frame.poses_to_world(env.sample.gt_poses.astype(float))
+    assert np.allclose(goals[:, :3, :3] @ np.swapaxes(goals[:, :3, :3], 1, 2), np.eye(3), atol=1e-5)
+    low = min((p.mesh.vertices @ g[:3, :3].T + g[:3, 3])[:, 2].min() * 1 for p, g in zip(env.pieces, goals))
+    assert low == pytest.approx(env.config.layout.table_top, abs=1e-5)  # built upright, on the table
+    env.close()

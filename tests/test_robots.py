@@ -65,3 +65,25 @@ def test_ik_keeps_the_hand_above_the_table():
     for _ in range(300):
         controller.solve(target, 0.02)
     assert controller.ee_pose()[2, 3] > Layout().table_top
+
+
+@pytest.mark.parametrize("robot", [PANDA, JACO], ids=lambda r: r.name)
+def test_the_staging_area_and_the_assembly_area_are_reachable_from_above(robot):
+    layout = Layout()
+    model = compose_scene(robot, layout)
+    controller = IKController(robot, model, ROBOT_PREFIX, TABLE_GEOM)
+    staging = layout.staging_area(robot.reach)
+    grid = np.stack(np.meshgrid(np.linspace(-0.45, 0.45, 10), np.linspace(-0.55, 0, 8)), -1)
+    points = [p for p in grid.reshape(-1, 2) if staging.contains(p[None])[0]]
+    center = layout.assembly_center(robot.reach)
+    half = 0.5 * layout.object_size(robot.reach)
+    points += [center + [dx, dy] for dx in (-half, half) for dy in (-half, half)]
+    assert len(points) > 12
+    for point in points:
+        controller.reset(controller.home_q)
+        target = controller.ee_pose()  # home points the tool straight down
+        target[:3, 3] = [point[0], point[1], layout.table_top + 0.04]
+        for _ in range(300):
+            controller.solve(target, 0.02)
+        position_error, angle_error = controller.error(target)
+        assert position_error < 2e-3 and angle_error < 2e-2, point

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from gpat_env.geometry import make_pose, random_rotation
+from gpat_env.layout import StagingArea
 from gpat_env.shapes.primitives import box, cylinder
 from gpat_env.spawn import SpawnError, polygons_apart, rest_rotation, spawn_poses
 
@@ -32,12 +33,14 @@ def test_polygons_apart_known_answers():
 def test_spawned_footprints_stay_inside_and_apart(rng):
     pieces = [box((0.05, 0.03, 0.01)), cylinder(0.02, 0.05), box((0.02, 0.02, 0.08))] * 3
     low, high = np.array([-0.2, -0.2]), np.array([0.2, 0.2])
-    poses = spawn_poses(pieces, low, high, 0.6, rng, gap=0.01)
+    area = StagingArea(low, high, np.array([-0.3, 0.0]), (0.15, 1.0))
+    poses = spawn_poses(pieces, area, 0.6, rng, gap=0.01)
     shapes = []
     for piece, pose in zip(pieces, poses):
         world = piece.mesh.vertices @ pose[:3, :3].T + pose[:3, 3]
         assert world[:, 2].min() == pytest.approx(0.601, abs=1e-9)
         assert np.all(world[:, :2] >= low - 1e-9) and np.all(world[:, :2] <= high + 1e-9)
+        assert np.all(np.linalg.norm(world[:, :2] - area.center, axis=1) >= 0.15 - 1e-3)
         shapes.append(world[:, :2])
     from scipy.spatial import ConvexHull
 
@@ -50,4 +53,5 @@ def test_spawned_footprints_stay_inside_and_apart(rng):
 def test_an_overfull_staging_area_is_a_clear_error(rng):
     pieces = [box((0.1, 0.1, 0.02))] * 5
     with pytest.raises(SpawnError, match="no free place in the staging area"):
-        spawn_poses(pieces, np.array([0.0, 0.0]), np.array([0.2, 0.2]), 0.6, rng, attempts=50)
+        area = StagingArea(np.zeros(2), np.full(2, 0.2), np.zeros(2), (0.0, 1.0))
+        spawn_poses(pieces, area, 0.6, rng, attempts=50)
