@@ -5,8 +5,8 @@ centre of mass projects inside it. Among the stable facets the one with the lowe
 is taken (the broadest, flattest way to lie), then the part is turned by a random yaw and placed
 by rejection sampling: its footprint (the convex polygon of its vertices seen from above) must lie
 inside the staging area (vertices and edge midpoints) and keep ``gap`` from every footprint
-placed before (separating axis test). Larger footprints are placed first. After a bounded number of attempts per part the
-placement fails with :class:`SpawnError`.
+placed before (separating axis test). Larger footprints are placed first. After a bounded
+number of attempts per part the placement fails with :class:`SpawnError`.
 """
 
 from __future__ import annotations
