@@ -24,6 +24,7 @@ A physics blow-up (a MuJoCo warning or a non-finite state) truncates the episode
 
 from __future__ import annotations
 
+import time
 from typing import Any, ClassVar
 
 import gymnasium as gym
@@ -38,13 +39,24 @@ from gpat_env.layout import physical_scale
 from gpat_env.metrics import assembly_metrics
 from gpat_env.sample import AssemblySample
 from gpat_env.sample_source import SampleSource
-from gpat_env.scene import ROBOT_PREFIX, TABLE_GEOM, compose_scene
+from gpat_env.scene import (
+    FASTENED_CONAFFINITY,
+    FASTENED_CONTYPE,
+    ROBOT_PREFIX,
+    TABLE_GEOM,
+    compose_scene,
+)
 from gpat_env.shapes.primitives import Piece
 from gpat_env.spawn import spawn_poses
+from gpat_env.symmetry import half_turn_symmetries
+from robots.arm import Arm
 from robots.catalog import get_robot
-from robots.controller import IKController
+from robots.controller import IKController, reaches
+from robots.executor import PartJob, execute_assembly
+from robots.pick_place import Outcome
 
 REST_SPEED = 0.02  # m/s
+POSE_BOUND = 4.0  # normalised units: bound of goal positions in `plan` and `part` actions
 _BLOWUP_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADQACC,
     mujoco.mjtWarning.mjWARN_BADQVEL,
@@ -55,6 +67,20 @@ _BLOWUP_WARNINGS = (
 def _rotation_vector(vector: np.ndarray) -> np.ndarray:
     angle = float(np.linalg.norm(vector))
     return np.eye(3) if angle < 1e-12 else rotation_about(vector / angle, angle)
+
+
+def _pose_of(row: np.ndarray) -> np.ndarray | None:
+    """(4, 4) pose of a ``[x, y, z, qw, qx, qy, qz]`` row; None for a zero quaternion."""
+    quat = np.asarray(row[3:], dtype=float)
+    norm = float(np.linalg.norm(quat))
+    if norm < 1e-6:
+        return None
+    rotation = np.empty(9)
+    mujoco.mju_quat2Mat(rotation, quat / norm)
+    pose = np.eye(4)
+    pose[:3, :3] = rotation.reshape(3, 3)
+    pose[:3, 3] = row[:3]
+    return pose
 
 
 def _quat(rotation: np.ndarray) -> np.ndarray:
@@ -82,6 +108,7 @@ class GPATAssemblyEnv(gym.Env):
 
         ik_model = compose_scene(self.robot, self.config.layout)
         self.controller = IKController(self.robot, ik_model, ROBOT_PREFIX, TABLE_GEOM)
+        self._checker = IKController(self.robot, ik_model, ROBOT_PREFIX, TABLE_GEOM)
         self._robot_joints = [ROBOT_PREFIX + j for j in self.robot.arm_joints]
         self._robot_joints += [ROBOT_PREFIX + j for j in self.robot.gripper_joints]
         ik_index = [ik_model.jnt_qposadr[ik_model.joint(j).id] for j in self._robot_joints]
@@ -105,7 +132,21 @@ class GPATAssemblyEnv(gym.Env):
                 "gripper": box((1,), 0.0, 1.0),
             }
         )
-        self.action_space = spaces.Box(-1.0, 1.0, (8,), np.float32)
+        pose_low = np.array([-POSE_BOUND] * 3 + [-1.0] * 4, np.float32)
+        if cfg.control_mode == "ee":
+            self.action_space = spaces.Box(-1.0, 1.0, (8,), np.float32)
+        elif cfg.control_mode == "plan":
+            low = np.tile(pose_low, (n, 1))
+            self.action_space = spaces.Box(low, -low, (n, 7), np.float32)
+        else:
+            self.action_space = spaces.Dict(
+                {
+                    "part": spaces.Discrete(n),
+                    "pose": spaces.Box(pose_low, -pose_low, (7,), np.float32),
+                }
+            )
+        self.frames: list[np.ndarray] | None = None
+        self.record_every = 5
         self.model: mujoco.MjModel | None = None
         self.data: mujoco.MjData | None = None
         self._renderer: mujoco.Renderer | None = None
@@ -167,7 +208,13 @@ class GPATAssemblyEnv(gym.Env):
             Piece(p.mesh.scaled(scale), tuple(np.asarray(h, float) * scale for h in p.hulls))
             for p in sample.meshes
         ]
-        self.spawn = spawn_poses(self.pieces, self.staging, layout.table_top, self.np_random)
+        downs = None
+        if cfg.staging_orientation == "assembly":  # each part's world down, in its own frame
+            goals = self.frame.poses_to_world(sample.gt_poses.astype(float))
+            downs = [-goal[2, :3] for goal in goals]
+        self.spawn = spawn_poses(
+            self.pieces, self.staging, layout.table_top, self.np_random, downs=downs
+        )
         ghost = self.frame.points_to_world(sample.target_points[: cfg.ghost_points])
         self.model = compose_scene(
             self.robot, layout, self.pieces, self.spawn, ghost,
@@ -183,12 +230,22 @@ class GPATAssemblyEnv(gym.Env):
         self.data.ctrl[self._arm_act] = self.robot.home
         self.data.ctrl[self._grip_act] = self.robot.gripper_command(0.0)
         mujoco.mj_forward(self.model, self.data)
+        self.arm = Arm(
+            self.robot, self.model, self.data, self.controller, ROBOT_PREFIX, cfg.control_dt,
+            spare=self._checker,
+        )  # fmt: skip
+        self.arm.on_step = self._record
         self.placed = np.zeros(sample.num_parts, dtype=bool)
+        self.goals: list[np.ndarray | None] = [None] * sample.num_parts
+        self.outcomes: list[Outcome | None] = [None] * sample.num_parts
+        self.execution_time = 0.0
         self.steps = 0
         self.error: str | None = None
         self.final: dict | None = None
         self._settle()
-        self.controller.reset(self._robot_q())
+        for k in range(sample.num_parts):  # the kitting fixture: held where each part settled
+            self._weld_to_world(self._fixture[k], self._part_body[k])
+        self.arm.sync_controller()
         self.ee_target = self.controller.ee_pose()
 
     def _settle(self, max_time: float = 2.0) -> None:
@@ -215,27 +272,43 @@ class GPATAssemblyEnv(gym.Env):
         self._part_qpos = np.array([m.jnt_qposadr[m.joint(f"part{k}/joint").id] for k in range(n)])
         self._part_dof = np.array([m.jnt_dofadr[m.joint(f"part{k}/joint").id] for k in range(n)])
         self._weld = np.array([m.equality(f"part{k}/fasten").id for k in range(n)])
+        self._grasp_weld = np.array([m.equality(f"part{k}/grasp").id for k in range(n)])
+        self._fixture = np.array([m.equality(f"part{k}/fixture").id for k in range(n)])
+        colliding = (m.geom_contype > 0) | (m.geom_conaffinity > 0)
+        self._part_geoms = [
+            np.flatnonzero((m.geom_bodyid == self._part_body[k]) & colliding) for k in range(n)
+        ]
         robot_bodies = [b for b in range(m.nbody) if m.body(b).name.startswith(ROBOT_PREFIX)]
         self._robot_body = np.zeros(m.nbody, dtype=bool)
         self._robot_body[robot_bodies] = True
 
-    def _robot_q(self) -> np.ndarray:
-        q = self.controller.q.copy()
-        q[self._ik_index] = self.data.qpos[self._qpos]
-        return q
-
     # ------------------------------------------------------------------ step
-    def _check_action(self, action: Any) -> np.ndarray:
-        action = np.asarray(action, dtype=np.float64)
-        if action.shape != self.action_space.shape:
+    def _check_action(self, action: Any) -> Any:
+        if self.config.control_mode == "part":
+            if not isinstance(action, dict) or set(action) != {"part", "pose"}:
+                raise ValueError(
+                    f"action must be a dict with keys 'part' and 'pose', got {action!r}"
+                )
+            part = int(np.asarray(action["part"]))
+            if not 0 <= part < self.config.max_parts:
+                raise ValueError(
+                    f"action['part'] must be in [0, {self.config.max_parts}), got {part}"
+                )
+            return {"part": part, "pose": self._check_box(action["pose"], "action['pose']")}
+        return self._check_box(action, "action")
+
+    def _check_box(self, value: Any, name: str) -> np.ndarray:
+        value = np.asarray(value, dtype=np.float64)
+        space = self.action_space if name == "action" else self.action_space["pose"]
+        if value.shape != space.shape:
+            raise ValueError(f"{name} must have shape {space.shape}, got {value.shape}")
+        if not np.all(np.isfinite(value)):
+            raise ValueError(f"{name} must be finite, got {value.tolist()}")
+        if np.any(value < space.low - 1e-6) or np.any(value > space.high + 1e-6):
             raise ValueError(
-                f"action must have shape {self.action_space.shape}, got {action.shape}"
+                f"{name} must lie in [{space.low.min()}, {space.high.max()}], got {value.tolist()}"
             )
-        if not np.all(np.isfinite(action)):
-            raise ValueError(f"action must be finite, got {action.tolist()}")
-        if np.any(np.abs(action) > 1.0 + 1e-6):
-            raise ValueError(f"action must lie in [-1, 1], got {action.tolist()}")
-        return action
+        return value
 
     def step(self, action: Any) -> tuple[dict, float, bool, bool, dict]:
         if self.data is None:
@@ -243,26 +316,73 @@ class GPATAssemblyEnv(gym.Env):
         if self.final is not None:
             raise RuntimeError("the episode has ended; call reset()")
         action = self._check_action(action)
-        cfg = self.config
-        target = self.ee_target.copy()
-        target[:3, 3] = np.clip(target[:3, 3] + cfg.max_translation * action[:3], *self._workspace)
-        target[:3, :3] = _rotation_vector(cfg.max_rotation * action[3:6]) @ target[:3, :3]
-        self.ee_target = target
-        self.data.ctrl[self._arm_act] = self.controller.solve(target, cfg.control_dt)
-        self.data.ctrl[self._grip_act] = self.robot.gripper_command(0.5 * (action[6] + 1.0))
-        if action[7] > 0:
-            self.fasten(self.fastenable())
-        substeps = max(round(cfg.control_dt / self.model.opt.timestep), 1)
-        mujoco.mj_step(self.model, self.data, nstep=substeps)
+        mode = self.config.control_mode
+        if mode == "ee":
+            self._step_ee(action)
+        elif mode == "plan":
+            self._execute({k: _pose_of(action[k]) for k in range(self.sample.num_parts)})
+        else:
+            part = action["part"]
+            if part < self.sample.num_parts and not self.placed[part]:
+                self._execute({part: _pose_of(action["pose"])})
         self.steps += 1
         self._check_physics()
-        terminated = bool(self.placed.all()) and self.error is None
-        truncated = self.error is not None or self.steps >= cfg.max_steps
+        done = mode == "plan" or bool(self.placed.all())
+        terminated = done and self.error is None
+        truncated = not terminated and (
+            self.error is not None or self.steps >= self.config.max_steps
+        )
         reward = 0.0
         if terminated or truncated:
             self.final = self.evaluate()
             reward = self.final["reward"]
         return self._observation(), reward, terminated, truncated, self._info()
+
+    def _step_ee(self, action: np.ndarray) -> None:
+        cfg = self.config
+        target = self.ee_target.copy()
+        target[:3, 3] = np.clip(target[:3, 3] + cfg.max_translation * action[:3], *self._workspace)
+        target[:3, :3] = _rotation_vector(cfg.max_rotation * action[3:6]) @ target[:3, :3]
+        self.ee_target = target
+        self.arm.closure = 0.5 * (action[6] + 1.0)
+        if action[7] > 0:
+            self.fasten(self.fastenable())
+        self.arm.step(target)
+        for k in np.flatnonzero(self.data.eq_active[self._fixture[: self.sample.num_parts]]):
+            if self.arm.finger_contacts(self._part_body[k]) >= 2:
+                self.data.eq_active[self._fixture[k]] = 0  # taken from the staging fixture
+
+    def _execute(self, goals: dict[int, np.ndarray | None]) -> None:
+        """Pick and place the parts of ``goals`` (observed-frame poses; None = not used)."""
+        start = time.perf_counter()
+        indices = list(goals)
+        world = {
+            k: None if goals[k] is None else self.frame.poses_to_world(goals[k][None])[0]
+            for k in indices
+        }
+        for k in indices:
+            self.goals[k] = goals[k]
+        jobs = [
+            PartJob(
+                int(self._part_body[k]),
+                np.asarray(self.pieces[k].mesh.vertices),
+                world[k],
+                tuple(half_turn_symmetries(self.sample.part_points[k])),
+            )
+            for k in indices
+        ]
+        self.arm.sync_controller()
+        outcomes = execute_assembly(
+            self.arm, jobs, lambda j: self.part_world_poses()[indices[j]],
+            lambda j: self.fasten(np.arange(self.sample.num_parts) == indices[j]),
+            lambda pose: reaches(self._checker, pose), self.config.layout.table_top,
+            np.array(self.config.layout.robot_base),
+            hold=lambda j, on: self.hold(indices[j], on),
+        )  # fmt: skip
+        for k, outcome in zip(indices, outcomes, strict=True):
+            self.outcomes[k] = outcome
+        self.ee_target = self.controller.ee_pose()
+        self.execution_time += time.perf_counter() - start
 
     def _check_physics(self) -> None:
         if self.error is not None:
@@ -301,12 +421,41 @@ class GPATAssemblyEnv(gym.Env):
     def fasten(self, which: np.ndarray) -> None:
         """Weld the parts ``which`` (N,) bool to the world where they are now."""
         for k in np.flatnonzero(which):
-            body, eq = self._part_body[k], self._weld[k]
-            self.model.eq_data[eq, 0:3] = 0.0  # weld point: the part's origin
-            self.model.eq_data[eq, 3:6] = self.data.xpos[body]  # part pose in the world
-            self.model.eq_data[eq, 6:10] = self.data.xquat[body]
-            self.data.eq_active[eq] = 1
+            self._weld_to_world(self._weld[k], self._part_body[k])
+            self.data.eq_active[self._fixture[k]] = 0
+            geoms = self._part_geoms[k]
+            self.model.geom_contype[geoms] = FASTENED_CONTYPE
+            self.model.geom_conaffinity[geoms] = FASTENED_CONAFFINITY
             self.placed[k] = True
+
+    def _weld_to_world(self, eq: int, body: int) -> None:
+        """Switch on weld ``eq`` holding ``body`` where it is now."""
+        self.model.eq_data[eq, 0:3] = 0.0  # weld point: the part's origin
+        self.model.eq_data[eq, 3:6] = self.data.xpos[body]  # part pose in the world
+        self.model.eq_data[eq, 6:10] = self.data.xquat[body]
+        self.data.eq_active[eq] = 1
+
+    def hold(self, k: int, on: bool) -> None:
+        """The fingers took part ``k`` (``on``): free it from the staging fixture and, with the
+        grasp assist, weld it to the hand where it is; ``on=False`` ends the assist."""
+        if on:
+            self.data.eq_active[self._fixture[k]] = 0
+        if not self.config.grasp_assist:
+            return
+        eq = self._grasp_weld[k]
+        if on:
+            hand = self.model.site_bodyid[self.arm.site]
+            inverse = np.empty(4)
+            mujoco.mju_negQuat(inverse, self.data.xquat[hand])
+            relative = np.empty(3)
+            body = self._part_body[k]
+            mujoco.mju_rotVecQuat(relative, self.data.xpos[body] - self.data.xpos[hand], inverse)
+            quat = np.empty(4)
+            mujoco.mju_mulQuat(quat, inverse, self.data.xquat[body])
+            self.model.eq_data[eq, 0:3] = 0.0
+            self.model.eq_data[eq, 3:6] = relative  # the part's pose in the hand frame
+            self.model.eq_data[eq, 6:10] = quat
+        self.data.eq_active[eq] = int(on)
 
     # ------------------------------------------------------------------ evaluation
     def part_world_poses(self) -> np.ndarray:
@@ -375,7 +524,36 @@ class GPATAssemblyEnv(gym.Env):
         if self.final is not None:
             info.update({k: self.final[k] for k in ("cd", "pa", "success")})
             info["is_success"] = self.final["success"]
+            if self.config.control_mode != "ee":
+                info.update(self._execution_info())
         return info
+
+    def plan_metrics(self) -> dict:
+        """``plan_cd``, ``plan_pa``, ``plan_success`` of the goals as given (parts without one
+        count as unused)."""
+        sample = self.sample
+        used = np.array([g is not None for g in self.goals])
+        poses = np.stack([np.eye(4) if g is None else g for g in self.goals])
+        metrics = assembly_metrics(
+            sample.part_points, poses, sample.gt_poses, sample.equiv, sample.target_points, used
+        )
+        return {
+            "plan_cd": float(metrics["cd"]),
+            "plan_pa": float(metrics["pa"]),
+            "plan_success": bool(metrics["success"]),
+        }
+
+    def _execution_info(self) -> dict:
+        outcomes = [o or Outcome(reason="no goal given", phase="plan") for o in self.outcomes]
+        return {
+            **self.plan_metrics(),
+            "part_position_error": [o.position_error for o in outcomes],
+            "part_angle_error": [o.angle_error for o in outcomes],
+            "part_failure": [o.reason for o in outcomes],
+            "part_failure_phase": [o.phase for o in outcomes],
+            "execution_time": self.execution_time,
+            "sim_time": self.arm.sim_time,
+        }
 
     # ------------------------------------------------------------------ rendering
     def render(self) -> np.ndarray | None:
@@ -394,6 +572,12 @@ class GPATAssemblyEnv(gym.Env):
             self._viewer = viewer.launch_passive(self.model, self.data)
         self._viewer.sync()
         return None
+
+    def _record(self) -> None:
+        """Called after every control step: keep a frame every ``record_every`` steps."""
+        if self.frames is not None and self.render_mode == "rgb_array":
+            if round(self.arm.sim_time / self.config.control_dt) % self.record_every == 0:
+                self.frames.append(self.render())
 
     def _close_renderer(self) -> None:
         if self._renderer is not None:

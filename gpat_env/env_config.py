@@ -7,8 +7,9 @@ from dataclasses import dataclass, field, fields
 from gpat_env.categories import CATEGORIES, check_split, parse_categories
 from gpat_env.layout import Layout
 
-CONTROL_MODES = ("ee",)
+CONTROL_MODES = ("ee", "plan", "part")
 CAMERAS = ("front", "overhead", "side")
+STAGING_ORIENTATIONS = ("assembly", "stable")
 MAX_EPISODE_STEPS = 500
 
 
@@ -39,6 +40,8 @@ class EnvConfig:
     max_rotation: float = 0.1
     settle_time: float = 0.3
     cd_weight: float = 10.0
+    grasp_assist: bool = True
+    staging_orientation: str = "assembly"
     camera: str = "front"
     width: int = 320
     height: int = 240
@@ -54,6 +57,11 @@ class EnvConfig:
         if self.control_mode not in CONTROL_MODES:
             raise ValueError(
                 f"unknown control_mode {self.control_mode!r}; expected one of {CONTROL_MODES}"
+            )
+        if self.staging_orientation not in STAGING_ORIENTATIONS:
+            raise ValueError(
+                f"unknown staging_orientation {self.staging_orientation!r}; expected one of "
+                f"{STAGING_ORIENTATIONS}"
             )
         if self.camera not in CAMERAS:
             raise ValueError(f"unknown camera {self.camera!r}; expected one of {CAMERAS}")

@@ -12,7 +12,9 @@ convex pieces), a visual mesh of the exact surface, density :data:`PART_DENSITY`
 :data:`PART_FRICTION` with torsional friction (condim 4) and an elliptic cone. Each part has an
 inactive weld ``part{k}/fasten`` from the world (body1) to the part (body2, weld point at
 its origin, the stiff choice: a weld point far from the part makes it sag) that fastening
-switches on.
+switches on, and an inactive weld ``part{k}/grasp`` from the robot's hand (the body of its
+end-effector site) to the part, the grasp assist of :mod:`robots.pick_place`, and an inactive
+weld ``part{k}/fixture`` that holds a part in the staging area until the fingers take it.
 """
 
 from __future__ import annotations
@@ -30,6 +32,12 @@ ROBOT_PREFIX = "robot/"
 PART_DENSITY = 600.0  # kg / m^3, a light wood
 PART_FRICTION = (1.0, 0.02, 0.001)
 TABLE_GEOM = "table"
+# Collision bits: the robot, table and floor are (contype 1, conaffinity 1); a free part is
+# (2, 3), colliding with them and with other free parts; a fastened part becomes (4, 1), still
+# colliding with the robot but no longer with any part, so that overlapping goals (common with
+# non-exact parts or imperfect plans) interpenetrate instead of pushing each other around.
+PART_CONTYPE, PART_CONAFFINITY = 2, 3
+FASTENED_CONTYPE, FASTENED_CONAFFINITY = 4, 1
 _MIN_PIECE_VOLUME = 1e-10  # m^3; thinner slivers are dropped from the collision compound
 _PART_RGBA = (
     (0.90, 0.55, 0.25, 1.0), (0.30, 0.60, 0.85, 1.0), (0.45, 0.75, 0.35, 1.0),
@@ -123,8 +131,11 @@ def compose_scene(
         if poses is None or np.shape(poses) != (len(pieces), 4, 4):
             got = None if poses is None else np.shape(poses)
             raise ValueError(f"poses must be ({len(pieces)}, 4, 4), got {got}")
+        hand = spec.site(ROBOT_PREFIX + robot.ee_site).parent.name
         for k, (piece, pose) in enumerate(zip(pieces, poses, strict=True)):
             _add_part(spec, k, piece, pose)
+            _add_weld(spec, f"part{k}/grasp", hand, f"part{k}")
+            _add_weld(spec, f"part{k}/fixture", "world", f"part{k}")
     if ghost_points is not None:
         _add_ghost(spec, np.asarray(ghost_points, dtype=float), ghost_radius)
     model = spec.compile()
@@ -155,9 +166,15 @@ def _add_part(spec: mujoco.MjSpec, k: int, piece: Piece, pose: np.ndarray) -> No
         body.add_geom(
             name=f"part{k}/hull{j}", type=mujoco.mjtGeom.mjGEOM_MESH, meshname=mesh.name,
             density=PART_DENSITY, friction=list(PART_FRICTION), condim=4, group=3, rgba=rgba,
+            contype=PART_CONTYPE, conaffinity=PART_CONAFFINITY,
         )  # fmt: skip
+    _add_weld(spec, f"part{k}/fasten", "world", f"part{k}")
+
+
+def _add_weld(spec: mujoco.MjSpec, name: str, body1: str, body2: str) -> None:
+    """An inactive stiff weld of ``body2`` (weld point at its origin) to ``body1``."""
     weld = spec.add_equality(
-        name=f"part{k}/fasten", type=mujoco.mjtEq.mjEQ_WELD, name1="world", name2=f"part{k}",
+        name=name, type=mujoco.mjtEq.mjEQ_WELD, name1=body1, name2=body2,
         objtype=mujoco.mjtObj.mjOBJ_BODY, active=False, solref=[0.005, 1.0],
     )  # fmt: skip
     data = np.zeros(len(weld.data))

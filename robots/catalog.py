@@ -31,6 +31,8 @@ PANDA = RobotSpec(
     max_opening=0.08,
     finger_bodies=("panda0_leftfinger", "panda0_rightfinger"),
     reach=(0.33, 0.74),
+    closing_axis=(0.0, 1.0, 0.0),
+    tip_offset=0.016,
 )
 
 JACO = RobotSpec(
@@ -50,6 +52,8 @@ JACO = RobotSpec(
     finger_bodies=tuple(f"hand/b_finger_tip_{k}" for k in range(1, 4))
     + tuple(f"hand/b_finger_{k}" for k in range(1, 4)),
     reach=(0.35, 0.65),
+    closing_axis=(1.0, 0.0, 0.0),
+    tip_offset=0.04,
 )
 
 MENAGERIE_PANDA = RobotSpec(
@@ -68,6 +72,8 @@ MENAGERIE_PANDA = RobotSpec(
     max_opening=0.08,
     finger_bodies=("left_finger", "right_finger"),
     reach=(0.33, 0.74),
+    closing_axis=(0.0, 1.0, 0.0),
+    tip_offset=0.016,
 )
 
 

@@ -7,8 +7,9 @@ so it has no free joints; joint positions are copied between it and the simulati
 
     ``|J_ee v - e_ee / dt|^2_W + w_posture |v - (q_home - q) / dt|^2 + damping |v|^2``
 
-subject to joint position and velocity limits and to collision avoidance between the arm and the
-table (mink's :class:`~mink.CollisionAvoidanceLimit`), solved with daqp, then integrates
+subject to joint position and velocity limits and to collision avoidance between the arm (its
+links and hand; the fingers are free to reach the table top) and the table (mink's
+:class:`~mink.CollisionAvoidanceLimit`), solved with daqp, then integrates
 ``q <- q + v dt``. The resulting arm joint positions are the targets of the position actuators.
 """
 
@@ -51,12 +52,14 @@ class IKController:
         )  # fmt: skip
         self.posture_task = mink.PostureTask(ik_model, cost=posture_cost)
         self.damping = damping
-        arm_geoms = [
+        fingers = {ik_model.body(prefix + b).id for b in robot.finger_bodies}
+        arm_geoms = [  # the fingers must reach down to the table to pinch thin parts
             g
             for g in range(ik_model.ngeom)
             if ik_model.body(ik_model.geom_bodyid[g]).name.startswith(prefix)
             and (ik_model.geom_contype[g] or ik_model.geom_conaffinity[g])
             and ik_model.body(ik_model.geom_bodyid[g]).parentid != 0
+            and ik_model.geom_bodyid[g] not in fingers
         ]
         self.limits = [
             mink.ConfigurationLimit(ik_model),
@@ -108,3 +111,29 @@ class IKController:
         rotation = pose[:3, :3].T @ target[:3, :3]
         angle = float(np.arccos(np.clip((np.trace(rotation) - 1.0) / 2.0, -1.0, 1.0)))
         return float(np.linalg.norm(pose[:3, 3] - target[:3, 3])), angle
+
+
+def solve_from_home(
+    controller: IKController,
+    target: np.ndarray,
+    *,
+    iterations: int = 120,
+    tolerance: tuple[float, float] = (2e-3, 2e-2),
+) -> np.ndarray | None:
+    """The configuration (IK model order) reaching the (4, 4) ``target`` from home, or None.
+
+    ``controller`` is reset: use a spare one, not the one driving the robot.
+    """
+    controller.reset(controller.home_q)
+    for k in range(iterations):
+        controller.solve(target, 0.05)
+        if k % 10 == 9 or k == iterations - 1:
+            position, angle = controller.error(target)
+            if position <= tolerance[0] and angle <= tolerance[1]:
+                return controller.q.copy()
+    return None
+
+
+def reaches(controller: IKController, target: np.ndarray) -> bool:
+    """Whether IK from home reaches ``target`` (see :func:`solve_from_home`)."""
+    return solve_from_home(controller, target) is not None

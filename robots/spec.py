@@ -25,7 +25,9 @@ class RobotSpec:
     ``gripper_joint_open``. ``max_opening`` is the widest graspable extent in metres.
     ``finger_bodies`` are the bodies that touch a grasped object. ``reach`` is the (min, max)
     horizontal distance from the base at which the IK reaches a top-down pose 4 cm above the
-    table (measured, with a margin).
+    table (measured, with a margin). ``closing_axis`` is the direction, in the end-effector
+    site's frame, along which the fingers close (the site's z axis is the approach direction);
+    ``tip_offset`` is how far the closed fingertips reach beyond the site along the approach.
     """
 
     name: str
@@ -43,6 +45,8 @@ class RobotSpec:
     max_opening: float
     finger_bodies: tuple[str, ...]
     reach: tuple[float, float]
+    closing_axis: tuple[float, float, float]
+    tip_offset: float
     max_joint_velocity: float = 1.5
 
     def __post_init__(self) -> None:

@@ -1,0 +1,85 @@
+"""Planned and executed episodes: a planner's plan goes into ``GPATAssembly-v0`` (``plan`` mode).
+
+:func:`run_episode` resets the env, plans from the observation (a planner that declares
+``needs_ground_truth``, the oracle, is also given the sample's target labels), executes the plan,
+and returns one JSON-ready record with the planned and executed metrics, per-part outcomes and
+times; with ``video`` it also writes the episode as an mp4 (or gif) with the ghost target in view.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+
+VIDEO_FPS = 25
+
+
+def plan_to_action(poses: np.ndarray, used: np.ndarray, max_parts: int) -> np.ndarray:
+    """The ``plan``-mode action of a plan: one ``[x, y, z, qw, qx, qy, qz]`` row per part, rows
+    of unused (and padded) parts all zero."""
+    action = np.zeros((max_parts, 7), np.float32)
+    for k, (pose, use) in enumerate(zip(poses, used, strict=True)):
+        if use:
+            quat = np.empty(4)
+            mujoco.mju_mat2Quat(quat, np.ascontiguousarray(pose[:3, :3], dtype=float).ravel())
+            action[k, :3] = pose[:3, 3]
+            action[k, 3:] = quat
+    return action
+
+
+def _write_video(frames: list[np.ndarray], path: Path) -> Path:
+    import imageio.v2 as imageio
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if path.suffix == ".gif":
+        imageio.mimsave(path, frames, duration=1.0 / VIDEO_FPS)
+    else:
+        imageio.mimsave(path, frames, fps=VIDEO_FPS, macro_block_size=8)
+    return path
+
+
+def run_episode(env: Any, planner: Any, seed: int, video: Path | None = None) -> dict[str, Any]:
+    """One planned and executed episode; see the module docstring."""
+    base = env.unwrapped
+    if base.config.control_mode != "plan":
+        raise ValueError(f"run_episode needs control_mode='plan', got {base.config.control_mode!r}")
+    obs, _ = env.reset(seed=seed)
+    sample = base.sample
+    n = sample.num_parts
+    kwargs = (
+        {"target_labels": sample.target_labels}
+        if getattr(planner, "needs_ground_truth", False)
+        else {}
+    )
+    start = time.perf_counter()
+    plan = planner.plan(obs["target_points"], obs["part_points"][:n], **kwargs)
+    plan_ms = 1000 * (time.perf_counter() - start)
+    action = plan_to_action(plan.poses, plan.used, base.config.max_parts)
+    if video is not None:
+        base.frames = [base.render()]
+    _, reward, _, _, info = env.step(action)
+    record = {
+        "seed": seed,
+        "category": sample.category,
+        "num_parts": n,
+        "plan_ms": plan_ms,
+        "planned": {"cd": info["plan_cd"], "pa": info["plan_pa"], "success": info["plan_success"]},
+        "executed": {"cd": info["cd"], "pa": info["pa"], "success": info["success"]},
+        "reward": reward,
+        "part_failure": info["part_failure"],
+        "part_failure_phase": info["part_failure_phase"],
+        "part_position_error": info["part_position_error"],
+        "part_angle_error": info["part_angle_error"],
+        "execution_time": info["execution_time"],
+        "sim_time": info["sim_time"],
+        "error": info.get("error"),
+    }
+    if video is not None:
+        frames = [*base.frames, base.render()]
+        base.frames = None
+        record["video"] = str(_write_video(frames, video))
+    return record

@@ -1,0 +1,193 @@
+"""A robot in a running simulation: its joints, actuators and sites by index, and motion.
+
+:class:`Arm` ties a :class:`~robots.spec.RobotSpec` to one ``(MjModel, MjData)`` and to an
+:class:`~robots.controller.IKController` on the robot-only model. :meth:`Arm.move_to` drives the
+end effector along a straight line with a slerped orientation at bounded speed, one IK solve per
+control step, and reports whether it arrived.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import mujoco
+import numpy as np
+
+from robots.controller import IKController, solve_from_home
+from robots.spec import RobotSpec
+
+ARRIVAL_POSITION = 0.004  # m
+ARRIVAL_ANGLE = 0.05  # rad
+
+
+def rotation_angle(a: np.ndarray, b: np.ndarray) -> float:
+    """Angle (rad) of the rotation between rotation matrices ``a`` and ``b``."""
+    cosine = (np.trace(a.T @ b) - 1.0) / 2.0
+    return float(np.arccos(np.clip(cosine, -1.0, 1.0)))
+
+
+def _slerp(a: np.ndarray, b: np.ndarray, t: float) -> np.ndarray:
+    qa, qb = np.empty(4), np.empty(4)
+    mujoco.mju_mat2Quat(qa, np.ascontiguousarray(a).ravel())
+    mujoco.mju_mat2Quat(qb, np.ascontiguousarray(b).ravel())
+    if qa @ qb < 0:
+        qb = -qb
+    angle = np.arccos(np.clip(qa @ qb, -1.0, 1.0))
+    if angle < 1e-9:
+        q = qa
+    else:
+        q = (np.sin((1 - t) * angle) * qa + np.sin(t * angle) * qb) / np.sin(angle)
+    q /= np.linalg.norm(q)
+    out = np.empty(9)
+    mujoco.mju_quat2Mat(out, q)
+    return out.reshape(3, 3)
+
+
+class Arm:
+    """One robot acting in one simulation."""
+
+    def __init__(
+        self,
+        robot: RobotSpec,
+        model: mujoco.MjModel,
+        data: mujoco.MjData,
+        controller: IKController,
+        prefix: str,
+        control_dt: float,
+        spare: IKController | None = None,
+    ) -> None:
+        self.robot, self.model, self.data = robot, model, data
+        self.controller = controller
+        self.spare = spare
+        self.control_dt = control_dt
+        self.substeps = max(round(control_dt / model.opt.timestep), 1)
+        joints = [prefix + j for j in robot.arm_joints + robot.gripper_joints]
+        self.qpos = np.array([model.jnt_qposadr[model.joint(j).id] for j in joints])
+        self.qvel = np.array([model.jnt_dofadr[model.joint(j).id] for j in joints])
+        ik = controller.model
+        self.ik_index = np.array([ik.jnt_qposadr[ik.joint(j).id] for j in joints])
+        self.arm_actuators = np.array([model.actuator(prefix + a).id for a in robot.arm_actuators])
+        self.gripper_actuators = np.array(
+            [model.actuator(prefix + a).id for a in robot.gripper_actuators]
+        )
+        self.site = model.site(prefix + robot.ee_site).id
+        finger_bodies = {model.body(prefix + b).id for b in robot.finger_bodies}
+        self.finger_geoms = np.array(
+            [model.geom_bodyid[g] in finger_bodies for g in range(model.ngeom)]
+        )
+        self.closure = 0.0
+        self.on_step: Callable[[], None] | None = None
+        self.sim_time = 0.0
+
+    # ---------------------------------------------------------------- state
+    def ee_pose(self) -> np.ndarray:
+        """(4, 4) world pose of the end-effector site in the simulation."""
+        pose = np.eye(4)
+        pose[:3, :3] = self.data.site_xmat[self.site].reshape(3, 3)
+        pose[:3, 3] = self.data.site_xpos[self.site]
+        return pose
+
+    def sync_controller(self) -> None:
+        """Set the IK configuration to the simulated joint positions."""
+        q = self.controller.q.copy()
+        q[self.ik_index] = self.data.qpos[self.qpos]
+        self.controller.reset(q)
+
+    def gripper_speed(self) -> float:
+        n = len(self.robot.arm_joints)
+        return float(np.abs(self.data.qvel[self.qvel[n:]]).max())
+
+    def gripper_opening(self) -> float:
+        n = len(self.robot.arm_joints)
+        return self.robot.gripper_opening(self.data.qpos[self.qpos[n:]])
+
+    def finger_contacts(self, body: int) -> int:
+        """Number of distinct finger bodies touching ``body``."""
+        touching = set()
+        geom_body = self.model.geom_bodyid
+        for contact in self.data.contact[: self.data.ncon]:
+            for mine, other in ((contact.geom1, contact.geom2), (contact.geom2, contact.geom1)):
+                if geom_body[other] == body and self.finger_geoms[mine]:
+                    touching.add(int(geom_body[mine]))
+        return len(touching)
+
+    # ---------------------------------------------------------------- control
+    def step(self, target: np.ndarray | None = None) -> None:
+        """One control step: IK toward ``target`` (if given), gripper command, physics."""
+        if target is not None:
+            self.data.ctrl[self.arm_actuators] = self.controller.solve(target, self.control_dt)
+        self.data.ctrl[self.gripper_actuators] = self.robot.gripper_command(self.closure)
+        mujoco.mj_step(self.model, self.data, nstep=self.substeps)
+        self.sim_time += self.control_dt
+        if self.on_step is not None:
+            self.on_step()
+
+    def move_to(
+        self,
+        target: np.ndarray,
+        *,
+        speed: float = 0.3,
+        angular_speed: float = 2.0,
+        settle_time: float = 1.0,
+        tolerance: tuple[float, float] = (ARRIVAL_POSITION, ARRIVAL_ANGLE),
+    ) -> bool:
+        """Drive the end effector to the (4, 4) ``target``; whether it arrived within tolerance."""
+        start = self.controller.ee_pose()
+        distance = float(np.linalg.norm(target[:3, 3] - start[:3, 3]))
+        angle = rotation_angle(start[:3, :3], target[:3, :3])
+        duration = max(distance / speed, angle / angular_speed, self.control_dt)
+        steps = int(np.ceil(duration / self.control_dt))
+        waypoint = np.eye(4)
+        for k in range(1, steps + 1):
+            t = k / steps
+            waypoint[:3, 3] = (1 - t) * start[:3, 3] + t * target[:3, 3]
+            waypoint[:3, :3] = _slerp(start[:3, :3], target[:3, :3], t)
+            self.step(waypoint)
+        for _ in range(int(np.ceil(settle_time / self.control_dt))):
+            if self.arrived(target, tolerance):
+                return True
+            self.step(target)
+        return self.arrived(target, tolerance)
+
+    def move_joints_to(
+        self, target: np.ndarray, *, joint_speed: float = 1.2, settle_time: float = 0.6
+    ) -> bool:
+        """Go to the (4, 4) ``target`` through joint space (large moves that a straight line
+        would bend through joint limits): the IK solution from home, reached by linear joint
+        interpolation at ``joint_speed`` rad/s. False when IK finds no solution or it is not
+        reached."""
+        if self.spare is None:
+            return self.move_to(target, settle_time=settle_time)
+        goal = solve_from_home(self.spare, target)
+        if goal is None:
+            return False
+        arm = self.controller.arm_qpos
+        start = self.controller.q.copy()
+        span = float(np.abs(goal[arm] - start[arm]).max())
+        steps = max(int(np.ceil(span / joint_speed / self.control_dt)), 1)
+        for k in range(1, steps + 1):
+            q = start + (goal - start) * (k / steps)
+            self.data.ctrl[self.arm_actuators] = q[arm]
+            self.step()
+        self.controller.reset(goal)
+        for _ in range(int(np.ceil(settle_time / self.control_dt))):
+            if self.arrived(target, (ARRIVAL_POSITION, ARRIVAL_ANGLE)):
+                return True
+            self.step(target)
+        return self.arrived(target, (ARRIVAL_POSITION, ARRIVAL_ANGLE))
+
+    def arrived(self, target: np.ndarray, tolerance: tuple[float, float]) -> bool:
+        pose = self.ee_pose()
+        return (
+            np.linalg.norm(pose[:3, 3] - target[:3, 3]) <= tolerance[0]
+            and rotation_angle(pose[:3, :3], target[:3, :3]) <= tolerance[1]
+        )
+
+    def set_gripper(self, closure: float, max_time: float = 1.0) -> None:
+        """Command the gripper and wait until its fingers stop (or ``max_time``)."""
+        self.closure = closure
+        hold = self.controller.ee_pose()
+        for k in range(int(np.ceil(max_time / self.control_dt))):
+            self.step(hold)
+            if k >= 3 and self.gripper_speed() < 0.005:
+                break

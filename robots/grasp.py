@@ -1,0 +1,146 @@
+"""Parallel-jaw grasps of a part lying on the table, chosen with the place pose in mind.
+
+A grasp is the pose of the end-effector site in the part's frame, ``G``. At the pick the tool
+points straight down and closes along a horizontal direction ``c`` (sampled in yaw); the grasp
+width is the part's extent along ``c`` (the extent of its vertices, exact for convex parts and
+conservative otherwise), and it must leave ``clearance`` on each side inside the gripper's
+opening. The fingertips go ``grip_depth`` below the part's top, but never closer than
+``tip_clearance`` to the table. Closing directions are the normals of the footprint's edges
+(where a convex footprint's narrowest widths lie) and ``yaw_samples`` uniform yaws. Since the
+part does not move in the hand, the tool pose at the place is ``T_goal G``: its tilt from
+vertical is fixed by the grasp, so the grasps are ranked by that tilt (then by width) and the
+first one whose pick, pre-pick, place and pre-place poses the IK reaches is taken.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from robots.spec import RobotSpec
+
+DOWN = np.array([0.0, 0.0, -1.0])
+
+
+@dataclass(frozen=True)
+class Grasp:
+    """A grasp: the tool pose in the part frame and what it needs."""
+
+    tool_in_part: np.ndarray
+    width: float
+
+    def tool_pose(self, part_pose: np.ndarray) -> np.ndarray:
+        """World pose of the tool for the part at world pose ``part_pose``."""
+        return part_pose @ self.tool_in_part
+
+
+def tilt(tool_pose: np.ndarray) -> float:
+    """Angle (rad) between the tool's approach axis (site z) and straight down."""
+    return float(np.arccos(np.clip(tool_pose[:3, 2] @ DOWN, -1.0, 1.0)))
+
+
+def retreat(tool_pose: np.ndarray, distance: float) -> np.ndarray:
+    """``tool_pose`` moved back by ``distance`` along its approach axis."""
+    moved = tool_pose.copy()
+    moved[:3, 3] -= distance * tool_pose[:3, 2]
+    return moved
+
+
+def top_down_grasps(
+    vertices: np.ndarray,
+    part_pose: np.ndarray,
+    robot: RobotSpec,
+    table_top: float,
+    *,
+    yaw_samples: int = 16,
+    clearance: float = 0.004,
+    grip_depth: float = 0.02,
+    tip_clearance: float = 0.001,
+) -> list[Grasp]:
+    """Top-down grasps of a part (``vertices`` in its frame) lying at world ``part_pose``."""
+    world = np.asarray(vertices, float) @ part_pose[:3, :3].T + part_pose[:3, 3]
+    tips = max(float(world[:, 2].max()) - grip_depth, table_top + tip_clearance)
+    site_closing = np.asarray(robot.closing_axis, float)
+    site_approach = np.array([0.0, 0.0, 1.0])
+    site_other = np.cross(site_approach, site_closing)
+    inverse = np.linalg.inv(part_pose)
+    grasps = []
+    for yaw in _closing_yaws(world[:, :2], yaw_samples):
+        c = np.array([np.cos(yaw), np.sin(yaw), 0.0])
+        d = np.array([-np.sin(yaw), np.cos(yaw), 0.0])
+        along, across = world @ c, world @ d
+        width = float(np.ptp(along))
+        if width + 2 * clearance > robot.max_opening or width < 0.001:
+            continue
+        tool = np.eye(4)
+        tool[:3, :3] = _tool_rotation(c, site_closing, site_other, site_approach)
+        middle = 0.5 * (along.min() + along.max()), 0.5 * (across.min() + across.max())
+        tool[:3, 3] = middle[0] * c + middle[1] * d
+        tool[2, 3] = tips + robot.tip_offset  # the site sits tip_offset above the fingertips
+        grasps.append(Grasp(inverse @ tool, width))
+    return grasps
+
+
+def _closing_yaws(xy: np.ndarray, samples: int) -> np.ndarray:
+    """Uniform yaws plus both normals of every footprint edge, without near duplicates."""
+    from scipy.spatial import ConvexHull
+
+    outline = xy[ConvexHull(xy).vertices]
+    edges = np.roll(outline, -1, axis=0) - outline
+    normals = np.arctan2(edges[:, 0], -edges[:, 1])
+    yaws = np.concatenate([normals, normals + np.pi, np.linspace(0, 2 * np.pi, samples, False)])
+    yaws = np.sort(np.mod(yaws, 2 * np.pi))
+    keep = np.concatenate([[True], np.diff(yaws) > np.deg2rad(2.0)])
+    return yaws[keep]
+
+
+def _tool_rotation(
+    world_closing: np.ndarray, site_closing: np.ndarray, site_other: np.ndarray,
+    site_approach: np.ndarray,
+) -> np.ndarray:  # fmt: skip
+    """Rotation taking the site's closing axis to ``world_closing`` and its approach down."""
+    site = np.stack([site_closing, site_other, site_approach], axis=1)
+    world = np.stack([world_closing, np.cross(DOWN, world_closing), DOWN], axis=1)
+    return world @ site.T
+
+
+def choose_grasp(
+    grasps: list[Grasp],
+    pick_pose: np.ndarray,
+    goals: list[np.ndarray],
+    reachable: Callable[[np.ndarray], bool],
+    *,
+    max_place_tilt: float = np.deg2rad(100.0),
+    approach_distance: float = 0.06,
+) -> tuple[Grasp | None, np.ndarray | None, str]:
+    """The best (grasp, goal) pair reachable at pick and place, or ``(None, None, reason)``.
+
+    ``goals`` are equivalent world goals of the part (its symmetric variants); pairs are tried
+    by increasing tool tilt at the place, then by increasing width (the most margin).
+    """
+    if not grasps:
+        return None, None, "no extent fits the gripper"
+    pairs = [
+        (tilt(g.tool_pose(goal)), -g.width, i, g, goal)
+        for g in grasps
+        for i, goal in enumerate(goals)
+    ]
+    pairs = sorted((p for p in pairs if p[0] <= max_place_tilt), key=lambda p: p[:3])
+    if not pairs:
+        return None, None, "every grasp would approach the goal from below"
+    above_pick_cache: dict[int, bool] = {}
+    for _, _, _, grasp, goal in pairs:
+        pick, place = grasp.tool_pose(pick_pose), grasp.tool_pose(goal)
+        if id(grasp) not in above_pick_cache:
+            above_pick = pick.copy()
+            above_pick[2, 3] += approach_distance
+            above_pick_cache[id(grasp)] = reachable(pick) and reachable(above_pick)
+        if (
+            above_pick_cache[id(grasp)]
+            and reachable(place)
+            and reachable(retreat(place, approach_distance))
+        ):
+            return grasp, goal, ""
+    return None, None, "no grasp reachable by IK at both pick and place"

@@ -1,0 +1,151 @@
+"""The pick-place skill as an explicit state machine, each phase bounded and checked.
+
+Phases: ``approach`` (open, above the pick at transit height, then down to just above it),
+``descend`` (to the grasp), ``close`` (a grasp is detected when at least two finger bodies touch
+the part), ``lift`` (to transit height; the part must still be in the hand and off the table),
+``transport`` (to a via point above the pre-place pose, turning to the place orientation; the
+part must still be in the hand), ``align`` (to the
+pre-place pose, ``approach_distance`` back along the approach axis), ``place`` (to the goal),
+``release`` and ``retreat``. The place pose is recomputed from the part's measured pose in the
+hand after the lift, so a grasp that shifted the part is compensated. Every motion is bounded in
+time by :meth:`robots.arm.Arm.move_to`; a phase that does not arrive or loses the part ends the
+skill with a named failure.
+
+Grasp assist (``hold`` callback, optional): once the closed fingers touch the part, the part is
+welded to the hand at its measured relative pose until the release. MuJoCo's soft contacts
+cannot hold the thin procedural parts (plates a few millimetres thick, pinched by the rounded
+fingertips) by friction alone; the assist keeps the checks (the fingers must touch the part) and
+the physics of everything else, and is switched off with ``grasp_assist=False`` in the env.
+
+Fastening (``fasten`` callback): at the goal, if the part is within ``tolerance`` of its goal
+pose it is fastened *where it is* (never snapped to the goal), then released. Otherwise it is
+released, allowed to settle, and fastened only if it came to rest within tolerance.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from robots.arm import Arm, rotation_angle
+from robots.grasp import Grasp, retreat
+
+FASTEN_POSITION = 0.02  # m
+PRESHAPE_MARGIN = 0.016  # m of opening beyond the grasp width on the way down
+FASTEN_ANGLE = 0.35  # rad
+
+
+@dataclass
+class Outcome:
+    """What happened to one part."""
+
+    placed: bool = False
+    reason: str = ""
+    phase: str = ""
+    position_error: float = float("nan")
+    angle_error: float = float("nan")
+
+
+def pose_error(pose: np.ndarray, goal: np.ndarray) -> tuple[float, float]:
+    """(position m, angle rad) between two (4, 4) poses."""
+    return float(np.linalg.norm(pose[:3, 3] - goal[:3, 3])), rotation_angle(
+        pose[:3, :3], goal[:3, :3]
+    )
+
+
+def pick_and_place(
+    arm: Arm,
+    part_body: int,
+    part_pose: Callable[[], np.ndarray],
+    grasp: Grasp,
+    goal: np.ndarray,
+    transit_height: float,
+    fasten: Callable[[], None],
+    *,
+    hold: Callable[[bool], None] | None = None,
+    approach_distance: float = 0.06,
+    tolerance: tuple[float, float] = (FASTEN_POSITION, FASTEN_ANGLE),
+) -> Outcome:
+    """Pick the part ``part_body`` with ``grasp`` and place it at the world pose ``goal``."""
+    outcome = Outcome()
+
+    def fail(phase: str, reason: str) -> Outcome:
+        outcome.phase, outcome.reason = phase, reason
+        outcome.position_error, outcome.angle_error = pose_error(part_pose(), goal)
+        return outcome
+
+    start_height = float(part_pose()[2, 3])
+    pick = grasp.tool_pose(part_pose())
+    above_pick = pick.copy()
+    above_pick[2, 3] += approach_distance
+    high = above_pick.copy()
+    high[2, 3] = max(transit_height, above_pick[2, 3])
+    # pre-shape: open just wider than the grasp, so the fingers do not knock over neighbours
+    arm.closure = max(0.0, 1.0 - (grasp.width + PRESHAPE_MARGIN) / arm.robot.max_opening)
+    here = arm.controller.ee_pose()
+    if here[2, 3] < high[2, 3] - 1e-3:
+        up = here.copy()
+        up[2, 3] = high[2, 3]
+        arm.move_to(up, speed=0.5, settle_time=0.0)
+    arm.move_joints_to(high, settle_time=0.0)
+    if not arm.move_to(above_pick):
+        return fail("approach", "pre-grasp pose not reached")
+    arm.move_to(pick, speed=0.1, tolerance=(0.001, 0.03))  # a blocked descent fails at `close`
+    arm.set_gripper(1.0)
+    if arm.finger_contacts(part_body) < 2:
+        arm.set_gripper(0.0)
+        return fail("close", "no grasp detected")
+    if hold is not None:
+        hold(True)
+    lifted = pick.copy()
+    lifted[2, 3] = max(transit_height, pick[2, 3] + approach_distance)
+    arm.move_to(lifted, speed=0.2)
+    if arm.finger_contacts(part_body) < 2 or part_pose()[2, 3] < start_height + 0.01:
+        _let_go(arm, hold)
+        return fail("lift", "part slipped from the hand")
+
+    in_hand = np.linalg.inv(arm.ee_pose()) @ part_pose()
+    place = goal @ np.linalg.inv(in_hand)
+    pre_place = retreat(place, approach_distance)
+    above = pre_place.copy()
+    above[2, 3] = max(transit_height, pre_place[2, 3])
+    arm.move_joints_to(above, settle_time=0.0)  # a via point: need not be reached exactly
+    if arm.finger_contacts(part_body) < 2:
+        _let_go(arm, hold)
+        return fail("transport", "part lost in transit")
+    if not arm.move_to(pre_place, speed=0.3):
+        _let_go(arm, hold)
+        return fail("align", "pre-place pose not reached")
+    arm.move_to(place, speed=0.08)
+    position, angle = pose_error(part_pose(), goal)
+    if position <= tolerance[0] and angle <= tolerance[1]:
+        fasten()
+        outcome.placed = True
+    _let_go(arm, hold)
+    if not outcome.placed:
+        arm.move_to(arm.controller.ee_pose(), settle_time=0.5)
+        position, angle = pose_error(part_pose(), goal)
+        if position <= tolerance[0] and angle <= tolerance[1]:
+            fasten()
+            outcome.placed = True
+    outcome.position_error, outcome.angle_error = pose_error(part_pose(), goal)
+    if not outcome.placed:
+        outcome.phase = "release"
+        outcome.reason = (
+            f"missed the goal by {1000 * position:.0f} mm / {np.rad2deg(angle):.0f} deg"
+        )
+    back = retreat(arm.controller.ee_pose(), approach_distance)
+    arm.move_to(back, speed=0.2)
+    up = back.copy()
+    up[2, 3] = max(transit_height, back[2, 3])
+    arm.move_to(up, speed=0.5, settle_time=0.0)
+    return outcome
+
+
+def _let_go(arm: Arm, hold: Callable[[bool], None] | None) -> None:
+    """End the grasp assist and open the gripper."""
+    if hold is not None:
+        hold(False)
+    arm.set_gripper(0.0)
