@@ -51,11 +51,12 @@ from gpat_env.spawn import spawn_poses
 from gpat_env.symmetry import half_turn_symmetries
 from robots.arm import Arm
 from robots.catalog import get_robot
-from robots.controller import IKController, reaches
+from robots.controller import IKController, solve_from_home
 from robots.executor import PartJob, execute_assembly
 from robots.pick_place import Outcome
 
 REST_SPEED = 0.02  # m/s
+KIT_LIFT = 0.004  # m: the kitting fixture holds parts this far above the table
 POSE_BOUND = 4.0  # normalised units: bound of goal positions in `plan` and `part` actions
 _BLOWUP_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADQACC,
@@ -208,13 +209,14 @@ class GPATAssemblyEnv(gym.Env):
             Piece(p.mesh.scaled(scale), tuple(np.asarray(h, float) * scale for h in p.hulls))
             for p in sample.meshes
         ]
-        downs = None
-        if cfg.staging_orientation == "assembly":  # each part's world down, in its own frame
-            goals = self.frame.poses_to_world(sample.gt_poses.astype(float))
-            downs = [-goal[2, :3] for goal in goals]
+        kitted = cfg.staging_orientation == "assembly"
+        rotations = None
+        if kitted:  # the fixture presents each part as it sits in the upright assembly
+            rotations = self.frame.poses_to_world(sample.gt_poses.astype(float))[:, :3, :3]
         self.spawn = spawn_poses(
-            self.pieces, self.staging, layout.table_top, self.np_random, downs=downs
-        )
+            self.pieces, self.staging, layout.table_top, self.np_random,
+            lift=KIT_LIFT if kitted else 0.001, rotations=rotations,
+        )  # fmt: skip
         ghost = self.frame.points_to_world(sample.target_points[: cfg.ghost_points])
         self.model = compose_scene(
             self.robot, layout, self.pieces, self.spawn, ghost,
@@ -242,11 +244,18 @@ class GPATAssemblyEnv(gym.Env):
         self.steps = 0
         self.error: str | None = None
         self.final: dict | None = None
+        if kitted:
+            self._hold_in_fixture()
         self._settle()
-        for k in range(sample.num_parts):  # the kitting fixture: held where each part settled
-            self._weld_to_world(self._fixture[k], self._part_body[k])
+        if not kitted:
+            self._hold_in_fixture()
         self.arm.sync_controller()
         self.ee_target = self.controller.ee_pose()
+
+    def _hold_in_fixture(self) -> None:
+        """Weld every part where it is: the staging fixture, until the fingers take it."""
+        for k in range(self.sample.num_parts):
+            self._weld_to_world(self._fixture[k], self._part_body[k])
 
     def _settle(self, max_time: float = 2.0) -> None:
         """Step until every part is at rest: ``settle_time`` at least, ``max_time`` at most."""
@@ -355,6 +364,7 @@ class GPATAssemblyEnv(gym.Env):
     def _execute(self, goals: dict[int, np.ndarray | None]) -> None:
         """Pick and place the parts of ``goals`` (observed-frame poses; None = not used)."""
         start = time.perf_counter()
+        goals = self._assign_equivalent(goals)
         indices = list(goals)
         world = {
             k: None if goals[k] is None else self.frame.poses_to_world(goals[k][None])[0]
@@ -368,6 +378,7 @@ class GPATAssemblyEnv(gym.Env):
                 np.asarray(self.pieces[k].mesh.vertices),
                 world[k],
                 tuple(half_turn_symmetries(self.sample.part_points[k])),
+                self.frame.scale * np.asarray(self.sample.part_points[k][:200], float),
             )
             for k in indices
         ]
@@ -375,9 +386,9 @@ class GPATAssemblyEnv(gym.Env):
         outcomes = execute_assembly(
             self.arm, jobs, lambda j: self.part_world_poses()[indices[j]],
             lambda j: self.fasten(np.arange(self.sample.num_parts) == indices[j]),
-            lambda pose: reaches(self._checker, pose), self.config.layout.table_top,
+            lambda pose: solve_from_home(self._checker, pose), self.config.layout.table_top,
             np.array(self.config.layout.robot_base),
-            hold=lambda j, on: self.hold(indices[j], on),
+            hold=lambda j, event: self.hold(indices[j], event),
         )  # fmt: skip
         for k, outcome in zip(indices, outcomes, strict=True):
             self.outcomes[k] = outcome
@@ -435,13 +446,44 @@ class GPATAssemblyEnv(gym.Env):
         self.model.eq_data[eq, 6:10] = self.data.xquat[body]
         self.data.eq_active[eq] = 1
 
-    def hold(self, k: int, on: bool) -> None:
-        """The fingers took part ``k`` (``on``): free it from the staging fixture and, with the
-        grasp assist, weld it to the hand where it is; ``on=False`` ends the assist."""
-        if on:
+    def _assign_equivalent(
+        self, goals: dict[int, np.ndarray | None]
+    ) -> dict[int, np.ndarray | None]:
+        """Swap goals among geometrically equivalent parts (interchangeable for the metrics) so
+        that each part tilts least from how it waits to how it goes (Hungarian on the angle
+        between the world's up direction seen from the part, now and at the goal)."""
+        from scipy.optimize import linear_sum_assignment
+
+        def up_in_part(world: np.ndarray) -> np.ndarray:
+            return world[:3, :3].T @ np.array([0.0, 0.0, 1.0])
+
+        now = self.part_world_poses()
+        out = dict(goals)
+        equiv = self.sample.equiv
+        for cls in np.unique(equiv):
+            members = [k for k in goals if equiv[k] == cls and goals[k] is not None]
+            if len(members) < 2:
+                continue
+            targets = self.frame.poses_to_world(np.stack([goals[j] for j in members]))
+            cost = np.array(
+                [
+                    [np.arccos(np.clip(up_in_part(now[i]) @ up_in_part(t), -1, 1)) for t in targets]
+                    for i in members
+                ]
+            )
+            rows, cols = linear_sum_assignment(cost)
+            for r, c in zip(rows, cols, strict=True):
+                out[members[r]] = goals[members[c]]
+        return out
+
+    def hold(self, k: int, event: str) -> None:
+        """Grasp events for part ``k``: ``"grasped"`` frees it from the staging fixture and,
+        with the grasp assist, welds it to the hand where it is; ``"released"`` ends that."""
+        if event == "grasped":
             self.data.eq_active[self._fixture[k]] = 0
         if not self.config.grasp_assist:
             return
+        on = event == "grasped"
         eq = self._grasp_weld[k]
         if on:
             hand = self.model.site_bodyid[self.arm.site]
@@ -549,6 +591,7 @@ class GPATAssemblyEnv(gym.Env):
             **self.plan_metrics(),
             "part_position_error": [o.position_error for o in outcomes],
             "part_angle_error": [o.angle_error for o in outcomes],
+            "part_distance": [o.distance for o in outcomes],
             "part_failure": [o.reason for o in outcomes],
             "part_failure_phase": [o.phase for o in outcomes],
             "execution_time": self.execution_time,

@@ -1,10 +1,9 @@
 """Stable rest poses of parts on the table and non-overlapping placement in the staging area.
 
 A rigid part lying on a plane rests on a facet of its convex hull; the facet is stable when the
-centre of mass projects inside it. Among the stable facets the one closest to a preferred
-direction is taken when one is given (the env prefers the orientation the part has in the
-upright assembly), else the one with the lowest centre of mass (the broadest, flattest way to
-lie); then the part is turned by a random yaw and placed
+centre of mass projects inside it. Among the stable facets the one with the lowest centre of mass
+is taken (the broadest, flattest way to lie), unless the caller holds the parts in given
+orientations (the env's kitting fixture); then the part is turned by a random yaw and placed
 by rejection sampling: its footprint (the convex polygon of its vertices seen from above) must lie
 inside the staging area (vertices and edge midpoints) and keep ``gap`` from every footprint
 placed before (separating axis test). Larger footprints are placed first. After a bounded
@@ -44,20 +43,12 @@ def center_of_mass(piece: Piece) -> np.ndarray:
     return np.array([c for c, _ in parts]).T @ weights / weights.sum()
 
 
-def rest_rotation(
-    piece: Piece,
-    down: np.ndarray | None = None,
-    *,
-    margin: float = 1e-3,
-    max_angle: float = np.deg2rad(30.0),
-) -> np.ndarray:
-    """(3, 3) rotation laying ``piece`` on a stable hull facet (facet normal to -z).
+def rest_rotation(piece: Piece, *, margin: float = 1e-3) -> np.ndarray:
+    """(3, 3) rotation laying ``piece`` on its most stable hull facet (facet normal to -z).
 
     A facet is stable when the centre of mass projects inside it by at least ``margin``, or by
-    30 % of the facet centroid's depth when that is less (small facets of thin parts). With
-    ``down`` (a direction in the part's frame) the stable facet whose outward normal is closest to
-    it is taken, if within ``max_angle``; otherwise the stable facet with the lowest centre of
-    mass.
+    30 % of the facet centroid's depth when that is less (small facets of thin parts); among the
+    stable facets the one with the lowest centre of mass is taken.
     """
     vertices = np.concatenate([np.asarray(h, float) for h in piece.hulls])
     hull = ConvexHull(vertices)
@@ -66,26 +57,14 @@ def rest_rotation(
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)
     planes = (vertices @ normals.T).max(axis=0)
     heights = planes - normals @ com
-
-    def stable(j: int) -> bool:
+    best = normals[np.argmin(heights)]  # fallback: numerically no facet qualifies
+    for j in np.argsort(heights):  # lowest centre of mass first; the first stable facet wins
         on_plane = vertices[np.abs(vertices @ normals[j] - planes[j]) < 1e-6]
         if len(on_plane) < 3:
-            return False
+            continue
         flat = on_plane @ _plane_basis(normals[j]).T
         center = _depth(flat.mean(axis=0), flat)
-        return _depth(com @ _plane_basis(normals[j]).T, flat) >= min(margin, 0.3 * center) > 0
-
-    best = normals[np.argmin(heights)]  # fallback: numerically no facet qualifies
-    if down is not None:
-        down = np.asarray(down, float) / np.linalg.norm(down)
-        alignment = normals @ down
-        for j in np.argsort(-alignment):
-            if alignment[j] < np.cos(max_angle):
-                break
-            if stable(j):
-                return _rotation_taking(normals[j], np.array([0.0, 0.0, -1.0]))
-    for j in np.argsort(heights):  # lowest centre of mass first; the first stable facet wins
-        if stable(j):
+        if _depth(com @ _plane_basis(normals[j]).T, flat) >= min(margin, 0.3 * center) > 0:
             best = normals[j]
             break
     return _rotation_taking(best, np.array([0.0, 0.0, -1.0]))
@@ -150,13 +129,14 @@ def spawn_poses(
     gap: float = 0.015,
     attempts: int = 300,
     lift: float = 0.001,
-    downs: Sequence[np.ndarray | None] | None = None,
+    rotations: Sequence[np.ndarray] | None = None,
 ) -> np.ndarray:
-    """(N, 4, 4) world poses of ``pieces`` at rest, non-overlapping, inside ``area``;
-    ``downs[k]`` is the preferred resting direction of part ``k`` (see :func:`rest_rotation`)."""
+    """(N, 4, 4) world poses of ``pieces``, non-overlapping, inside ``area``, lowest points
+    ``lift`` above the table. Each part lies on its most stable facet (:func:`rest_rotation`),
+    or, with ``rotations``, is held in the given orientation (then turned by a random yaw)."""
     rested = []
     for k, piece in enumerate(pieces):
-        rotation = rest_rotation(piece, None if downs is None else downs[k])
+        rotation = rest_rotation(piece) if rotations is None else np.asarray(rotations[k])
         rested.append((rotation, np.asarray(piece.mesh.vertices, float) @ rotation.T))
     areas = [ConvexHull(v[:, :2]).volume for _, v in rested]
     poses = np.zeros((len(pieces), 4, 4))

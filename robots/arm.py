@@ -176,6 +176,24 @@ class Arm:
             self.step(target)
         return self.arrived(target, (ARRIVAL_POSITION, ARRIVAL_ANGLE))
 
+    def joint_margin(self, q: np.ndarray) -> float:
+        """Smallest distance (rad or m) of the arm joints of configuration ``q`` (IK model
+        order) to their limits; unlimited joints do not count."""
+        ik = self.controller.model
+        margins = [np.inf]
+        for adr, joint in zip(self.controller.arm_qpos, self.robot.arm_joints, strict=True):
+            jid = ik.joint(
+                self.controller.joint_names[0].split(self.robot.arm_joints[0])[0] + joint
+            ).id
+            if ik.jnt_limited[jid]:
+                low, high = ik.jnt_range[jid]
+                margins.append(min(q[adr] - low, high - q[adr]))
+        return float(min(margins))
+
+    def can_reach(self, target: np.ndarray) -> bool:
+        """Whether IK from home reaches ``target`` (always True without a spare controller)."""
+        return self.spare is None or solve_from_home(self.spare, target) is not None
+
     def arrived(self, target: np.ndarray, tolerance: tuple[float, float]) -> bool:
         pose = self.ee_pose()
         return (

@@ -42,6 +42,7 @@ class IKController:
         self.arm_qpos = np.array(
             [ik_model.jnt_qposadr[ik_model.joint(prefix + j).id] for j in robot.arm_joints]
         )
+        self.arm_joint_ids = np.array([ik_model.joint(prefix + j).id for j in robot.arm_joints])
         self.arm_dof = np.array(
             [ik_model.jnt_dofadr[ik_model.joint(prefix + j).id] for j in robot.arm_joints]
         )

@@ -12,6 +12,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from robots.arm import Arm
 from robots.grasp import choose_grasp, top_down_grasps
@@ -30,6 +31,14 @@ class PartJob:
     vertices: np.ndarray
     goal: np.ndarray | None
     symmetries: tuple[np.ndarray, ...] = (np.eye(4),)
+    points: np.ndarray | None = None
+
+
+def surface_distance(points: np.ndarray, pose: np.ndarray, goal: np.ndarray) -> float:
+    """Symmetric mean distance (m) between ``points`` (part frame) at ``pose`` and at ``goal``."""
+    here = points @ pose[:3, :3].T + pose[:3, 3]
+    there = points @ goal[:3, :3].T + goal[:3, 3]
+    return 0.5 * float(cKDTree(there).query(here)[0].mean() + cKDTree(here).query(there)[0].mean())
 
 
 def execute_assembly(
@@ -37,10 +46,10 @@ def execute_assembly(
     jobs: list[PartJob],
     part_pose: Callable[[int], np.ndarray],
     fasten: Callable[[int], None],
-    reachable: Callable[[np.ndarray], bool],
+    solve: Callable[[np.ndarray], np.ndarray | None],
     table_top: float,
     robot_base: np.ndarray,
-    hold: Callable[[int, bool], None] | None = None,
+    hold: Callable[[int, str], None] | None = None,
 ) -> list[Outcome]:
     """Place every part of ``jobs`` it can; one :class:`Outcome` per job, in job order."""
     outcomes = [Outcome() for _ in jobs]
@@ -72,7 +81,7 @@ def execute_assembly(
         pick_pose = part_pose(k)
         grasps = top_down_grasps(job.vertices, pick_pose, arm.robot, table_top)
         goals = [job.goal @ symmetry for symmetry in job.symmetries]
-        grasp, goal, reason = choose_grasp(grasps, pick_pose, goals, reachable)
+        grasp, goal, reason = choose_grasp(grasps, pick_pose, goals, solve, arm.joint_margin)
         if grasp is None:
             outcomes[k].reason, outcomes[k].phase = reason, "grasp"
             outcomes[k].position_error, outcomes[k].angle_error = pose_error(pick_pose, job.goal)
@@ -80,6 +89,11 @@ def execute_assembly(
         outcomes[k] = pick_and_place(
             arm, job.body, lambda k=k: part_pose(k), grasp, goal, transit,
             lambda k=k: fasten(k),
-            hold=None if hold is None else (lambda on, k=k: hold(k, on)),
+            hold=None if hold is None else (lambda event, k=k: hold(k, event)),
+            distance=None if job.points is None else (
+                lambda k=k, points=job.points, goal=job.goal: surface_distance(
+                    points, part_pose(k), goal
+                )
+            ),
         )  # fmt: skip
     return outcomes

@@ -4,7 +4,8 @@ A grasp is the pose of the end-effector site in the part's frame, ``G``. At the 
 points straight down and closes along a horizontal direction ``c`` (sampled in yaw); the grasp
 width is the part's extent along ``c`` (the extent of its vertices, exact for convex parts and
 conservative otherwise), and it must leave ``clearance`` on each side inside the gripper's
-opening. The fingertips go ``grip_depth`` below the part's top, but never closer than
+opening. The fingertips go ``grip_depth`` (at most 60 % of the part's height) below its top,
+but never closer than
 ``tip_clearance`` to the table. Closing directions are the normals of the footprint's edges
 (where a convex footprint's narrowest widths lie) and ``yaw_samples`` uniform yaws. Since the
 part does not move in the hand, the tool pose at the place is ``T_goal G``: its tilt from
@@ -30,6 +31,7 @@ class Grasp:
 
     tool_in_part: np.ndarray
     width: float
+    aligned: bool = False  # closing along a footprint edge normal: the pads meet faces squarely
 
     def tool_pose(self, part_pose: np.ndarray) -> np.ndarray:
         """World pose of the tool for the part at world pose ``part_pose``."""
@@ -61,13 +63,15 @@ def top_down_grasps(
 ) -> list[Grasp]:
     """Top-down grasps of a part (``vertices`` in its frame) lying at world ``part_pose``."""
     world = np.asarray(vertices, float) @ part_pose[:3, :3].T + part_pose[:3, 3]
-    tips = max(float(world[:, 2].max()) - grip_depth, table_top + tip_clearance)
+    top = float(world[:, 2].max())
+    depth = min(grip_depth, 0.6 * (top - table_top))  # short parts: pinch them mid-height
+    tips = max(top - depth, table_top + tip_clearance)
     site_closing = np.asarray(robot.closing_axis, float)
     site_approach = np.array([0.0, 0.0, 1.0])
     site_other = np.cross(site_approach, site_closing)
     inverse = np.linalg.inv(part_pose)
     grasps = []
-    for yaw in _closing_yaws(world[:, :2], yaw_samples):
+    for yaw, aligned in _closing_yaws(world[:, :2], yaw_samples):
         c = np.array([np.cos(yaw), np.sin(yaw), 0.0])
         d = np.array([-np.sin(yaw), np.cos(yaw), 0.0])
         along, across = world @ c, world @ d
@@ -79,21 +83,27 @@ def top_down_grasps(
         middle = 0.5 * (along.min() + along.max()), 0.5 * (across.min() + across.max())
         tool[:3, 3] = middle[0] * c + middle[1] * d
         tool[2, 3] = tips + robot.tip_offset  # the site sits tip_offset above the fingertips
-        grasps.append(Grasp(inverse @ tool, width))
+        grasps.append(Grasp(inverse @ tool, width, aligned))
     return grasps
 
 
-def _closing_yaws(xy: np.ndarray, samples: int) -> np.ndarray:
-    """Uniform yaws plus both normals of every footprint edge, without near duplicates."""
+def _closing_yaws(xy: np.ndarray, samples: int) -> list[tuple[float, bool]]:
+    """(yaw, aligned): both normals of every footprint edge (aligned), then uniform yaws more
+    than 2 degrees from any of those."""
     from scipy.spatial import ConvexHull
 
     outline = xy[ConvexHull(xy).vertices]
     edges = np.roll(outline, -1, axis=0) - outline
     normals = np.arctan2(edges[:, 0], -edges[:, 1])
-    yaws = np.concatenate([normals, normals + np.pi, np.linspace(0, 2 * np.pi, samples, False)])
-    yaws = np.sort(np.mod(yaws, 2 * np.pi))
-    keep = np.concatenate([[True], np.diff(yaws) > np.deg2rad(2.0)])
-    return yaws[keep]
+    chosen: list[tuple[float, bool]] = []
+    candidates = [(y, True) for y in np.concatenate([normals, normals + np.pi])]
+    candidates += [(y, False) for y in np.linspace(0, 2 * np.pi, samples, endpoint=False)]
+    for yaw, aligned in candidates:
+        yaw = float(np.mod(yaw, 2 * np.pi))
+        gaps = [abs((yaw - y + np.pi) % (2 * np.pi) - np.pi) for y, _ in chosen]
+        if not gaps or min(gaps) > np.deg2rad(2.0):
+            chosen.append((yaw, aligned))
+    return chosen
 
 
 def _tool_rotation(
@@ -110,37 +120,52 @@ def choose_grasp(
     grasps: list[Grasp],
     pick_pose: np.ndarray,
     goals: list[np.ndarray],
-    reachable: Callable[[np.ndarray], bool],
+    solve: Callable[[np.ndarray], np.ndarray | None],
+    margin: Callable[[np.ndarray], float] = lambda q: 0.0,
     *,
     max_place_tilt: float = np.deg2rad(100.0),
     approach_distance: float = 0.06,
+    contenders: int = 4,
 ) -> tuple[Grasp | None, np.ndarray | None, str]:
     """The best (grasp, goal) pair reachable at pick and place, or ``(None, None, reason)``.
 
-    ``goals`` are equivalent world goals of the part (its symmetric variants); pairs are tried
-    by increasing tool tilt at the place, then by increasing width (the most margin).
+    ``goals`` are equivalent world goals of the part (its symmetric variants); ``solve`` returns
+    the IK configuration of a tool pose or None. Pairs are ranked by tool tilt at the place,
+    then aligned grasps first (closing on faces squarely does not turn the part); among the
+    first ``contenders`` reachable pairs of the best rank, the one whose place configuration
+    keeps the most ``margin`` (to joint limits) wins, leaving room for a part that turns in the
+    hand.
     """
     if not grasps:
         return None, None, "no extent fits the gripper"
     pairs = [
-        (tilt(g.tool_pose(goal)), -g.width, i, g, goal)
+        (round(tilt(g.tool_pose(goal)), 2), not g.aligned, g.width, i, g, goal)
         for g in grasps
         for i, goal in enumerate(goals)
     ]
-    pairs = sorted((p for p in pairs if p[0] <= max_place_tilt), key=lambda p: p[:3])
+    pairs = sorted((p for p in pairs if p[0] <= max_place_tilt), key=lambda p: p[:4])
     if not pairs:
         return None, None, "every grasp would approach the goal from below"
-    above_pick_cache: dict[int, bool] = {}
-    for _, _, _, grasp, goal in pairs:
-        pick, place = grasp.tool_pose(pick_pose), grasp.tool_pose(goal)
-        if id(grasp) not in above_pick_cache:
+    picks: dict[int, bool] = {}
+    found: list[tuple[float, Grasp, np.ndarray]] = []
+    best_rank = None
+    for *rank, _, _, grasp, goal in pairs:
+        if best_rank is not None and (tuple(rank) != best_rank or len(found) >= contenders):
+            break
+        if id(grasp) not in picks:
+            pick = grasp.tool_pose(pick_pose)
             above_pick = pick.copy()
             above_pick[2, 3] += approach_distance
-            above_pick_cache[id(grasp)] = reachable(pick) and reachable(above_pick)
-        if (
-            above_pick_cache[id(grasp)]
-            and reachable(place)
-            and reachable(retreat(place, approach_distance))
-        ):
-            return grasp, goal, ""
-    return None, None, "no grasp reachable by IK at both pick and place"
+            picks[id(grasp)] = solve(pick) is not None and solve(above_pick) is not None
+        if not picks[id(grasp)]:
+            continue
+        place = grasp.tool_pose(goal)
+        q_place, q_back = solve(place), solve(retreat(place, approach_distance))
+        if q_place is None or q_back is None:
+            continue
+        found.append((min(margin(q_place), margin(q_back)), grasp, goal))
+        best_rank = tuple(rank)
+    if not found:
+        return None, None, "no grasp reachable by IK at both pick and place"
+    _, grasp, goal = max(found, key=lambda f: f[0])
+    return grasp, goal, ""

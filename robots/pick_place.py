@@ -2,24 +2,29 @@
 
 Phases: ``approach`` (open, above the pick at transit height, then down to just above it),
 ``descend`` (to the grasp), ``close`` (a grasp is detected when at least two finger bodies touch
-the part), ``lift`` (to transit height; the part must still be in the hand and off the table),
+the part), ``lift`` (to transit height; the part must still be in the hand and off the table; the
+place pose is recomputed from the part's measured pose in the hand, and if closing turned the
+part so that this pose is out of reach, the part is put back),
 ``transport`` (to a via point above the pre-place pose, turning to the place orientation; the
 part must still be in the hand), ``align`` (to the
 pre-place pose, ``approach_distance`` back along the approach axis), ``place`` (to the goal),
-``release`` and ``retreat``. The place pose is recomputed from the part's measured pose in the
-hand after the lift, so a grasp that shifted the part is compensated. Every motion is bounded in
+``release`` and ``retreat``. Every motion is bounded in
 time by :meth:`robots.arm.Arm.move_to`; a phase that does not arrive or loses the part ends the
 skill with a named failure.
 
-Grasp assist (``hold`` callback, optional): once the closed fingers touch the part, the part is
-welded to the hand at its measured relative pose until the release. MuJoCo's soft contacts
+Holding (``hold`` callback, optional) is told ``"grasped"`` once the closed fingers touch the
+part and ``"released"`` when they open; the env then frees the part from its staging fixture
+and, with its grasp assist, welds the part to the hand at its measured relative pose until the
+release. MuJoCo's soft contacts
 cannot hold the thin procedural parts (plates a few millimetres thick, pinched by the rounded
 fingertips) by friction alone; the assist keeps the checks (the fingers must touch the part) and
 the physics of everything else, and is switched off with ``grasp_assist=False`` in the env.
 
-Fastening (``fasten`` callback): at the goal, if the part is within ``tolerance`` of its goal
-pose it is fastened *where it is* (never snapped to the goal), then released. Otherwise it is
-released, allowed to settle, and fastened only if it came to rest within tolerance.
+Fastening (``fasten`` callback): at the goal, if the part is within tolerance of its goal it is
+fastened *where it is* (never snapped to the goal), then released. Otherwise it is released,
+allowed to settle, and fastened only if it came to rest within tolerance. The tolerance is on
+the part's surface: the symmetric mean distance between its points where it is and where the
+goal puts them, at most ``FASTEN_DISTANCE`` (a part's symmetries thus count as on target).
 """
 
 from __future__ import annotations
@@ -32,9 +37,9 @@ import numpy as np
 from robots.arm import Arm, rotation_angle
 from robots.grasp import Grasp, retreat
 
-FASTEN_POSITION = 0.02  # m
+FASTEN_DISTANCE = 0.012  # m, mean surface distance to the goal for fastening
 PRESHAPE_MARGIN = 0.016  # m of opening beyond the grasp width on the way down
-FASTEN_ANGLE = 0.35  # rad
+SQUEEZE = 0.006  # m the first closing command aims inside the grasp width
 
 
 @dataclass
@@ -46,6 +51,7 @@ class Outcome:
     phase: str = ""
     position_error: float = float("nan")
     angle_error: float = float("nan")
+    distance: float = float("nan")
 
 
 def pose_error(pose: np.ndarray, goal: np.ndarray) -> tuple[float, float]:
@@ -64,16 +70,23 @@ def pick_and_place(
     transit_height: float,
     fasten: Callable[[], None],
     *,
-    hold: Callable[[bool], None] | None = None,
+    hold: Callable[[str], None] | None = None,
     approach_distance: float = 0.06,
-    tolerance: tuple[float, float] = (FASTEN_POSITION, FASTEN_ANGLE),
+    distance: Callable[[], float] | None = None,
 ) -> Outcome:
-    """Pick the part ``part_body`` with ``grasp`` and place it at the world pose ``goal``."""
+    """Pick the part ``part_body`` with ``grasp`` and place it at the world pose ``goal``;
+    ``distance()`` is the part's mean surface distance to its goal (default: position error)."""
     outcome = Outcome()
+    if distance is None:
+        distance = lambda: pose_error(part_pose(), goal)[0]  # noqa: E731
+
+    def measure() -> None:
+        outcome.position_error, outcome.angle_error = pose_error(part_pose(), goal)
+        outcome.distance = distance()
 
     def fail(phase: str, reason: str) -> Outcome:
         outcome.phase, outcome.reason = phase, reason
-        outcome.position_error, outcome.angle_error = pose_error(part_pose(), goal)
+        measure()
         return outcome
 
     start_height = float(part_pose()[2, 3])
@@ -93,12 +106,17 @@ def pick_and_place(
     if not arm.move_to(above_pick):
         return fail("approach", "pre-grasp pose not reached")
     arm.move_to(pick, speed=0.1, tolerance=(0.001, 0.03))  # a blocked descent fails at `close`
-    arm.set_gripper(1.0)
+    # squeeze gently first: aim the fingers SQUEEZE inside the part, so that the contact forces
+    # stay small and do not turn a light part; close fully only if that misses
+    arm.set_gripper(min(1.0, 1.0 - (grasp.width - SQUEEZE) / arm.robot.max_opening))
+    if arm.finger_contacts(part_body) < 2:
+        arm.set_gripper(1.0)
     if arm.finger_contacts(part_body) < 2:
         arm.set_gripper(0.0)
         return fail("close", "no grasp detected")
     if hold is not None:
-        hold(True)
+        hold("grasped")
+
     lifted = pick.copy()
     lifted[2, 3] = max(transit_height, pick[2, 3] + approach_distance)
     arm.move_to(lifted, speed=0.2)
@@ -108,6 +126,13 @@ def pick_and_place(
 
     in_hand = np.linalg.inv(arm.ee_pose()) @ part_pose()
     place = goal @ np.linalg.inv(in_hand)
+    shifted = pose_error(place, grasp.tool_pose(goal))
+    turned = shifted[0] > 0.005 or shifted[1] > 0.1  # closing aligned the part with the pads
+    if turned and not (arm.can_reach(place) and arm.can_reach(retreat(place, approach_distance))):
+        arm.move_to(pick, speed=0.2)
+        _let_go(arm, hold)
+        arm.move_to(lifted, speed=0.3, settle_time=0.0)
+        return fail("lift", "part turned in the hand; its place is out of reach")
     pre_place = retreat(place, approach_distance)
     above = pre_place.copy()
     above[2, 3] = max(transit_height, pre_place[2, 3])
@@ -115,27 +140,23 @@ def pick_and_place(
     if arm.finger_contacts(part_body) < 2:
         _let_go(arm, hold)
         return fail("transport", "part lost in transit")
-    if not arm.move_to(pre_place, speed=0.3):
+    if not arm.move_joints_to(pre_place):
         _let_go(arm, hold)
         return fail("align", "pre-place pose not reached")
     arm.move_to(place, speed=0.08)
-    position, angle = pose_error(part_pose(), goal)
-    if position <= tolerance[0] and angle <= tolerance[1]:
+    if distance() <= FASTEN_DISTANCE:
         fasten()
         outcome.placed = True
     _let_go(arm, hold)
     if not outcome.placed:
         arm.move_to(arm.controller.ee_pose(), settle_time=0.5)
-        position, angle = pose_error(part_pose(), goal)
-        if position <= tolerance[0] and angle <= tolerance[1]:
+        if distance() <= FASTEN_DISTANCE:
             fasten()
             outcome.placed = True
-    outcome.position_error, outcome.angle_error = pose_error(part_pose(), goal)
+    measure()
     if not outcome.placed:
         outcome.phase = "release"
-        outcome.reason = (
-            f"missed the goal by {1000 * position:.0f} mm / {np.rad2deg(angle):.0f} deg"
-        )
+        outcome.reason = f"missed the goal by {1000 * outcome.distance:.0f} mm"
     back = retreat(arm.controller.ee_pose(), approach_distance)
     arm.move_to(back, speed=0.2)
     up = back.copy()
@@ -144,8 +165,8 @@ def pick_and_place(
     return outcome
 
 
-def _let_go(arm: Arm, hold: Callable[[bool], None] | None) -> None:
+def _let_go(arm: Arm, hold: Callable[[str], None] | None) -> None:
     """End the grasp assist and open the gripper."""
     if hold is not None:
-        hold(False)
+        hold("released")
     arm.set_gripper(0.0)

@@ -111,6 +111,8 @@ def test_parts_at_their_goals_score_full_accuracy(env):
 def test_fastened_part_holds_its_pose_under_a_push(env):
     env.reset(seed=5)
     env.fasten(np.array([True] + [False] * (env.sample.num_parts - 1)))
+    env.hold(1, "grasped")  # part 1 leaves the staging fixture as if grasped
+    env.hold(1, "released")
     before = env.data.xpos[env._part_body[:2]].copy()
     for body in env._part_body[:2]:  # lift both with three times their weight
         env.data.xfrc_applied[body, 2] = 3 * 9.81 * env.model.body_subtreemass[body]
