@@ -93,42 +93,58 @@ def _dataset_show(args: argparse.Namespace) -> int:
 
 
 def _add_demo(commands: argparse._SubParsersAction) -> None:
-    demo = commands.add_parser("demo", help="the main job on the embedded default")
+    demo = commands.add_parser(
+        "demo", help="the main job: plan one assembly and build it with the robot"
+    )
     demo.add_argument("--out", type=Path, default=Path("out/demo"), help="output directory")
-    demo.add_argument("--num", type=int, default=3, help="samples to generate")
-    demo.add_argument("--categories", default="chair,table,lamp")
+    demo.add_argument("--planner", default="gpat", help="planner (default: the shipped GPAT)")
+    demo.add_argument("--categories", default="chair")
+    demo.add_argument("--num-parts", default="4,8", help="LOW,HIGH parts")
+    demo.add_argument("--robot", default="panda")
     demo.add_argument("--seed", type=int, default=0)
+    demo.add_argument("--video", default="mp4", choices=["mp4", "gif", "none"])
     demo.set_defaults(run=_demo)
 
 
 def _demo(args: argparse.Namespace) -> int:
-    from gpat_env.dataset import SampleSpec, make_sample
-    from gpat_env.prepare import Scenario
-    from gpat_env.viz import draw_plan, draw_sample
+    """Plan one procedural assembly with the shipped planner, execute it in GPATAssembly-v0,
+    write the video, a picture of the plan and the sample file, and print the metrics."""
+    from gpat_env.viz import draw_plan
+
+    rollout = argparse.Namespace(
+        planner=args.planner, episodes=1, robot=args.robot, categories=args.categories,
+        num_parts=args.num_parts, non_exact=False, random_pose=False, staging="assembly",
+        seed=args.seed, video=args.video, option=[], out=args.out,
+    )  # fmt: skip
+    record = run_rollouts(rollout)[0]
+    import gymnasium as gym
+
+    env = gym.make("GPATAssembly-v0", categories=args.categories, robot=args.robot,
+                   num_parts=tuple(int(v) for v in args.num_parts.split(",")))  # fmt: skip
+    env.reset(seed=args.seed)
+    sample = env.unwrapped.sample
+    env.close()
     from planner.benchmark import evaluate_plan
     from planner.registry import load_planner
 
-    categories = parse_categories(args.categories)
-    oracle = load_planner("oracle")
-    args.out.mkdir(parents=True, exist_ok=True)
-    print(
-        f"{'sample (oracle plan)':<34} {'parts':>5} {'CD x1000':>9} {'PA %':>6} {'SR':>3} {'ms':>5}"
-    )
-    for j in range(args.num):
-        spec = SampleSpec(categories[j % len(categories)], "test", args.seed + j // len(categories),
-                          Scenario(random_pose=j % 2 == 1))  # fmt: skip
-        sample = make_sample(spec)
-        scores, plan = evaluate_plan(oracle, sample)
-        name = f"{spec.category}_{spec.instance}_{spec.scenario.name}"
-        sample.save(args.out / f"{name}.npz")
-        draw_sample(sample, args.out / f"{name}.png")
-        draw_plan(
-            sample, plan.poses, plan.labels, args.out / f"{name}_oracle.png", f"oracle: {name}"
-        )
-        cd, pa, ms = scores["cd"] * 1000, scores["pa"] * 100, scores["plan_ms"]
-        print(f"{name:<34} {sample.num_parts:>5} {cd:>9.2f} {pa:>6.1f} "
-              f"{int(scores['success']):>3} {ms:>5.0f}")  # fmt: skip
-    print(f"pictures and sample files in {args.out}/")
+    _, plan = evaluate_plan(load_planner(args.planner), sample)
+    sample.save(args.out / "sample.npz")
+    draw_plan(sample, plan.poses, plan.labels, args.out / "plan.png", f"{args.planner} plan")
+    planned, executed = record["planned"], record["executed"]
+    placed = sum(1 for f in record["part_failure"] if not f)
+    print(f"{record['category']} with {record['num_parts']} parts, planner {args.planner}, "
+          f"robot {args.robot}")  # fmt: skip
+    print(f"{'':>9} {'CD x1000':>9} {'PA %':>6} {'success':>8}")
+    for name, m in (("planned", planned), ("executed", executed)):
+        print(f"{name:>9} {1000 * m['cd']:>9.2f} {100 * m['pa']:>6.1f} {int(m['success']):>8}")
+    print(f"{placed} of {record['num_parts']} parts placed in {record['execution_time']:.1f} s "
+          f"({record['sim_time']:.1f} s simulated)")  # fmt: skip
+    for k, reason in enumerate(record["part_failure"]):
+        if reason:
+            print(f"  part {k}: {reason}")
+    if "video" in record:
+        print(f"video: {record['video']}")
+    print(f"plan picture and sample file in {args.out}/")
     return 0
 
 
@@ -143,6 +159,9 @@ def _add_bench(commands: argparse._SubParsersAction) -> None:
     bench.add_argument("--workers", type=int, default=1, help="parallel processes")
     bench.add_argument("--option", action="append", default=[], metavar="PLANNER.KEY=VALUE",
                        help="planner option, e.g. opt.max_evals=500 (repeatable)")  # fmt: skip
+    bench.add_argument("--execute", action="store_true",
+                       help="also execute each plan with the robot in GPATAssembly-v0")  # fmt: skip
+    bench.add_argument("--robot", default="panda", help="robot for --execute")
     bench.add_argument("--out", type=Path, required=True, help="output directory")
     bench.set_defaults(run=_bench)
 
@@ -182,10 +201,99 @@ def _bench(args: argparse.Namespace) -> int:
         seed=args.seed,
         data_dir=None if args.data is None else str(args.data),
         planner_options=parse_planner_options(args.option),
+        execute="gpat_env.rollout:execute_sample" if args.execute else None,
+        execute_options={"robot": args.robot} if args.execute else {},
     )
+    if args.execute:
+        _headless()
     results = run_benchmark(config, args.out, workers=args.workers)
     print(format_table(results))
     print(f"\nwrote {args.out / 'results.json'} and {args.out / 'results.md'}")
+    return 0
+
+
+def _headless() -> None:
+    """Render off-screen with EGL unless a display or a GL backend is set."""
+    import os
+
+    if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
+        os.environ["MUJOCO_GL"] = "egl"
+
+
+def _add_rollout(commands: argparse._SubParsersAction) -> None:
+    rollout = commands.add_parser("rollout", help="plan and execute episodes, with videos")
+    rollout.add_argument("--planner", default="gpat")
+    rollout.add_argument("--episodes", type=int, default=3)
+    rollout.add_argument("--robot", default="panda")
+    rollout.add_argument("--categories", default="all", help="'train', 'held_out', 'all' or names")
+    rollout.add_argument("--num-parts", default="2,12", help="LOW,HIGH parts per assembly")
+    rollout.add_argument("--non-exact", action="store_true")
+    rollout.add_argument("--random-pose", action="store_true")
+    rollout.add_argument("--staging", default="assembly", choices=["assembly", "stable"])
+    rollout.add_argument("--seed", type=int, default=0, help="seed of the first episode")
+    rollout.add_argument("--video", default="mp4", choices=["mp4", "gif", "none"])
+    rollout.add_argument("--option", action="append", default=[], metavar="PLANNER.KEY=VALUE")
+    rollout.add_argument("--out", type=Path, required=True, help="output directory")
+    rollout.set_defaults(run=_rollout)
+
+
+def run_rollouts(args: argparse.Namespace) -> list[dict]:
+    """Episodes ``seed .. seed + episodes - 1``; each record appended to ``episodes.jsonl`` as it
+    finishes, episodes already there skipped (a killed run resumes)."""
+    import json
+
+    _headless()
+    import gymnasium as gym
+    from tqdm import tqdm
+
+    from gpat_env.rollout import run_episode
+    from planner.registry import load_planner
+
+    low, high = (int(v) for v in args.num_parts.split(","))
+    options = parse_planner_options(args.option).get(args.planner, {})
+    planner = load_planner(args.planner, **options)
+    env = gym.make(
+        "GPATAssembly-v0", control_mode="plan", robot=args.robot, categories=args.categories,
+        num_parts=(low, high), non_exact=args.non_exact, random_pose=args.random_pose,
+        staging_orientation=args.staging, render_mode="rgb_array", camera="work", width=480,
+        height=360,
+    )  # fmt: skip
+    args.out.mkdir(parents=True, exist_ok=True)
+    log = args.out / "episodes.jsonl"
+    done = {}
+    if log.exists():
+        for line in log.read_text().splitlines():
+            if line.strip():
+                record = json.loads(line)
+                done[record["seed"]] = record
+    seeds = range(args.seed, args.seed + args.episodes)
+    with log.open("a") as sink:
+        for seed in tqdm(seeds, desc=f"rollout {args.planner}", unit="episode"):
+            if seed in done:
+                continue
+            video = None if args.video == "none" else args.out / f"episode_{seed:04d}.{args.video}"
+            record = run_episode(env, planner, seed, video)
+            record["planner"] = args.planner
+            done[seed] = record
+            sink.write(json.dumps(record) + "\n")
+            sink.flush()
+    env.close()
+    records = [done[s] for s in seeds]
+    (args.out / "episodes.json").write_text(json.dumps(records, indent=1))
+    return records
+
+
+def _rollout(args: argparse.Namespace) -> int:
+    records = run_rollouts(args)
+    print(f"{'seed':>4} {'category':<18} {'parts':>5} {'plan PA %':>9} {'exec PA %':>9} "
+          f"{'plan SR':>7} {'exec SR':>7} {'placed':>6} {'s':>5}")  # fmt: skip
+    for r in records:
+        placed = sum(1 for f in r["part_failure"] if not f)
+        print(f"{r['seed']:>4} {r['category']:<18} {r['num_parts']:>5} "
+              f"{100 * r['planned']['pa']:>9.1f} {100 * r['executed']['pa']:>9.1f} "
+              f"{int(r['planned']['success']):>7} {int(r['executed']['success']):>7} "
+              f"{placed:>6} {r['execution_time']:>5.1f}")  # fmt: skip
+    print(f"\nwrote {args.out / 'episodes.json'} and the videos in {args.out}/")
     return 0
 
 
@@ -256,6 +364,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_demo(commands)
     _add_dataset(commands)
     _add_bench(commands)
+    _add_rollout(commands)
     _add_show_plan(commands)
     _add_train(commands)
     return parser

@@ -48,7 +48,7 @@ from gpat_env.scene import (
 )
 from gpat_env.shapes.primitives import Piece
 from gpat_env.spawn import spawn_poses
-from gpat_env.symmetry import half_turn_symmetries
+from gpat_env.symmetry import axis_symmetries
 from robots.arm import Arm
 from robots.catalog import get_robot
 from robots.controller import IKController, solve_from_home
@@ -154,8 +154,8 @@ class GPATAssemblyEnv(gym.Env):
         self._viewer = None
         low, high = cfg.layout.table_size
         top = cfg.layout.table_top
-        self._workspace = (
-            np.array([-0.5 * low, -0.5 * high, top + 0.005]),
+        self._workspace = (  # the site may go no lower than puts the fingertips on the table
+            np.array([-0.5 * low, -0.5 * high, top + self.robot.tip_offset - 0.002]),
             np.array([0.5 * low, 0.5 * high, top + 0.6]),
         )
 
@@ -377,7 +377,7 @@ class GPATAssemblyEnv(gym.Env):
                 int(self._part_body[k]),
                 np.asarray(self.pieces[k].mesh.vertices),
                 world[k],
-                tuple(half_turn_symmetries(self.sample.part_points[k])),
+                tuple(axis_symmetries(self.sample.part_points[k])),
                 self.frame.scale * np.asarray(self.sample.part_points[k][:200], float),
             )
             for k in indices
@@ -587,15 +587,18 @@ class GPATAssemblyEnv(gym.Env):
 
     def _execution_info(self) -> dict:
         outcomes = [o or Outcome(reason="no goal given", phase="plan") for o in self.outcomes]
-        return {
+
+        def finite(values: list[float]) -> list[float | None]:  # None where unmeasured
+            return [float(v) if np.isfinite(v) else None for v in values]
+
+        return {  # deterministic (check_env compares infos); wall time is `execution_time`
             **self.plan_metrics(),
-            "part_position_error": [o.position_error for o in outcomes],
-            "part_angle_error": [o.angle_error for o in outcomes],
-            "part_distance": [o.distance for o in outcomes],
+            "part_position_error": finite([o.position_error for o in outcomes]),
+            "part_angle_error": finite([o.angle_error for o in outcomes]),
+            "part_distance": finite([o.distance for o in outcomes]),
             "part_failure": [o.reason for o in outcomes],
             "part_failure_phase": [o.phase for o in outcomes],
-            "execution_time": self.execution_time,
-            "sim_time": self.arm.sim_time,
+            "sim_time": round(self.arm.sim_time, 6),
         }
 
     # ------------------------------------------------------------------ rendering

@@ -8,7 +8,7 @@ from gpat_env.categories import CATEGORIES, check_split, parse_categories
 from gpat_env.layout import Layout
 
 CONTROL_MODES = ("ee", "plan", "part")
-CAMERAS = ("front", "overhead", "side")
+CAMERAS = ("front", "overhead", "side", "work")
 STAGING_ORIENTATIONS = ("assembly", "stable")
 MAX_EPISODE_STEPS = 500
 

@@ -95,6 +95,7 @@ def _base_spec(robot: RobotSpec, layout: Layout, shadows: bool, multisample: boo
     look = [0.1, 0.0, top + 0.1]
     cameras = {
         "front": ([0.95, -0.75, top + 0.75], look),
+        "work": ([0.62, 0.0, top + 0.62], [-0.08, 0.0, top - 0.02]),
         "overhead": ([0.05, 0.0, top + 1.4], [0.05, 0.0, top]),
         "side": ([0.2, 1.3, top + 0.55], look),
     }

@@ -11,10 +11,17 @@ and sample; a rerun into the same output directory skips the records already the
 interrupted run resumes and planners (or other options) can be added to a finished table. An
 output directory made for other samples (scenarios, number, seed, data) is refused. Results
 are deterministic for a given seed whatever the worker count: a job depends only on its sample.
+
+With ``execute`` (a ``"module:function"`` called as ``function(sample, plan, **execute_options)``,
+returning a dict with ``cd``, ``pa``, ``success``), each plan is also carried out, e.g. by the
+robot in ``GPATAssembly-v0`` (``gpat bench --execute``); records then get an ``executed`` block and
+the results an ``executed`` block next to each planning block. This module imports no simulator:
+the executor is resolved by name at run time.
 """
 
 from __future__ import annotations
 
+import importlib
 import json
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -72,6 +79,8 @@ class BenchmarkConfig:
     seed: int = 0
     data_dir: str | None = None
     planner_options: dict[str, dict[str, Any]] = field(default_factory=dict)
+    execute: str | None = None
+    execute_options: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -81,6 +90,13 @@ class _Job:
     source: SampleSpec | str  # a spec to generate, or a file to load
     planners: tuple[str, ...]
     planner_options: dict[str, dict[str, Any]]
+    execute: str | None = None
+    execute_options: dict[str, Any] = field(default_factory=dict)
+
+
+def _executor(spec: str) -> Any:
+    module, _, name = spec.partition(":")
+    return getattr(importlib.import_module(module), name)
 
 
 _PLANNERS: dict[tuple[str, str], Any] = {}
@@ -119,7 +135,9 @@ def _run_job(job: _Job) -> list[dict[str, Any]]:
     records = []
     for name in job.planners:
         planner = _planner(name, job.planner_options.get(name, {}))
-        record, _ = evaluate_plan(planner, sample)
+        record, plan = evaluate_plan(planner, sample)
+        if job.execute is not None:
+            record["executed"] = _executor(job.execute)(sample, plan, **job.execute_options)
         record.update(
             planner=name, scenario=job.scenario, index=job.index, category=sample.category
         )
@@ -131,11 +149,13 @@ def _jobs(config: BenchmarkConfig) -> list[_Job]:
     jobs = []
     if config.data_dir is not None:
         for j, path in enumerate(sample_files(config.data_dir)):
-            jobs.append(_Job(DATA_SCENARIO, j, str(path), config.planners, config.planner_options))
+            jobs.append(_Job(DATA_SCENARIO, j, str(path), config.planners, config.planner_options,
+                             config.execute, config.execute_options))  # fmt: skip
         return jobs
     for scenario in config.scenarios:
         for j, spec in enumerate(scenario_specs(scenario, config.num, config.seed)):
-            jobs.append(_Job(scenario, j, spec, config.planners, config.planner_options))
+            jobs.append(_Job(scenario, j, spec, config.planners, config.planner_options,
+                             config.execute, config.execute_options))  # fmt: skip
     return jobs
 
 
@@ -156,6 +176,14 @@ def aggregate(records: list[dict[str, Any]], planners: tuple[str, ...]) -> dict[
                 "plan_ms_median": float(np.median([r["plan_ms"] for r in rows])),
                 "n": len(rows),
             }
+            executed = [r["executed"] for r in rows if "executed" in r]
+            if executed:
+                scenarios[scenario]["executed"] = {
+                    "cd": float(np.mean([e["cd"] for e in executed])),
+                    "pa": float(np.mean([e["pa"] for e in executed])),
+                    "sr": float(np.mean([e["success"] for e in executed])),
+                    "n": len(executed),
+                }
         out["planners"][name] = {"scenarios": scenarios}
     return out
 
@@ -195,6 +223,18 @@ def format_table(results: dict[str, Any]) -> str:
             seg = "-" if r["seg_acc"] is None else f"{r['seg_acc'] * 100:.1f}"
             cells.append(f"{seg} / {r['plan_ms_median']:.0f}")
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    if any("executed" in r for p in planners.values() for r in p["scenarios"].values()):
+        lines += ["", "executed by the robot: CD x1000 / PA % / SR %", "", head, rule]
+        for name, block in planners.items():
+            cells = []
+            for s in scenarios:
+                e = block["scenarios"].get(s, {}).get("executed")
+                cells.append(
+                    "-"
+                    if e is None
+                    else f"{e['cd'] * 1000:.1f} / {e['pa'] * 100:.1f} / {e['sr'] * 100:.1f}"
+                )
+            lines.append(f"| {name} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
@@ -206,13 +246,24 @@ def run_benchmark(
     out.mkdir(parents=True, exist_ok=True)
     # records are keyed by planner, its options and the sample; the samples must match to reuse
     settings = json.dumps(
-        {k: v for k, v in asdict(config).items() if k not in ("planners", "planner_options")},
+        {
+            k: v
+            for k, v in asdict(config).items()
+            if k not in ("planners", "planner_options", "execute", "execute_options")
+        },
         sort_keys=True,
     )
     settings_file, records_file = out / "settings.json", out / "samples.jsonl"
 
     def options_of(planner: str) -> str:
         return json.dumps(config.planner_options.get(planner, {}), sort_keys=True)
+
+    def complete(record: dict[str, Any] | None) -> bool:
+        """A record serves this run: present, and executed the same way when executing."""
+        if record is None:
+            return False
+        wanted = {"by": config.execute, **config.execute_options} if config.execute else None
+        return wanted is None or record.get("executed_by") == wanted
 
     def key(planner: str, options: str, scenario: str, index: int) -> tuple[str, str, str, int]:
         return planner, options, scenario, index
@@ -234,7 +285,9 @@ def run_benchmark(
     jobs = []
     for job in _jobs(config):  # run only the planners a job has no record of yet
         missing = tuple(
-            p for p in job.planners if key(p, options_of(p), job.scenario, job.index) not in done
+            p
+            for p in job.planners
+            if not complete(done.get(key(p, options_of(p), job.scenario, job.index)))
         )
         if missing:
             jobs.append(replace(job, planners=missing))
@@ -244,6 +297,8 @@ def run_benchmark(
         def keep(records: list[dict[str, Any]]) -> None:
             for r in records:
                 r["options"] = options_of(r["planner"])
+                if config.execute:
+                    r["executed_by"] = {"by": config.execute, **config.execute_options}
                 done[key(r["planner"], r["options"], r["scenario"], r["index"])] = r
                 sink.write(json.dumps(r) + "\n")
             sink.flush()

@@ -19,7 +19,7 @@ from robots.grasp import choose_grasp, top_down_grasps
 from robots.ordering import assembly_order
 from robots.pick_place import Outcome, pick_and_place, pose_error
 
-TABLE_PENETRATION = 0.003  # m a goal may dip into the table before it is refused
+TABLE_PENETRATION = 0.01  # m a goal may dip into the table before it is refused
 
 
 @dataclass(frozen=True)

@@ -126,6 +126,7 @@ def choose_grasp(
     max_place_tilt: float = np.deg2rad(100.0),
     approach_distance: float = 0.06,
     contenders: int = 4,
+    budget: int = 24,
 ) -> tuple[Grasp | None, np.ndarray | None, str]:
     """The best (grasp, goal) pair reachable at pick and place, or ``(None, None, reason)``.
 
@@ -134,7 +135,7 @@ def choose_grasp(
     then aligned grasps first (closing on faces squarely does not turn the part); among the
     first ``contenders`` reachable pairs of the best rank, the one whose place configuration
     keeps the most ``margin`` (to joint limits) wins, leaving room for a part that turns in the
-    hand.
+    hand. At most ``budget`` pairs are tried (IK solves are the cost of a hopeless goal).
     """
     if not grasps:
         return None, None, "no extent fits the gripper"
@@ -149,7 +150,7 @@ def choose_grasp(
     picks: dict[int, bool] = {}
     found: list[tuple[float, Grasp, np.ndarray]] = []
     best_rank = None
-    for *rank, _, _, grasp, goal in pairs:
+    for *rank, _, _, grasp, goal in pairs[:budget]:
         if best_rank is not None and (tuple(rank) != best_rank or len(found) >= contenders):
             break
         if id(grasp) not in picks:

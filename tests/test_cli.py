@@ -29,12 +29,16 @@ def test_dataset_generate_and_show(tmp_path, capsys):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_demo_prints_oracle_metrics(tmp_path, capsys):
-    assert main(["demo", "--num", "2", "--categories", "chair", "--out", str(tmp_path)]) == 0
+def test_demo_plans_builds_and_prints_both_metrics(tmp_path, capsys):
+    assert main(["demo", "--planner", "oracle", "--categories", "display", "--num-parts", "3,3",
+                 "--seed", "3", "--video", "none", "--out", str(tmp_path)]) == 0  # fmt: skip
     lines = capsys.readouterr().out.splitlines()
-    rows = [line.split() for line in lines[1:3]]
-    assert all(float(r[3]) == 100.0 for r in rows)  # PA of the oracle plan on exact chairs
-    assert len(list(tmp_path.glob("*.png"))) == 4  # each sample, and its oracle plan
+    planned = next(line.split() for line in lines if line.strip().startswith("planned"))
+    executed = next(line.split() for line in lines if line.strip().startswith("executed"))
+    (record,) = json.loads((tmp_path / "episodes.json").read_text())
+    assert float(planned[2]) == 100.0  # PA % of the oracle plan
+    assert float(executed[2]) == pytest.approx(100 * record["executed"]["pa"], abs=0.05)
+    assert (tmp_path / "plan.png").exists() and (tmp_path / "sample.npz").exists()
 
 
 def test_bad_arguments_give_clear_errors(tmp_path, capsys):

@@ -83,6 +83,15 @@ def test_scripted_ee_sequence_reaches_a_commanded_point(env):
     assert np.linalg.norm(obs["ee_pose"][:3] - goal) < 0.005
 
 
+def test_pushing_down_stops_the_fingertips_at_the_table(env):
+    env.reset(seed=2)
+    down = np.array([0, 0, -1, 0, 0, 0, -1, -1], np.float32)
+    for _ in range(40):
+        obs, *_ = env.step(down)
+    tips = obs["ee_pose"][2] - env.robot.tip_offset
+    assert tips >= env.config.layout.table_top - 0.004
+
+
 def test_spawned_parts_are_apart_and_at_rest(env):
     for seed in range(3):
         env.reset(seed=seed)
@@ -141,7 +150,7 @@ def test_bad_actions_raise_clear_errors(env):
         env.step(np.zeros(7))
     with pytest.raises(ValueError, match="action must be finite"):
         env.step(np.full(8, np.nan))
-    with pytest.raises(ValueError, match=r"action must lie in \[-1, 1\]"):
+    with pytest.raises(ValueError, match=r"action must lie in \[-1.0, 1.0\]"):
         env.step(np.full(8, 2.0))
     assert env.steps == 0  # nothing was simulated
 
@@ -170,13 +179,16 @@ def test_samples_from_a_directory(tmp_path, small_config):
 
     spec = SampleSpec("lamp", "test", 0, Scenario(random_pose=True), small_config)
     make_sample(spec).save(tmp_path / "000000_lamp.npz")
-    env = GPATAssemblyEnv(
-        data_dir=str(tmp_path), target_points=1000, part_points=200, max_parts=20
-    )
+    env = GPATAssemblyEnv(data_dir=str(tmp_path), target_points=1000, part_points=200, max_parts=20)
     obs, info = env.reset(seed=0)
     assert info["category"] == "lamp" and obs["target_points"].shape == (1000, 3)
     goals = env.frame.poses_to_world(env.sample.gt_poses.astype(float))
     assert np.allclose(goals[:, :3, :3] @ np.swapaxes(goals[:, :3, :3], 1, 2), np.eye(3), atol=1e-5)
-    low = min((p.mesh.vertices @ g[:3, :3].T + g[:3, 3])[:, 2].min() * 1 for p, g in zip(env.pieces, goals))
-    assert low == pytest.approx(env.config.layout.table_top, abs=1e-5)  # built upright, on the table
+    low = min(
+        (p.mesh.vertices @ g[:3, :3].T + g[:3, 3])[:, 2].min() * 1
+        for p, g in zip(env.pieces, goals)
+    )
+    assert low == pytest.approx(
+        env.config.layout.table_top, abs=1e-5
+    )  # built upright, on the table
     env.close()

@@ -20,7 +20,9 @@ def test_scale_is_the_tightest_of_object_size_grip_and_staging_room():
     # a tall object: 0.3 / 4 = 0.075 < 0.128
     assert physical_scale(4.0, extents, 0.08, 1.0, 0.3, layout) == pytest.approx(0.075)
     # little room: broadest faces 0.5 + 0.18 units^2 on 0.5 * 0.01 m^2
-    assert physical_scale(2.0, extents, 0.08, 0.01, 0.3, layout) == pytest.approx(np.sqrt(0.005 / 0.68))
+    assert physical_scale(2.0, extents, 0.08, 0.01, 0.3, layout) == pytest.approx(
+        np.sqrt(0.005 / 0.68)
+    )
     with pytest.raises(ValueError, match="part_extents must be"):
         physical_scale(1.0, np.ones(3), 0.08, 1.0, 0.3, layout)
 

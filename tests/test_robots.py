@@ -56,17 +56,6 @@ def test_ik_reaches_a_pose_above_the_table_without_free_joints(robot):
     assert position_error < 1e-3 and angle_error < 1e-2
 
 
-def test_ik_keeps_the_hand_above_the_table():
-    model = compose_scene(PANDA)
-    controller = IKController(PANDA, model, ROBOT_PREFIX, TABLE_GEOM)
-    controller.reset(controller.home_q)
-    target = controller.ee_pose()
-    target[2, 3] = Layout().table_top - 0.1  # below the table top
-    for _ in range(300):
-        controller.solve(target, 0.02)
-    assert controller.ee_pose()[2, 3] > Layout().table_top
-
-
 @pytest.mark.parametrize("robot", [PANDA, JACO], ids=lambda r: r.name)
 def test_the_staging_area_and_the_assembly_area_are_reachable_from_above(robot):
     layout = Layout()

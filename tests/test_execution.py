@@ -1,0 +1,107 @@
+"""Executing plans in GPATAssembly-v0: the oracle builds, wrong goals cost, the modes' contract."""
+
+from __future__ import annotations
+
+import json
+
+import gymnasium as gym
+import imageio.v2 as imageio
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+from gpat_env.cli import main  # importing gpat_env registers the env
+from gpat_env.env import GPATAssemblyEnv
+from gpat_env.rollout import plan_to_action, run_episode
+from planner.registry import load_planner
+
+SMALL = {"target_points": 1000, "part_points": 200, "max_parts": 8, "num_parts": (3, 3)}
+BUILT_SEED = 3  # a 3-part display the oracle plan builds
+
+
+@pytest.fixture(scope="module")
+def env():
+    env = gym.make("GPATAssembly-v0", control_mode="plan", **SMALL)
+    yield env
+    env.close()
+
+
+def _oracle_action(env) -> np.ndarray:
+    sample = env.unwrapped.sample
+    plan = load_planner("oracle").plan(
+        sample.target_points, sample.part_points, target_labels=sample.target_labels
+    )
+    return plan_to_action(plan.poses, plan.used, env.unwrapped.config.max_parts)
+
+
+def test_the_oracle_plan_of_a_three_part_sample_is_built(env):
+    env.reset(seed=BUILT_SEED)
+    _, reward, terminated, truncated, info = env.step(_oracle_action(env))
+    assert terminated and not truncated
+    assert info["plan_success"] and info["success"] and info["pa"] == 1.0
+    assert info["part_failure"] == ["", "", ""]
+    assert max(info["part_distance"]) < 0.012  # every part fastened near its goal
+    assert info["sim_time"] > 0 and env.unwrapped.execution_time > 0
+    assert reward == pytest.approx(1.0 - 10 * info["cd"])
+
+
+def test_a_wrong_goal_lowers_the_executed_accuracy(env):
+    env.reset(seed=BUILT_SEED)
+    action = _oracle_action(env)
+    action[0, :3] += np.array([0.0, 0.0, 0.6], np.float32)  # part 0 well above its place
+    _, _, _, _, info = env.step(action)
+    assert info["plan_pa"] == pytest.approx(2 / 3)
+    assert info["pa"] <= 2 / 3  # the metrics see where the parts really are
+    assert info["part_failure"][0] == ""  # placed where it was told, and fastened there
+
+
+def test_an_unreachable_goal_is_reported_not_raised(env):
+    env.reset(seed=BUILT_SEED)
+    action = _oracle_action(env)
+    action[1, :3] = np.array([-3.9, -3.9, -3.9], np.float32)  # under the table, far away
+    action[2] = 0.0  # part 2 not used
+    _, _, terminated, _, info = env.step(action)
+    assert terminated and info["part_failure"][1] == "goal goes into the table"
+    assert info["part_failure"][2] == "not used by the plan"
+    assert info["part_failure_phase"][1:] == ["plan", "plan"]
+    assert not info["success"]
+
+
+@pytest.mark.parametrize("mode", ["plan", "part"])
+def test_plan_and_part_modes_pass_check_env(mode):
+    env = GPATAssemblyEnv(control_mode=mode, max_steps=3, **SMALL)
+    check_env(env, skip_render_check=True)
+    env.close()
+
+
+def test_part_mode_places_one_part_per_step():
+    env = GPATAssemblyEnv(control_mode="part", **SMALL)
+    env.reset(seed=BUILT_SEED)
+    rows = _oracle_action(env)
+    heights = env.frame.points_to_world(rows[:3, :3].astype(float))[:, 2]
+    for step, k in enumerate(np.argsort(heights)):  # bottom-up, as the plan mode orders them
+        _, _, terminated, _, info = env.step({"part": int(k), "pose": rows[k]})
+        assert env.placed[k], info.get("part_failure")
+        assert terminated == (step == 2)
+    assert info["success"] and info["plan_success"]
+    with pytest.raises(ValueError, match="dict with keys 'part' and 'pose'"):
+        env.reset(seed=0)
+        env.step(rows[0])
+
+
+def test_rollout_writes_a_playable_video_and_the_episode_json(tmp_path):
+    out = tmp_path / "rollouts"
+    assert main(["rollout", "--planner", "oracle", "--episodes", "1", "--seed", str(BUILT_SEED),
+                 "--num-parts", "3,3", "--out", str(out)]) == 0  # fmt: skip
+    (record,) = json.loads((out / "episodes.json").read_text())
+    frames = imageio.mimread(record["video"], memtest=False)
+    assert len(frames) > 10 and frames[0].shape == (360, 480, 3)
+    # the JSON holds what the env reported for that episode: replay it
+    env = gym.make("GPATAssembly-v0", control_mode="plan", num_parts=(3, 3))
+    replay = run_episode(env, load_planner("oracle"), BUILT_SEED)
+    for key in ("planned", "executed", "part_failure", "num_parts", "category"):
+        assert replay[key] == record[key], key
+    # a second run resumes: nothing new to do, same file
+    assert main(["rollout", "--planner", "oracle", "--episodes", "1", "--seed", str(BUILT_SEED),
+                 "--num-parts", "3,3", "--video", "none", "--out", str(out)]) == 0  # fmt: skip
+    assert len((out / "episodes.jsonl").read_text().splitlines()) == 1
