@@ -1,0 +1,87 @@
+"""Executed vs planned: planners' plans built by the robot in GPATAssembly-v0.
+
+    MUJOCO_GL=egl python benchmarks/bench_execution.py --planners oracle,gpat --episodes 50 \
+        --out runs/execution [--robot panda] [--staging assembly] [--ten-part 5]
+
+Episodes of mixed categories (all seven, 2-12 parts, seeds 0..episodes-1), executed in ``plan``
+mode without rendering; each planner's episodes go to ``OUT/<planner>/episodes.jsonl`` as they
+finish (a rerun resumes). Prints, per planner, planned and executed PA / SR (means) and their
+ratios, the median wall time per placed part, and the tally of failure reasons; with
+``--ten-part N`` also the median wall time of N oracle assemblies of exactly 10 parts.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+from collections import Counter
+from pathlib import Path
+
+from gpat_env.cli import run_rollouts
+
+
+def _episodes(planner: str, episodes: int, parts: str, args: argparse.Namespace, out: Path):
+    return run_rollouts(
+        argparse.Namespace(
+            planner=planner, episodes=episodes, robot=args.robot, categories="all",
+            num_parts=parts, non_exact=False, random_pose=False, staging=args.staging,
+            seed=0, video="none", option=[], out=out,
+        )
+    )  # fmt: skip
+
+
+def _reason(text: str) -> str:
+    return text.split(" by ")[0] if text.startswith("missed") else text
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--planners", default="oracle")
+    parser.add_argument("--episodes", type=int, default=50)
+    parser.add_argument("--robot", default="panda")
+    parser.add_argument("--staging", default="assembly", choices=["assembly", "stable"])
+    parser.add_argument("--ten-part", type=int, default=0, help="oracle 10-part timing episodes")
+    parser.add_argument("--out", type=Path, required=True)
+    args = parser.parse_args()
+
+    rows, tallies = [], {}
+    for planner in args.planners.split(","):
+        records = _episodes(planner, args.episodes, "2,12", args, args.out / planner)
+        mean = lambda values: sum(values) / len(values)  # noqa: E731
+        planned_pa = mean([r["planned"]["pa"] for r in records])
+        executed_pa = mean([r["executed"]["pa"] for r in records])
+        planned_sr = mean([float(r["planned"]["success"]) for r in records])
+        executed_sr = mean([float(r["executed"]["success"]) for r in records])
+        per_part = [
+            r["execution_time"] / placed
+            for r in records
+            if (placed := sum(1 for f in r["part_failure"] if not f))
+        ]
+        rows.append((planner, len(records), planned_pa, executed_pa, planned_sr, executed_sr,
+                     statistics.median(per_part) if per_part else float("nan")))  # fmt: skip
+        tallies[planner] = Counter(
+            _reason(f) for r in records for f in r["part_failure"] if f
+        ).most_common()
+    print(f"robot {args.robot}, staging {args.staging}, all categories, 2-12 parts\n")
+    print("| planner | episodes | planned PA % | executed PA % | ratio | planned SR % | "
+          "executed SR % | ratio | s per placed part |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|---|---|")
+    for planner, n, ppa, epa, psr, esr, seconds in rows:
+        ratio_pa = epa / ppa if ppa else float("nan")
+        ratio_sr = esr / psr if psr else float("nan")
+        print(f"| {planner} | {n} | {100 * ppa:.1f} | {100 * epa:.1f} | {ratio_pa:.2f} | "
+              f"{100 * psr:.1f} | {100 * esr:.1f} | {ratio_sr:.2f} | {seconds:.2f} |")  # fmt: skip
+    for planner, tally in tallies.items():
+        total = sum(c for _, c in tally)
+        print(f"\nfailure reasons, {planner} ({total} parts not placed):")
+        for reason, count in tally:
+            print(f"- {reason}: {count}")
+    if args.ten_part:
+        records = _episodes("oracle", args.ten_part, "10,10", args, args.out / "oracle_10_parts")
+        times = [r["execution_time"] for r in records]
+        print(f"\n10-part oracle assemblies: median {statistics.median(times):.1f} s "
+              f"(max {max(times):.1f} s) over {len(times)}")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
