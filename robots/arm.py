@@ -201,6 +201,20 @@ class Arm:
             and rotation_angle(pose[:3, :3], target[:3, :3]) <= tolerance[1]
         )
 
+    def close_until_contact(self, body: int, max_time: float = 1.5, squeeze: float = 0.002) -> bool:
+        """Close the gripper until at least two finger bodies touch ``body``, then command the
+        fingers ``squeeze`` (m of opening) past where they are; whether contact was made."""
+        self.closure = 1.0
+        hold = self.controller.ee_pose()
+        for _ in range(int(np.ceil(max_time / self.control_dt))):
+            self.step(hold)
+            if self.finger_contacts(body) >= 2:
+                opening = self.gripper_opening() - squeeze / self.robot.max_opening
+                self.closure = float(np.clip(1.0 - opening, 0.0, 1.0))
+                self.step(hold)
+                return self.finger_contacts(body) >= 2
+        return False
+
     def set_gripper(self, closure: float, max_time: float = 1.0) -> None:
         """Command the gripper and wait until its fingers stop (or ``max_time``)."""
         self.closure = closure

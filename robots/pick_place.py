@@ -1,10 +1,10 @@
 """The pick-place skill as an explicit state machine, each phase bounded and checked.
 
 Phases: ``approach`` (open, above the pick at transit height, then down to just above it),
-``descend`` (to the grasp), ``close`` (a grasp is detected when at least two finger bodies touch
-the part), ``lift`` (to transit height; the part must still be in the hand and off the table; the
-place pose is recomputed from the part's measured pose in the hand, and if closing turned the
-part so that this pose is out of reach, the part is put back),
+``descend`` (to the grasp), ``close`` (until at least two finger bodies touch the part: the
+grasp is detected, and the fingers hold there), ``lift`` (to transit height; the part must
+still be in the hand and off the table; the place pose is recomputed from the part's measured
+pose in the hand, or kept as planned if that is out of reach),
 ``transport`` (to a via point above the pre-place pose, turning to the place orientation; the
 part must still be in the hand), ``align`` (to the
 pre-place pose, ``approach_distance`` back along the approach axis), ``place`` (to the goal),
@@ -39,7 +39,6 @@ from robots.grasp import Grasp, retreat
 
 FASTEN_DISTANCE = 0.012  # m, mean surface distance to the goal for fastening
 PRESHAPE_MARGIN = 0.016  # m of opening beyond the grasp width on the way down
-SQUEEZE = 0.006  # m the first closing command aims inside the grasp width
 
 
 @dataclass
@@ -103,15 +102,12 @@ def pick_and_place(
         up[2, 3] = high[2, 3]
         arm.move_to(up, speed=0.5, settle_time=0.0)
     arm.move_joints_to(high, settle_time=0.0)
-    if not arm.move_to(above_pick):
+    if not (arm.move_joints_to(above_pick) or arm.move_to(above_pick)):
         return fail("approach", "pre-grasp pose not reached")
     arm.move_to(pick, speed=0.1, tolerance=(0.001, 0.03))  # a blocked descent fails at `close`
-    # squeeze gently first: aim the fingers SQUEEZE inside the part, so that the contact forces
-    # stay small and do not turn a light part; close fully only if that misses
-    arm.set_gripper(min(1.0, 1.0 - (grasp.width - SQUEEZE) / arm.robot.max_opening))
-    if arm.finger_contacts(part_body) < 2:
-        arm.set_gripper(1.0)
-    if arm.finger_contacts(part_body) < 2:
+    # close until two fingers touch the part, then stop squeezing there: the closing fingers
+    # would otherwise turn a light part into line with the pads before it is held
+    if not arm.close_until_contact(part_body):
         arm.set_gripper(0.0)
         return fail("close", "no grasp detected")
     if hold is not None:
@@ -127,12 +123,9 @@ def pick_and_place(
     in_hand = np.linalg.inv(arm.ee_pose()) @ part_pose()
     place = goal @ np.linalg.inv(in_hand)
     shifted = pose_error(place, grasp.tool_pose(goal))
-    turned = shifted[0] > 0.005 or shifted[1] > 0.1  # closing aligned the part with the pads
+    turned = shifted[0] > 0.005 or shifted[1] > 0.1  # closing moved the part in the hand
     if turned and not (arm.can_reach(place) and arm.can_reach(retreat(place, approach_distance))):
-        arm.move_to(pick, speed=0.2)
-        _let_go(arm, hold)
-        arm.move_to(lifted, speed=0.3, settle_time=0.0)
-        return fail("lift", "part turned in the hand; its place is out of reach")
+        place = grasp.tool_pose(goal)  # reachable (checked): the part lands off by the turn
     pre_place = retreat(place, approach_distance)
     above = pre_place.copy()
     above[2, 3] = max(transit_height, pre_place[2, 3])
