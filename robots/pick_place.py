@@ -3,8 +3,9 @@
 Phases: ``approach`` (open, above the pick at transit height, then down to just above it),
 ``descend`` (to the grasp), ``close`` (until at least two finger bodies touch the part: the
 grasp is detected, and the fingers hold there), ``lift`` (to transit height; the part must
-still be in the hand and off the table; the place pose is recomputed from the part's measured
-pose in the hand, or kept as planned if that is out of reach),
+still move with the hand (within 1 cm of where it was gripped) and be off the table; the place
+pose is recomputed from the part's measured pose in the hand, or kept as planned if that is out
+of reach),
 ``transport`` (to a via point above the pre-place pose, turning to the place orientation; the
 part must still be in the hand), ``align`` (to the
 pre-place pose, ``approach_distance`` back along the approach axis), ``place`` (to the goal),
@@ -112,11 +113,17 @@ def pick_and_place(
         return fail("close", "no grasp detected")
     if hold is not None:
         hold("grasped")
+    grip = np.linalg.inv(arm.ee_pose()) @ part_pose()
+
+    def held() -> bool:
+        """The part still moves with the hand: within 1 cm of where it was gripped."""
+        drift = np.linalg.inv(arm.ee_pose()) @ part_pose()
+        return float(np.linalg.norm(drift[:3, 3] - grip[:3, 3])) < 0.01
 
     lifted = pick.copy()
     lifted[2, 3] = max(transit_height, pick[2, 3] + approach_distance)
     arm.move_to(lifted, speed=0.2)
-    if arm.finger_contacts(part_body) < 2 or part_pose()[2, 3] < start_height + 0.01:
+    if not held() or part_pose()[2, 3] < start_height + 0.01:
         _let_go(arm, hold)
         return fail("lift", "part slipped from the hand")
 
@@ -130,10 +137,10 @@ def pick_and_place(
     above = pre_place.copy()
     above[2, 3] = max(transit_height, pre_place[2, 3])
     arm.move_joints_to(above, settle_time=0.0)  # a via point: need not be reached exactly
-    if arm.finger_contacts(part_body) < 2:
+    if not held():
         _let_go(arm, hold)
         return fail("transport", "part lost in transit")
-    if not arm.move_joints_to(pre_place):
+    if not (arm.move_joints_to(pre_place) or arm.move_to(pre_place, speed=0.2)):
         _let_go(arm, hold)
         return fail("align", "pre-place pose not reached")
     arm.move_to(place, speed=0.08)
