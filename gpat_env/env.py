@@ -357,8 +357,10 @@ class GPATAssemblyEnv(gym.Env):
         if action[7] > 0:
             self.fasten(self.fastenable())
         self.arm.step(target)
-        for k in np.flatnonzero(self.data.eq_active[self._fixture[: self.sample.num_parts]]):
-            if self.arm.finger_contacts(self._part_body[k]) >= 2:
+        fixtured = np.flatnonzero(self.data.eq_active[self._fixture])
+        if len(fixtured) and self.data.ncon:
+            counts = self.arm.finger_contact_counts()
+            for k in fixtured[counts[self._part_body[fixtured]] >= 2]:
                 self.data.eq_active[self._fixture[k]] = 0  # taken from the staging fixture
 
     def _execute(self, goals: dict[int, np.ndarray | None]) -> None:

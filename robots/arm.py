@@ -101,15 +101,24 @@ class Arm:
         n = len(self.robot.arm_joints)
         return self.robot.gripper_opening(self.data.qpos[self.qpos[n:]])
 
+    def finger_contact_counts(self) -> np.ndarray:
+        """(nbody,) number of distinct finger bodies touching each body (vectorised)."""
+        contact = self.data.contact
+        g1, g2 = np.asarray(contact.geom1), np.asarray(contact.geom2)
+        body_of = self.model.geom_bodyid
+        counts = np.zeros(self.model.nbody, dtype=int)
+        pairs = set()
+        for finger_side, other_side in ((g1, g2), (g2, g1)):
+            fingers = self.finger_geoms[finger_side]
+            touched = body_of[other_side[fingers]].tolist()
+            pairs.update(zip(touched, body_of[finger_side[fingers]].tolist(), strict=True))
+        for body, _ in pairs:
+            counts[body] += 1
+        return counts
+
     def finger_contacts(self, body: int) -> int:
         """Number of distinct finger bodies touching ``body``."""
-        touching = set()
-        geom_body = self.model.geom_bodyid
-        for contact in self.data.contact[: self.data.ncon]:
-            for mine, other in ((contact.geom1, contact.geom2), (contact.geom2, contact.geom1)):
-                if geom_body[other] == body and self.finger_geoms[mine]:
-                    touching.add(int(geom_body[mine]))
-        return len(touching)
+        return int(self.finger_contact_counts()[body])
 
     # ---------------------------------------------------------------- control
     def step(self, target: np.ndarray | None = None) -> None:
