@@ -5,7 +5,8 @@
 For each episode (seeds 0, 1, ...; generator, 10 parts): the reset time (sample generation, scene
 composition, spawning, settling); raw ``mj_step`` rate of the full scene; one IK solve; env
 ``step`` in ``ee`` mode with small random actions; render time at 240x320 and 480x640. Prints a
-markdown table of medians. Overhead = env step / (IK solve + substeps x physics step).
+markdown table of medians. Overhead = time of ``env.step`` over the time it spends inside
+``mj_step`` and the IK solve, measured on the same steps.
 """
 
 from __future__ import annotations
@@ -39,12 +40,29 @@ def measure_episode(
     result["reset"] = time.perf_counter() - start
     actions = rng.uniform(-0.3, 0.3, size=(steps, 8)).astype(np.float32)
     actions[:, 7] = -1.0
+    inner = [0.0]  # seconds spent in MuJoCo's mj_step and in the IK solve inside env.step
+    step, solve = mujoco.mj_step, env.controller.solve
+
+    def timed(fn):
+        def wrapper(*args, **kwargs):
+            start = time.perf_counter()
+            out = fn(*args, **kwargs)
+            inner[0] += time.perf_counter() - start
+            return out
+
+        return wrapper
+
+    mujoco.mj_step, env.controller.solve = timed(step), timed(solve)
     step_times = []
-    for action in actions:
-        start = time.perf_counter()
-        env.step(action)
-        step_times.append(time.perf_counter() - start)
+    try:
+        for action in actions:
+            start = time.perf_counter()
+            env.step(action)
+            step_times.append(time.perf_counter() - start)
+    finally:
+        mujoco.mj_step, env.controller.solve = step, solve
     result["env"] = statistics.median(step_times)
+    result["overhead"] = sum(step_times) / inner[0]
     data = mujoco.MjData(env.model)
     mujoco.mj_copyData(data, env.model, env.data)
     result["physics"] = _median_time(lambda: mujoco.mj_step(env.model, data, nstep=100), 20) / 100
@@ -70,9 +88,8 @@ def main() -> None:
     parser.add_argument("--robot", default="panda")
     args = parser.parse_args()
 
-    rows: dict[str, list[float]] = {
-        k: [] for k in ("reset", "physics", "ik", "env", "r240", "r480")
-    }
+    keys = ("reset", "physics", "ik", "env", "overhead", "r240", "r480")
+    rows: dict[str, list[float]] = {k: [] for k in keys}
     rng = np.random.default_rng(0)
     for episode in range(args.episodes):
         env = GPATAssemblyEnv(robot=args.robot, num_parts=(10, 10), render_mode="rgb_array")
@@ -90,8 +107,7 @@ def main() -> None:
     print(f"| physics real-time factor | {timestep / med['physics']:.1f}x |")
     print(f"| IK solve (one control step) | {1e3 * med['ik']:.2f} ms |")
     print(f"| env steps/s (`ee`, {substeps} substeps) | {1 / med['env']:,.0f} |")
-    overhead = med["env"] / (med["ik"] + substeps * med["physics"])
-    print(f"| env step / (IK + substeps x physics) | {overhead:.2f}x |")
+    print(f"| env step / (its own mj_step + IK time) | {med['overhead']:.2f}x |")
     print(f"| reset (generate, compose, spawn, settle) | {1e3 * med['reset']:.0f} ms |")
     print(f"| render 240x320 | {1e3 * med['r240']:.1f} ms |")
     print(f"| render 480x640 | {1e3 * med['r480']:.1f} ms |")
