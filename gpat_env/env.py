@@ -35,8 +35,10 @@ from gymnasium import spaces
 from gpat_env.assembly_frame import AssemblyFrame
 from gpat_env.env_config import EnvConfig
 from gpat_env.geometry import apply_pose, rotation_about
+from gpat_env.goal_assignment import assign_equivalent
 from gpat_env.layout import physical_scale
 from gpat_env.metrics import assembly_metrics
+from gpat_env.pose_rows import row_to_pose
 from gpat_env.sample import AssemblySample
 from gpat_env.sample_source import SampleSource
 from gpat_env.scene import (
@@ -68,20 +70,6 @@ _BLOWUP_WARNINGS = (
 def _rotation_vector(vector: np.ndarray) -> np.ndarray:
     angle = float(np.linalg.norm(vector))
     return np.eye(3) if angle < 1e-12 else rotation_about(vector / angle, angle)
-
-
-def _pose_of(row: np.ndarray) -> np.ndarray | None:
-    """(4, 4) pose of a ``[x, y, z, qw, qx, qy, qz]`` row; None for a zero quaternion."""
-    quat = np.asarray(row[3:], dtype=float)
-    norm = float(np.linalg.norm(quat))
-    if norm < 1e-6:
-        return None
-    rotation = np.empty(9)
-    mujoco.mju_quat2Mat(rotation, quat / norm)
-    pose = np.eye(4)
-    pose[:3, :3] = rotation.reshape(3, 3)
-    pose[:3, 3] = row[:3]
-    return pose
 
 
 def _quat(rotation: np.ndarray) -> np.ndarray:
@@ -329,11 +317,11 @@ class GPATAssemblyEnv(gym.Env):
         if mode == "ee":
             self._step_ee(action)
         elif mode == "plan":
-            self._execute({k: _pose_of(action[k]) for k in range(self.sample.num_parts)})
+            self._execute({k: row_to_pose(action[k]) for k in range(self.sample.num_parts)})
         else:
             part = action["part"]
             if part < self.sample.num_parts and not self.placed[part]:
-                self._execute({part: _pose_of(action["pose"])})
+                self._execute({part: row_to_pose(action["pose"])})
         self.steps += 1
         self._check_physics()
         done = mode == "plan" or bool(self.placed.all())
@@ -366,14 +354,14 @@ class GPATAssemblyEnv(gym.Env):
     def _execute(self, goals: dict[int, np.ndarray | None]) -> None:
         """Pick and place the parts of ``goals`` (observed-frame poses; None = not used)."""
         start = time.perf_counter()
-        goals = self._assign_equivalent(goals)
-        indices = list(goals)
+        for k, goal in goals.items():
+            self.goals[k] = goal
         world = {
-            k: None if goals[k] is None else self.frame.poses_to_world(goals[k][None])[0]
-            for k in indices
+            k: None if goal is None else self.frame.poses_to_world(goal[None])[0]
+            for k, goal in goals.items()
         }
-        for k in indices:
-            self.goals[k] = goals[k]
+        world = assign_equivalent(self.part_world_poses(), world, self.sample.equiv)
+        indices = list(world)
         jobs = [
             PartJob(
                 int(self._part_body[k]),
@@ -447,36 +435,6 @@ class GPATAssemblyEnv(gym.Env):
         self.model.eq_data[eq, 3:6] = self.data.xpos[body]  # part pose in the world
         self.model.eq_data[eq, 6:10] = self.data.xquat[body]
         self.data.eq_active[eq] = 1
-
-    def _assign_equivalent(
-        self, goals: dict[int, np.ndarray | None]
-    ) -> dict[int, np.ndarray | None]:
-        """Swap goals among geometrically equivalent parts (interchangeable for the metrics) so
-        that each part tilts least from how it waits to how it goes (Hungarian on the angle
-        between the world's up direction seen from the part, now and at the goal)."""
-        from scipy.optimize import linear_sum_assignment
-
-        def up_in_part(world: np.ndarray) -> np.ndarray:
-            return world[:3, :3].T @ np.array([0.0, 0.0, 1.0])
-
-        now = self.part_world_poses()
-        out = dict(goals)
-        equiv = self.sample.equiv
-        for cls in np.unique(equiv):
-            members = [k for k in goals if equiv[k] == cls and goals[k] is not None]
-            if len(members) < 2:
-                continue
-            targets = self.frame.poses_to_world(np.stack([goals[j] for j in members]))
-            cost = np.array(
-                [
-                    [np.arccos(np.clip(up_in_part(now[i]) @ up_in_part(t), -1, 1)) for t in targets]
-                    for i in members
-                ]
-            )
-            rows, cols = linear_sum_assignment(cost)
-            for r, c in zip(rows, cols, strict=True):
-                out[members[r]] = goals[members[c]]
-        return out
 
     def hold(self, k: int, event: str) -> None:
         """Grasp events for part ``k``: ``"grasped"`` frees it from the staging fixture and,

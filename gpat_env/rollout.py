@@ -12,23 +12,11 @@ import time
 from pathlib import Path
 from typing import Any
 
-import mujoco
 import numpy as np
 
+from gpat_env.pose_rows import plan_to_action
+
 VIDEO_FPS = 25
-
-
-def plan_to_action(poses: np.ndarray, used: np.ndarray, max_parts: int) -> np.ndarray:
-    """The ``plan``-mode action of a plan: one ``[x, y, z, qw, qx, qy, qz]`` row per part, rows
-    of unused (and padded) parts all zero."""
-    action = np.zeros((max_parts, 7), np.float32)
-    for k, (pose, use) in enumerate(zip(poses, used, strict=True)):
-        if use:
-            quat = np.empty(4)
-            mujoco.mju_mat2Quat(quat, np.ascontiguousarray(pose[:3, :3], dtype=float).ravel())
-            action[k, :3] = pose[:3, 3]
-            action[k, 3:] = quat
-    return action
 
 
 def _write_video(frames: list[np.ndarray], path: Path) -> Path:

@@ -12,7 +12,8 @@ from gymnasium.utils.env_checker import check_env
 
 from gpat_env.cli import main  # importing gpat_env registers the env
 from gpat_env.env import GPATAssemblyEnv
-from gpat_env.rollout import plan_to_action, run_episode
+from gpat_env.pose_rows import plan_to_action
+from gpat_env.rollout import run_episode
 from planner.registry import load_planner
 
 SMALL = {"target_points": 1000, "part_points": 200, "max_parts": 8, "num_parts": (3, 3)}
