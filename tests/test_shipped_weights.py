@@ -1,6 +1,7 @@
-"""The checkpoint shipped in the package loads by name and plans well above chance."""
+"""The checkpoints shipped in the package load by name and plan well above chance."""
 
 import numpy as np
+import pytest
 
 from gpat_env.dataset import SampleSpec, make_sample
 from gpat_env.metrics import assembly_metrics, segmentation_accuracy
@@ -8,21 +9,28 @@ from gpat_env.prepare import Scenario
 from planner import load_planner
 from planner.gpat.planner import shipped_checkpoint
 
-# measured for the shipped gpat_small.pt on these 12 samples: see the README; floors leave margin
-SEG_FLOOR, PA_FLOOR = 0.6, 0.35  # measured 0.75 and 0.55 (step 6250)
+# measured on these 12 samples (see the README); the floors leave margin
+FLOORS = {  # kind: (segmentation floor, PA floor)
+    "gpat": (0.6, 0.35),  # measured 0.75 and 0.55 (step 6250)
+    "tf": (0.6, 0.35),  # measured 0.76 and 0.56 (step 6250)
+}
 
 
-def test_shipped_gpat_is_the_default_and_scores_above_a_floor():
-    assert shipped_checkpoint("gpat").stat().st_size < 10 * 2**20
-    planner = load_planner("gpat", device="cpu")
+@pytest.mark.parametrize("kind", sorted(FLOORS))
+def test_shipped_checkpoint_is_the_default_and_scores_above_a_floor(kind):
+    assert shipped_checkpoint(kind).stat().st_size < 10 * 2**20
+    planner = load_planner(kind, device="cpu")
     segs, pas = [], []
     for j in range(12):
         category = ("chair", "lamp", "faucet")[j % 3]
         sample = make_sample(SampleSpec(category, "test", j // 3, Scenario(random_pose=j % 2 == 1)))
         plan = planner.plan(sample.target_points, sample.part_points)
-        segs.append(segmentation_accuracy(plan.labels, sample.target_labels, sample.equiv))
+        if plan.labels is not None:
+            segs.append(segmentation_accuracy(plan.labels, sample.target_labels, sample.equiv))
         m = assembly_metrics(sample.part_points, plan.poses, sample.gt_poses, sample.equiv,
                              sample.target_points, plan.used)  # fmt: skip
         pas.append(m["pa"])
-    assert np.mean(segs) >= SEG_FLOOR
-    assert np.mean(pas) >= PA_FLOOR
+    seg_floor, pa_floor = FLOORS[kind]
+    if seg_floor is not None:
+        assert np.mean(segs) >= seg_floor
+    assert np.mean(pas) >= pa_floor
