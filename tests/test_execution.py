@@ -106,3 +106,21 @@ def test_rollout_writes_a_playable_video_and_the_episode_json(tmp_path):
     assert main(["rollout", "--planner", "oracle", "--episodes", "1", "--seed", str(BUILT_SEED),
                  "--num-parts", "3,3", "--video", "none", "--out", str(out)]) == 0  # fmt: skip
     assert len((out / "episodes.jsonl").read_text().splitlines()) == 1
+
+
+def test_bench_execute_adds_an_executed_block(tmp_path, small_config):
+    from gpat_env.dataset import SampleSpec, make_sample
+    from gpat_env.prepare import Scenario
+
+    data = tmp_path / "data"
+    data.mkdir()
+    make_sample(SampleSpec("table", "test", 0, Scenario(), small_config)).save(data / "a.npz")
+    out = tmp_path / "bench"
+    assert main(["bench", "--planners", "oracle", "--data", str(data), "--execute",
+                 "--out", str(out)]) == 0  # fmt: skip
+    block = json.loads((out / "results.json").read_text())["planners"]["oracle"]["scenarios"]
+    executed = block["data"]["executed"]
+    assert executed["n"] == 1 and 0.0 <= executed["pa"] <= block["data"]["pa"]
+    assert "executed by the robot" in (out / "results.md").read_text()
+    record = json.loads((out / "samples.jsonl").read_text().splitlines()[0])
+    assert record["executed_by"] == {"by": "gpat_env.rollout:execute_sample", "robot": "panda"}
