@@ -34,3 +34,21 @@ def test_shipped_checkpoint_is_the_default_and_scores_above_a_floor(kind):
     if seg_floor is not None:
         assert np.mean(segs) >= seg_floor
     assert np.mean(pas) >= pa_floor
+
+
+def test_shipped_reg_beats_stacking_every_part_at_the_centre():
+    """The regression ablation places parts far worse than GPAT (the paper's finding, and ours:
+    PA about 2 %), but its shape CD is well below that of the trivial plan."""
+    assert shipped_checkpoint("reg").stat().st_size < 10 * 2**20
+    planner = load_planner("reg", device="cpu")
+    cds, trivial = [], []
+    for j in range(12):
+        category = ("chair", "lamp", "faucet")[j % 3]
+        sample = make_sample(SampleSpec(category, "test", j // 3, Scenario(random_pose=j % 2 == 1)))
+        plan = planner.plan(sample.target_points, sample.part_points)
+        assert plan.labels is None  # no segmentation: poses are regressed
+        for poses, sink in ((plan.poses, cds), (np.stack([np.eye(4)] * sample.num_parts), trivial)):
+            m = assembly_metrics(sample.part_points, poses, sample.gt_poses, sample.equiv,
+                                 sample.target_points)  # fmt: skip
+            sink.append(m["cd"])
+    assert np.mean(cds) <= 0.75 * np.mean(trivial)  # measured 0.090 vs 0.157
