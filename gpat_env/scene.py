@@ -201,14 +201,3 @@ def _hull_volume(points: np.ndarray) -> float:
         return float(ConvexHull(np.asarray(points, float)).volume)
     except (QhullError, ValueError):
         return 0.0
-
-
-def robot_collision_geoms(model: mujoco.MjModel) -> list[int]:
-    """Ids of the robot's colliding geoms."""
-    return [
-        g
-        for g in range(model.ngeom)
-        if model.geom(g).name.startswith(ROBOT_PREFIX)
-        or model.body(model.geom_bodyid[g]).name.startswith(ROBOT_PREFIX)
-        if model.geom_contype[g] or model.geom_conaffinity[g]
-    ]

@@ -13,17 +13,11 @@ from collections.abc import Callable
 import mujoco
 import numpy as np
 
-from robots.controller import IKController, solve_from_home
+from robots.controller import IKController, rotation_angle, solve_from_home
 from robots.spec import RobotSpec
 
 ARRIVAL_POSITION = 0.004  # m
 ARRIVAL_ANGLE = 0.05  # rad
-
-
-def rotation_angle(a: np.ndarray, b: np.ndarray) -> float:
-    """Angle (rad) of the rotation between rotation matrices ``a`` and ``b``."""
-    cosine = (np.trace(a.T @ b) - 1.0) / 2.0
-    return float(np.arccos(np.clip(cosine, -1.0, 1.0)))
 
 
 def _slerp(a: np.ndarray, b: np.ndarray, t: float) -> np.ndarray:

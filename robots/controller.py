@@ -22,6 +22,12 @@ import numpy as np
 from robots.spec import RobotSpec
 
 
+def rotation_angle(a: np.ndarray, b: np.ndarray) -> float:
+    """Angle (rad) of the rotation between rotation matrices ``a`` and ``b``."""
+    cosine = (np.trace(a.T @ b) - 1.0) / 2.0
+    return float(np.arccos(np.clip(cosine, -1.0, 1.0)))
+
+
 class IKController:
     """End-effector pose control of one robot through mink."""
 
@@ -43,9 +49,6 @@ class IKController:
             [ik_model.jnt_qposadr[ik_model.joint(prefix + j).id] for j in robot.arm_joints]
         )
         self.arm_joint_ids = np.array([ik_model.joint(prefix + j).id for j in robot.arm_joints])
-        self.arm_dof = np.array(
-            [ik_model.jnt_dofadr[ik_model.joint(prefix + j).id] for j in robot.arm_joints]
-        )
         self.joint_names = [prefix + j for j in robot.arm_joints + robot.gripper_joints]
         self.ee_task = mink.FrameTask(
             prefix + robot.ee_site, "site", position_cost=1.0, orientation_cost=0.5,
@@ -107,10 +110,8 @@ class IKController:
 
     def error(self, target: np.ndarray) -> tuple[float, float]:
         """(position m, rotation rad) error of the IK configuration's end effector."""
-        pose = self.ee_pose()
-        target = np.asarray(target, dtype=float)
-        rotation = pose[:3, :3].T @ target[:3, :3]
-        angle = float(np.arccos(np.clip((np.trace(rotation) - 1.0) / 2.0, -1.0, 1.0)))
+        pose, target = self.ee_pose(), np.asarray(target, dtype=float)
+        angle = rotation_angle(pose[:3, :3], target[:3, :3])
         return float(np.linalg.norm(pose[:3, 3] - target[:3, 3])), angle
 
 
@@ -133,8 +134,3 @@ def solve_from_home(
             if position <= tolerance[0] and angle <= tolerance[1]:
                 return controller.q.copy()
     return None
-
-
-def reaches(controller: IKController, target: np.ndarray) -> bool:
-    """Whether IK from home reaches ``target`` (see :func:`solve_from_home`)."""
-    return solve_from_home(controller, target) is not None

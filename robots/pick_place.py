@@ -35,7 +35,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robots.arm import Arm, rotation_angle
+from robots.arm import Arm
+from robots.controller import rotation_angle
 from robots.grasp import Grasp, retreat
 
 FASTEN_DISTANCE = 0.012  # m, mean surface distance to the goal for fastening
