@@ -34,7 +34,7 @@ from gymnasium import spaces
 
 from gpat_env.assembly_frame import AssemblyFrame
 from gpat_env.env_config import EnvConfig
-from gpat_env.geometry import apply_pose, rotation_about
+from gpat_env.geometry import apply_pose, rotation_about, sample_surface
 from gpat_env.goal_assignment import assign_equivalent
 from gpat_env.layout import physical_scale
 from gpat_env.metrics import assembly_metrics
@@ -53,11 +53,13 @@ from gpat_env.spawn import spawn_poses
 from gpat_env.symmetry import axis_symmetries
 from robots.arm import Arm
 from robots.catalog import get_robot
+from robots.clearance import ClearanceProbe
 from robots.controller import IKController, solve_from_home
 from robots.executor import PartJob, execute_assembly
 from robots.pick_place import Outcome
 
 REST_SPEED = 0.02  # m/s
+GRASP_SURFACE_POINTS = 2048  # surface samples per part for grasp selection
 KIT_LIFT = 0.004  # m: the kitting fixture holds parts this far above the table
 POSE_BOUND = 4.0  # normalised units: bound of goal positions in `plan` and `part` actions
 _BLOWUP_WARNINGS = (
@@ -201,6 +203,10 @@ class GPATAssemblyEnv(gym.Env):
         rotations = None
         if kitted:  # the fixture presents each part as it sits in the upright assembly
             rotations = self.frame.poses_to_world(sample.gt_poses.astype(float))[:, :3, :3]
+        surface_rng = np.random.default_rng(0)  # grasp geometry, independent of the episode
+        self._surfaces = [
+            sample_surface(p.mesh, GRASP_SURFACE_POINTS, surface_rng)[0] for p in self.pieces
+        ]
         self.spawn = spawn_poses(
             self.pieces, self.staging, layout.table_top, self.np_random,
             lift=KIT_LIFT if kitted else 0.001, rotations=rotations,
@@ -225,6 +231,7 @@ class GPATAssemblyEnv(gym.Env):
             spare=self._checker,
         )  # fmt: skip
         self.arm.on_step = self._record
+        self._probe = ClearanceProbe(self.arm, self._robot_body)
         self.placed = np.zeros(sample.num_parts, dtype=bool)
         self.goals: list[np.ndarray | None] = [None] * sample.num_parts
         self.outcomes: list[Outcome | None] = [None] * sample.num_parts
@@ -369,6 +376,7 @@ class GPATAssemblyEnv(gym.Env):
                 world[k],
                 tuple(axis_symmetries(self.sample.part_points[k])),
                 self.frame.scale * np.asarray(self.sample.part_points[k][:200], float),
+                self._surfaces[k],
             )
             for k in indices
         ]
@@ -379,6 +387,7 @@ class GPATAssemblyEnv(gym.Env):
             lambda pose: solve_from_home(self._checker, pose), self.config.layout.table_top,
             np.array(self.config.layout.robot_base),
             hold=lambda j, event: self.hold(indices[j], event),
+            clear=self._probe.clear, path_clear=self._probe.path_clear,
         )  # fmt: skip
         for k, outcome in zip(indices, outcomes, strict=True):
             self.outcomes[k] = outcome

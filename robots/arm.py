@@ -153,15 +153,20 @@ class Arm:
         return self.arrived(target, tolerance)
 
     def move_joints_to(
-        self, target: np.ndarray, *, joint_speed: float = 1.2, settle_time: float = 0.6
+        self,
+        target: np.ndarray,
+        *,
+        joint_speed: float = 1.2,
+        settle_time: float = 0.6,
+        start: np.ndarray | None = None,
     ) -> bool:
         """Go to the (4, 4) ``target`` through joint space (large moves that a straight line
-        would bend through joint limits): the IK solution from home, reached by linear joint
-        interpolation at ``joint_speed`` rad/s. False when IK finds no solution or it is not
-        reached."""
+        would bend through joint limits): the IK solution from home (or from the configuration
+        ``start``), reached by linear joint interpolation at ``joint_speed`` rad/s. False when
+        IK finds no solution or it is not reached."""
         if self.spare is None:
             return self.move_to(target, settle_time=settle_time)
-        goal = solve_from_home(self.spare, target)
+        goal = self.solve(target, start)
         if goal is None:
             return False
         arm = self.controller.arm_qpos
@@ -193,9 +198,14 @@ class Arm:
                 margins.append(min(q[adr] - low, high - q[adr]))
         return float(min(margins))
 
+    def solve(self, target: np.ndarray, start: np.ndarray | None = None) -> np.ndarray | None:
+        """The IK configuration reaching ``target`` from home (or ``start``), or None; None
+        also without a spare controller."""
+        return None if self.spare is None else solve_from_home(self.spare, target, start=start)
+
     def can_reach(self, target: np.ndarray) -> bool:
         """Whether IK from home reaches ``target`` (always True without a spare controller)."""
-        return self.spare is None or solve_from_home(self.spare, target) is not None
+        return self.spare is None or self.solve(target) is not None
 
     def arrived(self, target: np.ndarray, tolerance: tuple[float, float]) -> bool:
         pose = self.ee_pose()

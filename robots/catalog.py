@@ -33,6 +33,8 @@ PANDA = RobotSpec(
     reach=(0.33, 0.74),
     closing_axis=(0.0, 1.0, 0.0),
     tip_offset=0.016,
+    pad_width=0.018,  # the finger's capsule stack: 18 mm flat across, 6 cm long
+    pad_length=0.045,
 )
 
 JACO = RobotSpec(
@@ -54,6 +56,8 @@ JACO = RobotSpec(
     reach=(0.35, 0.65),
     closing_axis=(1.0, 0.0, 0.0),
     tip_offset=0.04,
+    pad_width=0.02,
+    pad_length=0.035,
 )
 
 MENAGERIE_PANDA = RobotSpec(
@@ -74,6 +78,8 @@ MENAGERIE_PANDA = RobotSpec(
     reach=(0.33, 0.74),
     closing_axis=(0.0, 1.0, 0.0),
     tip_offset=0.016,
+    pad_width=0.018,  # the finger's capsule stack: 18 mm flat across, 6 cm long
+    pad_length=0.045,
 )
 
 

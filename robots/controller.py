@@ -121,12 +121,14 @@ def solve_from_home(
     *,
     iterations: int = 120,
     tolerance: tuple[float, float] = (2e-3, 2e-2),
+    start: np.ndarray | None = None,
 ) -> np.ndarray | None:
-    """The configuration (IK model order) reaching the (4, 4) ``target`` from home, or None.
+    """The configuration (IK model order) reaching the (4, 4) ``target`` from home (or from
+    ``start``: the solution then stays on that configuration's branch), or None.
 
     ``controller`` is reset: use a spare one, not the one driving the robot.
     """
-    controller.reset(controller.home_q)
+    controller.reset(controller.home_q if start is None else start)
     for k in range(iterations):
         controller.solve(target, 0.05)
         if k % 10 == 9 or k == iterations - 1:

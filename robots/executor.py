@@ -24,14 +24,16 @@ TABLE_PENETRATION = 0.01  # m a goal may dip into the table before it is refused
 
 @dataclass(frozen=True)
 class PartJob:
-    """One part to place: its body, its vertices (part frame, m), its world goal or None, and
-    the part-frame symmetries ``S`` for which ``goal @ S`` occupies the same space."""
+    """One part to place: its body, its vertices (part frame, m), its world goal or None, the
+    part-frame symmetries ``S`` for which ``goal @ S`` occupies the same space, points for the
+    distance to the goal and dense surface samples for grasping (part frame, m)."""
 
     body: int
     vertices: np.ndarray
     goal: np.ndarray | None
     symmetries: tuple[np.ndarray, ...] = (np.eye(4),)
     points: np.ndarray | None = None
+    surface: np.ndarray | None = None
 
 
 def surface_distance(points: np.ndarray, pose: np.ndarray, goal: np.ndarray) -> float:
@@ -50,8 +52,14 @@ def execute_assembly(
     table_top: float,
     robot_base: np.ndarray,
     hold: Callable[[int, str], None] | None = None,
+    clear: Callable[[np.ndarray, float, int], bool] | None = None,
+    path_clear: Callable[[np.ndarray, np.ndarray, float, int, np.ndarray], bool] | None = None,
 ) -> list[Outcome]:
-    """Place every part of ``jobs`` it can; one :class:`Outcome` per job, in job order."""
+    """Place every part of ``jobs`` it can; one :class:`Outcome` per job, in job order.
+    ``clear(q, width, body)``: whether configuration ``q`` with the fingers at ``width`` touches
+    nothing but ``body`` (grasps that would hit placed parts or the table are passed over);
+    ``path_clear(q_from, q_to, width, body, in_hand)`` the same for a joint-space path with
+    ``body`` in the hand."""
     outcomes = [Outcome() for _ in jobs]
     todo = []
     goal_points = {}
@@ -79,9 +87,12 @@ def execute_assembly(
         k = todo[index]
         job = jobs[k]
         pick_pose = part_pose(k)
-        grasps = top_down_grasps(job.vertices, pick_pose, arm.robot, table_top)
+        grasps = top_down_grasps(job.vertices, pick_pose, arm.robot, table_top, surface=job.surface)
         goals = [job.goal @ symmetry for symmetry in job.symmetries]
-        grasp, goal, reason = choose_grasp(grasps, pick_pose, goals, solve, arm.joint_margin)
+        grasp, goal, reason = choose_grasp(
+            grasps, pick_pose, goals, solve, arm.joint_margin,
+            None if clear is None else (lambda q, width, body=job.body: clear(q, width, body)),
+        )  # fmt: skip
         if grasp is None:
             outcomes[k].reason, outcomes[k].phase = reason, "grasp"
             outcomes[k].position_error, outcomes[k].angle_error = pose_error(pick_pose, job.goal)
@@ -93,6 +104,11 @@ def execute_assembly(
             distance=None if job.points is None else (
                 lambda k=k, points=job.points, goal=job.goal: surface_distance(
                     points, part_pose(k), goal
+                )
+            ),
+            path_clear=None if path_clear is None else (
+                lambda a, b, in_hand, width=grasp.width, body=job.body: path_clear(
+                    a, b, width, body, in_hand
                 )
             ),
         )  # fmt: skip

@@ -2,15 +2,18 @@
 
 A grasp is the pose of the end-effector site in the part's frame, ``G``. At the pick the tool
 points straight down and closes along a horizontal direction ``c`` (sampled in yaw); the grasp
-width is the part's extent along ``c`` (the extent of its vertices, exact for convex parts and
-conservative otherwise), and it must leave ``clearance`` on each side inside the gripper's
-opening. The fingertips go ``grip_depth`` (at most 60 % of the part's height) below its top,
-but never closer than
-``tip_clearance`` to the table. Closing directions are the normals of the footprint's edges
-(where a convex footprint's narrowest widths lie) and ``yaw_samples`` uniform yaws. Since the
-part does not move in the hand, the tool pose at the place is ``T_goal G``: its tilt from
-vertical is fixed by the grasp, so the grasps are ranked by that tilt (then by width) and the
-first one whose pick, pre-pick, place and pre-place poses the IK reaches is taken.
+width is the part's extent along ``c`` where the fingers come down, and it must leave
+``clearance`` on each side inside the gripper's opening. The fingertips go each of
+``grip_depths`` below the part's top, but never closer than ``tip_clearance`` to the table
+(a part held above the table by its fixture is also tried with the tips just above its own
+bottom, which keeps them out of the table at the place): the deep grasp holds best, the
+shallow one keeps the fingers out of a neighbour at the place.
+A grasp must hold material between its pads (see :func:`top_down_grasps`). Closing directions
+are the normals of the footprint's edges (where a convex footprint's narrowest widths lie) and
+``yaw_samples`` uniform yaws. Since the part does not move in the hand, the tool pose at the
+place is ``T_goal G``: its tilt from vertical is fixed by the grasp, so the grasps are ranked
+by that tilt (then deepest, then narrowest) and the first one whose pick, pre-pick, place and pre-place poses
+the IK reaches (and whose fingers clear the parts already placed) is taken.
 """
 
 from __future__ import annotations
@@ -32,6 +35,7 @@ class Grasp:
     tool_in_part: np.ndarray
     width: float
     aligned: bool = False  # closing along a footprint edge normal: the pads meet faces squarely
+    depth: float = 0.0  # m of the fingers below the part's top at the pick
 
     def tool_pose(self, part_pose: np.ndarray) -> np.ndarray:
         """World pose of the tool for the part at world pose ``part_pose``."""
@@ -56,34 +60,70 @@ def top_down_grasps(
     robot: RobotSpec,
     table_top: float,
     *,
+    surface: np.ndarray | None = None,
     yaw_samples: int = 16,
     clearance: float = 0.004,
-    grip_depth: float = 0.02,
-    tip_clearance: float = 0.001,
+    grip_depths: tuple[float, ...] = (0.02, 0.01),
+    tip_clearance: float = 0.002,
+    contact_tolerance: float = 0.003,
 ) -> list[Grasp]:
-    """Top-down grasps of a part (``vertices`` in its frame) lying at world ``part_pose``."""
+    """Top-down grasps of a part (``vertices`` in its frame) lying at world ``part_pose``.
+
+    ``surface``: points on the part's surface (its frame; default the vertices). For closing
+    direction ``c`` and a finger position ``a`` across it, the *swept* band (within one pad
+    width of ``a``, at or above the tips) is everything the fingers come down around: its
+    extent along ``c`` is the grasp width. The fingers stop on the band's outermost points;
+    the grasp is kept only if, on both sides, such a point (within ``contact_tolerance``) lies
+    between the pads (within half a pad width of ``a`` and ``pad_length`` of the tips): a frame
+    with a hole in the middle or a curved pipe is held where it has material. Positions
+    ``a``: the middle of the footprint and, on wide parts, half a pad in from either end.
+    """
     world = np.asarray(vertices, float) @ part_pose[:3, :3].T + part_pose[:3, 3]
-    top = float(world[:, 2].max())
-    depth = min(grip_depth, 0.6 * (top - table_top))  # short parts: pinch them mid-height
-    tips = max(top - depth, table_top + tip_clearance)
+    points = world if surface is None else (
+        np.asarray(surface, float) @ part_pose[:3, :3].T + part_pose[:3, 3]
+    )  # fmt: skip
+    top, bottom = float(world[:, 2].max()), float(world[:, 2].min())
+    floors = {table_top + tip_clearance, max(bottom, table_top) + tip_clearance}
+    least = min(0.002, 0.6 * (top - bottom))  # the pads must overlap the part this much
+    depths = {round(top - max(top - d, f), 4) for d in grip_depths for f in floors}
+    depths = sorted((d for d in depths if d >= least), reverse=True)
     site_closing = np.asarray(robot.closing_axis, float)
     site_approach = np.array([0.0, 0.0, 1.0])
     site_other = np.cross(site_approach, site_closing)
     inverse = np.linalg.inv(part_pose)
+    half_pad = 0.5 * robot.pad_width
     grasps = []
     for yaw, aligned in _closing_yaws(world[:, :2], yaw_samples):
         c = np.array([np.cos(yaw), np.sin(yaw), 0.0])
         d = np.array([-np.sin(yaw), np.cos(yaw), 0.0])
-        along, across = world @ c, world @ d
-        width = float(np.ptp(along))
-        if width + 2 * clearance > robot.max_opening or width < 0.001:
-            continue
-        tool = np.eye(4)
-        tool[:3, :3] = _tool_rotation(c, site_closing, site_other, site_approach)
-        middle = 0.5 * (along.min() + along.max()), 0.5 * (across.min() + across.max())
-        tool[:3, 3] = middle[0] * c + middle[1] * d
-        tool[2, 3] = tips + robot.tip_offset  # the site sits tip_offset above the fingertips
-        grasps.append(Grasp(inverse @ tool, width, aligned))
+        along, across, height = points @ c, points @ d, points[:, 2]
+        rotation = _tool_rotation(c, site_closing, site_other, site_approach)
+        low, high = float(across.min()), float(across.max())
+        positions = [0.5 * (low + high)]
+        if high - low > 3 * robot.pad_width:
+            positions += [low + half_pad, high - half_pad]
+        for position in positions:
+            offset = np.abs(across - position)
+            for depth in depths:
+                tips = top - depth
+                swept = (offset <= robot.pad_width) & (height >= tips - 1e-4)
+                if not swept.any():
+                    continue
+                lo, hi = float(along[swept].min()), float(along[swept].max())
+                width = hi - lo
+                if width + 2 * clearance > robot.max_opening or width < 0.001:
+                    continue
+                held = swept & (offset <= half_pad) & (height <= tips + robot.pad_length)
+                if not (
+                    np.any(held & (along <= lo + contact_tolerance))
+                    and np.any(held & (along >= hi - contact_tolerance))
+                ):
+                    continue  # a finger would meet the part off its pad, or nothing at all
+                tool = np.eye(4)
+                tool[:3, :3] = rotation
+                tool[:3, 3] = 0.5 * (lo + hi) * c + position * d
+                tool[2, 3] = tips + robot.tip_offset  # the site sits tip_offset above the tips
+                grasps.append(Grasp(inverse @ tool, width, aligned, top - tips))
     return grasps
 
 
@@ -122,11 +162,12 @@ def choose_grasp(
     goals: list[np.ndarray],
     solve: Callable[[np.ndarray], np.ndarray | None],
     margin: Callable[[np.ndarray], float] = lambda q: 0.0,
+    clear: Callable[[np.ndarray, float], bool] | None = None,
     *,
     max_place_tilt: float = np.deg2rad(100.0),
     approach_distance: float = 0.06,
     contenders: int = 4,
-    budget: int = 24,
+    budget: int = 48,
 ) -> tuple[Grasp | None, np.ndarray | None, str]:
     """The best (grasp, goal) pair reachable at pick and place, or ``(None, None, reason)``.
 
@@ -135,22 +176,26 @@ def choose_grasp(
     then aligned grasps first (closing on faces squarely does not turn the part); among the
     first ``contenders`` reachable pairs of the best rank, the one whose place configuration
     keeps the most ``margin`` (to joint limits) wins, leaving room for a part that turns in the
-    hand. At most ``budget`` pairs are tried (IK solves are the cost of a hopeless goal).
+    hand. With ``clear(q, width)`` (is the robot at configuration ``q``, fingers at ``width``,
+    free of everything but the part?), pairs whose place or pre-place configuration collides
+    are passed over; the best colliding pair is the fallback when no pair is clear. At most
+    ``budget`` pairs are tried (IK solves are the cost of a hopeless goal).
     """
     if not grasps:
         return None, None, "no extent fits the gripper"
     pairs = [
-        (round(tilt(g.tool_pose(goal)), 2), not g.aligned, g.width, i, g, goal)
+        (round(tilt(g.tool_pose(goal)), 2), not g.aligned, -g.depth, g.width, i, g, goal)
         for g in grasps
         for i, goal in enumerate(goals)
     ]
-    pairs = sorted((p for p in pairs if p[0] <= max_place_tilt), key=lambda p: p[:4])
+    pairs = sorted((p for p in pairs if p[0] <= max_place_tilt), key=lambda p: p[:5])
     if not pairs:
         return None, None, "every grasp would approach the goal from below"
     picks: dict[int, bool] = {}
     found: list[tuple[float, Grasp, np.ndarray]] = []
+    fallback: tuple[Grasp, np.ndarray] | None = None
     best_rank = None
-    for *rank, _, _, grasp, goal in pairs[:budget]:
+    for *rank, _, _, _, grasp, goal in pairs[:budget]:
         if best_rank is not None and (tuple(rank) != best_rank or len(found) >= contenders):
             break
         if id(grasp) not in picks:
@@ -164,8 +209,13 @@ def choose_grasp(
         q_place, q_back = solve(place), solve(retreat(place, approach_distance))
         if q_place is None or q_back is None:
             continue
+        if clear is not None and not (clear(q_place, grasp.width) and clear(q_back, grasp.width)):
+            fallback = fallback or (grasp, goal)
+            continue
         found.append((min(margin(q_place), margin(q_back)), grasp, goal))
         best_rank = tuple(rank)
+    if not found and fallback is not None:
+        return fallback[0], fallback[1], ""
     if not found:
         return None, None, "no grasp reachable by IK at both pick and place"
     _, grasp, goal = max(found, key=lambda f: f[0])

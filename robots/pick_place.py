@@ -6,8 +6,9 @@ grasp is detected, and the fingers hold there), ``lift`` (to transit height; the
 still move with the hand (within 1 cm of where it was gripped) and be off the table; the place
 pose is recomputed from the part's measured pose in the hand, or kept as planned if that is out
 of reach),
-``transport`` (to a via point above the pre-place pose, turning to the place orientation; the
-part must still be in the hand), ``align`` (to the
+``transport`` (to a via point above the pre-place pose, turning to the place orientation,
+through joint space or, where that path is not clear, in a straight line; the part must still
+be in the hand), ``align`` (to the
 pre-place pose, ``approach_distance`` back along the approach axis), ``place`` (to the goal),
 ``release`` and ``retreat``. Every motion is bounded in
 time by :meth:`robots.arm.Arm.move_to`; a phase that does not arrive or loses the part ends the
@@ -74,9 +75,12 @@ def pick_and_place(
     hold: Callable[[str], None] | None = None,
     approach_distance: float = 0.06,
     distance: Callable[[], float] | None = None,
+    path_clear: Callable[[np.ndarray, np.ndarray, np.ndarray], bool] | None = None,
 ) -> Outcome:
     """Pick the part ``part_body`` with ``grasp`` and place it at the world pose ``goal``;
-    ``distance()`` is the part's mean surface distance to its goal (default: position error)."""
+    ``distance()`` is the part's mean surface distance to its goal (default: position error);
+    ``path_clear(q_from, q_to, in_hand)`` whether a joint-space move carrying the part at
+    ``in_hand`` (its pose in the end-effector frame) collides with nothing."""
     outcome = Outcome()
     if distance is None:
         distance = lambda: pose_error(part_pose(), goal)[0]  # noqa: E731
@@ -129,15 +133,22 @@ def pick_and_place(
         return fail("lift", "part slipped from the hand")
 
     in_hand = np.linalg.inv(arm.ee_pose()) @ part_pose()
-    place = goal @ np.linalg.inv(in_hand)
-    shifted = pose_error(place, grasp.tool_pose(goal))
-    turned = shifted[0] > 0.005 or shifted[1] > 0.1  # closing moved the part in the hand
-    if turned and not (arm.can_reach(place) and arm.can_reach(retreat(place, approach_distance))):
-        place = grasp.tool_pose(goal)  # reachable (checked): the part lands off by the turn
+    place = goal @ np.linalg.inv(in_hand)  # closing may have moved the part in the hand
+    if not (arm.can_reach(place) and arm.can_reach(retreat(place, approach_distance))):
+        place = grasp.tool_pose(goal)  # reachable (checked): the part lands off by that move
     pre_place = retreat(place, approach_distance)
     above = pre_place.copy()
     above[2, 3] = max(transit_height, pre_place[2, 3])
-    arm.move_joints_to(above, settle_time=0.0)  # a via point: need not be reached exactly
+    # a via point on the pre-place configuration's branch: the joint-space move down from it
+    # is short, never a swing of the wrist through the assembly. The joint-space path there
+    # may dip into the assembly; when ``path_clear`` says so, go in a straight line at transit
+    # height instead. The via point need not be reached exactly.
+    q_pre = arm.solve(pre_place)
+    q_above = None if q_pre is None else arm.solve(above, start=q_pre)
+    if q_above is None or path_clear is None or path_clear(arm.controller.q, q_above, in_hand):
+        arm.move_joints_to(above, settle_time=0.0, start=q_pre)
+    else:
+        arm.move_to(above, speed=0.4, settle_time=0.0)
     if not held():
         _let_go(arm, hold)
         return fail("transport", "part lost in transit")

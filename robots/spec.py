@@ -28,6 +28,8 @@ class RobotSpec:
     table (measured, with a margin). ``closing_axis`` is the direction, in the end-effector
     site's frame, along which the fingers close (the site's z axis is the approach direction);
     ``tip_offset`` is how far the closed fingertips reach beyond the site along the approach.
+    ``pad_width`` (across the closing plane) and ``pad_length`` (back from the tips along the
+    approach) bound the finger pads: a grasp holds what lies between them.
     """
 
     name: str
@@ -48,6 +50,8 @@ class RobotSpec:
     closing_axis: tuple[float, float, float]
     tip_offset: float
     max_joint_velocity: float = 1.5
+    pad_width: float = 0.018
+    pad_length: float = 0.04
 
     def __post_init__(self) -> None:
         pairs = {
@@ -102,3 +106,11 @@ class RobotSpec:
         closed = np.asarray(self.gripper_joint_closed)
         fraction = (np.asarray(joint_positions) - closed) / (open_ - closed)
         return float(np.clip(fraction.mean(), 0.0, 1.0))
+
+    def gripper_joint_positions(self, opening: float) -> np.ndarray:
+        """Gripper joint positions of ``opening`` in [0, 1]: the inverse of
+        :meth:`gripper_opening`, every joint at the same fraction of its travel."""
+        opening = float(np.clip(opening, 0.0, 1.0))
+        open_ = np.asarray(self.gripper_joint_open, float)
+        closed = np.asarray(self.gripper_joint_closed, float)
+        return closed + opening * (open_ - closed)
