@@ -387,7 +387,7 @@ class GPATAssemblyEnv(gym.Env):
             lambda pose: solve_from_home(self._checker, pose), self.config.layout.table_top,
             np.array(self.config.layout.robot_base),
             hold=lambda j, event: self.hold(indices[j], event),
-            clear=self._probe.clear, path_clear=self._probe.path_clear,
+            probe=self._probe,
         )  # fmt: skip
         for k, outcome in zip(indices, outcomes, strict=True):
             self.outcomes[k] = outcome

@@ -3,17 +3,20 @@
 A grasp that the IK reaches at the place may still drive the fingers into a part placed before
 (two legs side by side, the panels of a cabinet) or into the table. :class:`ClearanceProbe`
 answers on a scratch copy of the running simulation: the current state (every part where it is
-now, the fastened ones where they were fastened), the robot's joints set to the configuration
-in question and its fingers opened to the grasp width, then MuJoCo's own kinematics and
-collision detection (``mj_kinematics`` + ``mj_collision``, no dynamics); a joint-space path is
-checked at evenly spaced configurations along it. The robot is clear when
-no robot geom penetrates a non-robot geom deeper than ``PENETRATION`` — except the body being
-carried, which the fingers are meant to touch. Along a transport path the carried part moves
-with the hand, and its own collisions (with the table and the parts still staged; the physics
-lets it pass through fastened parts) count as well.
+now, the fastened ones where they were fastened; optionally some parts moved to hypothetical
+poses, such as their goals), the robot's joints set to the configuration in question and its
+fingers opened to the grasp width, then MuJoCo's own kinematics and collision detection
+(``mj_kinematics`` + ``mj_collision``, no dynamics); a joint-space path is checked at evenly
+spaced configurations along it. A body is touched when a robot geom penetrates it deeper than
+``PENETRATION``. The body being carried, which the fingers are meant to touch, never counts;
+along a transport path it moves with the hand, and its own collisions (with the table and the
+parts still staged; the physics lets it pass through fastened parts) count as well. The table
+and the floor are body 0, the world.
 """
 
 from __future__ import annotations
+
+from collections.abc import Mapping
 
 import mujoco
 import numpy as np
@@ -22,6 +25,7 @@ from robots.arm import Arm
 
 PENETRATION = 0.001  # m of overlap tolerated (touching, solver slack)
 FINGER_SLACK = 0.004  # m of opening beyond the grasp width (the fingers never sit exactly on it)
+WORLD = 0  # the body of the table and the floor
 
 
 class ClearanceProbe:
@@ -33,57 +37,67 @@ class ClearanceProbe:
         self.robot_geom = np.asarray(robot_bodies, bool)[arm.model.geom_bodyid]
         self.arm_joints = len(arm.robot.arm_joints)
 
-    def collisions(
-        self, q: np.ndarray, width: float, carried: int, in_hand: np.ndarray | None = None
-    ) -> list[tuple[str, str, float]]:
-        """(robot or carried body, other body, penetration m) for the IK-model configuration
-        ``q`` with the fingers opened to ``width`` m. Without ``in_hand`` the body ``carried``
-        is ignored; with it (the carried part's (4, 4) pose in the end-effector frame) it moves
-        with the hand and its own collisions count too (the fingers touching it do not)."""
+    def touched(
+        self,
+        q: np.ndarray,
+        width: float,
+        carried: int,
+        *,
+        poses: Mapping[int, np.ndarray] | None = None,
+        in_hand: np.ndarray | None = None,
+    ) -> dict[int, float]:
+        """{body: deepest penetration m} of what the robot (and, with ``in_hand``, the part
+        ``carried`` at that pose in the end-effector frame) touches in the IK-model
+        configuration ``q``, fingers opened to ``width`` m; ``poses`` moves free bodies
+        ({body: (4, 4) world pose}) first."""
         arm, model, scratch = self.arm, self.arm.model, self.scratch
         scratch.qpos[:] = arm.data.qpos
+        for body, pose in (poses or {}).items():
+            self._place(body, pose)
         n = self.arm_joints
         scratch.qpos[arm.qpos[:n]] = q[arm.ik_index[:n]]
         opening = min((width + FINGER_SLACK) / arm.robot.max_opening, 1.0)
         scratch.qpos[arm.qpos[n:]] = arm.robot.gripper_joint_positions(opening)
         mujoco.mj_kinematics(model, scratch)
         if in_hand is not None:
-            self._carry(carried, in_hand)
+            site = arm.site
+            hand = np.eye(4)
+            hand[:3, :3] = scratch.site_xmat[site].reshape(3, 3)
+            hand[:3, 3] = scratch.site_xpos[site]
+            self._place(carried, hand @ in_hand)
+            mujoco.mj_kinematics(model, scratch)
         mujoco.mj_collision(model, scratch)
-        found = []
+        found: dict[int, float] = {}
         body_of = model.geom_bodyid
         for contact in scratch.contact[: scratch.ncon]:
             if contact.dist >= -PENETRATION:
                 continue
-            b1, b2 = body_of[contact.geom1], body_of[contact.geom2]
+            b1, b2 = int(body_of[contact.geom1]), int(body_of[contact.geom2])
             moving1 = self.robot_geom[contact.geom1] or (in_hand is not None and b1 == carried)
             moving2 = self.robot_geom[contact.geom2] or (in_hand is not None and b2 == carried)
             if moving1 == moving2:
                 continue  # robot with itself or what it holds, or the world with itself
-            mover, other = (b1, b2) if moving1 else (b2, b1)
-            if other == carried:
-                continue
-            found.append((model.body(mover).name, model.body(other).name, float(-contact.dist)))
+            other = b2 if moving1 else b1
+            if other != carried:
+                found[other] = max(found.get(other, 0.0), float(-contact.dist))
         return found
 
-    def _carry(self, body: int, in_hand: np.ndarray) -> None:
-        """Put ``body`` (a free body) at the end effector's pose times ``in_hand``."""
-        model, scratch = self.arm.model, self.scratch
-        site = self.arm.site
-        hand = np.eye(4)
-        hand[:3, :3] = scratch.site_xmat[site].reshape(3, 3)
-        hand[:3, 3] = scratch.site_xpos[site]
-        pose = hand @ in_hand
+    def _place(self, body: int, pose: np.ndarray) -> None:
+        """Set the free joint of ``body`` in the scratch state to the world ``pose``."""
+        model = self.arm.model
         adr = model.jnt_qposadr[model.body_jntadr[body]]
-        scratch.qpos[adr : adr + 3] = pose[:3, 3]
-        mujoco.mju_mat2Quat(
-            scratch.qpos[adr + 3 : adr + 7], np.ascontiguousarray(pose[:3, :3]).ravel()
-        )
-        mujoco.mj_kinematics(model, scratch)
+        self.scratch.qpos[adr : adr + 3] = pose[:3, 3]
+        quat = np.empty(4)
+        mujoco.mju_mat2Quat(quat, np.ascontiguousarray(pose[:3, :3]).ravel())
+        self.scratch.qpos[adr + 3 : adr + 7] = quat
+
+    def deepest(self, q: np.ndarray, width: float, carried: int) -> float:
+        """The deepest penetration (m, 0 when clear) of configuration ``q`` into anything."""
+        return max(self.touched(q, width, carried).values(), default=0.0)
 
     def clear(self, q: np.ndarray, width: float, carried: int) -> bool:
         """Whether configuration ``q`` (fingers at ``width``) touches nothing but ``carried``."""
-        return not self.collisions(q, width, carried)
+        return not self.touched(q, width, carried)
 
     def path_clear(
         self,
@@ -99,6 +113,6 @@ class ClearanceProbe:
         configurations, both ends included."""
         start, goal = np.asarray(start, float), np.asarray(goal, float)
         return all(
-            not self.collisions(start + t * (goal - start), width, carried, in_hand)
+            not self.touched(start + t * (goal - start), width, carried, in_hand=in_hand)
             for t in np.linspace(0.0, 1.0, samples)
         )

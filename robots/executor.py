@@ -4,6 +4,16 @@ A part is infeasible (and stays where it is, with a reason) when the plan does n
 its goal would put it into the table, when no extent fits the gripper, or when no grasp's pick
 and place poses are reachable by IK. The transit height clears the finished assembly plus the
 largest part hanging below the tool.
+
+Before anything moves, every part's reachable grasp options are found (its staged pose is
+held by the fixture), and, with a :class:`~robots.clearance.ClearanceProbe`, what each
+option's fingers would run into at the place and pre-place with all parts at their goals.
+The order is bottom-up (:func:`robots.ordering.assembly_order`), reordered so that no part
+is left without a clear grasp by a part placed before it
+(:func:`robots.ordering.placing_sequence`). At each part's turn the options are checked again
+against the parts as actually fastened; the best clear one is used (the best colliding one if
+none is clear). Parts are fastened where they are released, so one placed before its support
+stays where it was put.
 """
 
 from __future__ import annotations
@@ -15,8 +25,9 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from robots.arm import Arm
-from robots.grasp import choose_grasp, top_down_grasps
-from robots.ordering import assembly_order
+from robots.clearance import WORLD, ClearanceProbe
+from robots.grasp import GraspOption, best_option, grasp_options, top_down_grasps
+from robots.ordering import TABLE, assembly_order, placing_sequence
 from robots.pick_place import Outcome, pick_and_place, pose_error
 
 TABLE_PENETRATION = 0.01  # m a goal may dip into the table before it is refused
@@ -52,14 +63,11 @@ def execute_assembly(
     table_top: float,
     robot_base: np.ndarray,
     hold: Callable[[int, str], None] | None = None,
-    clear: Callable[[np.ndarray, float, int], bool] | None = None,
-    path_clear: Callable[[np.ndarray, np.ndarray, float, int, np.ndarray], bool] | None = None,
+    probe: ClearanceProbe | None = None,
 ) -> list[Outcome]:
-    """Place every part of ``jobs`` it can; one :class:`Outcome` per job, in job order.
-    ``clear(q, width, body)``: whether configuration ``q`` with the fingers at ``width`` touches
-    nothing but ``body`` (grasps that would hit placed parts or the table are passed over);
-    ``path_clear(q_from, q_to, width, body, in_hand)`` the same for a joint-space path with
-    ``body`` in the hand."""
+    """Place every part of ``jobs`` it can; one :class:`Outcome` per job, in job order. With a
+    ``probe``, the order and the grasps keep the fingers out of placed parts and the table,
+    and transport paths are checked (see the module docstring)."""
     outcomes = [Outcome() for _ in jobs]
     todo = []
     goal_points = {}
@@ -78,27 +86,59 @@ def execute_assembly(
     structure_top = max(float(goal_points[k][:, 2].max()) for k in todo)
     largest = max(float(np.ptp(jobs[k].vertices, axis=0).max()) for k in todo)
     transit = structure_top + largest + 0.05
-    order = assembly_order(
-        np.array([goal_points[k][:, 2].min() for k in todo]),
-        np.array([jobs[k].goal[:3, 3] for k in todo]),
-        robot_base,
-    )
-    for index in order:
-        k = todo[index]
-        job = jobs[k]
-        pick_pose = part_pose(k)
+    bottom_up = [
+        todo[i]
+        for i in assembly_order(
+            np.array([goal_points[k][:, 2].min() for k in todo]),
+            np.array([jobs[k].goal[:3, 3] for k in todo]),
+            robot_base,
+        )
+    ]
+
+    def options_of(k: int) -> tuple[list[GraspOption], str, np.ndarray]:
+        job, pick_pose = jobs[k], part_pose(k)
         grasps = top_down_grasps(job.vertices, pick_pose, arm.robot, table_top, surface=job.surface)
         goals = [job.goal @ symmetry for symmetry in job.symmetries]
-        grasp, goal, reason = choose_grasp(
-            grasps, pick_pose, goals, solve, arm.joint_margin,
-            None if clear is None else (lambda q, width, body=job.body: clear(q, width, body)),
-        )  # fmt: skip
-        if grasp is None:
+        return (*grasp_options(grasps, pick_pose, goals, solve, arm.joint_margin), pick_pose)
+
+    found = {k: options_of(k) for k in todo}
+    order = bottom_up
+    if probe is not None:
+        at_goals = {jobs[k].body: jobs[k].goal for k in todo}
+        part_of = {jobs[k].body: k for k in todo} | {WORLD: TABLE}
+        blockers = {
+            k: [
+                frozenset(
+                    part_of[body]
+                    for q in (option.q_place, option.q_back)
+                    for body in probe.touched(q, option.grasp.width, jobs[k].body, poses=at_goals)
+                    if body in part_of
+                )
+                for option in found[k][0]
+            ]
+            for k in todo
+        }
+        order = placing_sequence(bottom_up, blockers)
+    for k in order:
+        job = jobs[k]
+        options, reason, pick_pose = found[k]
+        if pose_error(part_pose(k), pick_pose)[0] > 0.002:  # it moved since: grasp it anew
+            options, reason, _ = options_of(k)
+        if not options:
             outcomes[k].reason, outcomes[k].phase = reason, "grasp"
-            outcomes[k].position_error, outcomes[k].angle_error = pose_error(pick_pose, job.goal)
+            outcomes[k].position_error, outcomes[k].angle_error = pose_error(part_pose(k), job.goal)
             continue
+        if probe is not None:
+            depth = [
+                max(probe.deepest(q, o.grasp.width, job.body) for q in (o.q_place, o.q_back))
+                for o in options
+            ]
+            clear = [o for o, d in zip(options, depth, strict=True) if d == 0.0]
+            # none clear: the option that runs the fingers least deep into something
+            options = clear or [options[int(np.argmin(depth))]]
+        option = best_option(options)
         outcomes[k] = pick_and_place(
-            arm, job.body, lambda k=k: part_pose(k), grasp, goal, transit,
+            arm, job.body, lambda k=k: part_pose(k), option.grasp, option.goal, transit,
             lambda k=k: fasten(k),
             hold=None if hold is None else (lambda event, k=k: hold(k, event)),
             distance=None if job.points is None else (
@@ -106,8 +146,9 @@ def execute_assembly(
                     points, part_pose(k), goal
                 )
             ),
-            path_clear=None if path_clear is None else (
-                lambda a, b, in_hand, width=grasp.width, body=job.body: path_clear(
+            near=option.q_back,
+            path_clear=None if probe is None else (
+                lambda a, b, in_hand, width=option.grasp.width, body=job.body: probe.path_clear(
                     a, b, width, body, in_hand
                 )
             ),

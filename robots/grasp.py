@@ -12,8 +12,8 @@ A grasp must hold material between its pads (see :func:`top_down_grasps`). Closi
 are the normals of the footprint's edges (where a convex footprint's narrowest widths lie) and
 ``yaw_samples`` uniform yaws. Since the part does not move in the hand, the tool pose at the
 place is ``T_goal G``: its tilt from vertical is fixed by the grasp, so the grasps are ranked
-by that tilt (then deepest, then narrowest) and the first one whose pick, pre-pick, place and pre-place poses
-the IK reaches (and whose fingers clear the parts already placed) is taken.
+by that tilt (then deepest, then narrowest) and the first one whose pick, pre-pick, place and
+pre-place poses the IK reaches (and whose fingers clear the parts already placed) is taken.
 """
 
 from __future__ import annotations
@@ -156,33 +156,40 @@ def _tool_rotation(
     return world @ site.T
 
 
-def choose_grasp(
+@dataclass(frozen=True)
+class GraspOption:
+    """A (grasp, goal variant) pair the IK reaches at pick, pre-pick, place and pre-place."""
+
+    grasp: Grasp
+    goal: np.ndarray
+    rank: tuple[float, bool]  # (tilt at the place, not aligned): lower is better
+    margin: float  # smallest joint-limit margin at place and pre-place
+    q_place: np.ndarray
+    q_back: np.ndarray
+
+
+def grasp_options(
     grasps: list[Grasp],
     pick_pose: np.ndarray,
     goals: list[np.ndarray],
     solve: Callable[[np.ndarray], np.ndarray | None],
     margin: Callable[[np.ndarray], float] = lambda q: 0.0,
-    clear: Callable[[np.ndarray, float], bool] | None = None,
     *,
     max_place_tilt: float = np.deg2rad(100.0),
     approach_distance: float = 0.06,
-    contenders: int = 4,
     budget: int = 48,
-) -> tuple[Grasp | None, np.ndarray | None, str]:
-    """The best (grasp, goal) pair reachable at pick and place, or ``(None, None, reason)``.
+    wanted: int = 12,
+) -> tuple[list[GraspOption], str]:
+    """Reachable (grasp, goal) pairs, best first, and the reason when there are none.
 
     ``goals`` are equivalent world goals of the part (its symmetric variants); ``solve`` returns
     the IK configuration of a tool pose or None. Pairs are ranked by tool tilt at the place,
-    then aligned grasps first (closing on faces squarely does not turn the part); among the
-    first ``contenders`` reachable pairs of the best rank, the one whose place configuration
-    keeps the most ``margin`` (to joint limits) wins, leaving room for a part that turns in the
-    hand. With ``clear(q, width)`` (is the robot at configuration ``q``, fingers at ``width``,
-    free of everything but the part?), pairs whose place or pre-place configuration collides
-    are passed over; the best colliding pair is the fallback when no pair is clear. At most
-    ``budget`` pairs are tried (IK solves are the cost of a hopeless goal).
+    then aligned grasps first (closing on faces squarely does not turn the part), then the
+    deepest and the narrowest. At most ``budget`` pairs are tried (IK solves are the cost of a
+    hopeless goal) and the search stops at ``wanted`` options.
     """
     if not grasps:
-        return None, None, "no extent fits the gripper"
+        return [], "no extent fits the gripper"
     pairs = [
         (round(tilt(g.tool_pose(goal)), 2), not g.aligned, -g.depth, g.width, i, g, goal)
         for g in grasps
@@ -190,13 +197,11 @@ def choose_grasp(
     ]
     pairs = sorted((p for p in pairs if p[0] <= max_place_tilt), key=lambda p: p[:5])
     if not pairs:
-        return None, None, "every grasp would approach the goal from below"
+        return [], "every grasp would approach the goal from below"
     picks: dict[int, bool] = {}
-    found: list[tuple[float, Grasp, np.ndarray]] = []
-    fallback: tuple[Grasp, np.ndarray] | None = None
-    best_rank = None
-    for *rank, _, _, _, grasp, goal in pairs[:budget]:
-        if best_rank is not None and (tuple(rank) != best_rank or len(found) >= contenders):
+    options: list[GraspOption] = []
+    for angle, unaligned, _, _, _, grasp, goal in pairs[:budget]:
+        if len(options) >= wanted:
             break
         if id(grasp) not in picks:
             pick = grasp.tool_pose(pick_pose)
@@ -209,14 +214,19 @@ def choose_grasp(
         q_place, q_back = solve(place), solve(retreat(place, approach_distance))
         if q_place is None or q_back is None:
             continue
-        if clear is not None and not (clear(q_place, grasp.width) and clear(q_back, grasp.width)):
-            fallback = fallback or (grasp, goal)
-            continue
-        found.append((min(margin(q_place), margin(q_back)), grasp, goal))
-        best_rank = tuple(rank)
-    if not found and fallback is not None:
-        return fallback[0], fallback[1], ""
-    if not found:
-        return None, None, "no grasp reachable by IK at both pick and place"
-    _, grasp, goal = max(found, key=lambda f: f[0])
-    return grasp, goal, ""
+        options.append(
+            GraspOption(grasp, goal, (angle, unaligned), min(margin(q_place), margin(q_back)),
+                        q_place, q_back)
+        )  # fmt: skip
+    if not options:
+        return [], "no grasp reachable by IK at both pick and place"
+    return options, ""
+
+
+def best_option(options: list[GraspOption], contenders: int = 4) -> GraspOption | None:
+    """Among the first ``contenders`` options of the best rank, the one keeping the most joint
+    margin (room for a part that turns in the hand); None for no options."""
+    if not options:
+        return None
+    best = [o for o in options if o.rank == options[0].rank][:contenders]
+    return max(best, key=lambda o: o.margin)

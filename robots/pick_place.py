@@ -76,11 +76,13 @@ def pick_and_place(
     approach_distance: float = 0.06,
     distance: Callable[[], float] | None = None,
     path_clear: Callable[[np.ndarray, np.ndarray, np.ndarray], bool] | None = None,
+    near: np.ndarray | None = None,
 ) -> Outcome:
     """Pick the part ``part_body`` with ``grasp`` and place it at the world pose ``goal``;
     ``distance()`` is the part's mean surface distance to its goal (default: position error);
     ``path_clear(q_from, q_to, in_hand)`` whether a joint-space move carrying the part at
-    ``in_hand`` (its pose in the end-effector frame) collides with nothing."""
+    ``in_hand`` (its pose in the end-effector frame) collides with nothing; ``near`` is the
+    planned pre-place configuration (checked): the place is solved from it, on its branch."""
     outcome = Outcome()
     if distance is None:
         distance = lambda: pose_error(part_pose(), goal)[0]  # noqa: E731
@@ -134,7 +136,7 @@ def pick_and_place(
 
     in_hand = np.linalg.inv(arm.ee_pose()) @ part_pose()
     place = goal @ np.linalg.inv(in_hand)  # closing may have moved the part in the hand
-    if not (arm.can_reach(place) and arm.can_reach(retreat(place, approach_distance))):
+    if arm.solve(place, near) is None or arm.solve(retreat(place, approach_distance), near) is None:
         place = grasp.tool_pose(goal)  # reachable (checked): the part lands off by that move
     pre_place = retreat(place, approach_distance)
     above = pre_place.copy()
@@ -143,7 +145,7 @@ def pick_and_place(
     # is short, never a swing of the wrist through the assembly. The joint-space path there
     # may dip into the assembly; when ``path_clear`` says so, go in a straight line at transit
     # height instead. The via point need not be reached exactly.
-    q_pre = arm.solve(pre_place)
+    q_pre = arm.solve(pre_place, near)
     q_above = None if q_pre is None else arm.solve(above, start=q_pre)
     if q_above is None or path_clear is None or path_clear(arm.controller.q, q_above, in_hand):
         arm.move_joints_to(above, settle_time=0.0, start=q_pre)
@@ -152,7 +154,7 @@ def pick_and_place(
     if not held():
         _let_go(arm, hold)
         return fail("transport", "part lost in transit")
-    if not (arm.move_joints_to(pre_place) or arm.move_to(pre_place, speed=0.2)):
+    if not (arm.move_joints_to(pre_place, start=near) or arm.move_to(pre_place, speed=0.2)):
         _let_go(arm, hold)
         return fail("align", "pre-place pose not reached")
     arm.move_to(place, speed=0.08)

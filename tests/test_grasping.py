@@ -1,0 +1,130 @@
+"""Grasps that hold material, the clearance probe, and the placing sequence."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import trimesh
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.spatial import cKDTree
+
+import gpat_env  # noqa: F401  (registers the env)
+from robots.catalog import JACO, PANDA
+from robots.clearance import WORLD
+from robots.grasp import GraspOption, best_option, top_down_grasps
+from robots.ordering import TABLE, placing_sequence
+
+
+def _l_shape() -> tuple[np.ndarray, np.ndarray]:
+    """An L lying flat: two 6 x 1 x 1 cm bars meeting at a corner; (vertices, surface)."""
+    bars = [
+        trimesh.creation.box((0.06, 0.01, 0.01), trimesh.transformations.translation_matrix(
+            (0.03, 0.005, 0.005))),
+        trimesh.creation.box((0.01, 0.06, 0.01), trimesh.transformations.translation_matrix(
+            (0.005, 0.03, 0.005))),
+    ]  # fmt: skip
+    mesh = trimesh.util.concatenate(bars)
+    surface = np.concatenate([bar.sample(3000, seed=0) for bar in bars])
+    return np.asarray(mesh.vertices), np.asarray(surface)
+
+
+def test_every_grasp_of_an_l_pinches_material_on_both_sides():
+    """The footprint's middle (3, 3) cm is empty: no grasp may close on it, and each jaw
+    contact must lie on the part."""
+    vertices, surface = _l_shape()
+    grasps = top_down_grasps(vertices, np.eye(4), PANDA, 0.0, surface=surface)
+    assert grasps
+    tree = cKDTree(surface)
+    closing = np.asarray(PANDA.closing_axis)
+    for grasp in grasps:
+        tool = grasp.tool_pose(np.eye(4))
+        c = tool[:3, :3] @ closing
+        for side in (-1, 1):
+            contact = tool[:3, 3] + side * 0.5 * grasp.width * c
+            contact[2] = min(max(contact[2] - PANDA.tip_offset, 0.0), 0.01)  # at the part
+            assert tree.query(contact)[0] < 0.004
+        assert grasp.width < 0.06 + 1e-6
+    # the bars are 1 cm wide: the narrow grasps across a bar are among them
+    assert min(g.width for g in grasps) == pytest.approx(0.01, abs=0.002)
+
+
+def test_without_surface_samples_the_vertices_decide():
+    vertices, _ = _l_shape()
+    grasps = top_down_grasps(vertices, np.eye(4), PANDA, 0.0)
+    assert grasps and all(g.width <= PANDA.max_opening for g in grasps)
+
+
+def test_a_grasp_never_puts_the_fingertips_below_the_table():
+    vertices, surface = _l_shape()
+    lifted = np.eye(4)
+    lifted[2, 3] = 0.004  # held by a fixture 4 mm above the table
+    for grasp in top_down_grasps(vertices, lifted, PANDA, 0.0, surface=surface):
+        tips = grasp.tool_pose(lifted)[2, 3] - PANDA.tip_offset
+        assert tips >= 0.002 - 1e-9
+        assert 0.0 < grasp.depth <= 0.02 + 1e-9
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.floats(0.0, 1.0), st.sampled_from([PANDA, JACO]))
+def test_gripper_joint_positions_invert_the_opening(opening, robot):
+    assert robot.gripper_opening(robot.gripper_joint_positions(opening)) == pytest.approx(opening)
+
+
+def _option(rank: tuple[float, bool], margin: float) -> GraspOption:
+    return GraspOption(None, np.eye(4), rank, margin, np.zeros(7), np.zeros(7))  # type: ignore[arg-type]
+
+
+def test_the_best_option_keeps_most_margin_within_the_best_rank():
+    options = [_option((0.0, False), 0.1), _option((0.0, False), 0.3), _option((0.2, False), 0.9)]
+    assert best_option(options) is options[1]
+    assert best_option([]) is None
+
+
+def test_without_blockers_the_sequence_is_bottom_up():
+    assert placing_sequence([2, 0, 1], {0: [frozenset()], 1: [frozenset()]}) == [2, 0, 1]
+
+
+def test_a_part_that_would_block_every_grasp_of_another_waits():
+    # every grasp of part 1 runs into part 0 if part 0 is already placed
+    blockers = {0: [frozenset()], 1: [frozenset({0}), frozenset({0})]}
+    assert placing_sequence([0, 1], blockers) == [1, 0]
+
+
+def test_the_table_does_not_reorder_and_a_cycle_keeps_bottom_up():
+    table_only = {0: [frozenset()], 1: [frozenset({TABLE})]}
+    assert placing_sequence([0, 1], table_only) == [0, 1]
+    cycle = {0: [frozenset({1})], 1: [frozenset({0})]}
+    assert placing_sequence([0, 1], cycle) == [0, 1]
+
+
+@pytest.fixture(scope="module")
+def env():
+    env = gym.make(
+        "GPATAssembly-v0", control_mode="plan", target_points=1000, part_points=200,
+        max_parts=8, num_parts=(3, 3),
+    )  # fmt: skip
+    env.reset(seed=3)
+    yield env.unwrapped
+    env.close()
+
+
+def test_the_probe_sees_the_fingers_in_the_table_and_in_a_part(env):
+    arm, probe = env.arm, env._probe
+    top = env.config.layout.table_top
+    above = arm.controller.ee_pose()
+    assert probe.clear(arm.controller.q, 0.02, carried=-1)  # home is clear
+    down = above.copy()
+    down[2, 3] = top + arm.robot.tip_offset - 0.01  # fingertips 1 cm into the table
+    q = arm.solve(down)
+    assert q is not None
+    assert probe.touched(q, 0.02, carried=-1)[WORLD] == pytest.approx(0.01, abs=0.004)
+    body = int(env._part_body[0])
+    assert body not in probe.touched(q, 0.02, carried=body)  # the carried part never counts
+    # part 0 moved (hypothetically) between the fingers is touched; the simulation is not moved
+    before = env.data.qpos.copy()
+    between = np.eye(4)
+    between[:3, 3] = above[:3, 3] + above[:3, 2] * 0.5 * arm.robot.tip_offset
+    assert body in probe.touched(arm.controller.q, 0.0, carried=-1, poses={body: between})
+    assert np.array_equal(env.data.qpos, before)
