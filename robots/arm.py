@@ -18,6 +18,8 @@ from robots.spec import RobotSpec
 
 ARRIVAL_POSITION = 0.004  # m
 ARRIVAL_ANGLE = 0.05  # rad
+IK_GAIN = 0.5  # fraction of the IK's remaining position error added to the command per step
+MAX_IK_OFFSET = 0.005  # m the command may be moved away from the target
 
 
 def _slerp(a: np.ndarray, b: np.ndarray, t: float) -> np.ndarray:
@@ -146,10 +148,18 @@ class Arm:
             waypoint[:3, 3] = (1 - t) * start[:3, 3] + t * target[:3, 3]
             waypoint[:3, :3] = _slerp(start[:3, :3], target[:3, :3], t)
             self.step(waypoint)
+        # settle; the IK's own steady error (its posture term pulls toward home) is integrated
+        # into the commanded target, so the IK configuration converges onto the target itself
+        commanded = target.copy()
         for _ in range(int(np.ceil(settle_time / self.control_dt))):
             if self.arrived(target, tolerance):
                 return True
-            self.step(target)
+            commanded[:3, 3] += IK_GAIN * (target[:3, 3] - self.controller.ee_pose()[:3, 3])
+            offset = commanded[:3, 3] - target[:3, 3]
+            commanded[:3, 3] = target[:3, 3] + offset * min(
+                1.0, MAX_IK_OFFSET / max(float(np.linalg.norm(offset)), 1e-12)
+            )
+            self.step(commanded)
         return self.arrived(target, tolerance)
 
     def move_joints_to(

@@ -5,14 +5,13 @@ Phases: ``approach`` (open, above the pick at transit height, then down to just 
 grasp is detected, and the fingers hold there), ``lift`` (to transit height; the part must
 still move with the hand (within 1 cm of where it was gripped) and be off the table; the place
 pose is recomputed from the part's measured pose in the hand, or kept as planned if that is out
-of reach),
-``transport`` (to a via point above the pre-place pose, turning to the place orientation,
-through joint space or, where that path is not clear, in a straight line; the part must still
-be in the hand), ``align`` (to the
-pre-place pose, ``approach_distance`` back along the approach axis), ``place`` (to the goal),
-``release`` and ``retreat``. Every motion is bounded in
-time by :meth:`robots.arm.Arm.move_to`; a phase that does not arrive or loses the part ends the
-skill with a named failure.
+of reach), ``transport`` (to a via point above the pre-place pose, turning to the place
+orientation, through joint space or, where that path is not clear, in a straight line; the part
+must still be in the hand), ``align`` (to the pre-place pose, ``approach_distance`` back along
+the approach axis), ``place`` (to the goal, then up to ``PLACE_CORRECTIONS`` rounds shifting the
+command by the part's measured position error), ``release`` and ``retreat``. Every motion is
+bounded in time by :meth:`robots.arm.Arm.move_to`; a phase that does not arrive or loses the
+part ends the skill with a named failure.
 
 Holding (``hold`` callback, optional) is told ``"grasped"`` once the closed fingers touch the
 part and ``"released"`` when they open; the env then frees the part from its staging fixture
@@ -42,6 +41,9 @@ from robots.grasp import Grasp, retreat
 
 FASTEN_DISTANCE = 0.012  # m, mean surface distance to the goal for fastening
 PRESHAPE_MARGIN = 0.016  # m of opening beyond the grasp width on the way down
+PLACE_CORRECTIONS = 2  # rounds of correcting the place command by the part's measured error
+PLACE_ACCURACY = 0.0015  # m of part position error that needs no correction
+MAX_PLACE_SHIFT = 0.008  # m the corrected command may move from the planned place
 
 
 @dataclass
@@ -158,6 +160,18 @@ def pick_and_place(
         _let_go(arm, hold)
         return fail("align", "pre-place pose not reached")
     arm.move_to(place, speed=0.08)
+    # close the loop on the part itself: the arm settles a few mm off its command under load,
+    # so shift the command by the part's measured position error (bounded, a few rounds)
+    command = place.copy()
+    for _ in range(PLACE_CORRECTIONS):
+        error = goal[:3, 3] - part_pose()[:3, 3]
+        if float(np.linalg.norm(error)) < PLACE_ACCURACY:
+            break
+        shift = command[:3, 3] + error - place[:3, 3]
+        command[:3, 3] = place[:3, 3] + shift * min(
+            1.0, MAX_PLACE_SHIFT / max(float(np.linalg.norm(shift)), 1e-12)
+        )
+        arm.move_to(command, speed=0.05, settle_time=0.5)
     if distance() <= FASTEN_DISTANCE:
         fasten()
         outcome.placed = True
