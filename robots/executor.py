@@ -11,7 +11,8 @@ option's fingers would run into at the place and pre-place with all parts at the
 The order is bottom-up (:func:`robots.ordering.assembly_order`), reordered so that no part
 is left without a clear grasp by a part placed before it
 (:func:`robots.ordering.placing_sequence`). At each part's turn the options are checked again
-against the parts as actually fastened; the best clear one is used (the best colliding one if
+against the parts as actually fastened (and, at the pick, with the fingers pre-shaped, against
+the staged neighbours and the table); the best clear one is used (the least colliding one if
 none is clear). Parts are fastened where they are released, so one placed before its support
 stays where it was put.
 """
@@ -28,7 +29,7 @@ from robots.arm import Arm
 from robots.clearance import WORLD, ClearanceProbe
 from robots.grasp import GraspOption, best_option, grasp_options, top_down_grasps
 from robots.ordering import TABLE, assembly_order, placing_sequence
-from robots.pick_place import Outcome, pick_and_place, pose_error
+from robots.pick_place import PRESHAPE_MARGIN, Outcome, pick_and_place, pose_error
 
 TABLE_PENETRATION = 0.01  # m a goal may dip into the table before it is refused
 
@@ -129,8 +130,12 @@ def execute_assembly(
             outcomes[k].position_error, outcomes[k].angle_error = pose_error(part_pose(k), job.goal)
             continue
         if probe is not None:
-            depth = [
-                max(probe.deepest(q, o.grasp.width, job.body) for q in (o.q_place, o.q_back))
+            depth = [  # at place and pre-place, and at the pick with the fingers pre-shaped
+                max(
+                    probe.deepest(o.q_place, o.grasp.width, job.body),
+                    probe.deepest(o.q_back, o.grasp.width, job.body),
+                    probe.deepest(o.q_pick, o.grasp.width + PRESHAPE_MARGIN, job.body),
+                )
                 for o in options
             ]
             clear = [o for o, d in zip(options, depth, strict=True) if d == 0.0]

@@ -166,6 +166,7 @@ class GraspOption:
     margin: float  # smallest joint-limit margin at place and pre-place
     q_place: np.ndarray
     q_back: np.ndarray
+    q_pick: np.ndarray
 
 
 def grasp_options(
@@ -198,7 +199,7 @@ def grasp_options(
     pairs = sorted((p for p in pairs if p[0] <= max_place_tilt), key=lambda p: p[:5])
     if not pairs:
         return [], "every grasp would approach the goal from below"
-    picks: dict[int, bool] = {}
+    picks: dict[int, np.ndarray | None] = {}
     options: list[GraspOption] = []
     for angle, unaligned, _, _, _, grasp, goal in pairs[:budget]:
         if len(options) >= wanted:
@@ -207,8 +208,10 @@ def grasp_options(
             pick = grasp.tool_pose(pick_pose)
             above_pick = pick.copy()
             above_pick[2, 3] += approach_distance
-            picks[id(grasp)] = solve(pick) is not None and solve(above_pick) is not None
-        if not picks[id(grasp)]:
+            q_pick = solve(pick)
+            picks[id(grasp)] = q_pick if solve(above_pick) is not None else None
+        q_pick = picks[id(grasp)]
+        if q_pick is None:
             continue
         place = grasp.tool_pose(goal)
         q_place, q_back = solve(place), solve(retreat(place, approach_distance))
@@ -216,7 +219,7 @@ def grasp_options(
             continue
         options.append(
             GraspOption(grasp, goal, (angle, unaligned), min(margin(q_place), margin(q_back)),
-                        q_place, q_back)
+                        q_place, q_back, q_pick)
         )  # fmt: skip
     if not options:
         return [], "no grasp reachable by IK at both pick and place"

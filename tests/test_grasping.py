@@ -73,7 +73,8 @@ def test_gripper_joint_positions_invert_the_opening(opening, robot):
 
 
 def _option(rank: tuple[float, bool], margin: float) -> GraspOption:
-    return GraspOption(None, np.eye(4), rank, margin, np.zeros(7), np.zeros(7))  # type: ignore[arg-type]
+    q = np.zeros(7)
+    return GraspOption(None, np.eye(4), rank, margin, q, q, q)  # type: ignore[arg-type]
 
 
 def test_the_best_option_keeps_most_margin_within_the_best_rank():
