@@ -129,3 +129,22 @@ def test_the_probe_sees_the_fingers_in_the_table_and_in_a_part(env):
     between[:3, 3] = above[:3, 3] + above[:3, 2] * 0.5 * arm.robot.tip_offset
     assert body in probe.touched(arm.controller.q, 0.0, carried=-1, poses={body: between})
     assert np.array_equal(env.data.qpos, before)
+
+
+def test_a_tight_target_is_reached_despite_the_posture_pull(env):
+    """The IK's posture term alone leaves its end effector 1.5 mm short of this target (the
+    tool turned 150 degrees); the settle phase integrates that error away, and the arm follows."""
+    from scipy.spatial.transform import Rotation
+
+    env.reset(seed=3)
+    arm, layout = env.arm, env.config.layout
+    target = arm.controller.ee_pose()
+    target[:3, :3] = Rotation.from_euler("z", 150, degrees=True).as_matrix() @ target[:3, :3]
+    target[:3, 3] = [
+        layout.robot_base[0] + 0.5,
+        layout.robot_base[1] + 0.1,
+        layout.table_top + 0.15,
+    ]
+    assert arm.move_to(target, tolerance=(0.001, 0.03), settle_time=3.0)
+    assert arm.controller.error(target)[0] < 3e-4
+    assert np.linalg.norm(arm.ee_pose()[:3, 3] - target[:3, 3]) <= 0.001
