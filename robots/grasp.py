@@ -64,7 +64,7 @@ def top_down_grasps(
     yaw_samples: int = 16,
     clearance: float = 0.004,
     grip_depths: tuple[float, ...] = (0.02, 0.01),
-    tip_clearance: float = 0.002,
+    tip_clearance: float = 0.001,
     contact_tolerance: float = 0.003,
 ) -> list[Grasp]:
     """Top-down grasps of a part (``vertices`` in its frame) lying at world ``part_pose``.
@@ -84,7 +84,7 @@ def top_down_grasps(
     )  # fmt: skip
     top, bottom = float(world[:, 2].max()), float(world[:, 2].min())
     floors = {table_top + tip_clearance, max(bottom, table_top) + tip_clearance}
-    least = min(0.002, 0.6 * (top - bottom))  # the pads must overlap the part this much
+    least = min(0.002, 0.4 * (top - bottom))  # the pads must overlap the part this much
     depths = {round(top - max(top - d, f), 4) for d in grip_depths for f in floors}
     depths = sorted((d for d in depths if d >= least), reverse=True)
     site_closing = np.asarray(robot.closing_axis, float)

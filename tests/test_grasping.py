@@ -62,7 +62,7 @@ def test_a_grasp_never_puts_the_fingertips_below_the_table():
     lifted[2, 3] = 0.004  # held by a fixture 4 mm above the table
     for grasp in top_down_grasps(vertices, lifted, PANDA, 0.0, surface=surface):
         tips = grasp.tool_pose(lifted)[2, 3] - PANDA.tip_offset
-        assert tips >= 0.002 - 1e-9
+        assert tips >= 0.001 - 1e-9
         assert 0.0 < grasp.depth <= 0.02 + 1e-9
 
 
