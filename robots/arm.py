@@ -213,10 +213,6 @@ class Arm:
         also without a spare controller."""
         return None if self.spare is None else solve_from_home(self.spare, target, start=start)
 
-    def can_reach(self, target: np.ndarray) -> bool:
-        """Whether IK from home reaches ``target`` (always True without a spare controller)."""
-        return self.spare is None or self.solve(target) is not None
-
     def arrived(self, target: np.ndarray, tolerance: tuple[float, float]) -> bool:
         pose = self.ee_pose()
         return (

@@ -160,8 +160,9 @@ def pick_and_place(
         _let_go(arm, hold)
         return fail("align", "pre-place pose not reached")
     arm.move_to(place, speed=0.08)
-    # close the loop on the part itself: the arm settles a few mm off its command under load,
-    # so shift the command by the part's measured position error (bounded, a few rounds)
+    # close the loop on the part itself: the arm stops within the arrival tolerance (4 mm) of
+    # its command, lagging under the part's weight, so shift the command by the part's
+    # measured position error (bounded, a few rounds)
     command = place.copy()
     for _ in range(PLACE_CORRECTIONS):
         error = goal[:3, 3] - part_pose()[:3, 3]
