@@ -8,10 +8,10 @@ pose is recomputed from the part's measured pose in the hand, or kept as planned
 of reach), ``transport`` (to a via point above the pre-place pose, turning to the place
 orientation, through joint space or, where that path is not clear, in a straight line; the part
 must still be in the hand), ``align`` (to the pre-place pose, ``approach_distance`` back along
-the approach axis), ``place`` (to the goal, then up to ``PLACE_CORRECTIONS`` rounds shifting the
-command by the part's measured position error), ``release`` and ``retreat``. Every motion is
-bounded in time by :meth:`robots.arm.Arm.move_to`; a phase that does not arrive or loses the
-part ends the skill with a named failure.
+the approach axis; within ``ALIGN_SLACK`` of it counts), ``place`` (to the goal, then up to
+``PLACE_CORRECTIONS`` rounds shifting the command by the part's measured position error),
+``release`` and ``retreat``. Every motion is bounded in time by :meth:`robots.arm.Arm.move_to`;
+a phase that does not arrive or loses the part ends the skill with a named failure.
 
 Holding (``hold`` callback, optional) is told ``"grasped"`` once the closed fingers touch the
 part and ``"released"`` when they open; the env then frees the part from its staging fixture
@@ -41,6 +41,7 @@ from robots.grasp import Grasp, retreat
 
 FASTEN_DISTANCE = 0.012  # m, mean surface distance to the goal for fastening
 PRESHAPE_MARGIN = 0.016  # m of opening beyond the grasp width on the way down
+ALIGN_SLACK = 0.02  # m off the pre-place pose (a finger on a neighbour) that still goes on
 PLACE_CORRECTIONS = 2  # rounds of correcting the place command by the part's measured error
 PLACE_ACCURACY = 0.0015  # m of part position error that needs no correction
 MAX_PLACE_SHIFT = 0.008  # m the corrected command may move from the planned place
@@ -156,9 +157,10 @@ def pick_and_place(
     if not held():
         _let_go(arm, hold)
         return fail("transport", "part lost in transit")
-    if not (arm.move_joints_to(pre_place, start=near) or arm.move_to(pre_place, speed=0.2)):
+    aligned = arm.move_joints_to(pre_place, start=near) or arm.move_to(pre_place, speed=0.2)
+    if not aligned and pose_error(arm.ee_pose(), pre_place)[0] > ALIGN_SLACK:
         _let_go(arm, hold)
-        return fail("align", "pre-place pose not reached")
+        return fail("align", "pre-place pose not reached")  # close misses go on to the place
     arm.move_to(place, speed=0.08)
     # close the loop on the part itself: the arm stops within the arrival tolerance (4 mm) of
     # its command, lagging under the part's weight, so shift the command by the part's
