@@ -54,7 +54,7 @@ from gpat_env.symmetry import axis_symmetries
 from robots.arm import Arm
 from robots.catalog import get_robot
 from robots.clearance import ClearanceProbe
-from robots.controller import IKController, solve_from_home
+from robots.controller import IKController
 from robots.executor import PartJob, execute_assembly
 from robots.pick_place import Outcome
 
@@ -203,10 +203,6 @@ class GPATAssemblyEnv(gym.Env):
         rotations = None
         if kitted:  # the fixture presents each part as it sits in the upright assembly
             rotations = self.frame.poses_to_world(sample.gt_poses.astype(float))[:, :3, :3]
-        surface_rng = np.random.default_rng(0)  # grasp geometry, independent of the episode
-        self._surfaces = [
-            sample_surface(p.mesh, GRASP_SURFACE_POINTS, surface_rng)[0] for p in self.pieces
-        ]
         self.spawn = spawn_poses(
             self.pieces, self.staging, layout.table_top, self.np_random,
             lift=KIT_LIFT if kitted else 0.001, rotations=rotations,
@@ -231,7 +227,8 @@ class GPATAssemblyEnv(gym.Env):
             spare=self._checker,
         )  # fmt: skip
         self.arm.on_step = self._record
-        self._probe = ClearanceProbe(self.arm, self._robot_body)
+        self._surfaces: list[np.ndarray] | None = None  # built by the first execution
+        self._probe: ClearanceProbe | None = None
         self.placed = np.zeros(sample.num_parts, dtype=bool)
         self.goals: list[np.ndarray | None] = [None] * sample.num_parts
         self.outcomes: list[Outcome | None] = [None] * sample.num_parts
@@ -369,14 +366,15 @@ class GPATAssemblyEnv(gym.Env):
         }
         world = assign_equivalent(self.part_world_poses(), world, self.sample.equiv)
         indices = list(world)
+        probe, surfaces = self.execution_geometry()
         jobs = [
             PartJob(
                 int(self._part_body[k]),
                 np.asarray(self.pieces[k].mesh.vertices),
+                surfaces[k],
                 world[k],
                 tuple(axis_symmetries(self.sample.part_points[k])),
                 self.frame.scale * np.asarray(self.sample.part_points[k][:200], float),
-                self._surfaces[k],
             )
             for k in indices
         ]
@@ -384,15 +382,26 @@ class GPATAssemblyEnv(gym.Env):
         outcomes = execute_assembly(
             self.arm, jobs, lambda j: self.part_world_poses()[indices[j]],
             lambda j: self.fasten(np.arange(self.sample.num_parts) == indices[j]),
-            lambda pose: solve_from_home(self._checker, pose), self.config.layout.table_top,
+            self.config.layout.table_top,
             np.array(self.config.layout.robot_base),
             hold=lambda j, event: self.hold(indices[j], event),
-            probe=self._probe,
+            probe=probe,
         )  # fmt: skip
         for k, outcome in zip(indices, outcomes, strict=True):
             self.outcomes[k] = outcome
         self.ee_target = self.controller.ee_pose()
         self.execution_time += time.perf_counter() - start
+
+    def execution_geometry(self) -> tuple[ClearanceProbe, list[np.ndarray]]:
+        """The clearance probe and the grasp surface samples of this episode's parts, built on
+        first use (execution only: `ee` mode and resets do not pay for them)."""
+        if self._probe is None or self._surfaces is None:
+            rng = np.random.default_rng(0)  # grasp geometry, the same in every episode
+            self._surfaces = [
+                sample_surface(p.mesh, GRASP_SURFACE_POINTS, rng)[0] for p in self.pieces
+            ]
+            self._probe = ClearanceProbe(self.arm, self._robot_body)
+        return self._probe, self._surfaces
 
     def _check_physics(self) -> None:
         if self.error is not None:

@@ -36,16 +36,16 @@ TABLE_PENETRATION = 0.01  # m a goal may dip into the table before it is refused
 
 @dataclass(frozen=True)
 class PartJob:
-    """One part to place: its body, its vertices (part frame, m), its world goal or None, the
-    part-frame symmetries ``S`` for which ``goal @ S`` occupies the same space, points for the
-    distance to the goal and dense surface samples for grasping (part frame, m)."""
+    """One part to place: its body, its vertices and dense surface samples for grasping (part
+    frame, m), its world goal or None, the part-frame symmetries ``S`` for which ``goal @ S``
+    occupies the same space, and points for the distance to the goal."""
 
     body: int
     vertices: np.ndarray
+    surface: np.ndarray
     goal: np.ndarray | None
     symmetries: tuple[np.ndarray, ...] = (np.eye(4),)
     points: np.ndarray | None = None
-    surface: np.ndarray | None = None
 
 
 def surface_distance(points: np.ndarray, pose: np.ndarray, goal: np.ndarray) -> float:
@@ -60,7 +60,6 @@ def execute_assembly(
     jobs: list[PartJob],
     part_pose: Callable[[int], np.ndarray],
     fasten: Callable[[int], None],
-    solve: Callable[[np.ndarray], np.ndarray | None],
     table_top: float,
     robot_base: np.ndarray,
     hold: Callable[[int, str], None] | None = None,
@@ -98,9 +97,9 @@ def execute_assembly(
 
     def options_of(k: int) -> tuple[list[GraspOption], str, np.ndarray]:
         job, pick_pose = jobs[k], part_pose(k)
-        grasps = top_down_grasps(job.vertices, pick_pose, arm.robot, table_top, surface=job.surface)
+        grasps = top_down_grasps(job.vertices, pick_pose, arm.robot, table_top, job.surface)
         goals = [job.goal @ symmetry for symmetry in job.symmetries]
-        return (*grasp_options(grasps, pick_pose, goals, solve, arm.joint_margin), pick_pose)
+        return (*grasp_options(grasps, pick_pose, goals, arm.solve, arm.joint_margin), pick_pose)
 
     found = {k: options_of(k) for k in todo}
     order = bottom_up

@@ -59,8 +59,8 @@ def top_down_grasps(
     part_pose: np.ndarray,
     robot: RobotSpec,
     table_top: float,
+    surface: np.ndarray,
     *,
-    surface: np.ndarray | None = None,
     yaw_samples: int = 16,
     clearance: float = 0.004,
     grip_depths: tuple[float, ...] = (0.02, 0.01),
@@ -69,7 +69,8 @@ def top_down_grasps(
 ) -> list[Grasp]:
     """Top-down grasps of a part (``vertices`` in its frame) lying at world ``part_pose``.
 
-    ``surface``: points on the part's surface (its frame; default the vertices). For closing
+    ``surface``: dense points on the part's surface (its frame; the vertices alone miss the
+    middle of every face, where the pads land). For closing
     direction ``c`` and a finger position ``a`` across it, the *swept* band (within one pad
     width of ``a``, at or above the tips) is everything the fingers come down around: its
     extent along ``c`` is the grasp width. The fingers stop on the band's outermost points;
@@ -79,9 +80,7 @@ def top_down_grasps(
     ``a``: the middle of the footprint and, on wide parts, half a pad in from either end.
     """
     world = np.asarray(vertices, float) @ part_pose[:3, :3].T + part_pose[:3, 3]
-    points = world if surface is None else (
-        np.asarray(surface, float) @ part_pose[:3, :3].T + part_pose[:3, 3]
-    )  # fmt: skip
+    points = np.asarray(surface, float) @ part_pose[:3, :3].T + part_pose[:3, 3]
     top, bottom = float(world[:, 2].max()), float(world[:, 2].min())
     floors = {table_top + tip_clearance, max(bottom, table_top) + tip_clearance}
     least = min(0.002, 0.4 * (top - bottom))  # the pads must overlap the part this much

@@ -34,7 +34,7 @@ def test_every_grasp_of_an_l_pinches_material_on_both_sides():
     """The footprint's middle (3, 3) cm is empty: no grasp may close on it, and each jaw
     contact must lie on the part."""
     vertices, surface = _l_shape()
-    grasps = top_down_grasps(vertices, np.eye(4), PANDA, 0.0, surface=surface)
+    grasps = top_down_grasps(vertices, np.eye(4), PANDA, 0.0, surface)
     assert grasps
     tree = cKDTree(surface)
     closing = np.asarray(PANDA.closing_axis)
@@ -50,17 +50,24 @@ def test_every_grasp_of_an_l_pinches_material_on_both_sides():
     assert min(g.width for g in grasps) == pytest.approx(0.01, abs=0.002)
 
 
-def test_without_surface_samples_the_vertices_decide():
-    vertices, _ = _l_shape()
-    grasps = top_down_grasps(vertices, np.eye(4), PANDA, 0.0)
-    assert grasps and all(g.width <= PANDA.max_opening for g in grasps)
+def test_a_box_is_grasped_across_its_narrow_side_first():
+    """A 5 x 2 x 3 cm box standing on the table: the narrowest grasp is 2 cm wide, the widest
+    5 cm, and every grasp is centred on the box."""
+    box = trimesh.creation.box((0.05, 0.02, 0.03))
+    box.apply_translation((0.0, 0.0, 0.015))
+    grasps = top_down_grasps(box.vertices, np.eye(4), PANDA, 0.0, box.sample(4000, seed=0))
+    widths = sorted(g.width for g in grasps)
+    assert widths[0] == pytest.approx(0.02, abs=0.001)
+    assert widths[-1] <= np.hypot(0.05, 0.02) + 1e-6
+    centres = [g.tool_pose(np.eye(4))[:2, 3] for g in grasps if g.aligned]
+    assert centres and all(np.linalg.norm(xy) < 0.002 for xy in centres)
 
 
 def test_a_grasp_never_puts_the_fingertips_below_the_table():
     vertices, surface = _l_shape()
     lifted = np.eye(4)
     lifted[2, 3] = 0.004  # held by a fixture 4 mm above the table
-    for grasp in top_down_grasps(vertices, lifted, PANDA, 0.0, surface=surface):
+    for grasp in top_down_grasps(vertices, lifted, PANDA, 0.0, surface):
         tips = grasp.tool_pose(lifted)[2, 3] - PANDA.tip_offset
         assert tips >= 0.001 - 1e-9
         assert 0.0 < grasp.depth <= 0.02 + 1e-9
@@ -112,7 +119,7 @@ def env():
 
 
 def test_the_probe_sees_the_fingers_in_the_table_and_in_a_part(env):
-    arm, probe = env.arm, env._probe
+    arm, probe = env.arm, env.execution_geometry()[0]
     top = env.config.layout.table_top
     above = arm.controller.ee_pose()
     assert probe.clear(arm.controller.q, 0.02, carried=-1)  # home is clear
