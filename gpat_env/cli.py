@@ -340,6 +340,10 @@ def _add_train(commands: argparse._SubParsersAction) -> None:
     train.add_argument("--workers", type=int, default=2, help="processes generating the cache")
     train.add_argument("--resume", action="store_true", help="continue OUT/last.pt exactly")
     train.add_argument("--init", type=Path, help="start from these weights, fresh optimizer")
+    train.add_argument("--stretch", type=float, default=0.0,
+                       help="probability of an axis-aligned stretch of an item (augment.py)")  # fmt: skip
+    train.add_argument("--subset", type=float, default=0.0,
+                       help="probability of keeping a random subset of an item's parts")  # fmt: skip
     train.set_defaults(run=_train)
 
 
@@ -353,6 +357,7 @@ def _train(args: argparse.Namespace) -> int:
         val_every=args.val_every, val_samples=args.val_samples, ckpt_every=args.ckpt_every,
         seed=args.seed, workers=args.workers,
         init=None if args.init is None else str(args.init),
+        stretch=args.stretch, subset=args.subset,
     )  # fmt: skip
     print(f"wrote {train(options, args.out, resume=args.resume)}")
     return 0

@@ -44,6 +44,10 @@ from gpat_env.sample_source import SampleSource
 from gpat_env.scene import (
     FASTENED_CONAFFINITY,
     FASTENED_CONTYPE,
+    HELD_CONAFFINITY,
+    HELD_CONTYPE,
+    PART_CONAFFINITY,
+    PART_CONTYPE,
     ROBOT_PREFIX,
     TABLE_GEOM,
     compose_scene,
@@ -476,6 +480,15 @@ class GPATAssemblyEnv(gym.Env):
             self.model.eq_data[eq, 3:6] = relative  # the part's pose in the hand frame
             self.model.eq_data[eq, 6:10] = quat
         self.data.eq_active[eq] = int(on)
+        # while welded, the fingers' contacts would twist the part against the (soft) weld:
+        # a held part collides only with free parts; the fastening rule sets its bits after
+        geoms = self._part_geoms[k]
+        if on:
+            self.model.geom_contype[geoms] = HELD_CONTYPE
+            self.model.geom_conaffinity[geoms] = HELD_CONAFFINITY
+        elif not self.placed[k]:
+            self.model.geom_contype[geoms] = PART_CONTYPE
+            self.model.geom_conaffinity[geoms] = PART_CONAFFINITY
 
     # ------------------------------------------------------------------ evaluation
     def part_world_poses(self) -> np.ndarray:

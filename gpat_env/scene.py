@@ -30,14 +30,23 @@ from robots.spec import RobotSpec
 
 ROBOT_PREFIX = "robot/"
 PART_DENSITY = 600.0  # kg / m^3, a light wood
+# Welds (fixture, grasp, fastening) are soft constraints whose strength MuJoCo scales with the
+# body's mass and inertia: a thin leg of a small assembly weighs a tenth of a gram at wood's
+# density, and a finger touching it would twist it out of its fixture. No part weighs less.
+MIN_PART_MASS = 0.01  # kg
 PART_FRICTION = (1.0, 0.02, 0.001)
 TABLE_GEOM = "table"
-# Collision bits: the robot, table and floor are (contype 1, conaffinity 1); a free part is
-# (2, 3), colliding with them and with other free parts; a fastened part becomes (4, 1), still
-# colliding with the robot but no longer with any part, so that overlapping goals (common with
-# non-exact parts or imperfect plans) interpenetrate instead of pushing each other around.
+# Collision bits (a pair collides when one's contype shares a bit with the other's
+# conaffinity): the robot is (1, 1); the table and the floor (9, 9), colliding with the robot
+# and with everything below; a free part is (2, 3), colliding with them and with other free
+# parts; a fastened part becomes (4, 1), still colliding with the robot and the table but no
+# longer with any part, so that overlapping goals (common with non-exact parts or imperfect
+# plans) interpenetrate instead of pushing each other around; a part held by the grasp assist
+# is (8, 2), colliding with the table and free parts but not with the robot holding it.
 PART_CONTYPE, PART_CONAFFINITY = 2, 3
 FASTENED_CONTYPE, FASTENED_CONAFFINITY = 4, 1
+HELD_CONTYPE, HELD_CONAFFINITY = 8, 2
+SUPPORT_CONTYPE, SUPPORT_CONAFFINITY = 9, 9
 _MIN_PIECE_VOLUME = 1e-10  # m^3; thinner slivers are dropped from the collision compound
 _PART_RGBA = (
     (0.90, 0.55, 0.25, 1.0), (0.30, 0.60, 0.85, 1.0), (0.45, 0.75, 0.35, 1.0),
@@ -78,13 +87,14 @@ def _base_spec(robot: RobotSpec, layout: Layout, shadows: bool, multisample: boo
     world = spec.worldbody
     world.add_geom(
         name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[3.0, 3.0, 0.1],
-        rgba=[0.35, 0.38, 0.42, 1.0],
+        rgba=[0.35, 0.38, 0.42, 1.0], contype=SUPPORT_CONTYPE, conaffinity=SUPPORT_CONAFFINITY,
     )  # fmt: skip
     half = [0.5 * layout.table_size[0], 0.5 * layout.table_size[1], 0.5 * layout.table_thickness]
     world.add_geom(
         name=TABLE_GEOM, type=mujoco.mjtGeom.mjGEOM_BOX, size=half,
         pos=[0.0, 0.0, layout.table_top - half[2]], rgba=[0.78, 0.72, 0.62, 1.0],
         friction=[1.0, 0.02, 0.001], condim=4,
+        contype=SUPPORT_CONTYPE, conaffinity=SUPPORT_CONAFFINITY,
     )  # fmt: skip
     for k, (x, y) in enumerate(((-0.5, 0.5), (0.5, -0.5))):
         world.add_light(
@@ -159,14 +169,16 @@ def _add_part(spec: mujoco.MjSpec, k: int, piece: Piece, pose: np.ndarray) -> No
         name=f"part{k}/visual", type=mujoco.mjtGeom.mjGEOM_MESH, meshname=visual.name,
         contype=0, conaffinity=0, density=0.0, group=2, rgba=rgba,
     )  # fmt: skip
-    hulls = [h for h in piece.hulls if _hull_volume(h) > _MIN_PIECE_VOLUME]
+    volumes = [_hull_volume(h) for h in piece.hulls]
+    hulls = [h for h, v in zip(piece.hulls, volumes, strict=True) if v > _MIN_PIECE_VOLUME]
     if not hulls:
         raise ValueError(f"part {k} has no convex piece thicker than the simulator handles")
+    density = max(PART_DENSITY, MIN_PART_MASS / sum(v for v in volumes if v > _MIN_PIECE_VOLUME))
     for j, hull in enumerate(hulls):
         mesh = spec.add_mesh(name=f"part{k}/hull{j}", uservert=np.asarray(hull, float).ravel())
         body.add_geom(
             name=f"part{k}/hull{j}", type=mujoco.mjtGeom.mjGEOM_MESH, meshname=mesh.name,
-            density=PART_DENSITY, friction=list(PART_FRICTION), condim=4, group=3, rgba=rgba,
+            density=density, friction=list(PART_FRICTION), condim=4, group=3, rgba=rgba,
             contype=PART_CONTYPE, conaffinity=PART_CONAFFINITY,
         )  # fmt: skip
     _add_weld(spec, f"part{k}/fasten", "world", f"part{k}")

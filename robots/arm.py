@@ -20,6 +20,11 @@ ARRIVAL_POSITION = 0.004  # m
 ARRIVAL_ANGLE = 0.05  # rad
 IK_GAIN = 0.5  # fraction of the IK's remaining position error added to the command per step
 MAX_IK_OFFSET = 0.005  # m the command may be moved away from the target
+# the closing command runs this far (m of opening) ahead of the fingers: they close at a few
+# cm/s and press a part they meet with a few newtons, not the full grip force
+CLOSING_LEAD = 0.01
+STALL_OPENING = 0.0002  # m of closing per control step below which the fingers have stalled
+MAX_TABLE_RISE = 0.004  # m the hand rises, 1 mm per stalled step, to free a finger on the table
 
 
 def _slerp(a: np.ndarray, b: np.ndarray, t: float) -> np.ndarray:
@@ -221,12 +226,26 @@ class Arm:
         )
 
     def close_until_contact(self, body: int, max_time: float = 1.5, squeeze: float = 0.002) -> bool:
-        """Close the gripper until at least two finger bodies touch ``body``, then command the
-        fingers ``squeeze`` (m of opening) past where they are; whether contact was made."""
-        self.closure = 1.0
+        """Close the gripper (the command ``CLOSING_LEAD`` ahead of the fingers) until at least
+        two finger bodies touch ``body``, then command the fingers ``squeeze`` (m of opening)
+        past where they are; whether contact was made. Where the fingers stall, a finger on the
+        table lifts the hand (1 mm a step, ``MAX_TABLE_RISE`` at most) and one on the part
+        closes with full force."""
         hold = self.controller.ee_pose()
+        start_height = float(hold[2, 3])
+        lead = CLOSING_LEAD / self.robot.max_opening
+        opening = self.gripper_opening()
         for _ in range(int(np.ceil(max_time / self.control_dt))):
+            self.closure = float(np.clip(1.0 - opening + lead, 0.0, 1.0))
             self.step(hold)
+            previous, opening = opening, self.gripper_opening()
+            if previous - opening < STALL_OPENING / self.robot.max_opening:
+                counts = self.finger_contact_counts()
+                if counts[0] and hold[2, 3] < start_height + MAX_TABLE_RISE:
+                    hold = hold.copy()  # a finger on the table: lift the hand a little
+                    hold[2, 3] += 0.001
+                elif counts[body]:
+                    lead = 1.0  # stalled on the part: close with full force
             if self.finger_contacts(body) >= 2:
                 opening = self.gripper_opening() - squeeze / self.robot.max_opening
                 self.closure = float(np.clip(1.0 - opening, 0.0, 1.0))

@@ -99,7 +99,9 @@ def execute_assembly(
         job, pick_pose = jobs[k], part_pose(k)
         grasps = top_down_grasps(job.vertices, pick_pose, arm.robot, table_top, job.surface)
         goals = [job.goal @ symmetry for symmetry in job.symmetries]
-        return (*grasp_options(grasps, pick_pose, goals, arm.solve, arm.joint_margin), pick_pose)
+        options = grasp_options(grasps, pick_pose, goals, arm.solve, arm.joint_margin,
+                                table=(arm.robot, table_top))  # fmt: skip
+        return (*options, pick_pose)
 
     found = {k: options_of(k) for k in todo}
     order = bottom_up

@@ -7,7 +7,9 @@ width is the part's extent along ``c`` where the fingers come down, and it must 
 ``grip_depths`` below the part's top, but never closer than ``tip_clearance`` to the table
 (a part held above the table by its fixture is also tried with the tips just above its own
 bottom, which keeps them out of the table at the place): the deep grasp holds best, the
-shallow one keeps the fingers out of a neighbour at the place.
+shallow one keeps the fingers out of a neighbour at the place. Where the goal tilts the tool
+so that a fingertip would go into the table at the place, the grasp of that (grasp, goal)
+pair is made shallower (:func:`clear_of_table`).
 A grasp must hold material between its pads (see :func:`top_down_grasps`). Closing directions
 are the normals of the footprint's edges (where a convex footprint's narrowest widths lie) and
 ``yaw_samples`` uniform yaws. Since the part does not move in the hand, the tool pose at the
@@ -155,6 +157,48 @@ def _tool_rotation(
     return world @ site.T
 
 
+def clear_of_table(
+    grasp: Grasp,
+    goal: np.ndarray,
+    robot: RobotSpec,
+    table_top: float,
+    *,
+    tip_clearance: float = 0.001,
+    finger_thickness: float = 0.01,
+    min_depth: float = 0.006,
+) -> Grasp:
+    """``grasp``, made shallower where its fingertips would go into the table at the place.
+
+    The grasp was chosen at the pick; at the goal ``T_goal G`` may tilt the tool, which lowers
+    one side of the fingertips. Their lowest point is the tip centre ``c`` (``tip_offset``
+    along the approach ``z``) less the tilt of the tips' footprint, half the opening plus a
+    finger thick across the closing axis ``x`` and half a pad along ``y``:
+    ``c_z - |x_z| (w/2 + t) - |y_z| p/2``. When that is below ``table_top + tip_clearance``
+    by ``d``, the grasp moves back along its approach by ``d / -z_z``, but never shallower than
+    ``min_depth`` (the rounded fingertips of a parallel gripper do not pinch a thin part by
+    its top few millimetres; a narrower band is fine: the fingers close until they touch it).
+    """
+    tool = grasp.tool_pose(goal)
+    approach = tool[:3, 2]
+    closing = tool[:3, :3] @ np.asarray(robot.closing_axis, float)
+    other = np.cross(approach, closing)
+    tips = tool[:3, 3] + robot.tip_offset * approach
+    lowest = (
+        tips[2]
+        - abs(closing[2]) * (0.5 * grasp.width + finger_thickness)
+        - abs(other[2]) * 0.5 * robot.pad_width
+    )
+    deficit = table_top + tip_clearance - lowest
+    if deficit <= 0.0 or approach[2] >= -1e-3:  # clear, or backing off would not raise them
+        return grasp
+    back = min(deficit / -approach[2], grasp.depth - min(min_depth, grasp.depth))
+    if back <= 0.0:
+        return grasp
+    moved = grasp.tool_in_part.copy()
+    moved[:3, 3] -= back * grasp.tool_in_part[:3, 2]
+    return Grasp(moved, grasp.width, grasp.aligned, grasp.depth - back)
+
+
 @dataclass(frozen=True)
 class GraspOption:
     """A (grasp, goal variant) pair the IK reaches at pick, pre-pick, place and pre-place."""
@@ -179,11 +223,15 @@ def grasp_options(
     approach_distance: float = 0.06,
     budget: int = 48,
     wanted: int = 12,
+    table: tuple[RobotSpec, float] | None = None,
 ) -> tuple[list[GraspOption], str]:
     """Reachable (grasp, goal) pairs, best first, and the reason when there are none.
 
     ``goals`` are equivalent world goals of the part (its symmetric variants); ``solve`` returns
-    the IK configuration of a tool pose or None. Pairs are ranked by tool tilt at the place,
+    the IK configuration of a tool pose or None. With ``table`` (the robot, the table top),
+    each pair's grasp is made shallower where its fingertips would go into the table at the
+    place (:func:`clear_of_table`). Pairs are ranked by tool
+    tilt at the place,
     then aligned grasps first (closing on faces squarely does not turn the part), then the
     deepest and the narrowest. At most ``budget`` pairs are tried (IK solves are the cost of a
     hopeless goal) and the search stops at ``wanted`` options.
@@ -195,9 +243,13 @@ def grasp_options(
         for g in grasps
         for i, goal in enumerate(goals)
     ]
-    pairs = sorted((p for p in pairs if p[0] <= max_place_tilt), key=lambda p: p[:5])
+    pairs = [p for p in pairs if p[0] <= max_place_tilt]
     if not pairs:
         return [], "every grasp would approach the goal from below"
+    if table is not None:
+        lifted = [(p, clear_of_table(p[5], p[6], *table)) for p in pairs]
+        pairs = [(*p[:2], -g.depth, *p[3:5], g, p[6]) for p, g in lifted]
+    pairs.sort(key=lambda p: p[:5])
     picks: dict[int, np.ndarray | None] = {}
     options: list[GraspOption] = []
     for angle, unaligned, _, _, _, grasp, goal in pairs[:budget]:

@@ -6,6 +6,7 @@ import json
 
 import gymnasium as gym
 import imageio.v2 as imageio
+import mujoco
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
@@ -14,6 +15,7 @@ from gpat_env.cli import main  # importing gpat_env registers the env
 from gpat_env.env import GPATAssemblyEnv
 from gpat_env.pose_rows import plan_to_action
 from gpat_env.rollout import run_episode
+from gpat_env.scene import TABLE_GEOM
 from planner.registry import load_planner
 
 SMALL = {"target_points": 1000, "part_points": 200, "max_parts": 8, "num_parts": (3, 3)}
@@ -66,6 +68,32 @@ def test_an_unreachable_goal_is_reported_not_raised(env):
     assert info["part_failure"][2] == "not used by the plan"
     assert info["part_failure_phase"][1:] == ["plan", "plan"]
     assert not info["success"]
+
+
+def _collides(model, geoms_a, geoms_b) -> bool:
+    """Whether MuJoCo's contype/conaffinity rule lets any geom of a meet any geom of b."""
+    ct, ca = model.geom_contype, model.geom_conaffinity
+    return any((ct[a] & ca[b]) or (ct[b] & ca[a]) for a in geoms_a for b in geoms_b)
+
+
+def test_a_held_part_meets_the_table_and_free_parts_but_not_the_hand(env):
+    base = env.unwrapped
+    env.reset(seed=BUILT_SEED)
+    model = base.model
+    robot = np.flatnonzero(base._robot_body[model.geom_bodyid])
+    table = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, TABLE_GEOM)]
+    held, free = base._part_geoms[0], base._part_geoms[1]
+    assert _collides(model, held, robot) and _collides(model, held, table)
+    base.hold(0, "grasped")  # the grasp weld holds it: the fingers' contacts would twist it
+    assert not _collides(model, held, robot)
+    assert _collides(model, held, table) and _collides(model, held, free)
+    base.hold(0, "released")  # not fastened: a free part again
+    assert _collides(model, held, robot) and _collides(model, held, free)
+    base.hold(0, "grasped")
+    base.fasten(np.arange(3) == 0)
+    base.hold(0, "released")  # fastened: the robot and the table, no other part
+    assert _collides(model, held, robot) and _collides(model, held, table)
+    assert not _collides(model, held, free)
 
 
 @pytest.mark.parametrize("mode", ["plan", "part"])

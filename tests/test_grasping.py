@@ -13,7 +13,7 @@ from scipy.spatial import cKDTree
 import gpat_env  # noqa: F401  (registers the env)
 from robots.catalog import JACO, PANDA
 from robots.clearance import WORLD
-from robots.grasp import GraspOption, best_option, top_down_grasps
+from robots.grasp import Grasp, GraspOption, best_option, clear_of_table, top_down_grasps
 from robots.ordering import TABLE, placing_sequence
 
 
@@ -28,6 +28,38 @@ def _l_shape() -> tuple[np.ndarray, np.ndarray]:
     mesh = trimesh.util.concatenate(bars)
     surface = np.concatenate([bar.sample(3000, seed=0) for bar in bars])
     return np.asarray(mesh.vertices), np.asarray(surface)
+
+
+def _vertical_grasp(tips_height: float, depth: float, tilt: float = 0.0) -> Grasp:
+    """A grasp of a part at the identity pose: tool pointing down (tilted about x by
+    ``tilt``), fingertips at ``tips_height``."""
+    c, s = np.cos(tilt), np.sin(tilt)
+    tool = np.eye(4)
+    tool[:3, :3] = np.array([[1.0, 0.0, 0.0], [0.0, -c, s], [0.0, -s, -c]])
+    tool[:3, 3] = [0.0, 0.0, tips_height] - PANDA.tip_offset * tool[:3, 2]
+    return Grasp(tool, 0.02, True, depth)
+
+
+def test_fingertips_kept_out_of_the_table_at_the_place():
+    goal = np.eye(4)
+    clear = _vertical_grasp(0.002, 0.01)
+    assert clear_of_table(clear, goal, PANDA, 0.0) is clear
+    low = clear_of_table(_vertical_grasp(-0.003, 0.01), goal, PANDA, 0.0)
+    tips = low.tool_pose(goal)[:3, 3] + PANDA.tip_offset * low.tool_pose(goal)[:3, 2]
+    assert tips[2] == pytest.approx(0.001)  # raised 4 mm: 1 mm above the table
+    assert low.depth == pytest.approx(0.006)
+    assert np.allclose(low.tool_in_part[:3, :3], clear.tool_in_part[:3, :3])
+    assert clear_of_table(_vertical_grasp(-0.003, 0.008), goal, PANDA, 0.0).depth == 0.006
+    shallow = _vertical_grasp(-0.003, 0.005)
+    assert clear_of_table(shallow, goal, PANDA, 0.0).depth == 0.005  # never shallower than 6 mm
+    # tilted 10 degrees across the pads: the lower pad edge sets the height
+    tilted = clear_of_table(_vertical_grasp(0.0, 0.02, np.deg2rad(10.0)), goal, PANDA, 0.0)
+    pose = tilted.tool_pose(goal)
+    tips = pose[:3, 3] + PANDA.tip_offset * pose[:3, 2]
+    other = np.cross(pose[:3, 2], pose[:3, :3] @ np.asarray(PANDA.closing_axis, float))
+    closing = pose[:3, :3] @ np.asarray(PANDA.closing_axis, float)
+    lowest = tips[2] - abs(closing[2]) * (0.01 + 0.01) - abs(other[2]) * 0.5 * PANDA.pad_width
+    assert lowest == pytest.approx(0.001)
 
 
 def test_every_grasp_of_an_l_pinches_material_on_both_sides():

@@ -5,8 +5,10 @@ takes about as long per sample, so generating on the fly would halve the trainin
 cores. The trainer therefore generates a cache once (``num_instances`` training instances of
 the training categories, each as an exact and a non-exact sample, canonical pose, in parallel
 processes, resumable) and augments every draw: the exact or the non-exact version (70 %
-non-exact, the official recipe) and a uniform SO(3) rotation of the target. Only the
-training categories are ever loaded: the held-out categories never reach the trainer.
+non-exact, the official recipe), optionally the shape augmentations of
+:mod:`planner.gpat.augment` (stretch, part subset), and a uniform SO(3) rotation of the
+target. Only the training categories are ever loaded: the held-out categories never reach
+the trainer.
 
 Targets are stored FPS-ordered, so the first ``k`` points of a target are a farthest point
 sample of it; parts likewise. A model that reads fewer points takes prefixes.
@@ -14,7 +16,7 @@ sample of it; parts likewise. A model that reads fewer points takes prefixes.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -25,6 +27,9 @@ from gpat_env.dataset import dataset_specs, generate_dataset, sample_files
 from gpat_env.geometry import random_rotation
 from gpat_env.prepare import Scenario
 from gpat_env.sample import AssemblySample, load_sample
+from planner.gpat.augment import Augmentation
+
+NO_AUGMENTATION = Augmentation()
 
 
 @dataclass(frozen=True)
@@ -96,6 +101,12 @@ def rotated(item: Item, rotation: np.ndarray) -> Item:
     )
 
 
+def prefix(item: Item, count: int) -> Item:
+    """The item with its first ``count`` target points (repeated cyclically when fewer)."""
+    index = np.arange(count) % len(item.target)
+    return replace(item, target=item.target[index], labels=item.labels[index])
+
+
 def build_cache(cache_dir: str | Path, num_instances: int, workers: int = 1) -> tuple[Path, Path]:
     """Generate (or complete) the training cache; returns the exact and non-exact folders."""
     root = Path(cache_dir)
@@ -117,19 +128,29 @@ class TrainingSet:
         self,
         exact: list[Item],
         nonexact: list[Item],
+        target_points: int,
         nonexact_fraction: float = 0.7,
         random_pose: bool = True,
+        augmentation: Augmentation = NO_AUGMENTATION,
     ) -> None:
         if not exact and not nonexact:
             raise ValueError("the training set is empty")
         self.exact, self.nonexact = exact, nonexact
+        self.target_points = target_points
         self.nonexact_fraction = nonexact_fraction if exact and nonexact else float(bool(nonexact))
         self.random_pose = random_pose
+        self.augmentation = augmentation
 
     @staticmethod
     def load(
-        folders: tuple[Path, Path], target_points: int, part_points: int, **options: float
+        folders: tuple[Path, Path],
+        target_points: int,
+        part_points: int,
+        nonexact_fraction: float = 0.7,
+        augmentation: Augmentation = NO_AUGMENTATION,
     ) -> TrainingSet:
+        """Items of the cache folders; augmented sets keep a longer target prefix to cut."""
+        stored = target_points * (augmentation.reserve if augmentation.active else 1)
         lists = []
         for folder in folders:
             items = []
@@ -139,15 +160,18 @@ class TrainingSet:
                     raise ValueError(
                         f"{path}: category {sample.category} is held out from training"
                     )
-                items.append(Item.from_sample(sample, target_points, part_points))
+                items.append(Item.from_sample(sample, stored, part_points))
             lists.append(items)
-        return TrainingSet(lists[0], lists[1], **options)
+        return TrainingSet(lists[0], lists[1], target_points, nonexact_fraction,
+                           augmentation=augmentation)  # fmt: skip
 
     def draw(self, batch_size: int, rng: np.random.Generator) -> Batch:
         items = []
         for _ in range(batch_size):
             pool = self.nonexact if rng.random() < self.nonexact_fraction else self.exact
             item = pool[int(rng.integers(len(pool)))]
+            if self.augmentation.active:
+                item = prefix(self.augmentation.apply(item, rng), self.target_points)
             if self.random_pose:
                 item = rotated(item, random_rotation(rng).astype(np.float32))
             items.append(item)

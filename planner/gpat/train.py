@@ -1,7 +1,8 @@
 """Training GPAT and its ablations: ``gpat train --model gpat --preset small --out DIR``.
 
 - Data: :mod:`planner.gpat.data` (a cached training set of the training categories only,
-  70 % non-exact, random SO(3) targets).
+  70 % non-exact, random SO(3) targets; optionally stretched and part-subset items,
+  :mod:`planner.gpat.augment`).
 - Adam; device chosen automatically (CUDA when present, bf16 autocast there).
 - Every ``val_every`` steps: segmentation accuracy, PA and SR on a fixed validation set (the
   val split of the training categories, all four pose/exactness scenarios), through the same
@@ -31,6 +32,7 @@ from gpat_env.dataset import SampleSpec, make_sample
 from gpat_env.prepare import Scenario
 from gpat_env.sample import AssemblySample
 from planner.benchmark import evaluate_plan
+from planner.gpat.augment import Augmentation
 from planner.gpat.checkpoint import read_checkpoint, save_checkpoint
 from planner.gpat.config import GPATConfig, preset
 from planner.gpat.data import Batch, TrainingSet, build_cache
@@ -57,6 +59,12 @@ class TrainConfig:
     seed: int = 0
     workers: int = 2
     init: str | None = None  # start from these weights (a fresh optimizer)
+    stretch: float = 0.0  # probability of a stretch augmentation (planner.gpat.augment)
+    subset: float = 0.0  # probability of a part-subset augmentation
+
+    @property
+    def augmentation(self) -> Augmentation:
+        return Augmentation(stretch=self.stretch, subset=self.subset)
 
 
 def training_loss(model: torch.nn.Module, config: GPATConfig, batch: Batch) -> torch.Tensor:
@@ -116,8 +124,9 @@ def train(
             raise FileNotFoundError(f"--resume: no checkpoint at {last}")
         state = read_checkpoint(last, options.model)
         saved = state["train_config"]
+        defaults = asdict(TrainConfig())  # options added later read as their defaults
         changed = sorted(
-            k for k, v in asdict(options).items() if k != "steps" and saved.get(k) != v
+            k for k, v in asdict(options).items() if k != "steps" and saved.get(k, defaults[k]) != v
         )
         if changed:
             raise ValueError(
@@ -163,7 +172,7 @@ def train(
         torch.distributed.barrier()
     folders = (cache / "exact", cache / "nonexact")
     data = TrainingSet.load(folders, config.target_input_points, config.part_input_points,
-                            nonexact_fraction=options.nonexact_fraction)  # fmt: skip
+                            options.nonexact_fraction, options.augmentation)  # fmt: skip
     val = validation_items(options.val_samples) if rank == 0 else []
     autocast = (
         torch.autocast("cuda", dtype=torch.bfloat16)

@@ -1,0 +1,124 @@
+"""Shape augmentations of training items, beyond the paper's SO(3) rotation.
+
+The training categories (chairs, lamps, faucets) each have typical proportions and part
+counts; a model trained on them alone learns where a seat usually is rather than which region
+of the target a part's shape fits. Two augmentations of the canonical-pose item break those
+priors while keeping every ground truth exact:
+
+- ``stretched``: the whole assembly under an axis-aligned stretch ``S = diag(s)``. A world
+  point ``x = R p + t`` of a part becomes ``S x = R (R^T S R p) + S t``: the target is
+  ``S x``, the part's local points ``R^T S R p`` (a stretched, possibly sheared, part) and its
+  pose keeps ``R`` with translation ``S t``. The result is recentred and rescaled so that the
+  largest part extent is 1 again (the sample convention).
+- ``part_subset``: the assembly of a subset of the parts: their target points (kept in FPS
+  order, so a prefix is still a spread-out sample), labels renumbered, equivalence classes
+  kept, recentred.
+
+Both apply before the random rotation, on items that hold a longer target prefix than the
+model reads (:attr:`Augmentation.reserve`), so that a subset still has enough points.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from planner.gpat.data import Item
+
+
+@dataclass(frozen=True)
+class Augmentation:
+    """How often and how strongly items are augmented (0 disables each).
+
+    ``stretch``: probability of a stretch; its factors are log-uniform in
+    ``[1/(1+stretch_range), 1+stretch_range]`` per axis. ``subset``: probability of keeping
+    only a random subset of at least ``max(2, ceil(subset_keep * N))`` of the ``N`` parts.
+    """
+
+    stretch: float = 0.0
+    stretch_range: float = 0.5
+    subset: float = 0.0
+    subset_keep: float = 0.5
+    reserve: int = 3
+
+    def __post_init__(self) -> None:
+        for name in ("stretch", "subset", "subset_keep"):
+            value = getattr(self, name)
+            if not 0.0 <= value <= 1.0:
+                raise ValueError(f"augmentation {name}={value}: expected a value in [0, 1]")
+        if self.stretch_range < 0:
+            raise ValueError(f"stretch_range={self.stretch_range}: expected >= 0")
+        if self.reserve < 1:
+            raise ValueError(f"reserve={self.reserve}: expected >= 1")
+
+    @property
+    def active(self) -> bool:
+        return self.stretch > 0 or self.subset > 0
+
+    def apply(self, item: Item, rng: np.random.Generator) -> Item:
+        """``item`` (canonical pose) with the drawn augmentations."""
+        if self.subset > 0 and len(item.parts) > 2 and rng.random() < self.subset:
+            least = max(2, int(np.ceil(self.subset_keep * len(item.parts))))
+            count = int(rng.integers(least, len(item.parts) + 1))
+            item = part_subset(item, np.sort(rng.choice(len(item.parts), count, replace=False)))
+        if self.stretch > 0 and rng.random() < self.stretch:
+            bound = np.log1p(self.stretch_range)
+            item = stretched(item, np.exp(rng.uniform(-bound, bound, size=3)))
+        return item
+
+
+def _recentred(item: Item) -> Item:
+    center = item.target.mean(axis=0)
+    poses = item.gt_poses.copy()
+    poses[:, :3, 3] -= center
+    return replace(item, target=(item.target - center).astype(np.float32), gt_poses=poses)
+
+
+def stretched(item: Item, factors: np.ndarray) -> Item:
+    """The item under the axis-aligned stretch ``diag(factors)``, renormalised (see module)."""
+    factors = np.asarray(factors, dtype=np.float64)
+    if factors.shape != (3,) or not np.all(factors > 0):
+        raise ValueError(f"stretch factors {factors}: expected three positive numbers")
+    rotations = item.gt_poses[:, :3, :3].astype(np.float64)
+    # local map per part: R^T S R, applied to row vectors as p @ (R^T S R)^T = p @ R^T S R
+    local = np.einsum("nji,j,njk->nik", rotations, factors, rotations)
+    parts = np.einsum("npi,nki->npk", item.parts.astype(np.float64), local)
+    scale = 1.0 / float(np.ptp(parts, axis=1).max())
+    poses = item.gt_poses.astype(np.float64).copy()
+    poses[:, :3, 3] *= factors * scale
+    out = replace(
+        item,
+        target=(item.target * (factors * scale)).astype(np.float32),
+        parts=(parts * scale).astype(np.float32),
+        gt_poses=poses.astype(np.float32),
+    )
+    return _recentred(out)
+
+
+def part_subset(item: Item, keep: np.ndarray) -> Item:
+    """The assembly of the parts ``keep`` (indices into the item's parts), recentred."""
+    keep = np.asarray(keep, dtype=np.int64)
+    if (
+        len(keep) < 1
+        or len(np.unique(keep)) != len(keep)
+        or keep.min() < 0
+        or (keep.max() >= len(item.parts))
+    ):
+        raise ValueError(f"part subset {keep}: expected distinct indices in [0, {len(item.parts)})")
+    relabel = np.full(len(item.parts), -1, dtype=np.int64)
+    relabel[keep] = np.arange(len(keep))
+    inside = (item.labels >= 0) & (relabel[np.maximum(item.labels, 0)] >= 0)
+    if not inside.any():
+        raise ValueError(f"part subset {keep}: the kept parts have no target points")
+    out = replace(
+        item,
+        target=item.target[inside],
+        labels=relabel[item.labels[inside]],
+        parts=item.parts[keep],
+        gt_poses=item.gt_poses[keep],
+        equiv=item.equiv[keep],
+    )
+    return _recentred(out)

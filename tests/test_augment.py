@@ -1,0 +1,82 @@
+"""Shape augmentations keep the ground truth exact (planner/gpat/augment.py)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.spatial import cKDTree
+
+from gpat_env.dataset import SampleSpec, make_sample
+from gpat_env.prepare import Scenario
+from planner.gpat.augment import Augmentation, part_subset, stretched
+from planner.gpat.data import Item, TrainingSet, prefix
+
+
+@pytest.fixture(scope="module")
+def chair() -> Item:
+    sample = make_sample(SampleSpec("chair", "train", 3, Scenario(False, False)))
+    return Item.from_sample(sample, 3072, 128)
+
+
+def worst_fit(item: Item) -> float:
+    """Largest over parts of the mean distance of the posed part to its labelled target points."""
+    errors = []
+    for k in range(len(item.parts)):
+        posed = item.parts[k] @ item.gt_poses[k, :3, :3].T + item.gt_poses[k, :3, 3]
+        errors.append(cKDTree(item.target[item.labels == k]).query(posed)[0].mean())
+    return float(max(errors))
+
+
+@settings(max_examples=10, deadline=None)
+@given(st.lists(st.floats(0.5, 2.0), min_size=3, max_size=3))
+def test_stretch_keeps_the_ground_truth(chair: Item, factors: list[float]) -> None:
+    out = stretched(chair, np.array(factors))
+    # posed parts still cover their labelled target points (the exact sample fits to ~2 %)
+    assert worst_fit(out) < 0.03
+    assert np.ptp(out.parts, axis=1).max() == pytest.approx(1.0, abs=1e-5)
+    assert np.abs(out.target.mean(axis=0)).max() < 1e-5
+    assert (out.labels == chair.labels).all()
+
+
+def test_stretch_by_known_factors(chair: Item) -> None:
+    out = stretched(chair, np.array([2.0, 1.0, 1.0]))
+    centred = chair.target - chair.target.mean(axis=0)
+    # x doubled relative to y and z, whatever the renormalisation
+    ratio = np.ptp(out.target, axis=0) / np.ptp(centred, axis=0)
+    assert ratio[0] / ratio[1] == pytest.approx(2.0, rel=1e-4)
+    assert ratio[2] / ratio[1] == pytest.approx(1.0, rel=1e-4)
+    identity = stretched(chair, np.ones(3))
+    assert np.allclose(identity.target, centred * (1 / np.ptp(chair.parts, 1).max()), atol=1e-5)
+
+
+def test_part_subset_keeps_the_chosen_parts(chair: Item) -> None:
+    keep = np.array([0, 2, 3])
+    out = part_subset(chair, keep)
+    assert len(out.parts) == 3 and set(np.unique(out.labels)) == {0, 1, 2}
+    assert len(out.target) == sum((chair.labels == k).sum() for k in keep)
+    assert (out.equiv == chair.equiv[keep]).all()
+    assert worst_fit(out) < 0.03
+    assert np.abs(out.target.mean(axis=0)).max() < 1e-5
+
+
+def test_bad_augmentation_input_is_named(chair: Item) -> None:
+    with pytest.raises(ValueError, match="stretch factors"):
+        stretched(chair, np.array([1.0, -1.0, 1.0]))
+    with pytest.raises(ValueError, match="part subset"):
+        part_subset(chair, np.array([0, 0]))
+    with pytest.raises(ValueError, match="subset=1.5"):
+        Augmentation(subset=1.5)
+
+
+def test_augmented_draws_have_the_model_sizes(chair: Item) -> None:
+    data = TrainingSet([chair], [chair], 1024, augmentation=Augmentation(stretch=1.0, subset=1.0))
+    batch = data.draw(4, np.random.default_rng(0))
+    assert batch.target.shape == (4, 1024, 3)
+    counts = batch.part_mask.sum(dim=1)
+    assert (counts >= 8).all() and (counts <= 16).all() and counts.min() < 16  # 16-part chair
+    for b in range(4):  # every label names a real part of its item
+        assert int(batch.labels[b].max()) < int(counts[b])
+    short = prefix(chair, 5000)
+    assert len(short.target) == 5000 and (short.target[3072:4000] == chair.target[:928]).all()
