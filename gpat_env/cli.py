@@ -341,9 +341,9 @@ def _add_train(commands: argparse._SubParsersAction) -> None:
     train.add_argument("--resume", action="store_true", help="continue OUT/last.pt exactly")
     train.add_argument("--init", type=Path, help="start from these weights, fresh optimizer")
     train.add_argument("--stretch", type=float, default=0.0,
-                       help="probability of an axis-aligned stretch of an item (augment.py)")  # fmt: skip
+                       help="probability of stretching an item along the axes")  # fmt: skip
     train.add_argument("--subset", type=float, default=0.0,
-                       help="probability of keeping a random subset of an item's parts")  # fmt: skip
+                       help="probability of keeping a random subset of the parts")  # fmt: skip
     train.set_defaults(run=_train)
 
 
