@@ -4,7 +4,8 @@ Bottom-up by the lowest point of each part at its goal (a part never goes under 
 before it), ties (within ``layer`` metres) broken far-to-near from the robot base, so the arm
 does not reach over parts it has just placed (:func:`assembly_order`). Then the fingers:
 :func:`placing_sequence` moves a part ahead when a part placed before it would leave it no
-grasp whose fingers clear the assembly (a shelf goes in before the second side panel).
+grasp whose fingers clear the assembly (a shelf goes in before the second side panel, the legs
+of a table before its top), counting how many placed parts the best grasp of each would meet.
 """
 
 from __future__ import annotations
@@ -37,30 +38,33 @@ def placing_sequence(
     """The order to place parts in, from the bottom-up order and what blocks each grasp.
 
     ``blockers[k]`` lists, for each grasp option of part ``k``, the parts (and ``TABLE``)
-    its fingers would run into at the place if those were already there. A part is *open*
-    while one of its options has no blocker placed yet; options the table blocks count only
-    when all of a part's options are (the order cannot help those). Each step takes
-    the first open part in bottom-up order whose placing leaves every other open part open;
-    failing that, the first open part; failing that, the next in bottom-up order (it will use
-    its best, colliding, grasp). A part without options never blocks the sequence.
+    its fingers would run into at the place if those were already there; options the table
+    blocks count only when all of a part's options are (the order cannot help those). A part's
+    *cost* given the parts placed so far is the fewest placed parts any of its options runs
+    into. Each step places the part whose placing adds least to the other remaining parts'
+    costs, then the one of least cost itself, then the first in bottom-up order: without
+    blockers the order stays bottom-up, a part that would block every grasp of another waits
+    for it (a shelf goes in before the second side panel, table legs before the top), and a
+    part that is blocked anyway does not let a worse blocker in ahead of it. A part without
+    options never blocks the sequence.
     """
     usable = {  # the table does not depend on the order: options it blocks are a last resort
         k: [b for b in options if TABLE not in b] or [b - {TABLE} for b in options]
         for k, options in blockers.items()
     }
+
+    def cost(part: int, done: set[int]) -> int:
+        return min((len(blocked & done) for blocked in usable.get(part) or []), default=0)
+
     placed: set[int] = set()
-
-    def is_open(part: int, done: set[int]) -> bool:
-        options = usable.get(part)
-        return not options or any(not (blocked & done) for blocked in options)
-
     remaining, order = list(bottom_up), []
     while remaining:
-        open_now = [k for k in remaining if is_open(k, placed)]
-        choice = next(
-            (k for k in open_now if all(is_open(r, placed | {k}) for r in open_now if r != k)),
-            open_now[0] if open_now else remaining[0],
-        )
+
+        def key(k: int) -> tuple[int, int, int]:
+            added = sum(cost(r, placed | {k}) - cost(r, placed) for r in remaining if r != k)
+            return added, cost(k, placed), remaining.index(k)
+
+        choice = min(remaining, key=key)
         order.append(choice)
         placed.add(choice)
         remaining.remove(choice)

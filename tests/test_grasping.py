@@ -139,6 +139,14 @@ def test_the_table_does_not_reorder_and_a_cycle_keeps_bottom_up():
     assert placing_sequence([0, 1], cycle) == [0, 1]
 
 
+def test_a_part_blocked_anyway_does_not_let_a_worse_blocker_ahead():
+    # a table: legs 1 and 2 block each other's grasps, the top 0 blocks every grasp of both
+    blockers = {0: [frozenset()], 1: [frozenset({0, 2})], 2: [frozenset({0, 1})]}
+    assert placing_sequence([1, 2, 0], blockers) == [1, 2, 0]
+    # bottom-up puts the top first (say it hangs lower): it still waits for the legs
+    assert placing_sequence([0, 1, 2], blockers) == [1, 2, 0]
+
+
 @pytest.fixture(scope="module")
 def env():
     env = gym.make(
