@@ -78,7 +78,9 @@ def load_panda() -> mujoco.MjSpec:
 
 JACO_ARM_JOINTS = tuple(f"joint_{k}" for k in range(1, 7))
 JACO_FINGERS = tuple(f"hand/finger_{k}" for k in range(1, 4))
-_JACO_GAINS = (100.0, 100.0, 100.0, 30.0, 30.0, 30.0)
+# position gains (N m / rad): the model's joints have 2 / 1 N m of dry friction, which a
+# servo of stiffness k leaves as a steady error of friction / k (2 cm at the hand with 100 / 30)
+_JACO_GAINS = (1000.0, 1000.0, 1000.0, 300.0, 300.0, 300.0)
 
 
 def load_jaco() -> mujoco.MjSpec:

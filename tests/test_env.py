@@ -30,6 +30,18 @@ def test_registered_and_options_pass_through():
     env.close()
 
 
+@pytest.mark.parametrize("robot", ["panda", "jaco"])
+def test_the_simulated_arm_arrives_where_it_is_sent(robot):
+    """The physics follows the IK: joint friction (2 N m on the Jaco's joints) must not leave
+    the hand centimetres off its target."""
+    env = GPATAssemblyEnv(robot=robot, **SMALL)
+    env.reset(seed=3)
+    target = env.arm.ee_pose()
+    target[:3, 3] += [0.05, -0.05, -0.1]
+    assert env.arm.move_to(target)  # within 4 mm and 0.05 rad
+    env.close()
+
+
 def test_unknown_options_list_the_valid_ones():
     with pytest.raises(ValueError, match=r"unknown option\(s\) \['colour'\]; valid options.*robot"):
         gpat_env.env.GPATAssemblyEnv(colour="red")
