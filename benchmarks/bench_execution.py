@@ -1,13 +1,14 @@
 """Executed vs planned: planners' plans built by the robot in GPATAssembly-v0.
 
     MUJOCO_GL=egl python benchmarks/bench_execution.py --planners oracle,gpat --episodes 50 \
-        --out runs/execution [--robot panda] [--staging assembly] [--ten-part 5]
+        --out runs/execution [--robot panda] [--staging assembly] [--ten-part 5] [--seed 0]
 
-Episodes of mixed categories (all seven, 2-12 parts, seeds 0..episodes-1), executed in ``plan``
-mode without rendering; each planner's episodes go to ``OUT/<planner>/episodes.jsonl`` as they
-finish (a rerun resumes). Prints, per planner, planned and executed PA / SR (means) and their
-ratios, the median wall time per placed part, and the tally of failure reasons; with
-``--ten-part N`` also the median wall time of N oracle assemblies of exactly 10 parts.
+Episodes of mixed categories (all seven, 2-12 parts, seeds ``seed .. seed + episodes - 1``),
+executed in ``plan`` mode without rendering; each planner's episodes go to
+``OUT/<planner>/episodes.jsonl`` as they finish (a rerun resumes). Prints, per planner,
+planned and executed PA / SR (means) and their ratios, the median wall time per placed part,
+and the tally of failure reasons; with ``--ten-part N`` also the median wall time of N oracle
+assemblies of exactly 10 parts.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ def _episodes(planner: str, episodes: int, parts: str, args: argparse.Namespace,
         argparse.Namespace(
             planner=planner, episodes=episodes, robot=args.robot, categories="all",
             num_parts=parts, non_exact=False, random_pose=False, staging=args.staging,
-            seed=0, video="none", option=[], out=out,
+            seed=args.seed, video="none", option=[], out=out,
         )
     )  # fmt: skip
 
@@ -41,6 +42,7 @@ def main() -> None:
     parser.add_argument("--robot", default="panda")
     parser.add_argument("--staging", default="assembly", choices=["assembly", "stable"])
     parser.add_argument("--ten-part", type=int, default=0, help="oracle 10-part timing episodes")
+    parser.add_argument("--seed", type=int, default=0, help="first episode seed")
     parser.add_argument("--out", type=Path, required=True)
     args = parser.parse_args()
 
@@ -62,7 +64,8 @@ def main() -> None:
         tallies[planner] = Counter(
             _reason(f) for r in records for f in r["part_failure"] if f
         ).most_common()
-    print(f"robot {args.robot}, staging {args.staging}, all categories, 2-12 parts\n")
+    print(f"robot {args.robot}, staging {args.staging}, all categories, 2-12 parts, seeds "
+          f"{args.seed}..{args.seed + args.episodes - 1}\n")  # fmt: skip
     print("| planner | episodes | planned PA % | executed PA % | ratio | planned SR % | "
           "executed SR % | ratio | s per placed part |")  # fmt: skip
     print("|---|---|---|---|---|---|---|---|---|")
