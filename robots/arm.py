@@ -172,7 +172,7 @@ class Arm:
         target: np.ndarray,
         *,
         joint_speed: float = 1.2,
-        settle_time: float = 0.6,
+        settle_time: float = 1.5,
         start: np.ndarray | None = None,
     ) -> bool:
         """Go to the (4, 4) ``target`` through joint space (large moves that a straight line

@@ -78,9 +78,12 @@ def load_panda() -> mujoco.MjSpec:
 
 JACO_ARM_JOINTS = tuple(f"joint_{k}" for k in range(1, 7))
 JACO_FINGERS = tuple(f"hand/finger_{k}" for k in range(1, 4))
-# position gains (N m / rad): the model's joints have 2 / 1 N m of dry friction, which a
-# servo of stiffness k leaves as a steady error of friction / k (2 cm at the hand with 100 / 30)
-_JACO_GAINS = (1000.0, 1000.0, 1000.0, 300.0, 300.0, 300.0)
+_JACO_GAINS = (100.0, 100.0, 100.0, 30.0, 30.0, 30.0)  # N m / rad
+# The model's joints have 2 / 1 N m of dry friction, which these servos leave as a steady error
+# of friction / gain (2 cm at the hand); the arm's own joint controllers compensate friction,
+# so a tenth of it is kept. (Stiffer servos cannot help: the damping they need, at the 30 N m
+# torque limit, caps the joints at a fraction of a radian per second.)
+_JACO_FRICTION_KEPT = 0.1
 
 
 def load_jaco() -> mujoco.MjSpec:
@@ -92,6 +95,7 @@ def load_jaco() -> mujoco.MjSpec:
     for joint_name, kp in zip(JACO_ARM_JOINTS, _JACO_GAINS, strict=True):
         joint = arm.joint(joint_name)
         joint.damping = [2.0 * kp**0.5, 0.0, 0.0]
+        joint.frictionloss = _JACO_FRICTION_KEPT * joint.frictionloss
         actuator = arm.add_actuator(
             name=joint_name, target=joint_name, trntype=mujoco.mjtTrn.mjTRN_JOINT
         )
