@@ -480,8 +480,8 @@ class GPATAssemblyEnv(gym.Env):
             self.model.eq_data[eq, 3:6] = relative  # the part's pose in the hand frame
             self.model.eq_data[eq, 6:10] = quat
         self.data.eq_active[eq] = int(on)
-        # while welded, the fingers' contacts would twist the part against the (soft) weld:
-        # a held part collides only with free parts; the fastening rule sets its bits after
+        # while welded, the fingers' contacts would twist the part against the (soft) weld: a
+        # held part meets the table and free parts, not the robot; fastening sets its bits after
         geoms = self._part_geoms[k]
         if on:
             self.model.geom_contype[geoms] = HELD_CONTYPE

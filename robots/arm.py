@@ -241,7 +241,7 @@ class Arm:
             previous, opening = opening, self.gripper_opening()
             if previous - opening < STALL_OPENING / self.robot.max_opening:
                 counts = self.finger_contact_counts()
-                if counts[0] and hold[2, 3] < start_height + MAX_TABLE_RISE:
+                if counts[0] and hold[2, 3] < start_height + MAX_TABLE_RISE:  # body 0: table
                     hold = hold.copy()  # a finger on the table: lift the hand a little
                     hold[2, 3] += 0.001
                 elif counts[body]:

@@ -230,10 +230,9 @@ def grasp_options(
     ``goals`` are equivalent world goals of the part (its symmetric variants); ``solve`` returns
     the IK configuration of a tool pose or None. With ``table`` (the robot, the table top),
     each pair's grasp is made shallower where its fingertips would go into the table at the
-    place (:func:`clear_of_table`). Pairs are ranked by tool
-    tilt at the place,
-    then aligned grasps first (closing on faces squarely does not turn the part), then the
-    deepest and the narrowest. At most ``budget`` pairs are tried (IK solves are the cost of a
+    place (:func:`clear_of_table`). Pairs are ranked by tool tilt at the place, then aligned
+    grasps first (closing on faces squarely does not turn the part), then the deepest and the
+    narrowest. At most ``budget`` pairs are tried (IK solves are the cost of a
     hopeless goal) and the search stops at ``wanted`` options.
     """
     if not grasps:
