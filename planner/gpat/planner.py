@@ -18,10 +18,12 @@ import torch
 from gpat_env.geometry import farthest_point_sample, make_pose
 from planner.gpat.checkpoint import load_model
 from planner.gpat.model import GPAT, rotation_from_6d
+from planner.gpat.quota import minimum_tokens, part_areas, quota_labels
 from planner.plan import Plan, check_inputs
 from planner.pose_estimation import PoseEstimatorConfig, estimate_poses
 
 WEIGHTS = Path(__file__).resolve().parent.parent / "weights"
+DEFAULT_MIN_SHARE = 0.5  # tokens reserved per part, as a share of its area's (quota.py)
 
 
 def shipped_checkpoint(kind: str) -> Path:
@@ -59,12 +61,15 @@ class GPATPlanner:
         device: str = "auto",
         icp_iterations: int = 0,
         threads: int | None = None,
+        min_share: float = DEFAULT_MIN_SHARE,
     ) -> None:
         path = shipped_checkpoint(kind) if checkpoint is None else Path(checkpoint)
         self.device = pick_device(device)
         self.model = load_model(path, kind, self.device)
         self.name = kind
         self.estimator = PoseEstimatorConfig(icp_iterations=icp_iterations)
+        minimum_tokens(np.ones(1), 1, min_share)  # a bad share fails here, not at planning
+        self.min_share = min_share
         if threads is not None:
             torch.set_num_threads(threads)
 
@@ -73,6 +78,7 @@ class GPATPlanner:
         planner = cls.__new__(cls)
         planner.model, planner.device, planner.name = model, torch.device(device), model.config.kind
         planner.estimator = PoseEstimatorConfig()
+        planner.min_share = DEFAULT_MIN_SHARE
         return planner
 
     def _batch(self, array: np.ndarray) -> torch.Tensor:
@@ -102,7 +108,9 @@ class GPATPlanner:
             info["plan_ms"] = (time.perf_counter() - start) * 1000
             return Plan(poses, np.ones(len(parts), dtype=bool), None, info)
         tokens = output.token_xyz[0]
-        token_labels = output.logits[0].argmax(dim=-1)  # (T,)
+        log_probs = torch.log_softmax(output.logits[0].float(), dim=-1).cpu().numpy()  # (T, N)
+        minimum = minimum_tokens(part_areas(reduced), len(log_probs), self.min_share)
+        token_labels = torch.from_numpy(quota_labels(log_probs, minimum)).to(tokens.device)
         nearest = torch.cdist(self._batch(target)[0], tokens).argmin(dim=-1)
         labels = token_labels[nearest].cpu().numpy().astype(np.int64)
         poses, used = estimate_poses(target, labels, parts, self.estimator)
