@@ -80,3 +80,18 @@ def test_augmented_draws_have_the_model_sizes(chair: Item) -> None:
         assert int(batch.labels[b].max()) < int(counts[b])
     short = prefix(chair, 5000)
     assert len(short.target) == 5000 and (short.target[3072:4000] == chair.target[:928]).all()
+
+
+def test_training_with_augmentation_resumes_and_keeps_its_options(tmp_path):
+    from planner.gpat.train import TrainConfig, train
+
+    options = TrainConfig(steps=2, batch_size=2, cache_instances=2, val_every=100,
+                          val_samples=3, ckpt_every=1, workers=1, stretch=0.5, subset=0.5,
+                          cache_dir=str(tmp_path / "cache"))  # fmt: skip
+    train(options, tmp_path / "run", progress=False)
+    longer = TrainConfig(**{**options.__dict__, "steps": 3})
+    final = train(longer, tmp_path / "run", resume=True, progress=False)
+    assert final.exists()
+    changed = TrainConfig(**{**options.__dict__, "steps": 4, "subset": 0.0})
+    with pytest.raises(ValueError, match=r"\['subset'\]"):
+        train(changed, tmp_path / "run", resume=True, progress=False)
