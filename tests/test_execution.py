@@ -76,24 +76,26 @@ def _collides(model, geoms_a, geoms_b) -> bool:
     return any((ct[a] & ca[b]) or (ct[b] & ca[a]) for a in geoms_a for b in geoms_b)
 
 
-def test_a_held_part_meets_the_table_and_free_parts_but_not_the_hand(env):
-    base = env.unwrapped
-    env.reset(seed=BUILT_SEED)
+@pytest.mark.parametrize("robot", ["panda", "jaco"])
+def test_a_held_part_meets_the_table_and_free_parts_but_not_the_hand(robot):
+    base = GPATAssemblyEnv(control_mode="plan", robot=robot, **SMALL)
+    base.reset(seed=BUILT_SEED)
     model = base.model
-    robot = np.flatnonzero(base._robot_body[model.geom_bodyid])
+    hand = np.flatnonzero(base._robot_body[model.geom_bodyid])
     table = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, TABLE_GEOM)]
     held, free = base._part_geoms[0], base._part_geoms[1]
-    assert _collides(model, held, robot) and _collides(model, held, table)
+    assert _collides(model, held, hand) and _collides(model, held, table)
     base.hold(0, "grasped")  # the grasp weld holds it: the fingers' contacts would twist it
-    assert not _collides(model, held, robot)
+    assert not _collides(model, held, hand)
     assert _collides(model, held, table) and _collides(model, held, free)
     base.hold(0, "released")  # not fastened: a free part again
-    assert _collides(model, held, robot) and _collides(model, held, free)
+    assert _collides(model, held, hand) and _collides(model, held, free)
     base.hold(0, "grasped")
     base.fasten(np.arange(3) == 0)
     base.hold(0, "released")  # fastened: the robot and the table, no other part
-    assert _collides(model, held, robot) and _collides(model, held, table)
+    assert _collides(model, held, hand) and _collides(model, held, table)
     assert not _collides(model, held, free)
+    base.close()
 
 
 @pytest.mark.parametrize("mode", ["plan", "part"])
