@@ -37,14 +37,13 @@ MIN_PART_MASS = 0.01  # kg
 PART_FRICTION = (1.0, 0.02, 0.001)
 TABLE_GEOM = "table"
 # Collision bits (a pair collides when one's contype shares a bit with the other's
-# conaffinity): every colliding robot geom is (1, 1); the table and the floor (9, 9),
-# colliding with the robot and with everything below; a free part is (2, 3), colliding with
-# them and with other free parts; a fastened part becomes (4, 1), still colliding with the
-# robot and the table but no longer with any part, so that overlapping goals (common with
-# non-exact parts or imperfect plans) interpenetrate instead of pushing each other around; a
-# part held by the grasp assist is (8, 2), colliding with the table and free parts but not
-# with the robot holding it.
-ROBOT_CONTYPE, ROBOT_CONAFFINITY = 1, 1
+# conaffinity): the robot meets the world and the parts through bit 1 (its contype; its own
+# bits 2, 4, 8 move to 16, 32, 64, see `_robot_bits`); the table and the floor are (9, 9); a
+# free part is (2, 3), colliding with them and with other free parts; a fastened part becomes
+# (4, 1), still colliding with the robot and the table but no longer with any part, so that
+# overlapping goals (common with non-exact parts or imperfect plans) interpenetrate instead of
+# pushing each other around; a part held by the grasp assist is (8, 2), colliding with the
+# table and free parts but not with the robot holding it.
 PART_CONTYPE, PART_CONAFFINITY = 2, 3
 FASTENED_CONTYPE, FASTENED_CONAFFINITY = 4, 1
 HELD_CONTYPE, HELD_CONAFFINITY = 8, 2
@@ -118,11 +117,17 @@ def _base_spec(robot: RobotSpec, layout: Layout, shadows: bool, multisample: boo
     model = robot.load()
     for field in ("nuser_actuator", "nuser_body", "nuser_geom", "nuser_jnt", "nuser_site"):
         setattr(spec, field, getattr(model, field))
-    for geom in model.geoms:  # the robot's own bit scheme (dm-control's Jaco uses 3 / 2) -> ours
-        if geom.contype or geom.conaffinity:
-            geom.contype, geom.conaffinity = ROBOT_CONTYPE, ROBOT_CONAFFINITY
+    for geom in model.geoms:  # the robot's bits 2, 4, 8 are ours (parts): move them up
+        geom.contype, geom.conaffinity = _robot_bits(geom.contype), _robot_bits(geom.conaffinity)
     spec.attach(model, frame=mount, prefix=ROBOT_PREFIX)
     return spec
+
+
+def _robot_bits(bits: int) -> int:
+    """A robot geom's collision bits with 2, 4 and 8 (the parts' bits) moved to 16, 32 and 64:
+    its own collisions (dm-control's Jaco fingers are 3 / 2) stay as they were, and it meets
+    the world and the parts through bit 1 only."""
+    return (bits & ~0b1110) | ((bits & 0b1110) << 3)
 
 
 def compose_scene(
