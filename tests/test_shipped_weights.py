@@ -11,8 +11,8 @@ from planner.gpat.planner import shipped_checkpoint
 
 # measured on these 12 samples (see the README); the floors leave margin
 FLOORS = {  # kind: (segmentation floor, PA floor)
-    "gpat": (0.6, 0.35),  # measured 0.75 and 0.55 (step 6250)
-    "tf": (0.6, 0.35),  # measured 0.76 and 0.56 (step 6250)
+    "gpat": (0.65, 0.45),  # measured 0.80 and 0.66 (shipped: 12150 + 1450 augmented steps)
+    "tf": (0.65, 0.45),  # measured 0.79 and 0.64 (the same budget)
 }
 
 
