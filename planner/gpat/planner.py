@@ -2,9 +2,10 @@
 
 Inference on any target and parts: the target is reordered by farthest point sampling (so its
 prefix is the model's token sample), parts are reduced by FPS to the model's point count,
-instance slots are 0..N-1. Segmenting kinds label every target point with the most likely part
-of its nearest token and hand the segmentation to the box pose estimator; ``reg`` returns its
-regressed poses directly.
+instance slots are 0..N-1. Segmenting kinds label the tokens, every part getting at least its
+share of them (:mod:`planner.gpat.quota`; ``min_share=0`` is the plain argmax), label every
+target point as its nearest token and hand the segmentation to the box pose estimator;
+``reg`` returns its regressed poses directly.
 """
 
 from __future__ import annotations
