@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from scipy.spatial import cKDTree
 
 from gpat_env.geometry import farthest_point_sample, make_pose
 from planner.gpat.checkpoint import load_model
@@ -108,12 +109,11 @@ class GPATPlanner:
             )
             info["plan_ms"] = (time.perf_counter() - start) * 1000
             return Plan(poses, np.ones(len(parts), dtype=bool), None, info)
-        tokens = output.token_xyz[0]
+        tokens = output.token_xyz[0].float().cpu().numpy()
         log_probs = torch.log_softmax(output.logits[0].float(), dim=-1).cpu().numpy()  # (T, N)
         minimum = minimum_tokens(part_areas(reduced), len(log_probs), self.min_share)
-        token_labels = torch.from_numpy(quota_labels(log_probs, minimum)).to(tokens.device)
-        nearest = torch.cdist(self._batch(target)[0], tokens).argmin(dim=-1)
-        labels = token_labels[nearest].cpu().numpy().astype(np.int64)
+        token_labels = quota_labels(log_probs, minimum)
+        labels = token_labels[cKDTree(tokens).query(target)[1]].astype(np.int64)
         poses, used = estimate_poses(target, labels, parts, self.estimator)
         info["plan_ms"] = (time.perf_counter() - start) * 1000
         return Plan(poses, used, labels, info)
