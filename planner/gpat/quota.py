@@ -6,10 +6,11 @@ the target, roughly in proportion to its surface: with ``a_j`` part ``j``'s surf
 convex hull of its cloud) over all parts', each part gets at least
 ``m_j = floor(min_share * a_j * T)`` of the ``T`` tokens (at least one). The labelling that
 maximises the total log-probability ``sum_t log p(l_t | t)`` under those minimums is a
-min-cost assignment of tokens to columns: ``m_j`` *reserved* columns per part, costing
-``-log p_tj - B`` (the bonus ``B`` makes filling every reserved column worth more than any
-probability), and ``T`` *free* columns, costing ``-max_j log p_tj`` (the token's own argmax).
-``min_share = 0`` is the plain argmax.
+rectangular assignment: each of the ``m_j`` *reserved* slots of part ``j`` takes a distinct
+token at the token's *regret* ``max_k log p_tk - log p_tj`` (zero for a token that prefers
+``j`` anyway), and every token left over keeps its argmax at no cost; the Hungarian algorithm
+on the ``T x sum_j m_j`` regret matrix gives the optimum. ``min_share = 0`` is the plain
+argmax.
 """
 
 from __future__ import annotations
@@ -17,8 +18,6 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 from scipy.spatial import ConvexHull, QhullError
-
-RESERVED_BONUS = 1e6
 
 
 def part_areas(parts: np.ndarray) -> np.ndarray:
@@ -60,11 +59,9 @@ def quota_labels(log_probs: np.ndarray, minimum: np.ndarray) -> np.ndarray:
     argmax = log_probs.argmax(axis=1)
     if minimum.sum() == 0:
         return argmax
-    owners = np.repeat(np.arange(parts), minimum)  # the part of each reserved column
-    reserved = -log_probs[:, owners] - RESERVED_BONUS
-    free = np.repeat(-log_probs.max(axis=1, keepdims=True), tokens, axis=1)
-    rows, cols = linear_sum_assignment(np.concatenate([reserved, free], axis=1))
+    owners = np.repeat(np.arange(parts), minimum)  # the part of each reserved slot
+    regret = log_probs.max(axis=1, keepdims=True) - log_probs  # (T, N), >= 0
+    rows, cols = linear_sum_assignment(regret[:, owners])  # every slot gets a distinct token
     labels = argmax.copy()
-    taken = cols < len(owners)
-    labels[rows[taken]] = owners[cols[taken]]
+    labels[rows] = owners[cols]
     return labels
