@@ -179,11 +179,11 @@ def _add_part(spec: mujoco.MjSpec, k: int, piece: Piece, pose: np.ndarray) -> No
         name=f"part{k}/visual", type=mujoco.mjtGeom.mjGEOM_MESH, meshname=visual.name,
         contype=0, conaffinity=0, density=0.0, group=2, rgba=rgba,
     )  # fmt: skip
-    volumes = [_hull_volume(h) for h in piece.hulls]
-    hulls = [h for h, v in zip(piece.hulls, volumes, strict=True) if v > _MIN_PIECE_VOLUME]
-    if not hulls:
+    kept = [(h, v) for h in piece.hulls if (v := _hull_volume(h)) > _MIN_PIECE_VOLUME]
+    if not kept:
         raise ValueError(f"part {k} has no convex piece thicker than the simulator handles")
-    density = max(PART_DENSITY, MIN_PART_MASS / sum(v for v in volumes if v > _MIN_PIECE_VOLUME))
+    hulls, volumes = zip(*kept, strict=True)
+    density = max(PART_DENSITY, MIN_PART_MASS / sum(volumes))
     for j, hull in enumerate(hulls):
         mesh = spec.add_mesh(name=f"part{k}/hull{j}", uservert=np.asarray(hull, float).ravel())
         body.add_geom(

@@ -223,13 +223,13 @@ def grasp_options(
     approach_distance: float = 0.06,
     budget: int = 48,
     wanted: int = 12,
-    table: tuple[RobotSpec, float] | None = None,
+    table: tuple[RobotSpec, float],
 ) -> tuple[list[GraspOption], str]:
     """Reachable (grasp, goal) pairs, best first, and the reason when there are none.
 
     ``goals`` are equivalent world goals of the part (its symmetric variants); ``solve`` returns
-    the IK configuration of a tool pose or None. With ``table`` (the robot, the table top),
-    each pair's grasp is made shallower where its fingertips would go into the table at the
+    the IK configuration of a tool pose or None. ``table`` (the robot, the table top): each
+    pair's grasp is made shallower where its fingertips would go into the table at the
     place (:func:`clear_of_table`). Pairs are ranked by tool tilt at the place, then aligned
     grasps first (closing on faces squarely does not turn the part), then the deepest and the
     narrowest. At most ``budget`` pairs are tried (IK solves are the cost of a
@@ -245,9 +245,8 @@ def grasp_options(
     pairs = [p for p in pairs if p[0] <= max_place_tilt]
     if not pairs:
         return [], "every grasp would approach the goal from below"
-    if table is not None:
-        lifted = [(p, clear_of_table(p[5], p[6], *table)) for p in pairs]
-        pairs = [(*p[:2], -g.depth, *p[3:5], g, p[6]) for p, g in lifted]
+    lifted = [(p, clear_of_table(p[5], p[6], *table)) for p in pairs]
+    pairs = [(*p[:2], -g.depth, *p[3:5], g, p[6]) for p, g in lifted]  # depth re-ranked
     pairs.sort(key=lambda p: p[:5])
     picks: dict[int, np.ndarray | None] = {}
     options: list[GraspOption] = []

@@ -20,7 +20,7 @@ from scipy.spatial import cKDTree
 from gpat_env.geometry import farthest_point_sample, make_pose
 from planner.gpat.checkpoint import load_model
 from planner.gpat.model import GPAT, rotation_from_6d
-from planner.gpat.quota import minimum_tokens, part_areas, quota_labels
+from planner.gpat.quota import check_min_share, minimum_tokens, part_areas, quota_labels
 from planner.plan import Plan, check_inputs
 from planner.pose_estimation import PoseEstimatorConfig, estimate_poses
 
@@ -70,8 +70,7 @@ class GPATPlanner:
         self.model = load_model(path, kind, self.device)
         self.name = kind
         self.estimator = PoseEstimatorConfig(icp_iterations=icp_iterations)
-        minimum_tokens(np.ones(1), 1, min_share)  # a bad share fails here, not at planning
-        self.min_share = min_share
+        self.min_share = check_min_share(min_share)  # a bad share fails here, not at planning
         if threads is not None:
             torch.set_num_threads(threads)
 

@@ -32,11 +32,17 @@ def part_areas(parts: np.ndarray) -> np.ndarray:
     return np.maximum(np.array(areas), 1e-12)
 
 
+def check_min_share(min_share: float) -> float:
+    """``min_share`` if it lies in [0, 1]; a ValueError naming it otherwise."""
+    if not 0.0 <= min_share <= 1.0:
+        raise ValueError(f"min_share={min_share}: expected a value in [0, 1]")
+    return min_share
+
+
 def minimum_tokens(areas: np.ndarray, tokens: int, min_share: float) -> np.ndarray:
     """(N,) tokens reserved per part: ``floor(min_share * share * tokens)``, at least 1, scaled
     down when they would exceed the tokens there are."""
-    if not 0.0 <= min_share <= 1.0:
-        raise ValueError(f"min_share={min_share}: expected a value in [0, 1]")
+    check_min_share(min_share)
     areas = np.asarray(areas, dtype=float)
     if min_share == 0.0:
         return np.zeros(len(areas), dtype=np.int64)
