@@ -8,7 +8,7 @@ from planner.gpat.checkpoint import CheckpointError, load_model, read_checkpoint
 from planner.gpat.config import GPATConfig, preset
 from planner.gpat.data import Item, collate
 from planner.gpat.loss import match_labels, regression_loss, segmentation_loss
-from planner.gpat.model import GPAT, point_logits, rotation_from_6d
+from planner.gpat.model import GPAT, LocalAttention, Neighbourhood, point_logits, rotation_from_6d
 from planner.gpat.planner import GPATPlanner
 
 TINY = dict(hidden=32, heads=2, k_schedule=(8, 16, 64), num_tokens=64, target_input_points=128,
@@ -59,6 +59,29 @@ def test_output_shapes(kind):
         assert out.logits.shape == (b, 64, n)
         assert torch.isinf(out.logits[1, :, -1]).all()  # the padded part is masked
         assert point_logits(out, batch.target).shape == (b, 128, n)
+
+
+def test_local_attention_equals_the_dense_masked_definition():
+    """Bias MLP on the K neighbour offsets, scattered, = MLP(p_i - p_j) on all pairs, masked."""
+    torch.manual_seed(0)
+    attention = LocalAttention(hidden=16, heads=2, dropout=0.0).eval()
+    x, xyz = torch.randn(2, 40, 16), torch.randn(2, 40, 3)
+    distances = torch.cdist(xyz, xyz)
+    got = attention.forward_local(x, Neighbourhood.of(xyz, distances, 8))
+    inside = torch.zeros_like(distances, dtype=torch.bool)
+    inside.scatter_(2, distances.topk(8, dim=-1, largest=False).indices, True)
+    bias = attention.position(xyz.unsqueeze(2) - xyz.unsqueeze(1)).permute(0, 3, 1, 2)
+    bias = bias.masked_fill(~inside[:, None], float("-inf"))
+    q, k, v = (attention._split(f(x)) for f in (attention.query, attention.key, attention.value))
+    out = torch.nn.functional.scaled_dot_product_attention(q, k, v, attn_mask=bias)
+    expected = attention.out(out.transpose(-3, -2).flatten(-2))
+    torch.testing.assert_close(got, expected, rtol=1e-5, atol=1e-6)
+    # a token's output ignores tokens outside its neighbourhood
+    far = distances[0, 0].argmax()
+    moved = x.clone()
+    moved[0, far] += 10.0
+    changed = attention.forward_local(moved, Neighbourhood.of(xyz, distances, 8))
+    torch.testing.assert_close(changed[0, 0], got[0, 0])
 
 
 def test_tf_ablation_is_global_and_presets_match_the_paper():

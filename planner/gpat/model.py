@@ -94,28 +94,43 @@ class Attention(nn.Module):
         return self.out(out.transpose(-3, -2).flatten(-2))
 
 
+@dataclass
+class Neighbourhood:
+    """The K nearest tokens of every token: ``index`` (B, T, K), ``relative`` (B, T, K, 3)
+    the offsets p_i - p_j to them."""
+
+    index: torch.Tensor
+    relative: torch.Tensor
+
+    @staticmethod
+    def of(xyz: torch.Tensor, distances: torch.Tensor, k: int) -> Neighbourhood:
+        index = distances.topk(k, dim=-1, largest=False).indices  # (B, T, K)
+        return Neighbourhood(index, xyz.unsqueeze(2) - gather_rows(xyz, index))
+
+
 class LocalAttention(Attention):
     """Each token attends to its K nearest tokens, with a relative position encoding.
 
     Implemented as dense attention over the T tokens with an additive mask: -inf outside the
-    neighbour set, and a learned bias MLP(p_i - p_j) per head inside it. For the token counts
-    used here (T <= 500) this is faster than gathering K neighbours per token.
+    neighbour set, and a learned bias MLP(p_i - p_j) per head inside it. The MLP runs on the
+    K neighbour offsets only and is scattered into the T x T mask (T / K times less work than
+    on every pair); for the token counts used here (T <= 500) the dense attention itself is
+    faster than gathering K neighbours' keys per token.
     """
 
     def __init__(self, hidden: int, heads: int, dropout: float) -> None:
         super().__init__(hidden, heads, dropout)
         self.position = nn.Sequential(nn.Linear(3, 16), nn.GELU(), nn.Linear(16, heads))
 
-    def forward_local(
-        self, x: torch.Tensor, xyz: torch.Tensor, neighbours: torch.Tensor
-    ) -> torch.Tensor:
-        """``x`` (B, T, H), ``xyz`` (B, T, 3), ``neighbours`` (B, T, T) bool."""
-        relative = xyz.unsqueeze(2) - xyz.unsqueeze(1)  # (B, T, T, 3): p_i - p_j
-        bias = self.position(relative).permute(0, 3, 1, 2)  # (B, heads, T, T)
-        bias = bias.masked_fill(~neighbours[:, None], float("-inf")).to(x.dtype)
+    def forward_local(self, x: torch.Tensor, neighbourhood: Neighbourhood) -> torch.Tensor:
+        """``x`` (B, T, H) attending over each token's ``neighbourhood``."""
+        b, t, _ = x.shape
+        index = neighbourhood.index[:, None].expand(-1, self.heads, -1, -1)  # (B, heads, T, K)
+        values = self.position(neighbourhood.relative).permute(0, 3, 1, 2)  # (B, heads, T, K)
+        bias = values.new_full((b, self.heads, t, t), float("-inf")).scatter(3, index, values)
         q, k, v = self._split(self.query(x)), self._split(self.key(x)), self._split(self.value(x))
         drop = self.dropout if self.training else 0.0
-        out = F.scaled_dot_product_attention(q, k, v, attn_mask=bias, dropout_p=drop)
+        out = F.scaled_dot_product_attention(q, k, v, attn_mask=bias.to(x.dtype), dropout_p=drop)
         return self.out(out.transpose(-3, -2).flatten(-2))
 
 
@@ -147,16 +162,15 @@ class GPATLayer(nn.Module):
         self,
         x: torch.Tensor,  # (B, T, H) token features
         u: torch.Tensor,  # (B, N, H) part features
-        xyz: torch.Tensor,  # (B, T, 3)
         part_mask: torch.Tensor,  # (B, N) True for real parts
-        neighbours: torch.Tensor | None,  # (B, T, T) bool neighbour sets, None for global
+        neighbourhood: Neighbourhood | None,  # the K nearest tokens; None for global
     ) -> tuple[torch.Tensor, torch.Tensor]:
         n = self.norms
         y = n[0](x)
-        if neighbours is None:
+        if neighbourhood is None:
             x = x + self.point_attention(y, y)
         else:
-            x = x + self.point_attention.forward_local(y, xyz, neighbours)
+            x = x + self.point_attention.forward_local(y, neighbourhood)
         y = n[1](u)
         u = u + self.part_attention(y, y, part_mask)
         x = x + self.point_to_part(n[2](x), n[3](u), part_mask)
@@ -229,17 +243,15 @@ class GPAT(nn.Module):
         x = gather_rows(point_features, pool).mean(dim=2)  # (B, T, H)
         u = self.part_encoder(parts) + self.instance_slots(slots)  # (B, N, H)
         token_distances = torch.cdist(xyz, xyz)  # neighbour sets, computed once per k
-        cache: dict[int, torch.Tensor] = {}
+        cache: dict[int, Neighbourhood] = {}
         for layer in self.layers:
-            neighbours = None
+            neighbourhood = None
             if layer.local:
                 k = min(layer.k, t)
                 if k not in cache:
-                    index = token_distances.topk(k, dim=-1, largest=False).indices  # (B, T, k)
-                    mask = torch.zeros_like(token_distances, dtype=torch.bool)
-                    cache[k] = mask.scatter_(2, index, True)  # (B, T, T) neighbour sets
-                neighbours = cache[k]
-            x, u = layer(x, u, xyz, part_mask, neighbours)
+                    cache[k] = Neighbourhood.of(xyz, token_distances, k)
+                neighbourhood = cache[k]
+            x, u = layer(x, u, part_mask, neighbourhood)
         x, u = self.final_point(x), self.final_part(u)
         if config.kind == "reg":
             return GPATOutput(None, self.pose_head(u), xyz)
