@@ -1,11 +1,11 @@
-"""A learned planner on the validation split (training categories only), per ``min_share``.
+"""A learned planner on the validation split (training categories only), per token share.
 
     python benchmarks/bench_validation.py --model gpat [--checkpoint PATH] [--samples 96] \
-        [--shares 0,0.25,0.5,0.75]
+        [--shares 0,0.25,0.5,0.75] [--max-shares inf]
 
 The same fixed val-split samples the trainer validates on (``validation_items``: the three
 training categories, all four pose / exactness scenarios), planned with each share of tokens
-reserved per part (``planner/gpat/quota.py``; 0 is the plain argmax). Prints mean
+reserved per part and each cap (``planner/gpat/quota.py``; 0 and inf are the plain argmax). Prints mean
 segmentation accuracy, PA and SR and the median planning time. This is where inference
 options and checkpoints are chosen: the test scenarios of ``gpat bench`` are never used for it.
 """
@@ -28,19 +28,25 @@ def main() -> None:
     parser.add_argument("--checkpoint", help="default: the shipped checkpoint")
     parser.add_argument("--samples", type=int, default=96)
     parser.add_argument("--shares", default="0,0.25,0.5,0.75")
+    parser.add_argument("--max-shares", default="inf")
     parser.add_argument("--threads", type=int, default=1)
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     samples = validation_items(args.samples)
     print(f"{args.model} ({args.checkpoint or 'shipped'}), {len(samples)} validation samples\n")
-    print("| min_share | segmentation % | PA % | SR % | median ms |")
-    print("|---|---|---|---|---|")
-    for share in (float(s) for s in args.shares.split(",")):
-        planner = GPATPlanner(kind=args.model, checkpoint=args.checkpoint, min_share=share)
-        records = [evaluate_plan(planner, sample)[0] for sample in samples]
-        seg, pa, sr = (100 * np.mean([r[k] for r in records]) for k in ("seg_acc", "pa", "success"))
-        ms = np.median([r["plan_ms"] for r in records])
-        print(f"| {share:g} | {seg:.1f} | {pa:.1f} | {sr:.1f} | {ms:.0f} |")
+    print("| min_share | max_share | segmentation % | PA % | SR % | median ms |")
+    print("|---|---|---|---|---|---|")
+    for cap in (float(s) for s in args.max_shares.split(",")):
+        for share in (float(s) for s in args.shares.split(",")):
+            planner = GPATPlanner(
+                kind=args.model, checkpoint=args.checkpoint, min_share=share, max_share=cap
+            )
+            records = [evaluate_plan(planner, sample)[0] for sample in samples]
+            seg, pa, sr = (
+                100 * np.mean([r[k] for r in records]) for k in ("seg_acc", "pa", "success")
+            )
+            ms = np.median([r["plan_ms"] for r in records])
+            print(f"| {share:g} | {cap:g} | {seg:.1f} | {pa:.1f} | {sr:.1f} | {ms:.0f} |")
 
 
 if __name__ == "__main__":

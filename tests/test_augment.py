@@ -10,7 +10,7 @@ from scipy.spatial import cKDTree
 
 from gpat_env.dataset import SampleSpec, make_sample
 from gpat_env.prepare import Scenario
-from planner.gpat.augment import Augmentation, part_subset, stretched
+from planner.gpat.augment import Augmentation, merged, part_subset, stretched
 from planner.gpat.data import Item, TrainingSet, prefix
 
 
@@ -61,6 +61,48 @@ def test_part_subset_keeps_the_chosen_parts(chair: Item) -> None:
     assert np.abs(out.target.mean(axis=0)).max() < 1e-5
 
 
+@pytest.fixture(scope="module")
+def lamp() -> Item:
+    sample = make_sample(SampleSpec("lamp", "train", 5, Scenario(False, False)))
+    return Item.from_sample(sample, 3072, 128)
+
+
+@settings(max_examples=8, deadline=None)
+@given(st.integers(0, 2**31))
+def test_merge_keeps_both_ground_truths(chair: Item, lamp: Item, seed: int) -> None:
+    augmentation = Augmentation(merge=1.0, max_parts=20)
+    out = augmentation.merged_with(lamp, chair, np.random.default_rng(seed))
+    n = len(lamp.parts)
+    assert n < len(out.parts) <= 20  # the 16-part chair is cut to fit
+    assert worst_fit(out) < 0.03  # every posed part covers its labelled target points
+    assert np.ptp(out.parts, axis=1).max() == pytest.approx(1.0, abs=1e-5)
+    assert np.abs(out.target.mean(axis=0)).max() < 1e-5
+    assert len(out.target) == len(lamp.target) and set(np.unique(out.labels)) == set(
+        range(len(out.parts))
+    )
+    assert set(out.equiv[:n]).isdisjoint(out.equiv[n:])  # no part of one equals one of the other
+    # the partner sits beside the first object: their target boxes barely overlap
+    first, second = out.target[out.labels < n], out.target[out.labels >= n]
+    overlap = np.minimum(first.max(0), second.max(0)) - np.maximum(first.min(0), second.min(0))
+    assert overlap.min() <= 1e-6
+
+
+def test_merge_by_a_known_transform(chair: Item, lamp: Item) -> None:
+    rotation = np.array([[0.0, -1, 0], [1, 0, 0], [0, 0, 1]])  # 90 degrees about z
+    out = merged(lamp, chair, rotation, 0.5, np.array([5.0, 0, 0]))
+    n = len(lamp.parts)
+    # the chair's part shapes are halved before the renormalisation, the lamp's unchanged
+    ratio = np.ptp(out.parts[n:], axis=1) / np.ptp(chair.parts, axis=1)
+    base = np.ptp(out.parts[:n], axis=1) / np.ptp(lamp.parts, axis=1)
+    assert np.allclose(ratio / base.mean(), 0.5, rtol=1e-4) and np.allclose(base, base.mean())
+    # its pose rotations are turned by the rotation
+    assert np.allclose(out.gt_poses[n:, :3, :3], rotation @ chair.gt_poses[:, :3, :3], atol=1e-5)
+    # the two objects are 5 (renormalised) apart along x
+    first, second = out.target[out.labels < n], out.target[out.labels >= n]
+    gap = second.mean(0) - first.mean(0)
+    assert gap[0] > 4 * base.mean() and abs(gap[2]) < gap[0] / 5
+
+
 def test_bad_augmentation_input_is_named(chair: Item) -> None:
     with pytest.raises(ValueError, match="stretch factors"):
         stretched(chair, np.array([1.0, -1.0, 1.0]))
@@ -68,6 +110,10 @@ def test_bad_augmentation_input_is_named(chair: Item) -> None:
         part_subset(chair, np.array([0, 0]))
     with pytest.raises(ValueError, match="subset=1.5"):
         Augmentation(subset=1.5)
+    with pytest.raises(ValueError, match="merge rotation"):
+        merged(chair, chair, 2 * np.eye(3), 1.0, np.zeros(3))
+    with pytest.raises(ValueError, match="no room under 16"):
+        Augmentation(merge=1.0, max_parts=16).merged_with(chair, chair, np.random.default_rng(0))
 
 
 def test_augmented_draws_have_the_model_sizes(chair: Item) -> None:

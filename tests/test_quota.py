@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from planner.gpat.quota import minimum_tokens, part_areas, quota_labels
+from planner.gpat.quota import maximum_tokens, minimum_tokens, part_areas, quota_labels
 
 
 def test_a_part_no_token_picks_takes_the_tokens_that_cost_least():
@@ -35,6 +35,44 @@ def test_the_labelling_is_the_best_one_meeting_the_minimums(seed, parts):
         if (np.bincount(choice, minlength=parts) >= minimum).all()
     )
     assert log_probs[np.arange(tokens), labels].sum() == pytest.approx(best)
+
+
+def test_a_part_over_its_cap_gives_up_the_tokens_that_cost_least():
+    log_probs = np.log(np.array([[0.9, 0.1], [0.8, 0.2], [0.6, 0.4], [0.95, 0.05]]))
+    assert quota_labels(log_probs, np.zeros(2, int), np.array([4, 4])).tolist() == [0] * 4
+    assert quota_labels(log_probs, np.zeros(2, int), np.array([3, 4])).tolist() == [0, 0, 1, 0]
+    assert quota_labels(log_probs, np.zeros(2, int), np.array([2, 4])).tolist() == [0, 1, 1, 0]
+    with pytest.raises(ValueError, match="summing to at least 4"):
+        quota_labels(log_probs, np.zeros(2, int), np.array([1, 2]))
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 10_000), st.integers(2, 3))
+def test_the_labelling_is_the_best_one_within_both_bounds(seed, parts):
+    rng = np.random.default_rng(seed)
+    tokens = 5
+    log_probs = np.log(rng.dirichlet(np.ones(parts) * 0.5, size=tokens))
+    minimum = rng.multinomial(int(rng.integers(0, tokens + 1)), np.ones(parts) / parts)
+    maximum = minimum + rng.multinomial(tokens - minimum.sum() + int(rng.integers(0, 3)),
+                                        np.ones(parts) / parts)  # fmt: skip
+    labels = quota_labels(log_probs, minimum, maximum)
+    counts = np.bincount(labels, minlength=parts)
+    assert (counts >= minimum).all() and (counts <= maximum).all()
+    best = max(
+        log_probs[np.arange(tokens), list(choice)].sum()
+        for choice in itertools.product(range(parts), repeat=tokens)
+        if (minimum <= np.bincount(choice, minlength=parts)).all()
+        and (np.bincount(choice, minlength=parts) <= maximum).all()
+    )
+    assert log_probs[np.arange(tokens), labels].sum() == pytest.approx(best)
+
+
+def test_maximum_tokens_follow_the_areas():
+    assert maximum_tokens(np.array([3.0, 1.0]), 100, 2.0).tolist() == [100, 50]
+    assert maximum_tokens(np.array([1.0, 1.0, 2.0]), 100, 1.0).tolist() == [25, 25, 50]
+    assert maximum_tokens(np.ones(3), 10, np.inf).tolist() == [10, 10, 10]
+    with pytest.raises(ValueError, match="max_share=0.5"):
+        maximum_tokens(np.ones(2), 10, 0.5)
 
 
 def test_minimum_tokens_follow_the_areas():

@@ -2,7 +2,7 @@
 
 The training categories (chairs, lamps, faucets) each have typical proportions and part
 counts; a model trained on them alone learns where a seat usually is rather than which region
-of the target a part's shape fits. Two augmentations of the canonical-pose item break those
+of the target a part's shape fits. Three augmentations of the canonical-pose item break those
 priors while keeping every ground truth exact:
 
 - ``stretched``: the whole assembly under an axis-aligned stretch ``S = diag(s)``. A world
@@ -14,7 +14,14 @@ priors while keeping every ground truth exact:
   order, so a prefix is still a spread-out sample), labels renumbered, equivalence classes
   kept, recentred.
 
-Both apply before the random rotation, on items that hold a longer target prefix than the
+- ``merged``: two assemblies as one, the second turned by a random rotation, scaled and set
+  beside the first along a random axis (a gap in ``[0, 0.1]``, offset sideways): more parts
+  and layouts than any one training object has (storage furniture has up to 20 parts). A
+  point ``x`` of the second becomes ``c R x + o``: its parts' local points ``c p``, poses
+  ``(R R_k, c R t_k + o)``; the union is renormalised; FPS reorders the joint target; parts
+  beyond ``max_parts`` are dropped from the second (with their target points).
+
+All apply before the random rotation, on items that hold a longer target prefix than the
 model reads (:attr:`Augmentation.reserve`), so that a subset still has enough points.
 """
 
@@ -24,6 +31,8 @@ from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
+
+from gpat_env.geometry import farthest_point_sample, random_rotation
 
 if TYPE_CHECKING:
     from planner.gpat.data import Item
@@ -36,16 +45,22 @@ class Augmentation:
     ``stretch``: probability of a stretch; its factors are log-uniform in
     ``[1/(1+stretch_range), 1+stretch_range]`` per axis. ``subset``: probability of keeping
     only a random subset of at least ``max(2, ceil(subset_keep * N))`` of the ``N`` parts.
+    ``merge``: probability of merging the item with a second one (the caller's ``partner``),
+    scaled by a log-uniform factor in ``[1/merge_scale, merge_scale]``, at most ``max_parts``
+    parts in all.
     """
 
     stretch: float = 0.0
     stretch_range: float = 0.5
     subset: float = 0.0
     subset_keep: float = 0.5
+    merge: float = 0.0
+    merge_scale: float = 1.5
+    max_parts: int = 20
     reserve: int = 3
 
     def __post_init__(self) -> None:
-        for name in ("stretch", "subset", "subset_keep"):
+        for name in ("stretch", "subset", "subset_keep", "merge"):
             value = getattr(self, name)
             if not 0.0 <= value <= 1.0:
                 raise ValueError(f"augmentation {name}={value}: expected a value in [0, 1]")
@@ -53,13 +68,26 @@ class Augmentation:
             raise ValueError(f"stretch_range={self.stretch_range}: expected >= 0")
         if self.reserve < 1:
             raise ValueError(f"reserve={self.reserve}: expected >= 1")
+        if self.merge_scale < 1:
+            raise ValueError(f"merge_scale={self.merge_scale}: expected >= 1")
+        if self.max_parts < 2:
+            raise ValueError(f"max_parts={self.max_parts}: expected >= 2")
 
     @property
     def active(self) -> bool:
-        return self.stretch > 0 or self.subset > 0
+        return self.stretch > 0 or self.subset > 0 or self.merge > 0
 
-    def apply(self, item: Item, rng: np.random.Generator) -> Item:
-        """``item`` (canonical pose) with the drawn augmentations."""
+    def wants_partner(self, item: Item, rng: np.random.Generator) -> bool:
+        """Whether this draw merges ``item`` with a second item (draws from ``rng``)."""
+        return self.merge > 0 and len(item.parts) < self.max_parts and rng.random() < self.merge
+
+    def apply(
+        self, item: Item, rng: np.random.Generator, partner: Item | None = None
+    ) -> Item:
+        """``item`` (canonical pose) with the drawn augmentations, merged with ``partner``
+        when one is given (see :meth:`wants_partner`)."""
+        if partner is not None:
+            item = self.merged_with(item, partner, rng)
         if self.subset > 0 and len(item.parts) > 2 and rng.random() < self.subset:
             least = max(2, int(np.ceil(self.subset_keep * len(item.parts))))
             count = int(rng.integers(least, len(item.parts) + 1))
@@ -68,6 +96,57 @@ class Augmentation:
             bound = np.log1p(self.stretch_range)
             item = stretched(item, np.exp(rng.uniform(-bound, bound, size=3)))
         return item
+
+
+    def merged_with(self, item: Item, partner: Item, rng: np.random.Generator) -> Item:
+        """``item`` and ``partner`` as one assembly, placed at random (see module)."""
+        room = self.max_parts - len(item.parts)
+        if room < 1:
+            raise ValueError(f"merge: {len(item.parts)} parts leave no room under {self.max_parts}")
+        if len(partner.parts) > room:
+            partner = part_subset(partner, np.sort(rng.choice(len(partner.parts), room, False)))
+        rotation = random_rotation(rng)
+        scale = float(np.exp(rng.uniform(-1.0, 1.0) * np.log(self.merge_scale)))
+        turned = (partner.target @ rotation.T) * scale
+        low, high = item.target.min(axis=0), item.target.max(axis=0)
+        axis, side = int(rng.integers(3)), float(rng.choice([-1.0, 1.0]))
+        offset = (low + high) / 2 + rng.uniform(-0.25, 0.25, size=3) * (high - low)
+        offset -= (turned.min(axis=0) + turned.max(axis=0)) / 2
+        reach = (high[axis] - low[axis] + np.ptp(turned[:, axis])) / 2 + rng.uniform(0.0, 0.1)
+        offset[axis] = (low[axis] + high[axis]) / 2 + side * reach
+        offset[axis] -= (turned[:, axis].min() + turned[:, axis].max()) / 2
+        return merged(item, partner, rotation, scale, offset)
+
+
+def merged(
+    first: Item, second: Item, rotation: np.ndarray, scale: float, offset: np.ndarray
+) -> Item:
+    """The union of ``first`` and ``second`` mapped by ``x -> scale R x + offset``,
+    renormalised (largest part extent 1), target FPS-ordered, recentred."""
+    rotation = np.asarray(rotation, dtype=np.float64)
+    if rotation.shape != (3, 3) or not np.allclose(rotation @ rotation.T, np.eye(3), atol=1e-5):
+        raise ValueError(f"merge rotation {rotation.tolist()}: expected a 3x3 rotation matrix")
+    if not scale > 0:
+        raise ValueError(f"merge scale {scale}: expected > 0")
+    transform = np.eye(4)
+    transform[:3, :3], transform[:3, 3] = scale * rotation, offset
+    poses = transform @ second.gt_poses.astype(np.float64)
+    poses[:, :3, :3] /= scale  # the scale goes into the part's local points
+    parts = np.concatenate([first.parts, second.parts * scale]).astype(np.float64)
+    target = np.concatenate([first.target, second.target @ (scale * rotation.T) + offset])
+    norm = 1.0 / float(np.ptp(parts, axis=1).max())
+    all_poses = np.concatenate([first.gt_poses, poses]).astype(np.float64)
+    all_poses[:, :3, 3] *= norm
+    order = farthest_point_sample(target, len(first.target))
+    out = replace(
+        first,
+        target=(target[order] * norm).astype(np.float32),
+        labels=np.concatenate([first.labels, second.labels + len(first.parts)])[order],
+        parts=(parts * norm).astype(np.float32),
+        gt_poses=all_poses.astype(np.float32),
+        equiv=np.concatenate([first.equiv, second.equiv + first.equiv.max() + 1]),
+    )
+    return _recentred(out)
 
 
 def _recentred(item: Item) -> Item:

@@ -6,7 +6,7 @@ cores. The trainer therefore generates a cache once (``num_instances`` training 
 the training categories, each as an exact and a non-exact sample, canonical pose, in parallel
 processes, resumable) and augments every draw: the exact or the non-exact version (70 %
 non-exact, the official recipe), optionally the shape augmentations of
-:mod:`planner.gpat.augment` (stretch, part subset), and a uniform SO(3) rotation of the
+:mod:`planner.gpat.augment` (merge, stretch, part subset), and a uniform SO(3) rotation of the
 target. Only the training categories are ever loaded: the held-out categories never reach
 the trainer.
 
@@ -171,7 +171,11 @@ class TrainingSet:
             pool = self.nonexact if rng.random() < self.nonexact_fraction else self.exact
             item = pool[int(rng.integers(len(pool)))]
             if self.augmentation.active:
-                item = prefix(self.augmentation.apply(item, rng), self.target_points)
+                partner = None  # merged items pair two of the same exactness
+                if self.augmentation.wants_partner(item, rng):
+                    partner = pool[int(rng.integers(len(pool)))]
+                item = self.augmentation.apply(item, rng, partner)
+                item = prefix(item, self.target_points)
             if self.random_pose:
                 item = rotated(item, random_rotation(rng).astype(np.float32))
             items.append(item)

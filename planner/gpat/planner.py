@@ -3,7 +3,8 @@
 Inference on any target and parts: the target is reordered by farthest point sampling (so its
 prefix is the model's token sample), parts are reduced by FPS to the model's point count,
 instance slots are 0..N-1. Segmenting kinds label the tokens, every part getting at least its
-share of them (:mod:`planner.gpat.quota`; ``min_share=0`` is the plain argmax), label every
+share of them and none more than ``max_share`` times it (:mod:`planner.gpat.quota`;
+``min_share=0, max_share=inf`` is the plain argmax), label every
 target point as its nearest token and hand the segmentation to the box pose estimator;
 ``reg`` returns its regressed poses directly.
 """
@@ -20,12 +21,20 @@ from scipy.spatial import cKDTree
 from gpat_env.geometry import farthest_point_sample, make_pose
 from planner.gpat.checkpoint import load_model
 from planner.gpat.model import GPAT, rotation_from_6d
-from planner.gpat.quota import check_min_share, minimum_tokens, part_areas, quota_labels
+from planner.gpat.quota import (
+    check_max_share,
+    check_min_share,
+    maximum_tokens,
+    minimum_tokens,
+    part_areas,
+    quota_labels,
+)
 from planner.plan import Plan, check_inputs
 from planner.pose_estimation import PoseEstimatorConfig, estimate_poses
 
 WEIGHTS = Path(__file__).resolve().parent.parent / "weights"
 DEFAULT_MIN_SHARE = 0.5  # tokens reserved per part, as a share of its area's (quota.py)
+DEFAULT_MAX_SHARE = 3.0  # most tokens per part, as a multiple of its area's share
 
 
 def shipped_checkpoint(kind: str) -> Path:
@@ -64,6 +73,7 @@ class GPATPlanner:
         icp_iterations: int = 0,
         threads: int | None = None,
         min_share: float = DEFAULT_MIN_SHARE,
+        max_share: float = DEFAULT_MAX_SHARE,
     ) -> None:
         path = shipped_checkpoint(kind) if checkpoint is None else Path(checkpoint)
         self.device = pick_device(device)
@@ -71,6 +81,7 @@ class GPATPlanner:
         self.name = kind
         self.estimator = PoseEstimatorConfig(icp_iterations=icp_iterations)
         self.min_share = check_min_share(min_share)  # a bad share fails here, not at planning
+        self.max_share = check_max_share(float(max_share))
         if threads is not None:
             torch.set_num_threads(threads)
 
@@ -79,7 +90,7 @@ class GPATPlanner:
         planner = cls.__new__(cls)
         planner.model, planner.device, planner.name = model, torch.device(device), model.config.kind
         planner.estimator = PoseEstimatorConfig()
-        planner.min_share = DEFAULT_MIN_SHARE
+        planner.min_share, planner.max_share = DEFAULT_MIN_SHARE, DEFAULT_MAX_SHARE
         return planner
 
     def _batch(self, array: np.ndarray) -> torch.Tensor:
@@ -110,8 +121,10 @@ class GPATPlanner:
             return Plan(poses, np.ones(len(parts), dtype=bool), None, info)
         tokens = output.token_xyz[0].float().cpu().numpy()
         log_probs = torch.log_softmax(output.logits[0].float(), dim=-1).cpu().numpy()  # (T, N)
-        minimum = minimum_tokens(part_areas(reduced), len(log_probs), self.min_share)
-        token_labels = quota_labels(log_probs, minimum)
+        areas = part_areas(reduced)
+        minimum = minimum_tokens(areas, len(log_probs), self.min_share)
+        maximum = maximum_tokens(areas, len(log_probs), self.max_share)
+        token_labels = quota_labels(log_probs, minimum, maximum)
         labels = token_labels[cKDTree(tokens).query(target)[1]].astype(np.int64)
         poses, used = estimate_poses(target, labels, parts, self.estimator)
         info["plan_ms"] = (time.perf_counter() - start) * 1000

@@ -11,6 +11,13 @@ token at the token's *regret* ``max_k log p_tk - log p_tj`` (zero for a token th
 ``j`` anyway), and every token left over keeps its argmax at no cost; the Hungarian algorithm
 on the ``T x sum_j m_j`` regret matrix gives the optimum. ``min_share = 0`` is the plain
 argmax.
+
+Symmetrically, a part's segment cannot be much larger than its surface: with ``max_share``,
+part ``j`` takes at most ``M_j = ceil(max_share * a_j * T)`` tokens. Under both bounds the
+labelling is an assignment of every token to one of ``M_j`` slots per part, the first ``m_j``
+of which must be filled (their cost lowered by a constant larger than any regret sum); when
+the minimums' labelling already respects the maximums it is the optimum and is returned as is.
+``max_share = inf`` (no cap) is the paper's behaviour.
 """
 
 from __future__ import annotations
@@ -39,6 +46,23 @@ def check_min_share(min_share: float) -> float:
     return min_share
 
 
+def check_max_share(max_share: float) -> float:
+    """``max_share`` if it is at least 1 (or inf); a ValueError naming it otherwise."""
+    if not max_share >= 1.0:
+        raise ValueError(f"max_share={max_share}: expected a value >= 1 (inf: no cap)")
+    return max_share
+
+
+def maximum_tokens(areas: np.ndarray, tokens: int, max_share: float) -> np.ndarray:
+    """(N,) most tokens per part: ``ceil(max_share * share * tokens)``, at most ``tokens``."""
+    check_max_share(max_share)
+    areas = np.asarray(areas, dtype=float)
+    if np.isinf(max_share):
+        return np.full(len(areas), tokens, dtype=np.int64)
+    wanted = np.ceil(max_share * tokens * areas / areas.sum() - 1e-9)
+    return np.clip(wanted, 1, tokens).astype(np.int64)
+
+
 def minimum_tokens(areas: np.ndarray, tokens: int, min_share: float) -> np.ndarray:
     """(N,) tokens reserved per part: ``floor(min_share * share * tokens)``, at least 1, scaled
     down when they would exceed the tokens there are."""
@@ -52,9 +76,11 @@ def minimum_tokens(areas: np.ndarray, tokens: int, min_share: float) -> np.ndarr
     return wanted.astype(np.int64)
 
 
-def quota_labels(log_probs: np.ndarray, minimum: np.ndarray) -> np.ndarray:
+def quota_labels(
+    log_probs: np.ndarray, minimum: np.ndarray, maximum: np.ndarray | None = None
+) -> np.ndarray:
     """(T,) token labels maximising the summed log-probability with at least ``minimum[j]``
-    tokens on part ``j``; ``log_probs`` (T, N)."""
+    and at most ``maximum[j]`` (default: no cap) tokens on part ``j``; ``log_probs`` (T, N)."""
     log_probs = np.asarray(log_probs, dtype=float)
     tokens, parts = log_probs.shape
     minimum = np.asarray(minimum, dtype=np.int64)
@@ -62,12 +88,24 @@ def quota_labels(log_probs: np.ndarray, minimum: np.ndarray) -> np.ndarray:
         raise ValueError(
             f"minimum {minimum}: expected {parts} counts >= 0 summing to at most {tokens}"
         )
-    argmax = log_probs.argmax(axis=1)
-    if minimum.sum() == 0:
-        return argmax
-    owners = np.repeat(np.arange(parts), minimum)  # the part of each reserved slot
+    if maximum is not None:
+        maximum = np.minimum(np.asarray(maximum, dtype=np.int64), tokens)
+        if maximum.shape != (parts,) or (maximum < minimum).any() or maximum.sum() < tokens:
+            raise ValueError(
+                f"maximum {maximum}: expected {parts} counts >= the minimums {minimum} "
+                f"summing to at least {tokens}"
+            )
     regret = log_probs.max(axis=1, keepdims=True) - log_probs  # (T, N), >= 0
-    rows, cols = linear_sum_assignment(regret[:, owners])  # every slot gets a distinct token
-    labels = argmax.copy()
+    labels = log_probs.argmax(axis=1)
+    if minimum.sum() > 0:
+        owners = np.repeat(np.arange(parts), minimum)  # the part of each reserved slot
+        rows, cols = linear_sum_assignment(regret[:, owners])  # every slot, a distinct token
+        labels[rows] = owners[cols]
+    if maximum is None or (np.bincount(labels, minlength=parts) <= maximum).all():
+        return labels
+    owners = np.repeat(np.arange(parts), maximum)  # every slot a token may take
+    first = np.concatenate([np.arange(count) for count in maximum]) < minimum[owners]
+    cost = regret[:, owners] - first * (regret.sum() + 1.0)  # reserved slots must be taken
+    rows, cols = linear_sum_assignment(cost)
     labels[rows] = owners[cols]
     return labels

@@ -1,7 +1,7 @@
 """Training GPAT and its ablations: ``gpat train --model gpat --preset small --out DIR``.
 
 - Data: :mod:`planner.gpat.data` (a cached training set of the training categories only,
-  70 % non-exact, random SO(3) targets; optionally stretched and part-subset items,
+  70 % non-exact, random SO(3) targets; optionally merged, stretched and part-subset items,
   :mod:`planner.gpat.augment`).
 - Adam; device chosen automatically (CUDA when present, bf16 autocast there).
 - Every ``val_every`` steps: segmentation accuracy, PA and SR on a fixed validation set (the
@@ -19,7 +19,7 @@ from __future__ import annotations
 import json
 import os
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -61,10 +61,11 @@ class TrainConfig:
     init: str | None = None  # start from these weights (a fresh optimizer)
     stretch: float = 0.0  # probability of a stretch augmentation (planner.gpat.augment)
     subset: float = 0.0  # probability of a part-subset augmentation
+    merge: float = 0.0  # probability of merging two training items into one
 
     @property
     def augmentation(self) -> Augmentation:
-        return Augmentation(stretch=self.stretch, subset=self.subset)
+        return Augmentation(stretch=self.stretch, subset=self.subset, merge=self.merge)
 
 
 def training_loss(model: torch.nn.Module, config: GPATConfig, batch: Batch) -> torch.Tensor:
@@ -171,8 +172,9 @@ def train(
     if world > 1:
         torch.distributed.barrier()
     folders = (cache / "exact", cache / "nonexact")
+    augmentation = replace(options.augmentation, max_parts=config.max_parts)
     data = TrainingSet.load(folders, config.target_input_points, config.part_input_points,
-                            options.nonexact_fraction, options.augmentation)  # fmt: skip
+                            options.nonexact_fraction, augmentation)  # fmt: skip
     val = validation_items(options.val_samples) if rank == 0 else []
     autocast = (
         torch.autocast("cuda", dtype=torch.bfloat16)
