@@ -184,8 +184,24 @@ def aggregate(records: list[dict[str, Any]], planners: tuple[str, ...]) -> dict[
                     "sr": float(np.mean([e["success"] for e in executed])),
                     "n": len(executed),
                 }
-        out["planners"][name] = {"scenarios": scenarios}
+        out["planners"][name] = {"scenarios": scenarios, "categories": _per_category(mine)}
     return out
+
+
+def _per_category(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    """Means per object category over every scenario (where the unseen categories fail)."""
+    categories: dict[str, Any] = {}
+    for category in sorted(dict.fromkeys(r["category"] for r in rows)):
+        mine = [r for r in rows if r["category"] == category]
+        segs = [r["seg_acc"] for r in mine if r["seg_acc"] is not None]
+        categories[category] = {
+            "pa": float(np.mean([r["pa"] for r in mine])),
+            "sr": float(np.mean([r["success"] for r in mine])),
+            "seg_acc": float(np.mean(segs)) if segs else None,
+            "parts": float(np.mean([r["num_parts"] for r in mine])),
+            "n": len(mine),
+        }
+    return categories
 
 
 def _short(scenario: str) -> str:
@@ -223,6 +239,23 @@ def format_table(results: dict[str, Any]) -> str:
             seg = "-" if r["seg_acc"] is None else f"{r['seg_acc'] * 100:.1f}"
             cells.append(f"{seg} / {r['plan_ms_median']:.0f}")
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    categories = list(dict.fromkeys(c for p in planners.values() for c in p.get("categories", {})))
+    if categories:
+        counts = {c: b["categories"][c] for b in planners.values() for c in b.get("categories", {})}
+        lines += ["", "per category, all scenarios: PA % / SR % / segmentation %", "",
+                  "| planner | " + " | ".join(f"{c} ({counts[c]['parts']:.1f} parts)"
+                                             for c in categories) + " |",
+                  "|---|" + "---|" * len(categories)]  # fmt: skip
+        for name, block in planners.items():
+            cells = []
+            for c in categories:
+                r = block.get("categories", {}).get(c)
+                if r is None:
+                    cells.append("-")
+                    continue
+                seg = "-" if r["seg_acc"] is None else f"{r['seg_acc'] * 100:.1f}"
+                cells.append(f"{r['pa'] * 100:.1f} / {r['sr'] * 100:.1f} / {seg}")
+            lines.append(f"| {name} | " + " | ".join(cells) + " |")
     if any("executed" in r for p in planners.values() for r in p["scenarios"].values()):
         lines += ["", "executed by the robot: CD x1000 / PA % / SR %", "", head, rule]
         for name, block in planners.items():

@@ -109,6 +109,15 @@ def test_benchmark_json_schema_and_determinism(tmp_path):
             assert cell["seg_acc"] is None or 0 <= cell["seg_acc"] <= 1
     assert doc["planners"]["oracle"]["scenarios"][SCENARIOS[0]]["pa"] == 1.0
     assert "| oracle |" in (tmp_path / "a" / "results.md").read_text()
+    # per category: each UI scenario's two samples are a chair and a lamp, UC's a table and a display
+    records = [json.loads(line) for line in (tmp_path / "a" / "samples.jsonl").open()]
+    for name, block in doc["planners"].items():
+        assert set(block["categories"]) == {"chair", "lamp", "table", "display"}
+        for category, cell in block["categories"].items():
+            mine = [r for r in records if r["planner"] == name and r["category"] == category]
+            assert cell["n"] == len(mine)
+            assert cell["pa"] == pytest.approx(np.mean([r["pa"] for r in mine]))
+    assert "per category" in (tmp_path / "a" / "results.md").read_text()
     parallel = run_benchmark(config, tmp_path / "b", workers=2, progress=False)
     for name in ("oracle", "icp"):
         for s in config.scenarios:
