@@ -345,7 +345,7 @@ def _add_train(commands: argparse._SubParsersAction) -> None:
     train.add_argument("--subset", type=float, default=0.0,
                        help="probability of keeping a random subset of the parts")  # fmt: skip
     train.add_argument("--merge", type=float, default=0.0,
-                       help="probability of merging two training objects into one target")  # fmt: skip
+                       help="probability of merging two training objects into one")  # fmt: skip
     train.set_defaults(run=_train)
 
 

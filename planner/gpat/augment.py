@@ -81,9 +81,7 @@ class Augmentation:
         """Whether this draw merges ``item`` with a second item (draws from ``rng``)."""
         return self.merge > 0 and len(item.parts) < self.max_parts and rng.random() < self.merge
 
-    def apply(
-        self, item: Item, rng: np.random.Generator, partner: Item | None = None
-    ) -> Item:
+    def apply(self, item: Item, rng: np.random.Generator, partner: Item | None = None) -> Item:
         """``item`` (canonical pose) with the drawn augmentations, merged with ``partner``
         when one is given (see :meth:`wants_partner`)."""
         if partner is not None:
@@ -96,7 +94,6 @@ class Augmentation:
             bound = np.log1p(self.stretch_range)
             item = stretched(item, np.exp(rng.uniform(-bound, bound, size=3)))
         return item
-
 
     def merged_with(self, item: Item, partner: Item, rng: np.random.Generator) -> Item:
         """``item`` and ``partner`` as one assembly, placed at random (see module)."""
