@@ -109,7 +109,7 @@ def test_benchmark_json_schema_and_determinism(tmp_path):
             assert cell["seg_acc"] is None or 0 <= cell["seg_acc"] <= 1
     assert doc["planners"]["oracle"]["scenarios"][SCENARIOS[0]]["pa"] == 1.0
     assert "| oracle |" in (tmp_path / "a" / "results.md").read_text()
-    # per category: each UI scenario's two samples are a chair and a lamp, UC's a table and a display
+    # per category: each UI scenario's samples are a chair and a lamp, UC's a table and a display
     records = [json.loads(line) for line in (tmp_path / "a" / "samples.jsonl").open()]
     for name, block in doc["planners"].items():
         assert set(block["categories"]) == {"chair", "lamp", "table", "display"}
