@@ -74,7 +74,8 @@ def test_merge_keeps_both_ground_truths(chair: Item, lamp: Item, seed: int) -> N
     out = augmentation.merged_with(lamp, chair, np.random.default_rng(seed))
     n = len(lamp.parts)
     assert n < len(out.parts) <= 20  # the 16-part chair is cut to fit
-    assert worst_fit(out) < 0.03  # every posed part covers its labelled target points
+    # every posed part covers its labelled target points (sparser: two objects share the points)
+    assert worst_fit(out) < 0.045
     assert np.ptp(out.parts, axis=1).max() == pytest.approx(1.0, abs=1e-5)
     assert np.abs(out.target.mean(axis=0)).max() < 1e-5
     assert len(out.target) == len(lamp.target) and set(np.unique(out.labels)) == set(
@@ -124,6 +125,9 @@ def test_augmented_draws_have_the_model_sizes(chair: Item) -> None:
     assert (counts >= 8).all() and (counts <= 16).all() and counts.min() < 16  # 16-part chair
     for b in range(4):  # every label names a real part of its item
         assert int(batch.labels[b].max()) < int(counts[b])
+    merging = TrainingSet([chair], [chair], 1024, augmentation=Augmentation(merge=1.0))
+    merged_batch = merging.draw(3, np.random.default_rng(0))
+    assert merged_batch.target.shape == (3, 1024, 3) and (merged_batch.part_mask.sum(1) == 20).all()
     short = prefix(chair, 5000)
     assert len(short.target) == 5000 and (short.target[3072:4000] == chair.target[:928]).all()
 
@@ -133,6 +137,7 @@ def test_training_with_augmentation_resumes_and_keeps_its_options(tmp_path):
 
     options = TrainConfig(steps=2, batch_size=2, cache_instances=2, val_every=100,
                           val_samples=3, ckpt_every=1, workers=1, stretch=0.5, subset=0.5,
+                          merge=0.5,
                           cache_dir=str(tmp_path / "cache"))  # fmt: skip
     train(options, tmp_path / "run", progress=False)
     longer = TrainConfig(**{**options.__dict__, "steps": 3})
