@@ -11,8 +11,8 @@ from planner.gpat.planner import shipped_checkpoint
 
 # measured on these 12 samples (see the README); the floors leave margin
 FLOORS = {  # kind: (segmentation floor, PA floor)
-    "gpat": (0.65, 0.45),  # measured 0.80 and 0.66 (shipped: 12150 + 1450 augmented steps)
-    "tf": (0.65, 0.45),  # measured 0.79 and 0.64 (the same budget)
+    "gpat": (0.65, 0.5),  # measured 0.83 and 0.74 (shipped: 12150 + 1450 + 4000 augmented steps)
+    "tf": (0.65, 0.5),  # measured 0.78 and 0.69 (the same budget)
 }
 
 
