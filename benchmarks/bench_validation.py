@@ -1,11 +1,12 @@
 """A learned planner on the validation split (training categories only), per token share.
 
     python benchmarks/bench_validation.py --model gpat [--checkpoint PATH] [--samples 96] \
-        [--shares 0,0.25,0.5,0.75] [--max-shares inf]
+        [--shares 0,0.25,0.5,0.75] [--max-shares inf] [--icp-iterations 0]
 
 The same fixed val-split samples the trainer validates on (``validation_items``: the three
 training categories, all four pose / exactness scenarios), planned with each share of tokens
-reserved per part and each cap (``planner/gpat/quota.py``; 0 and inf are the plain argmax). Prints mean
+reserved per part and each cap (``planner/gpat/quota.py``; 0 and inf are the plain argmax),
+with the given ICP refinement of the box poses. Prints mean
 segmentation accuracy, PA and SR and the median planning time. This is where inference
 options and checkpoints are chosen: the test scenarios of ``gpat bench`` are never used for it.
 """
@@ -29,6 +30,7 @@ def main() -> None:
     parser.add_argument("--samples", type=int, default=96)
     parser.add_argument("--shares", default="0,0.25,0.5,0.75")
     parser.add_argument("--max-shares", default="inf")
+    parser.add_argument("--icp-iterations", type=int, default=0)
     parser.add_argument("--threads", type=int, default=1)
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
@@ -39,7 +41,11 @@ def main() -> None:
     for cap in (float(s) for s in args.max_shares.split(",")):
         for share in (float(s) for s in args.shares.split(",")):
             planner = GPATPlanner(
-                kind=args.model, checkpoint=args.checkpoint, min_share=share, max_share=cap
+                kind=args.model,
+                checkpoint=args.checkpoint,
+                min_share=share,
+                max_share=cap,
+                icp_iterations=args.icp_iterations,
             )
             records = [evaluate_plan(planner, sample)[0] for sample in samples]
             seg, pa, sr = (
