@@ -24,6 +24,7 @@ from __future__ import annotations
 import importlib
 import json
 import time
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
@@ -211,63 +212,63 @@ def _short(scenario: str) -> str:
     return f"{'UI' if group == 'unseen_instance' else 'UC'} {pose[:3]} {parts}"
 
 
+def _percent(value: float | None) -> str:
+    return "-" if value is None else f"{value * 100:.1f}"
+
+
+def _metrics_cell(r: dict[str, Any] | None) -> str | None:
+    """CD x 1000 / PA % / SR % of a result cell."""
+    return (
+        None if r is None else f"{r['cd'] * 1000:.1f} / {_percent(r['pa'])} / {_percent(r['sr'])}"
+    )
+
+
+def _rows(
+    planners: dict[str, Any], columns: list[str], cell: Callable[[dict[str, Any], str], str | None]
+) -> list[str]:
+    """One markdown row per planner; ``cell(block, column)`` is a cell's text, None for '-'."""
+    return [
+        f"| {name} | " + " | ".join(cell(block, c) or "-" for c in columns) + " |"
+        for name, block in planners.items()
+    ]
+
+
 def format_table(results: dict[str, Any]) -> str:
-    """Markdown: the paper's layout (CD x 1000 / PA % / SR %), then seg. accuracy and time."""
+    """Markdown: the paper's layout (CD x 1000 / PA % / SR %), then seg. accuracy and time,
+    the means per category, and the executed metrics when there are any."""
     planners = results["planners"]
     scenarios = list(dict.fromkeys(s for p in planners.values() for s in p["scenarios"]))
     head = "| planner | " + " | ".join(_short(s) for s in scenarios) + " |"
     rule = "|---|" + "---|" * len(scenarios)
     lines = ["CD x1000 / PA % / SR %", "", head, rule]
-    for name, block in planners.items():
-        cells = []
-        for s in scenarios:
-            r = block["scenarios"].get(s)
-            cells.append(
-                "-"
-                if r is None
-                else f"{r['cd'] * 1000:.1f} / {r['pa'] * 100:.1f} / {r['sr'] * 100:.1f}"
-            )
-        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    lines += _rows(planners, scenarios, lambda b, s: _metrics_cell(b["scenarios"].get(s)))
+
+    def timing(block: dict[str, Any], s: str) -> str | None:
+        r = block["scenarios"].get(s)
+        return None if r is None else f"{_percent(r['seg_acc'])} / {r['plan_ms_median']:.0f}"
+
     lines += ["", "segmentation accuracy % / median planning ms", "", head, rule]
-    for name, block in planners.items():
-        cells = []
-        for s in scenarios:
-            r = block["scenarios"].get(s)
+    lines += _rows(planners, scenarios, timing)
+    cells = {c: r for p in planners.values() for c, r in p.get("categories", {}).items()}
+    if cells:
+
+        def category(block: dict[str, Any], c: str) -> str | None:
+            r = block.get("categories", {}).get(c)
             if r is None:
-                cells.append("-")
-                continue
-            seg = "-" if r["seg_acc"] is None else f"{r['seg_acc'] * 100:.1f}"
-            cells.append(f"{seg} / {r['plan_ms_median']:.0f}")
-        lines.append(f"| {name} | " + " | ".join(cells) + " |")
-    categories = list(dict.fromkeys(c for p in planners.values() for c in p.get("categories", {})))
-    if categories:
-        counts = {c: b["categories"][c] for b in planners.values() for c in b.get("categories", {})}
+                return None
+            return f"{_percent(r['pa'])} / {_percent(r['sr'])} / {_percent(r['seg_acc'])}"
+
+        names = " | ".join(f"{c} ({r['parts']:.1f} parts)" for c, r in cells.items())
         lines += ["", "per category, all scenarios: PA % / SR % / segmentation %", "",
-                  "| planner | " + " | ".join(f"{c} ({counts[c]['parts']:.1f} parts)"
-                                             for c in categories) + " |",
-                  "|---|" + "---|" * len(categories)]  # fmt: skip
-        for name, block in planners.items():
-            cells = []
-            for c in categories:
-                r = block.get("categories", {}).get(c)
-                if r is None:
-                    cells.append("-")
-                    continue
-                seg = "-" if r["seg_acc"] is None else f"{r['seg_acc'] * 100:.1f}"
-                cells.append(f"{r['pa'] * 100:.1f} / {r['sr'] * 100:.1f} / {seg}")
-            lines.append(f"| {name} | " + " | ".join(cells) + " |")
+                  f"| planner | {names} |", "|---|" + "---|" * len(cells)]  # fmt: skip
+        lines += _rows(planners, list(cells), category)
     if any("executed" in r for p in planners.values() for r in p["scenarios"].values()):
         lines += ["", "executed by the robot: CD x1000 / PA % / SR %", "", head, rule]
-        for name, block in planners.items():
-            cells = []
-            for s in scenarios:
-                e = block["scenarios"].get(s, {}).get("executed")
-                cells.append(
-                    "-"
-                    if e is None
-                    else f"{e['cd'] * 1000:.1f} / {e['pa'] * 100:.1f} / {e['sr'] * 100:.1f}"
-                )
-            lines.append(f"| {name} | " + " | ".join(cells) + " |")
+        lines += _rows(
+            planners,
+            scenarios,
+            lambda b, s: _metrics_cell(b["scenarios"].get(s, {}).get("executed")),
+        )
     return "\n".join(lines)
 
 
