@@ -107,11 +107,12 @@ class Augmentation:
         turned = (partner.target @ rotation.T) * scale
         low, high = item.target.min(axis=0), item.target.max(axis=0)
         axis, side = int(rng.integers(3)), float(rng.choice([-1.0, 1.0]))
-        offset = (low + high) / 2 + rng.uniform(-0.25, 0.25, size=3) * (high - low)
-        offset -= (turned.min(axis=0) + turned.max(axis=0)) / 2
+        # box centres: the partner's lands near the item's, sideways jittered, then along
+        # ``axis`` half of both boxes plus a gap away
+        centre = (low + high) / 2 + rng.uniform(-0.25, 0.25, size=3) * (high - low)
         reach = (high[axis] - low[axis] + np.ptp(turned[:, axis])) / 2 + rng.uniform(0.0, 0.1)
-        offset[axis] = (low[axis] + high[axis]) / 2 + side * reach
-        offset[axis] -= (turned[:, axis].min() + turned[:, axis].max()) / 2
+        centre[axis] = (low[axis] + high[axis]) / 2 + side * reach
+        offset = centre - (turned.min(axis=0) + turned.max(axis=0)) / 2
         return merged(item, partner, rotation, scale, offset)
 
 

@@ -1,4 +1,5 @@
-"""Every part gets a segment: token labels under a minimum share per part.
+"""Every part gets a segment, none too large: token labels under a minimum and a maximum
+share per part.
 
 The model labels each target token with its most likely part; a part that no token picks is
 left unused, and an unused part counts as misplaced. But every part given belongs somewhere in
