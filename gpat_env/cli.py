@@ -346,6 +346,8 @@ def _add_train(commands: argparse._SubParsersAction) -> None:
                        help="probability of keeping a random subset of the parts")  # fmt: skip
     train.add_argument("--merge", type=float, default=0.0,
                        help="probability of merging two training objects into one")  # fmt: skip
+    train.add_argument("--repeat", type=float, default=0.0,
+                       help="probability of adding a row of copies of one part")  # fmt: skip
     train.set_defaults(run=_train)
 
 
@@ -359,7 +361,7 @@ def _train(args: argparse.Namespace) -> int:
         val_every=args.val_every, val_samples=args.val_samples, ckpt_every=args.ckpt_every,
         seed=args.seed, workers=args.workers,
         init=None if args.init is None else str(args.init),
-        stretch=args.stretch, subset=args.subset, merge=args.merge,
+        stretch=args.stretch, subset=args.subset, merge=args.merge, repeat=args.repeat,
     )  # fmt: skip
     print(f"wrote {train(options, args.out, resume=args.resume)}")
     return 0

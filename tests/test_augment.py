@@ -10,7 +10,7 @@ from scipy.spatial import cKDTree
 
 from gpat_env.dataset import SampleSpec, make_sample
 from gpat_env.prepare import Scenario
-from planner.gpat.augment import Augmentation, merged, part_subset, stretched
+from planner.gpat.augment import Augmentation, arrayed, merged, part_subset, stretched
 from planner.gpat.data import Item, TrainingSet, prefix
 
 
@@ -104,6 +104,38 @@ def test_merge_by_a_known_transform(chair: Item, lamp: Item) -> None:
     assert gap[0] > 4 * base.mean() and abs(gap[2]) < gap[0] / 5
 
 
+@settings(max_examples=8, deadline=None)
+@given(st.integers(0, 2**31))
+def test_array_keeps_the_ground_truth(chair: Item, seed: int) -> None:
+    out = Augmentation.arrayed_at_random(chair, np.random.default_rng(seed), 4)
+    n, copies = len(chair.parts), len(out.parts) - len(chair.parts)
+    assert 1 <= copies <= 4 and len(out.target) == len(chair.target)
+    assert worst_fit(out) < 0.045  # the copies take their share of the target's points
+    # the copies are of one part, in its equivalence class
+    source = int(np.flatnonzero((chair.parts == out.parts[n]).all(axis=(1, 2)))[0])
+    assert (out.parts[n:] == chair.parts[source]).all() and (
+        out.equiv[n:] == chair.equiv[source]
+    ).all()
+    assert (out.equiv[:n] == chair.equiv).all() and np.abs(out.target.mean(axis=0)).max() < 1e-5
+
+
+def test_array_by_a_known_shift(chair: Item) -> None:
+    # one part extent and a gap apart along z: the copies overlap nothing of the part
+    shift = np.array([0.0, 0.0, np.ptp(chair.target[chair.labels == 3, 2]) + 0.3])
+    out = arrayed(chair, 3, shift, 2)
+    n = len(chair.parts)
+    # copy j sits j shifts from the part, in pose and in target points
+    steps = out.gt_poses[n:, :3, 3] - out.gt_poses[3, :3, 3]
+    assert np.allclose(steps, [shift, 2 * shift], atol=1e-5)
+    assert np.allclose(out.gt_poses[n:, :3, :3], chair.gt_poses[3, :3, :3])
+    centres = [out.target[out.labels == k].mean(axis=0) for k in (3, n, n + 1)]
+    assert np.allclose(centres[1] - centres[0], shift, atol=0.02)
+    assert np.allclose(centres[2] - centres[0], 2 * shift, atol=0.02)
+    # the other parts keep their poses relative to the part
+    relative = chair.gt_poses[:, :3, 3] - chair.gt_poses[3, :3, 3]
+    assert np.allclose(out.gt_poses[:n, :3, 3] - out.gt_poses[3, :3, 3], relative, atol=1e-5)
+
+
 def test_bad_augmentation_input_is_named(chair: Item) -> None:
     with pytest.raises(ValueError, match="stretch factors"):
         stretched(chair, np.array([1.0, -1.0, 1.0]))
@@ -113,6 +145,12 @@ def test_bad_augmentation_input_is_named(chair: Item) -> None:
         Augmentation(subset=1.5)
     with pytest.raises(ValueError, match="merge rotation"):
         merged(chair, chair, 2 * np.eye(3), 1.0, np.zeros(3))
+    with pytest.raises(ValueError, match="array of part 16"):
+        arrayed(chair, 16, np.zeros(3), 1)
+    with pytest.raises(ValueError, match=r"x 0: expected 3 numbers"):
+        arrayed(chair, 0, np.ones(3), 0)
+    with pytest.raises(ValueError, match="repeat_copies=0"):
+        Augmentation(repeat=1.0, repeat_copies=0)
     with pytest.raises(ValueError, match="no room under 16"):
         Augmentation(merge=1.0, max_parts=16).merged_with(chair, chair, np.random.default_rng(0))
 
@@ -128,6 +166,9 @@ def test_augmented_draws_have_the_model_sizes(chair: Item) -> None:
     merging = TrainingSet([chair], [chair], 1024, augmentation=Augmentation(merge=1.0))
     merged_batch = merging.draw(3, np.random.default_rng(0))
     assert merged_batch.target.shape == (3, 1024, 3) and (merged_batch.part_mask.sum(1) == 20).all()
+    rows = TrainingSet([chair], [chair], 1024, augmentation=Augmentation(repeat=1.0))
+    counts = rows.draw(4, np.random.default_rng(0)).part_mask.sum(dim=1)
+    assert ((counts > 16) & (counts <= 20)).all()  # 1-4 copies added to the 16 parts
     short = prefix(chair, 5000)
     assert len(short.target) == 5000 and (short.target[3072:4000] == chair.target[:928]).all()
 
@@ -137,7 +178,7 @@ def test_training_with_augmentation_resumes_and_keeps_its_options(tmp_path):
 
     options = TrainConfig(steps=2, batch_size=2, cache_instances=2, val_every=100,
                           val_samples=3, ckpt_every=1, workers=1, stretch=0.5, subset=0.5,
-                          merge=0.5,
+                          merge=0.5, repeat=0.5,
                           cache_dir=str(tmp_path / "cache"))  # fmt: skip
     train(options, tmp_path / "run", progress=False)
     longer = TrainConfig(**{**options.__dict__, "steps": 3})

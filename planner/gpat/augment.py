@@ -2,7 +2,7 @@
 
 The training categories (chairs, lamps, faucets) each have typical proportions and part
 counts; a model trained on them alone learns where a seat usually is rather than which region
-of the target a part's shape fits. Three augmentations of the canonical-pose item break those
+of the target a part's shape fits. Four augmentations of the canonical-pose item break those
 priors while keeping every ground truth exact:
 
 - ``stretched``: the whole assembly under an axis-aligned stretch ``S = diag(s)``. A world
@@ -20,6 +20,11 @@ priors while keeping every ground truth exact:
   point ``x`` of the second becomes ``c R x + o``: its parts' local points ``c p``, poses
   ``(R R_k, c R t_k + o)``; the union is renormalised; FPS reorders the joint target; parts
   beyond ``max_parts`` are dropped from the second (with their target points).
+- ``arrayed``: a row of copies of one part, the ``j``-th shifted by ``j d`` (``d`` along a
+  random axis, the part's extent along it plus a gap in ``[0.02, 0.3]``), sharing the part's
+  equivalence class: shelves, slats and rows of legs, which real assemblies repeat far more
+  than the training categories do. Copy ``j`` has the pose ``(R_k, t_k + j d)`` and the part's
+  target points shifted by ``j d``; FPS reorders the joint target.
 
 All apply before the random rotation, on items that hold a longer target prefix than the
 model reads (:attr:`Augmentation.reserve`), so that a subset still has enough points.
@@ -47,7 +52,8 @@ class Augmentation:
     only a random subset of at least ``max(2, ceil(subset_keep * N))`` of the ``N`` parts.
     ``merge``: probability of merging the item with a second one (the caller's ``partner``),
     scaled by a log-uniform factor in ``[1/merge_scale, merge_scale]``, at most ``max_parts``
-    parts in all.
+    parts in all. ``repeat``: probability of adding a row of 1 to ``repeat_copies`` copies of
+    a random part (within ``max_parts``).
     """
 
     stretch: float = 0.0
@@ -56,11 +62,13 @@ class Augmentation:
     subset_keep: float = 0.5
     merge: float = 0.0
     merge_scale: float = 1.5
+    repeat: float = 0.0
+    repeat_copies: int = 4
     max_parts: int = 20
     reserve: int = 3
 
     def __post_init__(self) -> None:
-        for name in ("stretch", "subset", "subset_keep", "merge"):
+        for name in ("stretch", "subset", "subset_keep", "merge", "repeat"):
             value = getattr(self, name)
             if not 0.0 <= value <= 1.0:
                 raise ValueError(f"augmentation {name}={value}: expected a value in [0, 1]")
@@ -72,10 +80,12 @@ class Augmentation:
             raise ValueError(f"merge_scale={self.merge_scale}: expected >= 1")
         if self.max_parts < 2:
             raise ValueError(f"max_parts={self.max_parts}: expected >= 2")
+        if self.repeat_copies < 1:
+            raise ValueError(f"repeat_copies={self.repeat_copies}: expected >= 1")
 
     @property
     def active(self) -> bool:
-        return self.stretch > 0 or self.subset > 0 or self.merge > 0
+        return self.stretch > 0 or self.subset > 0 or self.merge > 0 or self.repeat > 0
 
     def wants_partner(self, item: Item, rng: np.random.Generator) -> bool:
         """Whether this draw merges ``item`` with a second item (draws from ``rng``)."""
@@ -86,6 +96,9 @@ class Augmentation:
         when one is given (see :meth:`wants_partner`)."""
         if partner is not None:
             item = self.merged_with(item, partner, rng)
+        room = self.max_parts - len(item.parts)
+        if self.repeat > 0 and room > 0 and rng.random() < self.repeat:
+            item = self.arrayed_at_random(item, rng, min(room, self.repeat_copies))
         if self.subset > 0 and len(item.parts) > 2 and rng.random() < self.subset:
             least = max(2, int(np.ceil(self.subset_keep * len(item.parts))))
             count = int(rng.integers(least, len(item.parts) + 1))
@@ -115,6 +128,16 @@ class Augmentation:
         offset = centre - (turned.min(axis=0) + turned.max(axis=0)) / 2
         return merged(item, partner, rotation, scale, offset)
 
+    @staticmethod
+    def arrayed_at_random(item: Item, rng: np.random.Generator, most: int) -> Item:
+        """``item`` with a row of 1 to ``most`` copies of a random part (see module)."""
+        part = int(rng.integers(len(item.parts)))
+        axis = int(rng.integers(3))
+        extent = float(np.ptp(item.target[item.labels == part, axis]))
+        shift = np.zeros(3)
+        shift[axis] = float(rng.choice([-1.0, 1.0])) * (extent + rng.uniform(0.02, 0.3))
+        return arrayed(item, part, shift, int(rng.integers(1, most + 1)))
+
 
 def merged(
     first: Item, second: Item, rotation: np.ndarray, scale: float, offset: np.ndarray
@@ -143,6 +166,34 @@ def merged(
         parts=(parts * norm).astype(np.float32),
         gt_poses=all_poses.astype(np.float32),
         equiv=np.concatenate([first.equiv, second.equiv + first.equiv.max() + 1]),
+    )
+    return _recentred(out)
+
+
+def arrayed(item: Item, part: int, shift: np.ndarray, copies: int) -> Item:
+    """``item`` with ``copies`` more copies of part ``part``, copy ``j`` (from 1) shifted by
+    ``j * shift``, in the part's equivalence class; target FPS-ordered, recentred."""
+    shift = np.asarray(shift, dtype=np.float64)
+    if not 0 <= part < len(item.parts):
+        raise ValueError(f"array of part {part}: expected an index in [0, {len(item.parts)})")
+    if shift.shape != (3,) or copies < 1:
+        raise ValueError(f"array shift {shift.tolist()} x {copies}: expected 3 numbers, >= 1 copy")
+    own = item.target[item.labels == part]
+    if len(own) == 0:
+        raise ValueError(f"array of part {part}: it has no target points")
+    steps = np.arange(1, copies + 1)[:, None] * shift  # (copies, 3)
+    poses = np.repeat(item.gt_poses[part : part + 1], copies, axis=0).astype(np.float64)
+    poses[:, :3, 3] += steps
+    target = np.concatenate([item.target, (own[None] + steps[:, None]).reshape(-1, 3)])
+    labels = np.concatenate([item.labels, np.repeat(len(item.parts) + np.arange(copies), len(own))])
+    order = farthest_point_sample(target, len(item.target))
+    out = replace(
+        item,
+        target=target[order].astype(np.float32),
+        labels=labels[order],
+        parts=np.concatenate([item.parts, np.repeat(item.parts[part : part + 1], copies, 0)]),
+        gt_poses=np.concatenate([item.gt_poses, poses.astype(np.float32)]),
+        equiv=np.concatenate([item.equiv, np.full(copies, item.equiv[part])]),
     )
     return _recentred(out)
 

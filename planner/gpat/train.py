@@ -1,8 +1,8 @@
 """Training GPAT and its ablations: ``gpat train --model gpat --preset small --out DIR``.
 
 - Data: :mod:`planner.gpat.data` (a cached training set of the training categories only,
-  70 % non-exact, random SO(3) targets; optionally merged, stretched and part-subset items,
-  :mod:`planner.gpat.augment`).
+  70 % non-exact, random SO(3) targets; optionally merged, arrayed, stretched and part-subset
+  items, :mod:`planner.gpat.augment`).
 - Adam; device chosen automatically (CUDA when present, bf16 autocast there).
 - Every ``val_every`` steps: segmentation accuracy, PA and SR on a fixed validation set (the
   val split of the training categories, all four pose/exactness scenarios), through the same
@@ -62,10 +62,13 @@ class TrainConfig:
     stretch: float = 0.0  # probability of a stretch augmentation (planner.gpat.augment)
     subset: float = 0.0  # probability of a part-subset augmentation
     merge: float = 0.0  # probability of merging two training items into one
+    repeat: float = 0.0  # probability of adding a row of copies of one part
 
     @property
     def augmentation(self) -> Augmentation:
-        return Augmentation(stretch=self.stretch, subset=self.subset, merge=self.merge)
+        return Augmentation(
+            stretch=self.stretch, subset=self.subset, merge=self.merge, repeat=self.repeat
+        )
 
 
 def training_loss(model: torch.nn.Module, config: GPATConfig, batch: Batch) -> torch.Tensor:
