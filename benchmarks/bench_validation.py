@@ -1,13 +1,15 @@
 """A learned planner on the validation split (training categories only), per token share.
 
     python benchmarks/bench_validation.py --model gpat [--checkpoint PATH] [--samples 96] \
-        [--shares 0,0.25,0.5,0.75] [--max-shares inf] [--icp-iterations 0]
+        [--shares 0,0.25,0.5,0.75] [--max-shares inf] [--icp-iterations 0] \
+        [--island-radii 2]
 
 The same fixed val-split samples the trainer validates on (``validation_items``: the three
 training categories, all four pose / exactness scenarios), planned with each share of tokens
 reserved per part and each cap (``planner/gpat/quota.py``; 0 and inf are the plain argmax),
-with the given ICP refinement of the box poses. Prints mean
-segmentation accuracy, PA and SR and the median planning time. This is where inference
+with the given ICP refinement of the box poses, and each island radius (``island_radius``,
+``planner/islands.py``; 0 keeps the islands). Prints mean segmentation accuracy, PA and SR
+and the median planning time. This is where inference
 options and checkpoints are chosen: the test scenarios of ``gpat bench`` are never used for it.
 """
 
@@ -19,7 +21,7 @@ import numpy as np
 import torch
 
 from planner.benchmark import evaluate_plan
-from planner.gpat.planner import GPATPlanner
+from planner.gpat.planner import DEFAULT_ISLAND_RADIUS, GPATPlanner
 from planner.gpat.train import validation_items
 
 
@@ -31,28 +33,33 @@ def main() -> None:
     parser.add_argument("--shares", default="0,0.25,0.5,0.75")
     parser.add_argument("--max-shares", default="inf")
     parser.add_argument("--icp-iterations", type=int, default=0)
+    parser.add_argument("--island-radii", default=str(DEFAULT_ISLAND_RADIUS))
     parser.add_argument("--threads", type=int, default=1)
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     samples = validation_items(args.samples)
     print(f"{args.model} ({args.checkpoint or 'shipped'}), {len(samples)} validation samples\n")
-    print("| min_share | max_share | segmentation % | PA % | SR % | median ms |")
-    print("|---|---|---|---|---|---|")
-    for cap in (float(s) for s in args.max_shares.split(",")):
-        for share in (float(s) for s in args.shares.split(",")):
-            planner = GPATPlanner(
-                kind=args.model,
-                checkpoint=args.checkpoint,
-                min_share=share,
-                max_share=cap,
-                icp_iterations=args.icp_iterations,
-            )
-            records = [evaluate_plan(planner, sample)[0] for sample in samples]
-            seg, pa, sr = (
-                100 * np.mean([r[k] for r in records]) for k in ("seg_acc", "pa", "success")
-            )
-            ms = np.median([r["plan_ms"] for r in records])
-            print(f"| {share:g} | {cap:g} | {seg:.1f} | {pa:.1f} | {sr:.1f} | {ms:.0f} |")
+    print("| islands | min_share | max_share | segmentation % | PA % | SR % | median ms |")
+    print("|---|---|---|---|---|---|---|")
+    settings = [
+        (float(radius), float(cap), float(share))
+        for radius in args.island_radii.split(",")
+        for cap in args.max_shares.split(",")
+        for share in args.shares.split(",")
+    ]
+    for radius, cap, share in settings:
+        planner = GPATPlanner(
+            kind=args.model,
+            checkpoint=args.checkpoint,
+            min_share=share,
+            max_share=cap,
+            icp_iterations=args.icp_iterations,
+            island_radius=radius,
+        )
+        records = [evaluate_plan(planner, sample)[0] for sample in samples]
+        seg, pa, sr = (100 * np.mean([r[k] for r in records]) for k in ("seg_acc", "pa", "success"))
+        ms = np.median([r["plan_ms"] for r in records])
+        print(f"| {radius:g} | {share:g} | {cap:g} | {seg:.1f} | {pa:.1f} | {sr:.1f} | {ms:.0f} |")
 
 
 if __name__ == "__main__":

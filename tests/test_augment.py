@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -117,6 +119,14 @@ def test_array_keeps_the_ground_truth(chair: Item, seed: int) -> None:
         out.equiv[n:] == chair.equiv[source]
     ).all()
     assert (out.equiv[:n] == chair.equiv).all() and np.abs(out.target.mean(axis=0)).max() < 1e-5
+
+
+def test_array_copies_only_parts_with_target_points(chair: Item) -> None:
+    # a merged item's small part may have no points in the prefix: it is never copied
+    emptied = replace(chair, labels=np.where(chair.labels == 0, 1, chair.labels))
+    for seed in range(30):
+        out = Augmentation.arrayed_at_random(emptied, np.random.default_rng(seed), 2)
+        assert not (out.parts[len(chair.parts) :] == chair.parts[0]).all(axis=(1, 2)).any()
 
 
 def test_array_by_a_known_shift(chair: Item) -> None:

@@ -52,3 +52,21 @@ def test_shipped_reg_beats_stacking_every_part_at_the_centre():
                                  sample.target_points)  # fmt: skip
             sink.append(m["cd"])
     assert np.mean(cds) <= 0.75 * np.mean(trivial)  # measured 0.090 vs 0.157
+
+
+def test_islands_change_the_poses_not_the_segmentation():
+    """Leaving islands out of the pose estimate (planner/islands.py) keeps the returned
+    segmentation; on these samples some segments have islands, so some poses move."""
+    with_islands = load_planner("gpat", device="cpu", island_radius=0)
+    without = load_planner("gpat", device="cpu")
+    moved = 0
+    for j in range(6):
+        category = ("chair", "lamp", "faucet")[j % 3]
+        sample = make_sample(SampleSpec(category, "test", j // 3, Scenario(random_pose=True)))
+        a = with_islands.plan(sample.target_points, sample.part_points)
+        b = without.plan(sample.target_points, sample.part_points)
+        assert (a.labels == b.labels).all()
+        moved += int((np.abs(a.poses - b.poses).max(axis=(1, 2)) > 1e-6).sum())
+    assert moved > 0
+    with pytest.raises(ValueError, match="island_radius=-1"):
+        load_planner("gpat", device="cpu", island_radius=-1)

@@ -130,8 +130,9 @@ class Augmentation:
 
     @staticmethod
     def arrayed_at_random(item: Item, rng: np.random.Generator, most: int) -> Item:
-        """``item`` with a row of 1 to ``most`` copies of a random part (see module)."""
-        part = int(rng.integers(len(item.parts)))
+        """``item`` with a row of 1 to ``most`` copies of a random part with target points (a
+        small part of a merged item may have none in the prefix; see module)."""
+        part = int(rng.choice(np.unique(item.labels[item.labels >= 0])))
         axis = int(rng.integers(3))
         extent = float(np.ptp(item.target[item.labels == part, axis]))
         shift = np.zeros(3)

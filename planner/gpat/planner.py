@@ -6,7 +6,9 @@ instance slots are 0..N-1. Segmenting kinds label the tokens, every part getting
 share of them and none more than ``max_share`` times it (:mod:`planner.gpat.quota`;
 ``min_share=0, max_share=inf`` is the plain argmax), label every
 target point as its nearest token and hand the segmentation to the box pose estimator;
-``reg`` returns its regressed poses directly.
+``reg`` returns its regressed poses directly. Each segment places its part by its main body
+only: points of islands apart from it (``island_radius``, :mod:`planner.islands`) are left out
+of the pose estimate, not of the returned segmentation.
 """
 
 from __future__ import annotations
@@ -29,12 +31,15 @@ from planner.gpat.quota import (
     part_areas,
     quota_labels,
 )
+from planner.islands import main_bodies
 from planner.plan import Plan, check_inputs
 from planner.pose_estimation import PoseEstimatorConfig, estimate_poses
 
 WEIGHTS = Path(__file__).resolve().parent.parent / "weights"
 DEFAULT_MIN_SHARE = 0.5  # tokens reserved per part, as a share of its area's (quota.py)
 DEFAULT_MAX_SHARE = 3.0  # most tokens per part, as a multiple of its area's share
+DEFAULT_ISLAND_RADIUS = 2.0  # points linked within this many point spacings (islands.py)
+ISLAND_POINTS = 1024  # target points (an FPS prefix) on which the islands are found
 
 
 def shipped_checkpoint(kind: str) -> Path:
@@ -74,12 +79,16 @@ class GPATPlanner:
         threads: int | None = None,
         min_share: float = DEFAULT_MIN_SHARE,
         max_share: float = DEFAULT_MAX_SHARE,
+        island_radius: float = DEFAULT_ISLAND_RADIUS,
     ) -> None:
         path = shipped_checkpoint(kind) if checkpoint is None else Path(checkpoint)
         self.device = pick_device(device)
         self.model = load_model(path, kind, self.device)
         self.name = kind
         self.estimator = PoseEstimatorConfig(icp_iterations=icp_iterations)
+        if not island_radius >= 0:
+            raise ValueError(f"island_radius={island_radius}: expected >= 0 (0 keeps islands)")
+        self.island_radius = float(island_radius)
         self.min_share = check_min_share(min_share)  # a bad share fails here, not at planning
         self.max_share = check_max_share(float(max_share))
         if threads is not None:
@@ -91,6 +100,7 @@ class GPATPlanner:
         planner.model, planner.device, planner.name = model, torch.device(device), model.config.kind
         planner.estimator = PoseEstimatorConfig()
         planner.min_share, planner.max_share = DEFAULT_MIN_SHARE, DEFAULT_MAX_SHARE
+        planner.island_radius = DEFAULT_ISLAND_RADIUS
         return planner
 
     def _batch(self, array: np.ndarray) -> torch.Tensor:
@@ -125,8 +135,15 @@ class GPATPlanner:
         minimum = minimum_tokens(areas, len(log_probs), self.min_share)
         maximum = maximum_tokens(areas, len(log_probs), self.max_share)
         token_labels = quota_labels(log_probs, minimum, maximum)
-        labels = token_labels[cKDTree(tokens).query(target)[1]].astype(np.int64)
-        poses, used = estimate_poses(target, labels, parts, self.estimator)
+        token_tree = cKDTree(tokens)
+        labels = token_labels[token_tree.query(target)[1]].astype(np.int64)
+        # the poses come from each segment's main body, found on a spread-out prefix of the
+        # target (islands: planner/islands.py); the points of islands place nothing
+        sample = ordered[:ISLAND_POINTS]
+        sample_labels = token_labels[token_tree.query(sample)[1]]
+        body = main_bodies(sample, sample_labels, self.island_radius)
+        body = body[cKDTree(sample).query(target)[1]]
+        poses, used = estimate_poses(target, np.where(body, labels, -1), parts, self.estimator)
         info["plan_ms"] = (time.perf_counter() - start) * 1000
         return Plan(poses, used, labels, info)
 
