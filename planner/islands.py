@@ -5,7 +5,8 @@ points mislabelled). They tilt the principal axes of the box pose estimator, and
 is one connected piece, so only the largest connected piece of each segment should place it.
 Points are linked when they carry the same label and lie within ``radius`` times the cloud's
 median nearest-neighbour spacing (so the rule follows the cloud's density, whatever its
-scale); each label keeps its largest connected component.
+scale; coincident points count once); each label keeps its largest connected
+component (ties: the one holding the label's first point).
 """
 
 from __future__ import annotations
@@ -19,28 +20,37 @@ from scipy.spatial import cKDTree
 def main_bodies(points: np.ndarray, labels: np.ndarray, radius: float) -> np.ndarray:
     """(M,) bool: whether each point lies in the largest connected piece of its label.
 
-    ``radius <= 0`` keeps every point. Points with a negative label are never kept.
+    ``radius <= 0`` keeps every labelled point. Points with a negative label are never kept.
     """
     points, labels = np.asarray(points, dtype=np.float64), np.asarray(labels)
-    if points.ndim != 2 or points.shape[1] != 3 or labels.shape != (len(points),):
+    if (
+        points.ndim != 2
+        or points.shape[1] != 3
+        or labels.shape != (len(points),)
+        or not np.issubdtype(labels.dtype, np.integer)
+    ):
         raise ValueError(
-            f"islands of points {points.shape} with labels {labels.shape}: "
-            "expected (M, 3) points and M labels"
+            f"islands of points {points.shape} with labels {labels.shape} {labels.dtype}: "
+            "expected (M, 3) points and M integer labels"
         )
     labelled = labels >= 0
-    if radius <= 0 or len(points) < 2:
+    if radius <= 0 or labelled.sum() < 2:
         return labelled
+    distinct = np.unique(points, axis=0)
+    if len(distinct) < 2:
+        return labelled  # all points coincide: one piece
+    spacing = float(np.median(cKDTree(distinct).query(distinct, k=2)[0][:, 1]))
     tree = cKDTree(points)
-    spacing = float(np.median(tree.query(points, k=2)[0][:, 1]))
     pairs = tree.query_pairs(radius * spacing, output_type="ndarray")
     pairs = pairs[labels[pairs[:, 0]] == labels[pairs[:, 1]]]
     graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), (len(points),) * 2)
     _, component = connected_components(graph, directed=False)
-    # per label, the component holding most of its points
-    sizes = np.bincount(component)
-    best = np.full(int(labels.max(initial=-1)) + 1, -1)
-    for c in np.argsort(-sizes, kind="stable"):
-        label = labels[np.flatnonzero(component == c)[0]]
-        if label >= 0 and best[label] < 0:
-            best[label] = c
-    return labelled & (component == best[np.maximum(labels, 0)])
+    # a component holds one label; per label, the component with the most points
+    ids, first, sizes = np.unique(component, return_index=True, return_counts=True)
+    owner = labels[first]
+    order = np.lexsort((first, -sizes, owner))  # by label, then size (desc), then position
+    owner, ids = owner[order], ids[order]
+    leads = np.r_[True, owner[1:] != owner[:-1]]
+    main = np.zeros(len(sizes), dtype=bool)
+    main[ids[leads & (owner >= 0)]] = True
+    return labelled & main[component]

@@ -159,6 +159,8 @@ def test_bad_augmentation_input_is_named(chair: Item) -> None:
         arrayed(chair, 16, np.zeros(3), 1)
     with pytest.raises(ValueError, match=r"x 0: expected 3 numbers"):
         arrayed(chair, 0, np.ones(3), 0)
+    with pytest.raises(ValueError, match="at most 0 copies"):
+        Augmentation.arrayed_at_random(chair, np.random.default_rng(0), 0)
     with pytest.raises(ValueError, match="repeat_copies=0"):
         Augmentation(repeat=1.0, repeat_copies=0)
     with pytest.raises(ValueError, match="no room under 16"):

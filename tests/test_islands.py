@@ -57,6 +57,19 @@ def test_the_islands_do_not_depend_on_scale_rotation_or_order(scale: float, seed
     assert (body == main_bodies(points, labels, 2.0)[order]).all()
 
 
+def test_label_gaps_unlabelled_clouds_and_repeated_points() -> None:
+    points, labels = two_segments()
+    gapped = np.where(labels == 1, 5, labels)  # labels {0, 5}: the same pieces
+    assert (main_bodies(points, gapped, 2.0) == main_bodies(points, labels, 2.0)).all()
+    assert not main_bodies(points, np.full(len(points), -1), 2.0).any()
+    # every point three times: coincident copies are no spacing, the pieces are the same
+    tripled = main_bodies(np.repeat(points, 3, axis=0), np.repeat(labels, 3), 2.0)
+    assert (tripled == np.repeat(main_bodies(points, labels, 2.0), 3)).all()
+    assert main_bodies(np.zeros((4, 3)), np.zeros(4, dtype=int), 2.0).all()
+
+
 def test_bad_input_is_named() -> None:
     with pytest.raises(ValueError, match=r"points \(5, 2\) with labels \(5,\)"):
         main_bodies(np.zeros((5, 2)), np.zeros(5, dtype=int), 2.0)
+    with pytest.raises(ValueError, match="M integer labels"):
+        main_bodies(np.zeros((5, 3)), np.zeros(5), 2.0)

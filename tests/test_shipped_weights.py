@@ -11,8 +11,8 @@ from planner.gpat.planner import shipped_checkpoint
 
 # measured on these 12 samples (see the README); the floors leave margin
 FLOORS = {  # kind: (segmentation floor, PA floor)
-    "gpat": (0.65, 0.5),  # measured 0.83 and 0.74 (shipped: 12150 + 1450 + 4000 augmented steps)
-    "tf": (0.65, 0.5),  # measured 0.78 and 0.69 (the same budget)
+    "gpat": (0.65, 0.5),  # measured 0.83 and 0.78 (shipped: 12150 + 1450 + 4000 augmented steps)
+    "tf": (0.65, 0.5),  # measured 0.78 and 0.73 (the same budget)
 }
 
 
@@ -65,7 +65,7 @@ def test_islands_change_the_poses_not_the_segmentation():
         sample = make_sample(SampleSpec(category, "test", j // 3, Scenario(random_pose=True)))
         a = with_islands.plan(sample.target_points, sample.part_points)
         b = without.plan(sample.target_points, sample.part_points)
-        assert (a.labels == b.labels).all()
+        assert (a.labels == b.labels).all() and (a.used == b.used).all()
         moved += int((np.abs(a.poses - b.poses).max(axis=(1, 2)) > 1e-6).sum())
     assert moved > 0
     with pytest.raises(ValueError, match="island_radius=-1"):

@@ -24,7 +24,10 @@ priors while keeping every ground truth exact:
   random axis, the part's extent along it plus a gap in ``[0.02, 0.3]``), sharing the part's
   equivalence class: shelves, slats and rows of legs, which real assemblies repeat far more
   than the training categories do. Copy ``j`` has the pose ``(R_k, t_k + j d)`` and the part's
-  target points shifted by ``j d``; FPS reorders the joint target.
+  target points shifted by ``j d``; FPS reorders the joint target. Copies clear their own
+  part but may overlap others (their points keep their own labels). Only parts with target
+  points are copied (a small part of a merged item may have none in the prefix), and only
+  within ``max_parts``: after a merge, which often reaches it, there is rarely room.
 
 All apply before the random rotation, on items that hold a longer target prefix than the
 model reads (:attr:`Augmentation.reserve`), so that a subset still has enough points.
@@ -130,8 +133,9 @@ class Augmentation:
 
     @staticmethod
     def arrayed_at_random(item: Item, rng: np.random.Generator, most: int) -> Item:
-        """``item`` with a row of 1 to ``most`` copies of a random part with target points (a
-        small part of a merged item may have none in the prefix; see module)."""
+        """``item`` with a row of 1 to ``most`` copies of a random part with target points."""
+        if most < 1:
+            raise ValueError(f"array of at most {most} copies: expected at least 1")
         part = int(rng.choice(np.unique(item.labels[item.labels >= 0])))
         axis = int(rng.integers(3))
         extent = float(np.ptp(item.target[item.labels == part, axis]))

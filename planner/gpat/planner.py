@@ -7,8 +7,9 @@ share of them and none more than ``max_share`` times it (:mod:`planner.gpat.quot
 ``min_share=0, max_share=inf`` is the plain argmax), label every
 target point as its nearest token and hand the segmentation to the box pose estimator;
 ``reg`` returns its regressed poses directly. Each segment places its part by its main body
-only: points of islands apart from it (``island_radius``, :mod:`planner.islands`) are left out
-of the pose estimate, not of the returned segmentation.
+only: tokens in islands apart from it (``island_radius``, :mod:`planner.islands`, found on
+the target's FPS prefix of ``ISLAND_POINTS``) and their points are left out of the pose
+estimate (unless that leaves under ``min_points``), not of the returned segmentation.
 """
 
 from __future__ import annotations
@@ -85,23 +86,42 @@ class GPATPlanner:
         self.device = pick_device(device)
         self.model = load_model(path, kind, self.device)
         self.name = kind
-        self.estimator = PoseEstimatorConfig(icp_iterations=icp_iterations)
-        if not island_radius >= 0:
-            raise ValueError(f"island_radius={island_radius}: expected >= 0 (0 keeps islands)")
-        self.island_radius = float(island_radius)
-        self.min_share = check_min_share(min_share)  # a bad share fails here, not at planning
-        self.max_share = check_max_share(float(max_share))
+        self._set_options(icp_iterations, min_share, max_share, island_radius)
         if threads is not None:
             torch.set_num_threads(threads)
 
+    def _set_options(
+        self,
+        icp_iterations: int = 0,
+        min_share: float = DEFAULT_MIN_SHARE,
+        max_share: float = DEFAULT_MAX_SHARE,
+        island_radius: float = DEFAULT_ISLAND_RADIUS,
+    ) -> None:
+        """Inference options, checked here so that bad values fail before any planning."""
+        self.estimator = PoseEstimatorConfig(icp_iterations=icp_iterations)
+        self.min_share = check_min_share(min_share)
+        self.max_share = check_max_share(float(max_share))
+        if not island_radius >= 0:
+            raise ValueError(f"island_radius={island_radius}: expected >= 0 (0 keeps islands)")
+        self.island_radius = float(island_radius)
+
     @classmethod
     def from_model(cls, model: GPAT, device: torch.device | str = "cpu") -> GPATPlanner:
+        """A planner of an in-memory model with the default inference options."""
         planner = cls.__new__(cls)
         planner.model, planner.device, planner.name = model, torch.device(device), model.config.kind
-        planner.estimator = PoseEstimatorConfig()
-        planner.min_share, planner.max_share = DEFAULT_MIN_SHARE, DEFAULT_MAX_SHARE
-        planner.island_radius = DEFAULT_ISLAND_RADIUS
+        planner._set_options()
         return planner
+
+    def _main_body_tokens(
+        self, ordered: np.ndarray, token_tree: cKDTree, token_labels: np.ndarray
+    ) -> np.ndarray:
+        """(T,) bool: tokens in the main body of their segment (:mod:`planner.islands`),
+        found on the FPS prefix of the target (the tokens are its first T points)."""
+        count = len(token_labels)
+        sample = ordered[: max(ISLAND_POINTS, count)]
+        sample_labels = token_labels[token_tree.query(sample)[1]]
+        return main_bodies(sample, sample_labels, self.island_radius)[:count]
 
     def _batch(self, array: np.ndarray) -> torch.Tensor:
         return torch.as_tensor(array, dtype=torch.float32, device=self.device)[None]
@@ -136,14 +156,15 @@ class GPATPlanner:
         maximum = maximum_tokens(areas, len(log_probs), self.max_share)
         token_labels = quota_labels(log_probs, minimum, maximum)
         token_tree = cKDTree(tokens)
-        labels = token_labels[token_tree.query(target)[1]].astype(np.int64)
-        # the poses come from each segment's main body, found on a spread-out prefix of the
-        # target (islands: planner/islands.py); the points of islands place nothing
-        sample = ordered[:ISLAND_POINTS]
-        sample_labels = token_labels[token_tree.query(sample)[1]]
-        body = main_bodies(sample, sample_labels, self.island_radius)
-        body = body[cKDTree(sample).query(target)[1]]
-        poses, used = estimate_poses(target, np.where(body, labels, -1), parts, self.estimator)
+        nearest = token_tree.query(target)[1]
+        labels = token_labels[nearest].astype(np.int64)
+        body = self._main_body_tokens(ordered, token_tree, token_labels)
+        placing = np.where(body[nearest], labels, -1)  # the points that place their part
+        # a segment whose main body is too small to place its part is used whole
+        body_sizes = np.bincount(placing[placing >= 0], minlength=len(parts))
+        too_small = body_sizes < self.estimator.min_points
+        placing = np.where(too_small[labels], labels, placing)
+        poses, used = estimate_poses(target, placing, parts, self.estimator)
         info["plan_ms"] = (time.perf_counter() - start) * 1000
         return Plan(poses, used, labels, info)
 
