@@ -38,7 +38,7 @@ from planner.pose_estimation import PoseEstimatorConfig, estimate_poses
 
 WEIGHTS = Path(__file__).resolve().parent.parent / "weights"
 DEFAULT_MIN_SHARE = 0.5  # tokens reserved per part, as a share of its area's (quota.py)
-DEFAULT_MAX_SHARE = 3.0  # most tokens per part, as a multiple of its area's share
+DEFAULT_MAX_SHARE = 6.0  # most tokens per part, as a multiple of its area's share
 DEFAULT_ISLAND_RADIUS = 2.0  # points linked within this many point spacings (islands.py)
 ISLAND_POINTS = 1024  # target points (an FPS prefix) on which the islands are found
 
