@@ -9,8 +9,8 @@ training categories, all four pose / exactness scenarios), planned with each sha
 reserved per part and each cap (``planner/gpat/quota.py``; 0 and inf are the plain argmax),
 with the given ICP refinement of the box poses, and each island radius (``island_radius``,
 ``planner/islands.py``; 0 keeps the islands). Prints mean segmentation accuracy, PA and SR
-and the median planning time. This is where inference
-options and checkpoints are chosen: the test scenarios of ``gpat bench`` are never used for it.
+and the median planning time. This is where inference options and checkpoints are chosen:
+the test scenarios of ``gpat bench`` are never used for it.
 """
 
 from __future__ import annotations
