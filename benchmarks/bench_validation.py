@@ -59,7 +59,7 @@ def main() -> None:
         records = [evaluate_plan(planner, sample)[0] for sample in samples]
         seg, pa, sr = (100 * np.mean([r[k] for r in records]) for k in ("seg_acc", "pa", "success"))
         ms = np.median([r["plan_ms"] for r in records])
-        print(f"| {radius:g} | {share:g} | {cap:g} | {seg:.1f} | {pa:.1f} | {sr:.1f} | {ms:.0f} |")
+        print(f"| {radius:g} | {share:g} | {cap:g} | {seg:.1f} | {pa:.2f} | {sr:.1f} | {ms:.0f} |")
 
 
 if __name__ == "__main__":
