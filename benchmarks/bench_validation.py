@@ -2,13 +2,14 @@
 
     python benchmarks/bench_validation.py --model gpat [--checkpoint PATH] [--samples 96] \
         [--shares 0,0.25,0.5,0.75] [--max-shares inf] [--icp-iterations 0] \
-        [--island-radii 2]
+        [--island-radii 2] [--refine-steps 0]
 
 The same fixed val-split samples the trainer validates on (``validation_items``: the three
 training categories, all four pose / exactness scenarios), planned with each share of tokens
 reserved per part and each cap (``planner/gpat/quota.py``; 0 and inf are the plain argmax),
 with the given ICP refinement of the box poses, and each island radius (``island_radius``,
-``planner/islands.py``; 0 keeps the islands). Prints mean segmentation accuracy, PA and SR
+``planner/islands.py``; 0 keeps the islands) and each number of reassignment steps
+(``refine_steps``, ``planner/refine.py``). Prints mean segmentation accuracy, PA and SR
 and the median planning time. This is where inference options and checkpoints are chosen:
 the test scenarios of ``gpat bench`` are never used for it.
 """
@@ -21,7 +22,7 @@ import numpy as np
 import torch
 
 from planner.benchmark import evaluate_plan
-from planner.gpat.planner import DEFAULT_ISLAND_RADIUS, GPATPlanner
+from planner.gpat.planner import DEFAULT_ISLAND_RADIUS, DEFAULT_REFINE_STEPS, GPATPlanner
 from planner.gpat.train import validation_items
 
 
@@ -34,20 +35,22 @@ def main() -> None:
     parser.add_argument("--max-shares", default="inf")
     parser.add_argument("--icp-iterations", type=int, default=0)
     parser.add_argument("--island-radii", default=str(DEFAULT_ISLAND_RADIUS))
+    parser.add_argument("--refine-steps", default=str(DEFAULT_REFINE_STEPS))
     parser.add_argument("--threads", type=int, default=1)
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     samples = validation_items(args.samples)
     print(f"{args.model} ({args.checkpoint or 'shipped'}), {len(samples)} validation samples\n")
-    print("| islands | min_share | max_share | segmentation % | PA % | SR % | median ms |")
-    print("|---|---|---|---|---|---|---|")
+    print("| islands | refine | min_share | max_share | segmentation % | PA % | SR % | median ms |")
+    print("|---|---|---|---|---|---|---|---|")
     settings = [
-        (float(radius), float(cap), float(share))
+        (float(radius), int(refine), float(cap), float(share))
         for radius in args.island_radii.split(",")
+        for refine in args.refine_steps.split(",")
         for cap in args.max_shares.split(",")
         for share in args.shares.split(",")
     ]
-    for radius, cap, share in settings:
+    for radius, refine, cap, share in settings:
         planner = GPATPlanner(
             kind=args.model,
             checkpoint=args.checkpoint,
@@ -55,11 +58,14 @@ def main() -> None:
             max_share=cap,
             icp_iterations=args.icp_iterations,
             island_radius=radius,
+            refine_steps=refine,
         )
         records = [evaluate_plan(planner, sample)[0] for sample in samples]
         seg, pa, sr = (100 * np.mean([r[k] for r in records]) for k in ("seg_acc", "pa", "success"))
         ms = np.median([r["plan_ms"] for r in records])
-        print(f"| {radius:g} | {share:g} | {cap:g} | {seg:.1f} | {pa:.2f} | {sr:.1f} | {ms:.0f} |")
+        print(
+            f"| {radius:g} | {refine} | {share:g} | {cap:g} | {seg:.1f} | {pa:.2f} | {sr:.1f} | {ms:.0f} |"
+        )
 
 
 if __name__ == "__main__":

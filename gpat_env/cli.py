@@ -330,6 +330,8 @@ def _add_train(commands: argparse._SubParsersAction) -> None:
     train.add_argument("--steps", type=int, default=3000)
     train.add_argument("--batch-size", type=int, default=8)
     train.add_argument("--lr", type=float, default=4e-4)
+    train.add_argument("--lr-schedule", default="constant",
+                       help="constant, or cosine: from --lr down to 0 at --steps")  # fmt: skip
     train.add_argument("--cache-instances", type=int, default=2000,
                        help="training instances cached (each exact and non-exact)")  # fmt: skip
     train.add_argument("--cache-dir", type=Path, help="shared sample cache (default OUT/cache)")
@@ -362,6 +364,7 @@ def _train(args: argparse.Namespace) -> int:
         seed=args.seed, workers=args.workers,
         init=None if args.init is None else str(args.init),
         stretch=args.stretch, subset=args.subset, merge=args.merge, repeat=args.repeat,
+        lr_schedule=args.lr_schedule,
     )  # fmt: skip
     print(f"wrote {train(options, args.out, resume=args.resume)}")
     return 0

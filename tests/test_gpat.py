@@ -1,5 +1,7 @@
 """The GPAT model, its loss, training loop and checkpoints, on tiny configurations."""
 
+import itertools
+
 import numpy as np
 import pytest
 import torch
@@ -201,3 +203,29 @@ def test_half_precision_export_loads_into_float32(tmp_path, chair_sample):
     torch.testing.assert_close(loaded(batch.target, batch.parts, batch.part_mask).logits,
                                model(batch.target, batch.parts, batch.part_mask).logits,
                                atol=2e-2, rtol=2e-2)  # fmt: skip
+
+
+def test_cosine_schedule_falls_from_the_base_rate_to_zero():
+    from planner.gpat.train import lr_at
+
+    rates = [lr_at(3e-4, step, 100, "cosine") for step in range(101)]
+    assert rates[0] == pytest.approx(3e-4) and rates[50] == pytest.approx(1.5e-4)
+    assert rates[100] == pytest.approx(0.0, abs=1e-15)
+    assert all(a > b for a, b in itertools.pairwise(rates))
+    assert lr_at(3e-4, 70, 100, "constant") == 3e-4
+    with pytest.raises(ValueError, match="'linear'"):
+        lr_at(3e-4, 0, 100, "linear")
+
+
+def test_training_follows_the_schedule_and_refuses_unknown_ones(tmp_path):
+    from planner.gpat.train import TrainConfig, lr_at, train
+
+    with pytest.raises(ValueError, match=r"lr_schedule='step': expected one of constant, cosine"):
+        TrainConfig(lr_schedule="step")
+    options = TrainConfig(steps=2, batch_size=2, cache_instances=2, val_every=100, val_samples=2,
+                          ckpt_every=1, workers=1, lr=1e-3, lr_schedule="cosine",
+                          cache_dir=str(tmp_path / "cache"))  # fmt: skip
+    train(options, tmp_path / "run", progress=False)
+    state = read_checkpoint(tmp_path / "run" / "last.pt", "gpat")
+    last_rate = state["optimizer"]["param_groups"][0]["lr"]
+    assert last_rate == pytest.approx(lr_at(1e-3, 1, 2, "cosine")) == pytest.approx(5e-4)

@@ -35,11 +35,13 @@ from planner.gpat.quota import (
 from planner.islands import main_bodies
 from planner.plan import Plan, check_inputs
 from planner.pose_estimation import PoseEstimatorConfig, estimate_poses
+from planner.refine import refine_poses
 
 WEIGHTS = Path(__file__).resolve().parent.parent / "weights"
 DEFAULT_MIN_SHARE = 0.5  # tokens reserved per part, as a share of its area's (quota.py)
 DEFAULT_MAX_SHARE = 6.0  # most tokens per part, as a multiple of its area's share
 DEFAULT_ISLAND_RADIUS = 2.0  # points linked within this many point spacings (islands.py)
+DEFAULT_REFINE_STEPS = 0  # reassignment steps by the placed parts (refine.py)
 ISLAND_POINTS = 1024  # target points (an FPS prefix) on which the islands are found
 
 
@@ -81,12 +83,13 @@ class GPATPlanner:
         min_share: float = DEFAULT_MIN_SHARE,
         max_share: float = DEFAULT_MAX_SHARE,
         island_radius: float = DEFAULT_ISLAND_RADIUS,
+        refine_steps: int = DEFAULT_REFINE_STEPS,
     ) -> None:
         path = shipped_checkpoint(kind) if checkpoint is None else Path(checkpoint)
         self.device = pick_device(device)
         self.model = load_model(path, kind, self.device)
         self.name = kind
-        self._set_options(icp_iterations, min_share, max_share, island_radius)
+        self._set_options(icp_iterations, min_share, max_share, island_radius, refine_steps)
         if threads is not None:
             torch.set_num_threads(threads)
 
@@ -96,6 +99,7 @@ class GPATPlanner:
         min_share: float = DEFAULT_MIN_SHARE,
         max_share: float = DEFAULT_MAX_SHARE,
         island_radius: float = DEFAULT_ISLAND_RADIUS,
+        refine_steps: int = DEFAULT_REFINE_STEPS,
     ) -> None:
         """Inference options, checked here so that bad values fail before any planning."""
         self.estimator = PoseEstimatorConfig(icp_iterations=icp_iterations)
@@ -104,6 +108,9 @@ class GPATPlanner:
         if not island_radius >= 0:
             raise ValueError(f"island_radius={island_radius}: expected >= 0 (0 keeps islands)")
         self.island_radius = float(island_radius)
+        if not (isinstance(refine_steps, int | np.integer) and refine_steps >= 0):
+            raise ValueError(f"refine_steps={refine_steps!r}: expected an integer >= 0")
+        self.refine_steps = int(refine_steps)
 
     @classmethod
     def from_model(cls, model: GPAT, device: torch.device | str = "cpu") -> GPATPlanner:
@@ -165,6 +172,10 @@ class GPATPlanner:
         too_small = body_sizes < self.estimator.min_points
         placing = np.where(too_small[labels], labels, placing)
         poses, used = estimate_poses(target, placing, parts, self.estimator)
+        if self.refine_steps:
+            refined = refine_poses(target, reduced, poses, used, placing, self.refine_steps,
+                                   self.estimator, sites=tokens, site_of=nearest)  # fmt: skip
+            poses, info["refine_steps"] = refined.poses, refined.steps
         info["plan_ms"] = (time.perf_counter() - start) * 1000
         return Plan(poses, used, labels, info)
 

@@ -3,7 +3,8 @@
 - Data: :mod:`planner.gpat.data` (a cached training set of the training categories only,
   70 % non-exact, random SO(3) targets; optionally merged, arrayed, stretched and part-subset
   items, :mod:`planner.gpat.augment`).
-- Adam; device chosen automatically (CUDA when present, bf16 autocast there).
+- Adam, at a constant learning rate or on a cosine decay to 0 over the run (``lr_at``);
+  device chosen automatically (CUDA when present, bf16 autocast there).
 - Every ``val_every`` steps: segmentation accuracy, PA and SR on a fixed validation set (the
   val split of the training categories, all four pose/exactness scenarios), through the same
   planner path as inference (segmentation, then the box pose estimator).
@@ -40,6 +41,22 @@ from planner.gpat.loss import regression_loss, segmentation_loss
 from planner.gpat.model import GPAT, point_logits
 from planner.gpat.planner import GPATPlanner, pick_device
 
+LR_SCHEDULES = ("constant", "cosine")
+
+
+def lr_at(base: float, step: int, steps: int, schedule: str) -> float:
+    """The learning rate of step ``step`` (0-based) of ``steps``.
+
+    ``constant``: ``base``. ``cosine``: ``base * (1 + cos(pi * step / steps)) / 2``, from
+    ``base`` at the first step down to 0 at the end (a function of the step alone, so a resumed
+    run continues on the same curve).
+    """
+    if schedule == "constant":
+        return base
+    if schedule == "cosine":
+        return base * 0.5 * (1.0 + float(np.cos(np.pi * min(step, steps) / steps)))
+    raise ValueError(f"schedule={schedule!r}: expected one of {', '.join(LR_SCHEDULES)}")
+
 
 @dataclass(frozen=True)
 class TrainConfig:
@@ -63,6 +80,13 @@ class TrainConfig:
     subset: float = 0.0  # probability of a part-subset augmentation
     merge: float = 0.0  # probability of merging two training items into one
     repeat: float = 0.0  # probability of adding a row of copies of one part
+    lr_schedule: str = "constant"  # or "cosine": lr_at() from lr down to 0 at `steps`
+
+    def __post_init__(self) -> None:
+        if self.lr_schedule not in LR_SCHEDULES:
+            raise ValueError(
+                f"lr_schedule={self.lr_schedule!r}: expected one of {', '.join(LR_SCHEDULES)}"
+            )
 
     @property
     def augmentation(self) -> Augmentation:
@@ -207,6 +231,8 @@ def train(
             loss = training_loss(trained, config, batch)
         optimizer.zero_grad(set_to_none=True)
         loss.backward()
+        for group in optimizer.param_groups:
+            group["lr"] = lr_at(options.lr, step, options.steps, options.lr_schedule)
         torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
         optimizer.step()
         step += 1
