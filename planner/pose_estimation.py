@@ -27,7 +27,6 @@ import itertools
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from gpat_env.geometry import make_pose, principal_axes
 from planner.icp import icp
@@ -111,14 +110,17 @@ def estimate_pose(
     translations = seg_box.centroid - rotations @ part_box.centroid  # (C, 3)
     seg_score = _subsample(seg, config.score_points)
     part_score = _subsample(part, config.score_points)
-    seg_tree, part_tree = cKDTree(seg_score), cKDTree(part_score)
-    # part -> segment: posed part points against the segment
-    posed = np.einsum("cij,pj->cpi", rotations, part_score) + translations[:, None]
-    forward = seg_tree.query(posed.reshape(-1, 3))[0].reshape(len(rotations), -1)
-    # segment -> part: the segment brought into the part's frame, against the part
-    local = np.einsum("cji,cpj->cpi", rotations, seg_score[None] - translations[:, None])
-    backward = part_tree.query(local.reshape(-1, 3))[0].reshape(len(rotations), -1)
-    scores = np.mean(forward**2, axis=1) + np.mean(backward**2, axis=1)
+    posed = np.einsum("cij,pj->cpi", rotations, part_score) + translations[:, None]  # (C, P, 3)
+    # squared distances between every posed part point and segment point, (C, P, S):
+    # |a - b|^2 = |a|^2 + |b|^2 - 2 a.b (a rigid motion keeps distances, so the segment ->
+    # part term needs no second frame)
+    squared = (
+        np.einsum("cpi,cpi->cp", posed, posed)[:, :, None]
+        + np.einsum("si,si->s", seg_score, seg_score)[None, None]
+        - 2.0 * posed @ seg_score.T
+    )
+    np.maximum(squared, 0.0, out=squared)
+    scores = squared.min(axis=2).mean(axis=1) + squared.min(axis=1).mean(axis=1)
     best = int(np.argmin(scores))
     pose = make_pose(rotations[best], translations[best])
     if config.icp_iterations > 0:

@@ -1,4 +1,4 @@
-"""Refinement of a segmentation by the parts it placed (planner/refine.py)."""
+"""Joint ICP refinement of placed parts (planner/refine.py)."""
 
 from __future__ import annotations
 
@@ -7,25 +7,24 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gpat_env.geometry import apply_pose, make_pose, sample_surface
+from gpat_env.geometry import apply_pose, make_pose, random_rotation, rotation_about, sample_surface
 from gpat_env.metrics import chamfer_distance
 from gpat_env.shapes import primitives as P
-from planner.pose_estimation import estimate_poses
 from planner.refine import placed_points, refine_poses
 
 
-def two_boxes() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """A 0.4 box touching a 0.3 box at x = 0: parts, true poses, target, true labels."""
+def two_boxes() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A 0.4 box touching a 0.3 box at x = 0: parts (own frames), true poses, target."""
     rng = np.random.default_rng(0)
-    a = sample_surface(P.box((0.4, 0.2, 0.1)).mesh, 1500, rng)[0]
-    b = sample_surface(P.box((0.3, 0.15, 0.15)).mesh, 1500, rng)[0]
+    a = sample_surface(P.box((0.4, 0.2, 0.1)).mesh, 600, rng)[0]
+    b = sample_surface(P.box((0.3, 0.15, 0.15)).mesh, 600, rng)[0]
     truth = np.stack([make_pose(np.eye(3), (-0.2, 0, 0)), make_pose(np.eye(3), (0.15, 0, 0))])
     parts = np.stack([a, b])
-    target = placed_points(truth, parts).reshape(-1, 3)
-    return parts, truth, target, np.repeat([0, 1], 1500)
+    return parts, truth, placed_points(truth, parts).reshape(-1, 3)
 
 
 def errors(poses: np.ndarray, truth: np.ndarray, parts: np.ndarray) -> np.ndarray:
+    """Chamfer distance of each part at its pose to the same part at its true pose."""
     return np.array(
         [
             chamfer_distance(apply_pose(p, x), apply_pose(t, x))
@@ -38,59 +37,64 @@ def shape_cd(poses: np.ndarray, parts: np.ndarray, target: np.ndarray) -> float:
     return chamfer_distance(placed_points(poses, parts).reshape(-1, 3), target)
 
 
-def test_a_segment_holding_a_slab_of_its_neighbour_is_mended() -> None:
-    parts, truth, target, labels = two_boxes()
-    wrong = np.where((labels == 1) & (target[:, 0] < 0.06), 0, labels)  # 0.06 of b labelled a
-    poses, used = estimate_poses(target, wrong, parts)
-    refined = refine_poses(target, parts, poses, used, wrong, steps=5)
+def test_a_part_placed_off_its_place_is_moved_back() -> None:
+    parts, truth, target = two_boxes()
+    off = truth.copy()
+    off[0] = make_pose(rotation_about((0, 0, 1), 0.1), (-0.23, 0.02, 0.0))  # 3 cm and 6 degrees
+    refined = refine_poses(target, parts, off, np.ones(2, bool), steps=10)
     assert refined.steps >= 1
-    assert np.all(errors(refined.poses, truth, parts) < 0.5 * errors(poses, truth, parts))
-    assert shape_cd(refined.poses, parts, target) < shape_cd(poses, parts, target)
-    # the kept labels give b back most of its slab (away from the shared face at x = 0)
-    slab = (labels == 1) & (target[:, 0] > 0.02) & (target[:, 0] < 0.06)
-    assert np.mean(refined.labels[slab] == 1) > 0.5 > np.mean(wrong[slab] == 1)
-    assert refined.used.all()
+    before, after = errors(off, truth, parts), errors(refined.poses, truth, parts)
+    assert after[0] < 0.2 * before[0] and after[1] < 1e-4  # a moved back, b left in place
+    assert shape_cd(refined.poses, parts, target) < 0.2 * shape_cd(off, parts, target)
+    # every site is claimed by the part it lies on (b's points at the shared face aside)
+    owner = np.repeat([0, 1], 600)
+    assert np.mean(refined.site_labels == owner) > 0.95
 
 
-def test_a_right_segmentation_is_left_as_it_is() -> None:
-    parts, truth, target, labels = two_boxes()
-    refined = refine_poses(target, parts, truth, np.ones(2, bool), labels, steps=3)
+def test_a_right_assembly_is_left_as_it_is() -> None:
+    parts, truth, target = two_boxes()
+    refined = refine_poses(target, parts, truth, np.ones(2, bool), steps=3)
     assert refined.steps == 0
     np.testing.assert_array_equal(refined.poses, truth)
-    np.testing.assert_array_equal(refined.labels, labels)
 
 
-@settings(max_examples=15, deadline=None)
-@given(st.integers(0, 2**31 - 1), st.floats(0.0, 0.3))
-def test_a_kept_step_never_raises_the_chamfer_distance_nor_drops_a_part(seed, noise) -> None:
-    parts, _, target, labels = two_boxes()
+@settings(max_examples=20, deadline=None)
+@given(st.integers(0, 2**31 - 1), st.floats(0.0, 0.1), st.floats(0.0, 0.5))
+def test_a_kept_step_never_raises_the_chamfer_distance(seed, shift, angle) -> None:
+    parts, truth, target = two_boxes()
     rng = np.random.default_rng(seed)
-    flipped = np.where(rng.random(len(labels)) < noise, 1 - labels, labels)
-    poses, used = estimate_poses(target, flipped, parts)
-    refined = refine_poses(target, parts, poses, used, flipped, steps=3)
-    assert shape_cd(refined.poses, parts, target) <= shape_cd(poses, parts, target) + 1e-12
-    np.testing.assert_array_equal(refined.used, used)
+    moved = np.stack(
+        [make_pose(rotation_about(rng.normal(size=3), angle), rng.normal(size=3) * shift) @ t
+         for t in truth]
+    )  # fmt: skip
+    refined = refine_poses(target, parts, moved, np.ones(2, bool), steps=3)
+    assert shape_cd(refined.poses, parts, target) <= shape_cd(moved, parts, target) + 1e-12
     if refined.steps == 0:
-        np.testing.assert_array_equal(refined.poses, poses)
+        np.testing.assert_array_equal(refined.poses, moved)
 
 
-def test_sites_stand_for_the_points_that_follow_them() -> None:
-    parts, truth, target, labels = two_boxes()
-    wrong = np.where((labels == 1) & (target[:, 0] < 0.06), 0, labels)
-    poses, used = estimate_poses(target, wrong, parts)
-    sites, site_of = target[::3], np.arange(len(target)) // 3
-    refined = refine_poses(target, parts, poses, used, wrong, 5, sites=sites, site_of=site_of)
-    assert refined.steps >= 1
-    assert np.all(errors(refined.poses, truth, parts) < errors(poses, truth, parts))
-    # every point carries its site's label
-    np.testing.assert_array_equal(refined.labels, refined.labels[::3][site_of])
+def test_unused_parts_and_parts_without_sites_stay_where_they_are() -> None:
+    parts, truth, target = two_boxes()
+    far = truth.copy()
+    far[1] = make_pose(random_rotation(np.random.default_rng(1)), (5.0, 0.0, 0.0))
+    off = far.copy()
+    off[0] = make_pose(np.eye(3), (-0.22, 0.0, 0.0))
+    # b is far away: it is nearest to no site, so only a moves
+    refined = refine_poses(target, parts, off, np.ones(2, bool), steps=5)
+    np.testing.assert_array_equal(refined.poses[1], far[1])
+    assert refined.steps >= 1 and not np.allclose(refined.poses[0], off[0])
+    # an unused part claims no sites and is not moved, whatever its pose
+    alone = refine_poses(target, parts, off, np.array([True, False]), steps=5)
+    np.testing.assert_array_equal(alone.poses[1], far[1])
+    assert set(np.unique(alone.site_labels)) == {0}
+    nothing = refine_poses(target, parts, off, np.zeros(2, bool), steps=5)
+    assert nothing.steps == 0 and (nothing.site_labels == -1).all()
 
 
 def test_bad_arguments_are_refused() -> None:
-    parts, truth, target, labels = two_boxes()
+    parts, truth, target = two_boxes()
     used = np.ones(2, bool)
     with pytest.raises(ValueError, match="steps=-1: expected >= 0"):
-        refine_poses(target, parts, truth, used, labels, -1)
-    for site_of in (np.arange(3000), np.zeros(5, int)):  # past the last site; too short
-        with pytest.raises(ValueError, match=r"site_of: expected \(3000,\) indices into 10 sites"):
-            refine_poses(target, parts, truth, used, labels, 1, sites=target[:10], site_of=site_of)
+        refine_poses(target, parts, truth, used, -1)
+    with pytest.raises(ValueError, match=r"used \(3,\): expected one per part \(2\)"):
+        refine_poses(target, parts, truth, np.ones(3, bool), 1)

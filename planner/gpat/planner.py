@@ -8,8 +8,11 @@ share of them and none more than ``max_share`` times it (:mod:`planner.gpat.quot
 target point as its nearest token and hand the segmentation to the box pose estimator;
 ``reg`` returns its regressed poses directly. Each segment places its part by its main body
 only: tokens in islands apart from it (``island_radius``, :mod:`planner.islands`, found on
-the target's FPS prefix of ``ISLAND_POINTS``) and their points are left out of the pose
+the target's FPS prefix of ``PREFIX_POINTS``) and their points are left out of the pose
 estimate (unless that leaves under ``min_points``), not of the returned segmentation.
+Then ``refine_steps`` joint ICP steps (:mod:`planner.refine`) move the placed parts onto the
+prefix points nearest to them, each step kept only when it lowers the assembly's chamfer
+distance to them.
 """
 
 from __future__ import annotations
@@ -41,8 +44,8 @@ WEIGHTS = Path(__file__).resolve().parent.parent / "weights"
 DEFAULT_MIN_SHARE = 0.5  # tokens reserved per part, as a share of its area's (quota.py)
 DEFAULT_MAX_SHARE = 6.0  # most tokens per part, as a multiple of its area's share
 DEFAULT_ISLAND_RADIUS = 2.0  # points linked within this many point spacings (islands.py)
-DEFAULT_REFINE_STEPS = 0  # reassignment steps by the placed parts (refine.py)
-ISLAND_POINTS = 1024  # target points (an FPS prefix) on which the islands are found
+DEFAULT_REFINE_STEPS = 1  # joint ICP steps of the placed parts on the prefix (refine.py)
+PREFIX_POINTS = 1024  # target points (an FPS prefix) for the islands and the refinement
 
 
 def shipped_checkpoint(kind: str) -> Path:
@@ -126,7 +129,7 @@ class GPATPlanner:
         """(T,) bool: tokens in the main body of their segment (:mod:`planner.islands`),
         found on the FPS prefix of the target (the tokens are its first T points)."""
         count = len(token_labels)
-        sample = ordered[: max(ISLAND_POINTS, count)]
+        sample = ordered[: max(PREFIX_POINTS, count)]
         sample_labels = token_labels[token_tree.query(sample)[1]]
         return main_bodies(sample, sample_labels, self.island_radius)[:count]
 
@@ -172,9 +175,9 @@ class GPATPlanner:
         too_small = body_sizes < self.estimator.min_points
         placing = np.where(too_small[labels], labels, placing)
         poses, used = estimate_poses(target, placing, parts, self.estimator)
-        if self.refine_steps:
-            refined = refine_poses(target, reduced, poses, used, placing, self.refine_steps,
-                                   self.estimator, sites=tokens, site_of=nearest)  # fmt: skip
+        if self.refine_steps:  # joint ICP steps on the tokens (planner/refine.py)
+            sites = ordered[:PREFIX_POINTS]
+            refined = refine_poses(sites, reduced, poses, used, self.refine_steps)
             poses, info["refine_steps"] = refined.poses, refined.steps
         info["plan_ms"] = (time.perf_counter() - start) * 1000
         return Plan(poses, used, labels, info)
