@@ -1,6 +1,7 @@
 """Planning time per assembly (median over samples with exactly 10 parts).
 
-    python benchmarks/bench_planning_time.py [--planners oracle,icp,opt] [--samples 20] [--threads 1]
+    python benchmarks/bench_planning_time.py [--planners oracle,icp,opt] [--samples 20] [--threads 1] \
+        [--option gpat.refine_steps=0]
 
 Samples are test-split samples of every category (canonical pose, exact parts) that have 10
 parts; each planner plans each once after one warm-up call. Prints a markdown table.
@@ -14,6 +15,7 @@ import time
 import numpy as np
 
 from gpat_env.categories import CATEGORIES
+from gpat_env.cli import parse_planner_options
 from gpat_env.dataset import SampleSpec, make_sample
 from planner.registry import load_planner
 
@@ -34,6 +36,8 @@ def main() -> None:
     parser.add_argument("--planners", default="oracle,icp,opt")
     parser.add_argument("--samples", type=int, default=20)
     parser.add_argument("--threads", type=int, default=1, help="torch threads (learned planners)")
+    parser.add_argument("--option", action="append", default=[], metavar="PLANNER.KEY=VALUE",
+                        help="planner option, as for gpat bench (repeatable)")  # fmt: skip
     args = parser.parse_args()
     import torch
 
@@ -42,8 +46,9 @@ def main() -> None:
     print(f"{len(samples)} samples with 10 parts, {args.threads} torch thread(s)")
     print("| planner | median ms | p90 ms |")
     print("|---|---|---|")
+    options = parse_planner_options(args.option)
     for name in args.planners.split(","):
-        planner = load_planner(name)
+        planner = load_planner(name, **options.get(name, {}))
         times = []
         for k, sample in enumerate([samples[0], *samples]):
             kwargs = {"target_labels": sample.target_labels} if planner.needs_ground_truth else {}
@@ -51,7 +56,9 @@ def main() -> None:
             planner.plan(sample.target_points, sample.part_points, **kwargs)
             if k > 0:  # the first call warms up
                 times.append((time.perf_counter() - start) * 1000)
-        print(f"| {name} | {np.median(times):.1f} | {np.percentile(times, 90):.1f} |")
+        given = ", ".join(f"{k}={v}" for k, v in options.get(name, {}).items())
+        label = f"{name} ({given})" if given else name
+        print(f"| {label} | {np.median(times):.1f} | {np.percentile(times, 90):.1f} |")
 
 
 if __name__ == "__main__":
