@@ -47,7 +47,11 @@ def main() -> None:
     print("| planner | median ms | p90 ms |")
     print("|---|---|---|")
     options = parse_planner_options(args.option)
-    for name in args.planners.split(","):
+    names = args.planners.split(",")
+    unknown = sorted(set(options) - set(names))
+    if unknown:
+        parser.error(f"--option for {', '.join(unknown)}, which --planners ({args.planners}) lacks")
+    for name in names:
         planner = load_planner(name, **options.get(name, {}))
         times = []
         for k, sample in enumerate([samples[0], *samples]):

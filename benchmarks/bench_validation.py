@@ -8,7 +8,7 @@ The same fixed val-split samples the trainer validates on (``validation_items``:
 training categories, all four pose / exactness scenarios), planned with each share of tokens
 reserved per part and each cap (``planner/gpat/quota.py``; 0 and inf are the plain argmax),
 with the given ICP refinement of the box poses, and each island radius (``island_radius``,
-``planner/islands.py``; 0 keeps the islands) and each number of reassignment steps
+``planner/islands.py``; 0 keeps the islands) and each number of joint ICP steps
 (``refine_steps``, ``planner/refine.py``). Prints mean segmentation accuracy, PA and SR
 and the median planning time. This is where inference options and checkpoints are chosen:
 the test scenarios of ``gpat bench`` are never used for it.

@@ -62,6 +62,11 @@ def apply_pose(pose: np.ndarray, points: np.ndarray) -> np.ndarray:
     return points @ pose[:3, :3].T + pose[:3, 3]
 
 
+def apply_poses(poses: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """(N, P, 3): each of N clouds ``points`` (N, P, 3) moved by its pose (N, 4, 4)."""
+    return np.einsum("nij,npj->npi", poses[:, :3, :3], points) + poses[:, None, :3, 3]
+
+
 def invert_pose(pose: np.ndarray) -> np.ndarray:
     """Inverse of a rigid pose: ``[R^T, -R^T t]``."""
     rotation = pose[:3, :3]

@@ -15,6 +15,8 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 from scipy.spatial import cKDTree
 
+from gpat_env.geometry import apply_poses
+
 PART_ACCURACY_THRESHOLD = 0.01
 
 
@@ -45,11 +47,6 @@ def chamfer_distance(a: np.ndarray, b: np.ndarray) -> float:
     """Symmetric chamfer distance with squared distances and means, ``a`` (M, 3), ``b`` (K, 3)."""
     a, b = _check_cloud("a", a), _check_cloud("b", b)
     return _one_way(a, b) + _one_way(b, a)
-
-
-def _posed(poses: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """(N, P, 3) points moved by their (N, 4, 4) poses."""
-    return np.einsum("nij,npj->npi", poses[:, :3, :3], points) + poses[:, None, :3, 3]
 
 
 def assembly_metrics(
@@ -85,8 +82,8 @@ def assembly_metrics(
     if used.shape != (n,):
         raise ValueError(f"used must have shape ({n},), got {used.shape}")
 
-    predicted = _posed(pred_poses, part_points)
-    truth = _posed(gt_poses, part_points)
+    predicted = apply_poses(pred_poses, part_points)
+    truth = apply_poses(gt_poses, part_points)
     truth_trees = [cKDTree(points) for points in truth]
     pred_trees = [cKDTree(points) if used[j] else None for j, points in enumerate(predicted)]
     part_cd = np.full(n, np.inf)

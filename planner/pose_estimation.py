@@ -108,12 +108,14 @@ def estimate_pose(
     seg_box, part_box = _box(seg), _box(prt)
     rotations = candidate_rotations(seg_box, part_box, config.extent_rtol)
     translations = seg_box.centroid - rotations @ part_box.centroid  # (C, 3)
-    seg_score = _subsample(seg, config.score_points)
+    # both clouds about the segment's centroid, so that the expansion below keeps its digits
+    seg_score = _subsample(seg, config.score_points) - seg_box.centroid
     part_score = _subsample(part, config.score_points)
-    posed = np.einsum("cij,pj->cpi", rotations, part_score) + translations[:, None]  # (C, P, 3)
-    # squared distances between every posed part point and segment point, (C, P, S):
-    # |a - b|^2 = |a|^2 + |b|^2 - 2 a.b (a rigid motion keeps distances, so the segment ->
-    # part term needs no second frame)
+    shift = translations - seg_box.centroid
+    posed = np.einsum("cij,pj->cpi", rotations, part_score) + shift[:, None]  # (C, P, 3)
+    # squared distances between every posed part point and segment point, (C, P, S; memory
+    # grows with score_points^2): |a - b|^2 = |a|^2 + |b|^2 - 2 a.b (a rigid motion keeps
+    # distances, so the segment -> part term needs no second frame)
     squared = (
         np.einsum("cpi,cpi->cp", posed, posed)[:, :, None]
         + np.einsum("si,si->s", seg_score, seg_score)[None, None]

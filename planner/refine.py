@@ -3,9 +3,9 @@
 The box pose estimator places each part from its own segment alone; where a segment holds
 some of a neighbour's points, or misses some of its own, the part lands a little off. Once
 every part is placed, the placed parts themselves say which target points each one explains:
-each target site x (a sample of the target, e.g. the model's tokens) goes to the placed part
-with the nearest point, and that part's pose is refitted rigidly to its sites, pairing each
-site with its nearest point of the part (Kabsch):
+each target site x (a uniform sample of the target, e.g. its farthest point prefix) goes to
+the placed part with the nearest point, and that part's pose is refitted rigidly to its
+sites, pairing each site with its nearest point of the part (Kabsch):
 
     T_i <- argmin_T  sum_{x : l(x) = i} ||T p(x) - x||^2,   l(x) = argmin_i min_p ||x - T_i p||.
 
@@ -15,8 +15,10 @@ union of the placed parts and the sites,
 
     CD = mean_x min_q ||x - q||^2 + mean_q min_x ||q - x||^2,
 
-which needs no ground truth; otherwise refinement stops. A part explaining fewer than 3 sites
-keeps its pose; no part is dropped.
+which needs no ground truth; otherwise refinement stops. The step is kept or refused for all
+parts together (a step that helps one part more than it hurts another is kept). A part whose
+sites pair with fewer than 3 of its points, or lie on a line, keeps its pose (a rigid fit is
+not determined there); no part is dropped.
 """
 
 from __future__ import annotations
@@ -26,9 +28,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
+from gpat_env.geometry import apply_poses
 from planner.icp import kabsch
 
-MIN_SITES = 3  # sites a part needs for its rigid fit
+MIN_PAIRS = 3  # distinct part points a rigid fit needs
+COLLINEAR_RTOL = 1e-6  # second singular value of the sites below this x the first: a line
 
 
 @dataclass(frozen=True)
@@ -40,10 +44,12 @@ class Refinement:
     steps: int
 
 
-def placed_points(poses: np.ndarray, part_points: np.ndarray) -> np.ndarray:
-    """(N, P, 3): every part's points at its pose."""
-    rotations, translations = poses[:, :3, :3], poses[:, :3, 3]
-    return np.einsum("nij,npj->npi", rotations, part_points) + translations[:, None]
+def _fit_determined(points: np.ndarray, pairs: np.ndarray) -> bool:
+    """Whether sites ``points`` (K, 3), paired with part points ``pairs`` (K,), fix a pose."""
+    if len(np.unique(pairs)) < MIN_PAIRS:
+        return False
+    spread = np.linalg.svd(points - points.mean(axis=0), compute_uv=False)
+    return bool(spread[1] > COLLINEAR_RTOL * spread[0])
 
 
 def refine_poses(
@@ -55,12 +61,15 @@ def refine_poses(
 ) -> Refinement:
     """Up to ``steps`` joint ICP steps of the used parts' ``poses`` (N, 4, 4) on ``sites``.
 
-    ``sites`` (S, 3) are target points (a uniform sample such as the model's tokens: they
-    set the cost); ``part_points`` (N, P, 3) the parts' clouds in their own frames (a few
-    hundred points each suffice); unused parts are left where they are and claim no sites.
+    ``sites`` (S, 3) are target points (a uniform sample such as the target's farthest point
+    prefix: they set the cost); ``part_points`` (N, P, 3) the parts' clouds in their own
+    frames (a few hundred points each suffice; a part's repeated points weigh more in the
+    union -> sites term); unused parts are left where they are and claim no sites.
     """
-    if steps < 0:
-        raise ValueError(f"steps={steps}: expected >= 0")
+    if isinstance(steps, bool) or not isinstance(steps, int | np.integer) or steps < 0:
+        raise ValueError(f"steps={steps!r}: expected an integer >= 0")
+    if sites.ndim != 2 or sites.shape[1] != 3 or len(sites) == 0:
+        raise ValueError(f"sites: expected a non-empty (S, 3) array, got shape {sites.shape}")
     if len(used) != len(part_points) or len(poses) != len(part_points):
         raise ValueError(
             f"poses {poses.shape}, used {used.shape}: expected one per part ({len(part_points)})"
@@ -75,7 +84,7 @@ def refine_poses(
     def fit(candidate: np.ndarray) -> tuple[float, np.ndarray]:
         """The chamfer distance of the used parts' union to the sites, and each site's
         nearest union point."""
-        union = placed_points(candidate, part_points)[used].reshape(-1, 3)
+        union = apply_poses(candidate, part_points)[used].reshape(-1, 3)
         forward, nearest = cKDTree(union).query(sites)
         backward = site_tree.query(union)[0]
         return float(np.mean(forward**2) + np.mean(backward**2)), nearest
@@ -87,7 +96,7 @@ def refine_poses(
         site_part = owner[nearest]
         for k in np.flatnonzero(used):
             mine = site_part == k
-            if mine.sum() >= MIN_SITES:
+            if _fit_determined(sites[mine], nearest[mine]):
                 candidate[k] = kabsch(local[nearest[mine]], sites[mine])
         new_score, new_nearest = fit(candidate)
         if new_score >= score:

@@ -213,7 +213,7 @@ def test_cosine_schedule_falls_from_the_base_rate_to_zero():
     assert rates[100] == pytest.approx(0.0, abs=1e-15)
     assert all(a > b for a, b in itertools.pairwise(rates))
     assert lr_at(3e-4, 70, 100, "constant") == 3e-4
-    with pytest.raises(ValueError, match="'linear'"):
+    with pytest.raises(ValueError, match="lr_schedule='linear': expected one of constant, cosine"):
         lr_at(3e-4, 0, 100, "linear")
 
 
@@ -229,3 +229,7 @@ def test_training_follows_the_schedule_and_refuses_unknown_ones(tmp_path):
     state = read_checkpoint(tmp_path / "run" / "last.pt", "gpat")
     last_rate = state["optimizer"]["param_groups"][0]["lr"]
     assert last_rate == pytest.approx(lr_at(1e-3, 1, 2, "cosine")) == pytest.approx(5e-4)
+    # a longer run would be another curve: resuming the decay with other steps is refused
+    longer = TrainConfig(**{**options.__dict__, "steps": 4})
+    with pytest.raises(ValueError, match="decays its learning rate over 2 steps"):
+        train(longer, tmp_path / "run", resume=True, progress=False)

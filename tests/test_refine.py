@@ -7,10 +7,17 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gpat_env.geometry import apply_pose, make_pose, random_rotation, rotation_about, sample_surface
+from gpat_env.geometry import (
+    apply_pose,
+    apply_poses,
+    make_pose,
+    random_rotation,
+    rotation_about,
+    sample_surface,
+)
 from gpat_env.metrics import chamfer_distance
 from gpat_env.shapes import primitives as P
-from planner.refine import placed_points, refine_poses
+from planner.refine import refine_poses
 
 
 def two_boxes() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -20,7 +27,7 @@ def two_boxes() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     b = sample_surface(P.box((0.3, 0.15, 0.15)).mesh, 600, rng)[0]
     truth = np.stack([make_pose(np.eye(3), (-0.2, 0, 0)), make_pose(np.eye(3), (0.15, 0, 0))])
     parts = np.stack([a, b])
-    return parts, truth, placed_points(truth, parts).reshape(-1, 3)
+    return parts, truth, apply_poses(truth, parts).reshape(-1, 3)
 
 
 def errors(poses: np.ndarray, truth: np.ndarray, parts: np.ndarray) -> np.ndarray:
@@ -34,7 +41,7 @@ def errors(poses: np.ndarray, truth: np.ndarray, parts: np.ndarray) -> np.ndarra
 
 
 def shape_cd(poses: np.ndarray, parts: np.ndarray, target: np.ndarray) -> float:
-    return chamfer_distance(placed_points(poses, parts).reshape(-1, 3), target)
+    return chamfer_distance(apply_poses(poses, parts).reshape(-1, 3), target)
 
 
 def test_a_part_placed_off_its_place_is_moved_back() -> None:
@@ -94,7 +101,24 @@ def test_unused_parts_and_parts_without_sites_stay_where_they_are() -> None:
 def test_bad_arguments_are_refused() -> None:
     parts, truth, target = two_boxes()
     used = np.ones(2, bool)
-    with pytest.raises(ValueError, match="steps=-1: expected >= 0"):
-        refine_poses(target, parts, truth, used, -1)
+    for steps in (-1, 1.5, True):
+        with pytest.raises(ValueError, match=rf"steps={steps!r}: expected an integer >= 0"):
+            refine_poses(target, parts, truth, used, steps)
+    with pytest.raises(
+        ValueError, match=r"sites: expected a non-empty \(S, 3\) array, got shape \(0, 3\)"
+    ):
+        refine_poses(target[:0], parts, truth, used, 1)
     with pytest.raises(ValueError, match=r"used \(3,\): expected one per part \(2\)"):
         refine_poses(target, parts, truth, np.ones(3, bool), 1)
+
+
+def test_a_part_whose_sites_fix_no_pose_keeps_it() -> None:
+    """Sites on a line (or paired with under 3 part points) leave a rotation undetermined:
+    the part keeps its pose rather than take Kabsch's arbitrary answer."""
+    parts, truth, _ = two_boxes()
+    line = np.stack([np.linspace(-0.4, 0.0, 50), np.zeros(50), np.full(50, 0.05)], axis=1)
+    off = truth.copy()
+    off[0] = make_pose(rotation_about((0, 0, 1), 0.2), (-0.2, 0.0, 0.0))
+    refined = refine_poses(line, parts, off, np.array([True, False]), steps=3)
+    np.testing.assert_array_equal(refined.poses, off)
+    assert refined.steps == 0

@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 
 from gpat_env.dataset import SampleSpec, make_sample
+from gpat_env.geometry import apply_poses
 from gpat_env.metrics import assembly_metrics, chamfer_distance, segmentation_accuracy
 from gpat_env.prepare import Scenario
 from planner import load_planner
 from planner.gpat.planner import shipped_checkpoint
-from planner.refine import placed_points
 
 # measured on these 12 samples (see the README); the floors leave margin
 FLOORS = {  # kind: (segmentation floor, PA floor)
@@ -74,9 +74,9 @@ def test_islands_change_the_poses_not_the_segmentation():
 
 
 def test_refinement_lowers_the_assembly_chamfer_distance_and_keeps_the_segmentation():
-    """Reassignment steps (planner/refine.py) are kept only when they lower the chamfer
-    distance of the placed parts to the target (measured at the tokens, with the parts'
-    reduced clouds: here, on the whole clouds, on average); the returned segmentation is the
+    """Joint ICP steps (planner/refine.py) are kept only when they lower the chamfer distance
+    of the placed parts to the target's FPS prefix (with the parts' reduced clouds): here,
+    measured on the whole clouds, it falls on average; the returned segmentation is the
     model's."""
     plain = load_planner("gpat", device="cpu", refine_steps=0)
     refining = load_planner("gpat", device="cpu", refine_steps=2)
@@ -87,7 +87,7 @@ def test_refinement_lowers_the_assembly_chamfer_distance_and_keeps_the_segmentat
         a = plain.plan(sample.target_points, sample.part_points)
         b = refining.plan(sample.target_points, sample.part_points)
         assert (a.labels == b.labels).all() and (a.used == b.used).all()
-        union = [placed_points(p.poses, sample.part_points)[p.used].reshape(-1, 3) for p in (a, b)]
+        union = [apply_poses(p.poses, sample.part_points)[p.used].reshape(-1, 3) for p in (a, b)]
         cds.append([chamfer_distance(u, sample.target_points) for u in union])
         kept += b.info["refine_steps"]
     assert kept > 0 and np.mean(cds, axis=0)[1] < np.mean(cds, axis=0)[0]

@@ -12,7 +12,7 @@ the target's FPS prefix of ``PREFIX_POINTS``) and their points are left out of t
 estimate (unless that leaves under ``min_points``), not of the returned segmentation.
 Then ``refine_steps`` joint ICP steps (:mod:`planner.refine`) move the placed parts onto the
 prefix points nearest to them, each step kept only when it lowers the assembly's chamfer
-distance to them.
+distance to them (``reg``'s regressed poses are returned as they are).
 """
 
 from __future__ import annotations
@@ -111,7 +111,9 @@ class GPATPlanner:
         if not island_radius >= 0:
             raise ValueError(f"island_radius={island_radius}: expected >= 0 (0 keeps islands)")
         self.island_radius = float(island_radius)
-        if not (isinstance(refine_steps, int | np.integer) and refine_steps >= 0):
+        if isinstance(refine_steps, bool) or not (
+            isinstance(refine_steps, int | np.integer) and refine_steps >= 0
+        ):
             raise ValueError(f"refine_steps={refine_steps!r}: expected an integer >= 0")
         self.refine_steps = int(refine_steps)
 
@@ -175,7 +177,8 @@ class GPATPlanner:
         too_small = body_sizes < self.estimator.min_points
         placing = np.where(too_small[labels], labels, placing)
         poses, used = estimate_poses(target, placing, parts, self.estimator)
-        if self.refine_steps:  # joint ICP steps on the tokens (planner/refine.py)
+        info["refine_steps"] = 0
+        if self.refine_steps:  # joint ICP steps on the target's FPS prefix (planner/refine.py)
             sites = ordered[:PREFIX_POINTS]
             refined = refine_poses(sites, reduced, poses, used, self.refine_steps)
             poses, info["refine_steps"] = refined.poses, refined.steps

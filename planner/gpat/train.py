@@ -44,18 +44,23 @@ from planner.gpat.planner import GPATPlanner, pick_device
 LR_SCHEDULES = ("constant", "cosine")
 
 
+def check_lr_schedule(schedule: str) -> str:
+    """``schedule`` if it is one of :data:`LR_SCHEDULES`; a ValueError naming it otherwise."""
+    if schedule not in LR_SCHEDULES:
+        raise ValueError(f"lr_schedule={schedule!r}: expected one of {', '.join(LR_SCHEDULES)}")
+    return schedule
+
+
 def lr_at(base: float, step: int, steps: int, schedule: str) -> float:
     """The learning rate of step ``step`` (0-based) of ``steps``.
 
     ``constant``: ``base``. ``cosine``: ``base * (1 + cos(pi * step / steps)) / 2``, from
-    ``base`` at the first step down to 0 at the end (a function of the step alone, so a resumed
-    run continues on the same curve).
+    ``base`` at the first step down to 0 at the end (a function of the step and the run's
+    length alone, so a resumed run continues on the same curve).
     """
-    if schedule == "constant":
+    if check_lr_schedule(schedule) == "constant":
         return base
-    if schedule == "cosine":
-        return base * 0.5 * (1.0 + float(np.cos(np.pi * min(step, steps) / steps)))
-    raise ValueError(f"schedule={schedule!r}: expected one of {', '.join(LR_SCHEDULES)}")
+    return base * 0.5 * (1.0 + float(np.cos(np.pi * min(step, steps) / steps)))
 
 
 @dataclass(frozen=True)
@@ -83,10 +88,7 @@ class TrainConfig:
     lr_schedule: str = "constant"  # or "cosine": lr_at() from lr down to 0 at `steps`
 
     def __post_init__(self) -> None:
-        if self.lr_schedule not in LR_SCHEDULES:
-            raise ValueError(
-                f"lr_schedule={self.lr_schedule!r}: expected one of {', '.join(LR_SCHEDULES)}"
-            )
+        check_lr_schedule(self.lr_schedule)
 
     @property
     def augmentation(self) -> Augmentation:
@@ -159,6 +161,11 @@ def train(
         if changed:
             raise ValueError(
                 f"--resume with options other than those {last} was made with: {changed}"
+            )
+        if options.lr_schedule == "cosine" and saved["steps"] != options.steps:
+            raise ValueError(
+                f"--resume with steps={options.steps}: {last} decays its learning rate over "
+                f"{saved['steps']} steps; resume with --steps {saved['steps']} or --init a new run"
             )
         config = GPATConfig.from_dict(state["config"])
 
