@@ -44,6 +44,13 @@ class Refinement:
     steps: int
 
 
+def check_steps(steps: int, name: str = "steps") -> int:
+    """``steps`` if it is an integer >= 0; a ValueError naming it otherwise."""
+    if isinstance(steps, bool) or not isinstance(steps, int | np.integer) or steps < 0:
+        raise ValueError(f"{name}={steps!r}: expected an integer >= 0")
+    return int(steps)
+
+
 def _fit_determined(points: np.ndarray, pairs: np.ndarray) -> bool:
     """Whether sites ``points`` (K, 3), paired with part points ``pairs`` (K,), fix a pose."""
     if len(np.unique(pairs)) < MIN_PAIRS:
@@ -66,8 +73,7 @@ def refine_poses(
     frames (a few hundred points each suffice; a part's repeated points weigh more in the
     union -> sites term); unused parts are left where they are and claim no sites.
     """
-    if isinstance(steps, bool) or not isinstance(steps, int | np.integer) or steps < 0:
-        raise ValueError(f"steps={steps!r}: expected an integer >= 0")
+    check_steps(steps)
     if sites.ndim != 2 or sites.shape[1] != 3 or len(sites) == 0:
         raise ValueError(f"sites: expected a non-empty (S, 3) array, got shape {sites.shape}")
     if len(used) != len(part_points) or len(poses) != len(part_points):

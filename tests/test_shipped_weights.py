@@ -55,17 +55,23 @@ def test_shipped_reg_beats_stacking_every_part_at_the_centre():
     assert np.mean(cds) <= 0.75 * np.mean(trivial)  # measured 0.090 vs 0.157
 
 
+def _plans_side_by_side(first, second):
+    """(sample, first's plan, second's plan) on 6 random-pose test samples of the training
+    categories."""
+    for j in range(6):
+        category = ("chair", "lamp", "faucet")[j % 3]
+        sample = make_sample(SampleSpec(category, "test", j // 3, Scenario(random_pose=True)))
+        yield (sample, first.plan(sample.target_points, sample.part_points),
+               second.plan(sample.target_points, sample.part_points))  # fmt: skip
+
+
 def test_islands_change_the_poses_not_the_segmentation():
     """Leaving islands out of the pose estimate (planner/islands.py) keeps the returned
     segmentation; on these samples some segments have islands, so some poses move."""
     with_islands = load_planner("gpat", device="cpu", island_radius=0)
     without = load_planner("gpat", device="cpu")
     moved = 0
-    for j in range(6):
-        category = ("chair", "lamp", "faucet")[j % 3]
-        sample = make_sample(SampleSpec(category, "test", j // 3, Scenario(random_pose=True)))
-        a = with_islands.plan(sample.target_points, sample.part_points)
-        b = without.plan(sample.target_points, sample.part_points)
+    for _, a, b in _plans_side_by_side(with_islands, without):
         assert (a.labels == b.labels).all() and (a.used == b.used).all()
         moved += int((np.abs(a.poses - b.poses).max(axis=(1, 2)) > 1e-6).sum())
     assert moved > 0
@@ -81,11 +87,7 @@ def test_refinement_lowers_the_assembly_chamfer_distance_and_keeps_the_segmentat
     plain = load_planner("gpat", device="cpu", refine_steps=0)
     refining = load_planner("gpat", device="cpu", refine_steps=2)
     kept, cds = 0, []
-    for j in range(6):
-        category = ("chair", "lamp", "faucet")[j % 3]
-        sample = make_sample(SampleSpec(category, "test", j // 3, Scenario(random_pose=True)))
-        a = plain.plan(sample.target_points, sample.part_points)
-        b = refining.plan(sample.target_points, sample.part_points)
+    for sample, a, b in _plans_side_by_side(plain, refining):
         assert (a.labels == b.labels).all() and (a.used == b.used).all()
         union = [apply_poses(p.poses, sample.part_points)[p.used].reshape(-1, 3) for p in (a, b)]
         cds.append([chamfer_distance(u, sample.target_points) for u in union])

@@ -38,7 +38,7 @@ from planner.gpat.quota import (
 from planner.islands import main_bodies
 from planner.plan import Plan, check_inputs
 from planner.pose_estimation import PoseEstimatorConfig, estimate_poses
-from planner.refine import refine_poses
+from planner.refine import check_steps, refine_poses
 
 WEIGHTS = Path(__file__).resolve().parent.parent / "weights"
 DEFAULT_MIN_SHARE = 0.5  # tokens reserved per part, as a share of its area's (quota.py)
@@ -111,11 +111,7 @@ class GPATPlanner:
         if not island_radius >= 0:
             raise ValueError(f"island_radius={island_radius}: expected >= 0 (0 keeps islands)")
         self.island_radius = float(island_radius)
-        if isinstance(refine_steps, bool) or not (
-            isinstance(refine_steps, int | np.integer) and refine_steps >= 0
-        ):
-            raise ValueError(f"refine_steps={refine_steps!r}: expected an integer >= 0")
-        self.refine_steps = int(refine_steps)
+        self.refine_steps = check_steps(refine_steps, "refine_steps")
 
     @classmethod
     def from_model(cls, model: GPAT, device: torch.device | str = "cpu") -> GPATPlanner:
