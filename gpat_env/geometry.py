@@ -169,21 +169,27 @@ def _surface_third_moment(mesh: Mesh, center: np.ndarray, axis: np.ndarray) -> f
 
 
 def _min_area_rectangle_angle(points_2d: np.ndarray) -> float:
-    """Angle of the minimum-area bounding rectangle of 2-D points (rotating calipers)."""
+    """Angle of the minimum-area bounding rectangle of 2-D points (rotating calipers).
+
+    One side of the minimum rectangle lies on a hull edge, so the candidates are the edge
+    angles mod 90 degrees; the hull in each edge's frame is ``hull @ [[c, -s], [s, c]]``, all
+    at once. The first angle within a relative 1e-9 of a smaller area wins no tie.
+    """
     try:
         hull = points_2d[ConvexHull(points_2d).vertices]
     except QhullError:
         return 0.0
     edges = np.roll(hull, -1, axis=0) - hull
     angles = np.mod(np.arctan2(edges[:, 1], edges[:, 0]), np.pi / 2)
-    best_angle, best_area = 0.0, np.inf
-    for angle in angles:
-        c, s = np.cos(angle), np.sin(angle)
-        rotated = hull @ np.array([[c, -s], [s, c]])
-        area = np.prod(rotated.max(axis=0) - rotated.min(axis=0))
+    c, s = np.cos(angles)[:, None], np.sin(angles)[:, None]
+    along = hull[:, 0] * c + hull[:, 1] * s  # (E, H): hull coordinates in each edge's frame
+    across = hull[:, 1] * c - hull[:, 0] * s
+    areas = np.ptp(along, axis=1) * np.ptp(across, axis=1)
+    best, best_area = 0.0, np.inf
+    for angle, area in zip(angles.tolist(), areas.tolist(), strict=True):
         if area < best_area * (1 - 1e-9):
-            best_angle, best_area = float(angle), area
-    return best_angle
+            best, best_area = angle, area
+    return best
 
 
 def principal_axes(

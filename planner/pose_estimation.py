@@ -32,7 +32,7 @@ from gpat_env.geometry import make_pose, principal_axes
 from planner.icp import icp
 
 EXTENT_RTOL = 0.15
-_SIGNS = [np.array(s, dtype=float) for s in itertools.product((1, -1), repeat=3)]
+_SIGNS = np.array(list(itertools.product((1, -1), repeat=3)), dtype=float)  # (8, 3)
 
 
 @dataclass(frozen=True)
@@ -89,14 +89,15 @@ def _subsample(points: np.ndarray, count: int) -> np.ndarray:
 
 def candidate_rotations(segment_box: _Box, part_box: _Box, rtol: float) -> np.ndarray:
     """(C, 3, 3) proper rotations taking the part's box axes onto the segment's."""
-    rotations = []
-    for order in _orders(segment_box.extents, part_box.extents, rtol):
-        target_axes = segment_box.axes[:, list(order)]
-        for signs in _SIGNS:
-            rotation = (target_axes * signs) @ part_box.axes.T
-            if np.linalg.det(rotation) > 0:
-                rotations.append(rotation)
-    return np.array(rotations)
+    turned = np.stack(
+        [
+            segment_box.axes[:, list(order)]
+            for order in _orders(segment_box.extents, part_box.extents, rtol)
+        ]
+    )  # (O, 3, 3): the segment's axes in each allowed order
+    rotations = (turned[:, None] * _SIGNS[None, :, None, :]) @ part_box.axes.T  # (O, 8, 3, 3)
+    rotations = rotations.reshape(-1, 3, 3)
+    return rotations[np.linalg.det(rotations) > 0]
 
 
 def estimate_pose(
@@ -116,11 +117,11 @@ def estimate_pose(
     # squared distances between every posed part point and segment point, (C, P, S; memory
     # grows with score_points^2): |a - b|^2 = |a|^2 + |b|^2 - 2 a.b (a rigid motion keeps
     # distances, so the segment -> part term needs no second frame)
-    squared = (
-        np.einsum("cpi,cpi->cp", posed, posed)[:, :, None]
-        + np.einsum("si,si->s", seg_score, seg_score)[None, None]
-        - 2.0 * posed @ seg_score.T
+    squared = np.add(  # in place from here: each (C, P, S) temporary costs page faults
+        np.einsum("cpi,cpi->cp", posed, posed)[:, :, None],
+        np.einsum("si,si->s", seg_score, seg_score)[None, None],
     )
+    squared -= (2.0 * posed) @ seg_score.T.astype(np.float64)
     np.maximum(squared, 0.0, out=squared)
     scores = squared.min(axis=2).mean(axis=1) + squared.min(axis=1).mean(axis=1)
     best = int(np.argmin(scores))

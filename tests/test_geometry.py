@@ -4,6 +4,7 @@ from hypothesis import strategies as st
 
 from gpat_env.geometry import (
     Mesh,
+    _min_area_rectangle_angle,
     apply_pose,
     canonical_frame,
     farthest_point_sample,
@@ -97,3 +98,17 @@ def test_square_cross_section_is_aligned_to_its_box(rng):
     frame = canonical_frame(mesh)
     local = apply_pose(invert_pose(frame), mesh.vertices)
     np.testing.assert_allclose(np.sort(np.ptp(local, axis=0)), [0.1, 0.1, 1.0], atol=1e-7)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.floats(0.0, np.pi / 2 - 1e-3), st.floats(0.2, 5.0), st.integers(0, 2**31 - 1))
+def test_min_area_rectangle_angle_finds_a_turned_rectangle(angle, aspect, seed):
+    # points filling a rectangle turned by ``angle``: its edges are at ``angle`` mod 90 deg
+    rng = np.random.default_rng(seed)
+    local = rng.uniform(-0.5, 0.5, size=(200, 2)) * [aspect, 1.0]
+    corners = np.array([[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]]) * [aspect, 1.0]
+    c, s = np.cos(angle), np.sin(angle)
+    turned = np.concatenate([local, corners]) @ np.array([[c, s], [-s, c]])
+    found = _min_area_rectangle_angle(turned)
+    gap = abs(found - angle) % (np.pi / 2)
+    assert min(gap, np.pi / 2 - gap) < 1e-9

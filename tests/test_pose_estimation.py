@@ -16,6 +16,8 @@ from gpat_env.shapes import primitives as P
 from planner.icp import icp, kabsch
 from planner.pose_estimation import (
     PoseEstimatorConfig,
+    _box,
+    candidate_rotations,
     estimate_pose,
     estimate_poses,
     filter_outliers,
@@ -79,3 +81,20 @@ def test_tiny_or_empty_segment_marks_the_part_unused(rng):
     )
     assert used.tolist() == [True, False, False]
     np.testing.assert_allclose(poses[1], make_pose(np.eye(3), target.mean(axis=0)))
+
+
+def test_candidates_are_the_proper_box_symmetries_allowed_by_the_extents(rng):
+    # a box's candidates: 4 sign patterns per axis order the extents allow (1 order for
+    # distinct extents, 2 for a tied pair), each a proper rotation
+    for size, orders in [((1.0, 0.5, 0.2), 1), ((1.0, 0.3, 0.3), 2), ((1.0, 1.0, 0.3), 2)]:
+        points, _ = sample_surface(P.box(size).mesh, 2000, rng)
+        turned = points @ random_rotation(rng).T
+        rotations = candidate_rotations(_box(turned), _box(points), 0.15)
+        assert rotations.shape == (4 * orders, 3, 3)
+        np.testing.assert_allclose(
+            rotations @ rotations.transpose(0, 2, 1),
+            np.broadcast_to(np.eye(3), rotations.shape),
+            atol=1e-9,
+        )
+        np.testing.assert_allclose(np.linalg.det(rotations), 1.0, atol=1e-9)
+        assert len(np.unique(np.round(rotations, 6), axis=0)) == 4 * orders
