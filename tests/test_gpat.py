@@ -10,7 +10,14 @@ from planner.gpat.checkpoint import CheckpointError, load_model, read_checkpoint
 from planner.gpat.config import GPATConfig, preset
 from planner.gpat.data import Item, collate
 from planner.gpat.loss import match_labels, regression_loss, segmentation_loss
-from planner.gpat.model import GPAT, LocalAttention, Neighbourhood, point_logits, rotation_from_6d
+from planner.gpat.model import (
+    GPAT,
+    LocalAttention,
+    Neighbourhood,
+    gather_rows,
+    point_logits,
+    rotation_from_6d,
+)
 from planner.gpat.planner import GPATPlanner
 
 TINY = dict(hidden=32, heads=2, k_schedule=(8, 16, 64), num_tokens=64, target_input_points=128,
@@ -84,6 +91,21 @@ def test_local_attention_equals_the_dense_masked_definition():
     moved[0, far] += 10.0
     changed = attention.forward_local(moved, Neighbourhood.of(xyz, distances, 8))
     torch.testing.assert_close(changed[0, 0], got[0, 0])
+
+
+def test_a_neighbourhoods_prefix_is_the_smaller_neighbourhood_and_rows_gather_exactly():
+    torch.manual_seed(0)
+    xyz = torch.randn(2, 50, 3)
+    distances = torch.cdist(xyz, xyz)
+    wide, narrow = Neighbourhood.of(xyz, distances, 16), Neighbourhood.of(xyz, distances, 5)
+    assert torch.equal(wide.nearest(5).index, narrow.index)
+    assert torch.equal(wide.nearest(5).relative, narrow.relative)
+    assert torch.equal(narrow.index[..., 0], torch.arange(50).expand(2, -1))  # itself first
+    with pytest.raises(ValueError, match="17 nearest of 16"):
+        wide.nearest(17)
+    values, index = torch.randn(2, 50, 7), narrow.index
+    expected = torch.stack([values[b][index[b]] for b in range(2)])  # (B, T, K, C)
+    assert torch.equal(gather_rows(values, index), expected)
 
 
 def test_tf_ablation_is_global_and_presets_match_the_paper():

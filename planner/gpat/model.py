@@ -40,9 +40,11 @@ def knn_indices(queries: torch.Tensor, points: torch.Tensor, k: int) -> torch.Te
 
 def gather_rows(values: torch.Tensor, index: torch.Tensor) -> torch.Tensor:
     """``values`` (B, S, C) gathered at ``index`` (B, Q, K) -> (B, Q, K, C)."""
-    b, q, k = index.shape
-    flat = index.reshape(b, q * k, 1).expand(-1, -1, values.shape[-1])
-    return values.gather(1, flat).reshape(b, q, k, values.shape[-1])
+    b, s, c = values.shape
+    # rows of the flattened (B * S, C) values: one index_select, not a gather over an index
+    # expanded to every channel (the same copy, about 10x faster on the CPU)
+    flat = (index + s * torch.arange(b, device=index.device)[:, None, None]).reshape(-1)
+    return values.reshape(b * s, c).index_select(0, flat).reshape(*index.shape, c)
 
 
 class PointNet(nn.Module):
@@ -104,8 +106,14 @@ class Neighbourhood:
 
     @staticmethod
     def of(xyz: torch.Tensor, distances: torch.Tensor, k: int) -> Neighbourhood:
-        index = distances.topk(k, dim=-1, largest=False).indices  # (B, T, K)
+        index = distances.topk(k, dim=-1, largest=False).indices  # (B, T, K), nearest first
         return Neighbourhood(index, xyz.unsqueeze(2) - gather_rows(xyz, index))
+
+    def nearest(self, k: int) -> Neighbourhood:
+        """The ``k`` <= K nearest of these neighbours (topk sorts them nearest first)."""
+        if not 1 <= k <= self.index.shape[-1]:
+            raise ValueError(f"{k} nearest of {self.index.shape[-1]} neighbours: expected 1..K")
+        return Neighbourhood(self.index[..., :k], self.relative[..., :k, :])
 
 
 class LocalAttention(Attention):
@@ -242,15 +250,11 @@ class GPAT(nn.Module):
         pool = knn_indices(xyz, target, min(config.pool_neighbours, m))
         x = gather_rows(point_features, pool).mean(dim=2)  # (B, T, H)
         u = self.part_encoder(parts) + self.instance_slots(slots)  # (B, N, H)
-        token_distances = torch.cdist(xyz, xyz)  # neighbour sets, computed once per k
-        cache: dict[int, Neighbourhood] = {}
+        # neighbour sets once per forward: the largest local k's, the smaller ones its prefixes
+        local_k = [min(layer.k, t) for layer in self.layers if layer.local]
+        widest = Neighbourhood.of(xyz, torch.cdist(xyz, xyz), max(local_k)) if local_k else None
         for layer in self.layers:
-            neighbourhood = None
-            if layer.local:
-                k = min(layer.k, t)
-                if k not in cache:
-                    cache[k] = Neighbourhood.of(xyz, token_distances, k)
-                neighbourhood = cache[k]
+            neighbourhood = widest.nearest(min(layer.k, t)) if layer.local else None
             x, u = layer(x, u, part_mask, neighbourhood)
         x, u = self.final_point(x), self.final_part(u)
         if config.kind == "reg":
