@@ -173,7 +173,7 @@ def _min_area_rectangle_angle(points_2d: np.ndarray) -> float:
 
     One side of the minimum rectangle lies on a hull edge, so the candidates are the edge
     angles mod 90 degrees; the hull in each edge's frame is ``hull @ [[c, -s], [s, c]]``, all
-    at once. The first angle within a relative 1e-9 of a smaller area wins no tie.
+    at once. Ties (areas within a relative 1e-9) go to the first edge.
     """
     try:
         hull = points_2d[ConvexHull(points_2d).vertices]
