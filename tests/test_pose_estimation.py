@@ -88,9 +88,10 @@ def test_candidates_are_the_proper_box_symmetries_allowed_by_the_extents(rng):
     # distinct extents, 2 for a tied pair), each a proper rotation
     for size, orders in [((1.0, 0.5, 0.2), 1), ((1.0, 0.3, 0.3), 2), ((1.0, 1.0, 0.3), 2)]:
         points, _ = sample_surface(P.box(size).mesh, 2000, rng)
-        turned = points @ random_rotation(rng).T
-        rotations = candidate_rotations(_box(turned), _box(points), 0.15)
+        true = random_rotation(rng)
+        rotations = candidate_rotations(_box(points @ true.T), _box(points), 0.15)
         assert rotations.shape == (4 * orders, 3, 3)
+        assert np.abs(rotations - true).max(axis=(1, 2)).min() < 0.05  # the true one is there
         np.testing.assert_allclose(
             rotations @ rotations.transpose(0, 2, 1),
             np.broadcast_to(np.eye(3), rotations.shape),
