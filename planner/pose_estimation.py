@@ -136,8 +136,14 @@ def estimate_poses(
     labels: np.ndarray,
     part_points: np.ndarray,
     config: PoseEstimatorConfig = PoseEstimatorConfig(),
+    cache: dict | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Poses (N, 4, 4) and used (N,) from a segmentation ``labels`` (M,) of the target."""
+    """Poses (N, 4, 4) and used (N,) from a segmentation ``labels`` (M,) of the target.
+
+    ``cache`` (a dict, empty at first) keeps the pose of every part and segment estimated,
+    keyed by the part's index and its segment's point indices, for later calls on the same
+    target, parts and config: a segment seen before is not estimated again.
+    """
     n = len(part_points)
     poses = np.tile(make_pose(np.eye(3), target_points.mean(axis=0)), (n, 1, 1))
     used = np.zeros(n, dtype=bool)
@@ -145,6 +151,12 @@ def estimate_poses(
         segment = target_points[labels == k]
         if len(segment) < config.min_points or np.ptp(segment, axis=0).max() <= 1e-9:
             continue  # too few (or identical) points: unused
-        poses[k] = estimate_pose(segment, part_points[k], config)
+        if cache is None:
+            poses[k] = estimate_pose(segment, part_points[k], config)
+        else:
+            key = (k, np.flatnonzero(labels == k).tobytes())
+            if key not in cache:
+                cache[key] = estimate_pose(segment, part_points[k], config)
+            poses[k] = cache[key]
         used[k] = True
     return poses, used

@@ -99,3 +99,23 @@ def test_candidates_are_the_proper_box_symmetries_allowed_by_the_extents(rng):
         )
         np.testing.assert_allclose(np.linalg.det(rotations), 1.0, atol=1e-9)
         assert len(np.unique(np.round(rotations, 6), axis=0)) == 4 * orders
+
+
+def test_a_cache_reuses_the_poses_of_segments_seen_before(rng):
+    part = _asymmetric_part(rng)
+    truth = np.stack([make_pose(rotation_about("z", 0.4), (0.0, 0, 0)),
+                      make_pose(rotation_about("x", 1.1), (2.0, 0, 0))])  # fmt: skip
+    target = np.concatenate([apply_pose(t, part) for t in truth])
+    labels = np.repeat([0, 1], len(part))
+    parts = np.stack([part, part])
+    cache: dict = {}
+    poses, used = estimate_poses(target, labels, parts, cache=cache)
+    np.testing.assert_array_equal(poses, estimate_poses(target, labels, parts)[0])
+    assert used.all() and len(cache) == 2
+    relabelled = labels.copy()
+    relabelled[: len(part) // 2] = 1  # part 1's segment changes, part 0's is a subset: both new
+    again, _ = estimate_poses(target, labels, parts, cache=cache)
+    np.testing.assert_array_equal(again, poses)
+    assert len(cache) == 2  # nothing estimated again
+    estimate_poses(target, relabelled, parts, cache=cache)
+    assert len(cache) == 4

@@ -13,6 +13,11 @@ estimate (unless that leaves under ``min_points``), not of the returned segmenta
 Then ``refine_steps`` joint ICP steps (:mod:`planner.refine`) move the placed parts onto the
 prefix points nearest to them, each step kept only when it lowers the assembly's chamfer
 distance to them (``reg``'s regressed poses are returned as they are).
+
+With ``views = K > 1`` the target goes through the model in ``K`` fixed orientations and
+instance-slot sets at once, each view is placed, and each part takes its pose from the view
+that lets the assembly explain the target best (:mod:`planner.gpat.views`); the returned
+segmentation is that of the best whole view. ``views = 1`` (the default) is the target as given.
 """
 
 from __future__ import annotations
@@ -35,6 +40,7 @@ from planner.gpat.quota import (
     part_areas,
     quota_labels,
 )
+from planner.gpat.views import check_views, combine_views, view_rotations, view_slots
 from planner.islands import main_bodies
 from planner.plan import Plan, check_inputs
 from planner.pose_estimation import PoseEstimatorConfig, estimate_poses
@@ -45,6 +51,7 @@ DEFAULT_MIN_SHARE = 0.5  # tokens reserved per part, as a share of its area's (q
 DEFAULT_MAX_SHARE = 6.0  # most tokens per part, as a multiple of its area's share
 DEFAULT_ISLAND_RADIUS = 2.0  # points linked within this many point spacings (islands.py)
 DEFAULT_REFINE_STEPS = 1  # joint ICP steps of the placed parts on the prefix (refine.py)
+DEFAULT_VIEWS = 1  # orientations and slot sets the target is planned in (views.py)
 PREFIX_POINTS = 1024  # target points (an FPS prefix) for the islands and the refinement
 
 
@@ -87,12 +94,13 @@ class GPATPlanner:
         max_share: float = DEFAULT_MAX_SHARE,
         island_radius: float = DEFAULT_ISLAND_RADIUS,
         refine_steps: int = DEFAULT_REFINE_STEPS,
+        views: int = DEFAULT_VIEWS,
     ) -> None:
         path = shipped_checkpoint(kind) if checkpoint is None else Path(checkpoint)
         self.device = pick_device(device)
         self.model = load_model(path, kind, self.device)
         self.name = kind
-        self._set_options(icp_iterations, min_share, max_share, island_radius, refine_steps)
+        self._set_options(icp_iterations, min_share, max_share, island_radius, refine_steps, views)
         if threads is not None:
             torch.set_num_threads(threads)
 
@@ -103,6 +111,7 @@ class GPATPlanner:
         max_share: float = DEFAULT_MAX_SHARE,
         island_radius: float = DEFAULT_ISLAND_RADIUS,
         refine_steps: int = DEFAULT_REFINE_STEPS,
+        views: int = DEFAULT_VIEWS,
     ) -> None:
         """Inference options, checked here so that bad values fail before any planning."""
         self.estimator = PoseEstimatorConfig(icp_iterations=icp_iterations)
@@ -112,6 +121,7 @@ class GPATPlanner:
             raise ValueError(f"island_radius={island_radius}: expected >= 0 (0 keeps islands)")
         self.island_radius = float(island_radius)
         self.refine_steps = check_steps(refine_steps, "refine_steps")
+        self.views = check_views(views)
 
     @classmethod
     def from_model(cls, model: GPAT, device: torch.device | str = "cpu") -> GPATPlanner:
@@ -131,8 +141,32 @@ class GPATPlanner:
         sample_labels = token_labels[token_tree.query(sample)[1]]
         return main_bodies(sample, sample_labels, self.island_radius)[:count]
 
-    def _batch(self, array: np.ndarray) -> torch.Tensor:
-        return torch.as_tensor(array, dtype=torch.float32, device=self.device)[None]
+    def _place_view(
+        self,
+        target: np.ndarray,
+        parts: np.ndarray,
+        ordered: np.ndarray,
+        tokens: tuple[cKDTree, np.ndarray],
+        log_probs: np.ndarray,
+        token_bounds: tuple[np.ndarray, np.ndarray],
+        cache: dict,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """One view's token log-probabilities (T, N) to poses, used parts and point labels.
+        ``tokens``: the token tree and each target point's nearest token."""
+        token_tree, nearest = tokens
+        token_labels = quota_labels(log_probs, *token_bounds)
+        labels = token_labels[nearest].astype(np.int64)
+        body = self._main_body_tokens(ordered, token_tree, token_labels)
+        placing = np.where(body[nearest], labels, -1)  # the points that place their part
+        # a segment whose main body is too small to place its part is used whole
+        body_sizes = np.bincount(placing[placing >= 0], minlength=len(parts))
+        too_small = body_sizes < self.estimator.min_points
+        placing = np.where(too_small[labels], labels, placing)
+        poses, used = estimate_poses(target, placing, parts, self.estimator, cache)
+        return poses, used, labels
+
+    def _tensor(self, array: np.ndarray) -> torch.Tensor:
+        return torch.as_tensor(array, dtype=torch.float32, device=self.device)
 
     @torch.inference_mode()
     def plan(self, target_points: np.ndarray, part_points: np.ndarray) -> Plan:
@@ -146,40 +180,67 @@ class GPATPlanner:
         ):  # few points: repeat them, max-pool is unchanged
             reps = int(np.ceil(config.part_input_points / reduced.shape[1]))
             reduced = np.tile(reduced, (1, reps, 1))[:, : config.part_input_points]
-        mask = torch.ones(1, len(parts), dtype=torch.bool, device=self.device)
-        output = self.model(self._batch(ordered), self._batch(reduced), mask)
+        rotations = view_rotations(self.views)  # (K, 3, 3), planner/gpat/views.py
+        slots = view_slots(self.views, len(parts), config.max_parts)
+        output = self.model(
+            self._tensor(np.einsum("kij,mj->kmi", rotations, ordered)),
+            self._tensor(reduced).expand(self.views, -1, -1, -1),
+            torch.ones(self.views, len(parts), dtype=torch.bool, device=self.device),
+            torch.as_tensor(slots, device=self.device),
+        )
+        sites = ordered[:PREFIX_POINTS]  # for the views' choice and the refinement
         info: dict = {}
         if output.pose is not None:
-            pose = output.pose[0].float().cpu()
-            rotations = rotation_from_6d(pose[:, 3:]).numpy().astype(np.float64)
             poses = np.stack(
-                [make_pose(r, t) for r, t in zip(rotations, pose[:, :3].numpy(), strict=True)]
+                [
+                    _regressed_poses(pose, rotation)
+                    for pose, rotation in zip(output.pose.float().cpu(), rotations, strict=True)
+                ]
             )
+            used = np.ones(poses.shape[:2], dtype=bool)
+            choice = np.zeros(len(parts), dtype=np.int64)
+            if self.views > 1:
+                choice, _, _ = combine_views(sites, reduced, poses, used)
+                info["views"] = choice
             info["plan_ms"] = (time.perf_counter() - start) * 1000
-            return Plan(poses, np.ones(len(parts), dtype=bool), None, info)
-        tokens = output.token_xyz[0].float().cpu().numpy()
-        log_probs = torch.log_softmax(output.logits[0].float(), dim=-1).cpu().numpy()  # (T, N)
-        areas = part_areas(reduced)
-        minimum = minimum_tokens(areas, len(log_probs), self.min_share)
-        maximum = maximum_tokens(areas, len(log_probs), self.max_share)
-        token_labels = quota_labels(log_probs, minimum, maximum)
+            return Plan(poses[choice, np.arange(len(parts))], used[0], None, info)
+        tokens = output.token_xyz[0].float().cpu().numpy()  # the same points in every view
         token_tree = cKDTree(tokens)
         nearest = token_tree.query(target)[1]
-        labels = token_labels[nearest].astype(np.int64)
-        body = self._main_body_tokens(ordered, token_tree, token_labels)
-        placing = np.where(body[nearest], labels, -1)  # the points that place their part
-        # a segment whose main body is too small to place its part is used whole
-        body_sizes = np.bincount(placing[placing >= 0], minlength=len(parts))
-        too_small = body_sizes < self.estimator.min_points
-        placing = np.where(too_small[labels], labels, placing)
-        poses, used = estimate_poses(target, placing, parts, self.estimator)
+        log_probs = torch.log_softmax(output.logits.float(), dim=-1).cpu().numpy()  # (K, T, N)
+        areas = part_areas(reduced)
+        bounds = (
+            minimum_tokens(areas, log_probs.shape[1], self.min_share),
+            maximum_tokens(areas, log_probs.shape[1], self.max_share),
+        )
+        cache: dict = {}  # the views often agree on a part's segment: its pose is estimated once
+        placed = [
+            self._place_view(target, parts, ordered, (token_tree, nearest), view, bounds, cache)
+            for view in log_probs
+        ]
+        poses, used, labels = placed[0]
+        if self.views > 1:  # each part's pose from the view that explains the target best
+            all_poses, all_used = np.stack([p[0] for p in placed]), np.stack([p[1] for p in placed])
+            choice, first, _ = combine_views(sites, reduced, all_poses, all_used)
+            poses = all_poses[choice, np.arange(len(parts))]
+            used = all_used[choice, np.arange(len(parts))]
+            labels = placed[first][2]
+            info["views"] = choice
         info["refine_steps"] = 0
         if self.refine_steps:  # joint ICP steps on the target's FPS prefix (planner/refine.py)
-            sites = ordered[:PREFIX_POINTS]
             refined = refine_poses(sites, reduced, poses, used, self.refine_steps)
             poses, info["refine_steps"] = refined.poses, refined.steps
         info["plan_ms"] = (time.perf_counter() - start) * 1000
         return Plan(poses, used, labels, info)
+
+
+def _regressed_poses(pose: torch.Tensor, rotation: np.ndarray) -> np.ndarray:
+    """(N, 4, 4) poses in the target's frame from one view's regressed (N, 9) translations
+    and 6-D rotations, the view turned by ``rotation``: ``P = R^T P_view``."""
+    rotations = rotation_from_6d(pose[:, 3:]).numpy().astype(np.float64)
+    poses = np.stack([make_pose(r, t) for r, t in zip(rotations, pose[:, :3].numpy(), strict=True)])
+    poses[:, :3] = np.einsum("ji,njk->nik", rotation, poses[:, :3])
+    return poses
 
 
 def gpat_planner(**options) -> GPATPlanner:

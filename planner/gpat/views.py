@@ -1,0 +1,121 @@
+"""Views: the target planned in several orientations and instance slots, the best poses kept.
+
+The model is trained on targets in random orientations and with random instance slots, but it
+is not exactly invariant to either: the same target turned by ``R``, or the same parts in other
+slots, is segmented a little differently, and on shapes unlike the training ones the difference
+can be a whole part. With ``views = K`` the target's FPS-ordered cloud is turned by ``K`` fixed
+rotations ``R_1 = I, R_2, ..., R_K`` (about the origin, as in training), each with its own
+fixed assignment of instance slots (view 1: slots ``0..N-1``), and all go through the model as
+one batch. Token ``t`` of every view is the same target point, so every view's labels segment
+the target as given, and each view is placed on its own (a regressed pose maps back to the
+target's frame as ``P = R_k^T P_k``).
+
+No ground truth says which view is right, but the target says how well an assembly explains
+it: the chamfer distance between the union of the placed parts and target sites ``x`` (its
+farthest point prefix). :func:`combine_views` starts from the view that uses the most parts
+and explains the target best, then lets each part take its pose from another view wherever
+that lowers the union's chamfer distance.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from gpat_env.geometry import apply_poses
+
+VIEW_SEED = 0  # the rotations and slots of views 2..K: fixed, so that plans are reproducible
+
+
+def check_views(views: int) -> int:
+    """``views`` if it is an integer >= 1; a ValueError naming it otherwise."""
+    if isinstance(views, bool) or not isinstance(views, int | np.integer) or views < 1:
+        raise ValueError(f"views={views!r}: expected an integer >= 1 (1: the target as given)")
+    return int(views)
+
+
+def view_rotations(views: int) -> np.ndarray:
+    """(K, 3, 3): the identity, then ``K - 1`` rotations drawn uniformly from SO(3) with a
+    fixed seed (a shorter set is a prefix of a longer one)."""
+    check_views(views)
+    turned = Rotation.random(max(views - 1, 1), random_state=VIEW_SEED).as_matrix()
+    return np.concatenate([np.eye(3)[None], turned[: views - 1]])
+
+
+def view_slots(views: int, parts: int, slots: int) -> np.ndarray:
+    """(K, N) distinct instance slots of the ``N`` parts per view, out of ``slots``: view 1
+    ``0..N-1``, the others fixed random draws (a shorter set is a prefix of a longer one)."""
+    check_views(views)
+    if not 1 <= parts <= slots:
+        raise ValueError(f"{parts} parts: expected 1 to {slots} (the model's instance slots)")
+    rng = np.random.default_rng(VIEW_SEED)
+    drawn = [rng.permutation(slots)[:parts] for _ in range(views - 1)]
+    return np.stack([np.arange(parts), *drawn]).astype(np.int64)
+
+
+def combine_views(
+    sites: np.ndarray, part_points: np.ndarray, poses: np.ndarray, used: np.ndarray
+) -> tuple[np.ndarray, int, float]:
+    """Each part's pose from the view that lets the union explain the sites best.
+
+    ``poses`` (K, N, 4, 4) and ``used`` (K, N) are the views' plans, ``part_points`` (N, P, 3)
+    the parts in their frames, ``sites`` (S, 3) target points. With ``D[k, i, x]`` the squared
+    distance from site ``x`` to part ``i`` placed by view ``k`` and ``B[k, i]`` the summed
+    squared distances from that part's points to their nearest sites, a choice ``c`` of a
+    view per used part costs the chamfer distance of the union,
+
+        CD(c) = mean_x min_i D[c_i, i, x] + sum_i B[c_i, i] / (P * #used).
+
+    The start is the view using the most parts, then with the lowest CD (ties: the first); a
+    part it leaves unused takes the first view that uses it. Then coordinate descent: each part
+    in turn takes the view that lowers CD most, sweeps repeating until none does (CD falls at
+    every change, so it ends). Returns the view of every part (N,), the start view and CD.
+    """
+    views, parts = used.shape
+    if not used.any():
+        return np.zeros(parts, dtype=np.int64), 0, float("inf")
+    size = part_points.shape[1]
+    near = np.full((views, parts, len(sites)), np.inf)
+    back = np.zeros((views, parts))
+    # one (N P, S) matrix of squared distances per view, in float32 (a few ms, where float64
+    # or k-d trees take tens) about the sites' centroid, which keeps the expansion's digits
+    centre = sites.mean(axis=0)
+    local = (sites - centre).astype(np.float32)
+    site_norms = np.einsum("si,si->s", local, local)
+    flat = np.empty((parts * size, len(sites)), dtype=np.float32)  # reused: no page faults
+    for k in range(views):
+        placed = (apply_poses(poses[k], part_points).reshape(-1, 3) - centre).astype(np.float32)
+        np.matmul(-2.0 * placed, local.T, out=flat)
+        flat += np.einsum("pi,pi->p", placed, placed)[:, None]
+        flat += site_norms[None]
+        squared = np.maximum(flat, 0.0, out=flat).reshape(parts, size, len(sites))
+        near[k] = np.where(used[k][:, None], squared.min(axis=1), np.inf)
+        back[k] = np.where(used[k], squared.min(axis=2).sum(axis=1), 0.0)
+    every = np.arange(parts)
+
+    def cost(choice: np.ndarray) -> float:
+        chosen = used[choice, every]
+        union = chosen.sum() * size
+        return float(near[choice, every].min(axis=0).mean() + back[choice, every].sum() / union)
+
+    whole = [cost(np.full(parts, k)) if used[k].any() else np.inf for k in range(views)]
+    start = int(np.lexsort((whole, -used.sum(axis=1)))[0])
+    choice = np.where(used[start], start, used.argmax(axis=0))
+    best = cost(choice)
+    movable = np.flatnonzero(used.any(axis=0))
+    improved = True
+    while improved:
+        improved = False
+        for i in movable:
+            others = near[choice, every]
+            others[i] = np.inf
+            rest = others.min(axis=0)  # (S,) each site's distance to the other parts
+            union = (used[choice, every].sum() - used[choice[i], i]) * size
+            back_rest = back[choice, every].sum() - back[choice[i], i]
+            trials = np.minimum(rest[None], near[:, i]).mean(axis=1)
+            trials += (back_rest + back[:, i]) / (union + size)
+            trials[~used[:, i]] = np.inf
+            k = int(np.argmin(trials))
+            if trials[k] < best - 1e-12 * max(best, 1.0):
+                choice[i], best, improved = k, float(trials[k]), True
+    return choice, start, best
