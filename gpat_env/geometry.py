@@ -109,20 +109,24 @@ def sample_surface(
     return points, face_idx
 
 
-def farthest_point_sample(points: np.ndarray, count: int) -> np.ndarray:
+def farthest_point_sample(points: np.ndarray, count: int, start: int = 0) -> np.ndarray:
     """Indices of ``count`` points chosen by farthest point sampling, in selection order.
 
-    Uses fpsample's bucket (QuickFPS) implementation, deterministic for a given cloud. The
-    order makes every prefix of the result a farthest point sample itself.
+    Uses fpsample's bucket (QuickFPS) implementation, deterministic for a given cloud and
+    ``start``, the point index it seeds the sampling with (the seed itself is not the first
+    pick there; another seed gives another sample). The order makes every prefix of the
+    result a farthest point sample itself.
     """
     if not 1 <= count <= len(points):
         raise ValueError(f"cannot pick {count} points by FPS from a cloud of {len(points)}")
+    if not 0 <= start < len(points):
+        raise ValueError(f"FPS start {start}: expected a point index in [0, {len(points)})")
     height = 3 if len(points) < 2000 else 5 if len(points) < 20000 else 7
     height = min(height, int(np.log2(len(points))))  # fpsample needs 2**h <= points
     if height < 1:
-        return np.arange(count, dtype=np.int64)
+        return np.roll(np.arange(len(points), dtype=np.int64), -start)[:count]
     indices = fpsample.bucket_fps_kdline_sampling(
-        np.ascontiguousarray(points, dtype=np.float32), count, h=height, start_idx=0
+        np.ascontiguousarray(points, dtype=np.float32), count, h=height, start_idx=int(start)
     )
     return np.asarray(indices, dtype=np.int64)
 

@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -70,6 +71,13 @@ def test_farthest_point_sample_is_deterministic_and_spread(rng):
     chosen = points[a]
     nearest = np.sort(np.linalg.norm(chosen[:, None] - chosen[None], axis=-1), axis=1)[:, 1]
     assert nearest.min() > 0.05  # random picks of 100 would have near-duplicates
+    other = farthest_point_sample(points, 100, start=1234)
+    assert len(np.unique(other)) == 100 and set(other) != set(a)  # another seed, another sample
+    chosen = points[other]
+    nearest = np.sort(np.linalg.norm(chosen[:, None] - chosen[None], axis=-1), axis=1)[:, 1]
+    assert nearest.min() > 0.05
+    with pytest.raises(ValueError, match="FPS start 3000: expected a point index in"):
+        farthest_point_sample(points, 100, start=3000)
 
 
 @settings(max_examples=25, deadline=None)

@@ -13,7 +13,13 @@ from gpat_env.prepare import Scenario
 from gpat_env.shapes import primitives as P
 from planner import load_planner
 from planner.gpat.planner import PREFIX_POINTS, _fps_order
-from planner.gpat.views import check_views, combine_views, view_rotations, view_slots
+from planner.gpat.views import (
+    check_views,
+    combine_views,
+    view_rotations,
+    view_slots,
+    view_starts,
+)
 from planner.refine import refine_poses
 
 
@@ -44,6 +50,14 @@ def test_view_slots_are_distinct_instance_slots_and_the_first_view_is_the_identi
     np.testing.assert_array_equal(view_slots(1, parts, 20), slots[:1])
     with pytest.raises(ValueError, match="21 parts: expected 1 to 20"):
         view_slots(views, 21, 20)
+
+
+def test_view_starts_begin_at_the_first_point_and_stay_in_the_cloud():
+    starts = view_starts(8, 500)
+    assert starts[0] == 0 and ((0 <= starts) & (starts < 500)).all()
+    np.testing.assert_array_equal(view_starts(3, 500), starts[:3])
+    with pytest.raises(ValueError, match="0 target points"):
+        view_starts(2, 0)
 
 
 def _two_boxes():

@@ -14,10 +14,11 @@ Then ``refine_steps`` joint ICP steps (:mod:`planner.refine`) move the placed pa
 prefix points nearest to them, each step kept only when it lowers the assembly's chamfer
 distance to them (``reg``'s regressed poses are returned as they are).
 
-With ``views = K > 1`` the target goes through the model in ``K`` fixed orientations and
-instance-slot sets at once, each view is placed, and each part takes its pose from the view
-that lets the assembly explain the target best (:mod:`planner.gpat.views`); the returned
-segmentation is that of the best whole view. ``views = 1`` (the default) is the target as given.
+With ``views = K > 1`` the target goes through the model in ``K`` fixed orientations,
+instance-slot sets and farthest point samples at once, each view is placed, and each part takes
+its pose from the view that lets the assembly explain the target best
+(:mod:`planner.gpat.views`); the returned segmentation is that of the best whole view.
+``views = 1`` (the default) is the target as given.
 """
 
 from __future__ import annotations
@@ -40,7 +41,13 @@ from planner.gpat.quota import (
     part_areas,
     quota_labels,
 )
-from planner.gpat.views import check_views, combine_views, view_rotations, view_slots
+from planner.gpat.views import (
+    check_views,
+    combine_views,
+    view_rotations,
+    view_slots,
+    view_starts,
+)
 from planner.islands import main_bodies
 from planner.plan import Plan, check_inputs
 from planner.pose_estimation import PoseEstimatorConfig, estimate_poses
@@ -73,9 +80,9 @@ def pick_device(name: str = "auto") -> torch.device:
     return torch.device(name)
 
 
-def _fps_order(points: np.ndarray, count: int) -> np.ndarray:
+def _fps_order(points: np.ndarray, count: int, start: int = 0) -> np.ndarray:
     count = min(count, len(points))
-    return points[farthest_point_sample(points, count)]
+    return points[farthest_point_sample(points, count, start)]
 
 
 class GPATPlanner:
@@ -173,17 +180,19 @@ class GPATPlanner:
         start = time.perf_counter()
         target, parts = check_inputs(target_points, part_points)
         config = self.model.config
-        ordered = _fps_order(target, config.target_input_points)
+        starts = view_starts(self.views, len(target))  # planner/gpat/views.py
+        orders = np.stack([_fps_order(target, config.target_input_points, s) for s in starts])
+        ordered = orders[0]  # the target as given: its prefix is the sites below
         reduced = np.stack([_fps_order(p, config.part_input_points) for p in parts])
         if (
             reduced.shape[1] < config.part_input_points
         ):  # few points: repeat them, max-pool is unchanged
             reps = int(np.ceil(config.part_input_points / reduced.shape[1]))
             reduced = np.tile(reduced, (1, reps, 1))[:, : config.part_input_points]
-        rotations = view_rotations(self.views)  # (K, 3, 3), planner/gpat/views.py
+        rotations = view_rotations(self.views)  # (K, 3, 3)
         slots = view_slots(self.views, len(parts), config.max_parts)
         output = self.model(
-            self._tensor(np.einsum("kij,mj->kmi", rotations, ordered)),
+            self._tensor(np.einsum("kij,kmj->kmi", rotations, orders)),
             self._tensor(reduced).expand(self.views, -1, -1, -1),
             torch.ones(self.views, len(parts), dtype=torch.bool, device=self.device),
             torch.as_tensor(slots, device=self.device),
@@ -204,9 +213,6 @@ class GPATPlanner:
                 info["views"] = choice
             info["plan_ms"] = (time.perf_counter() - start) * 1000
             return Plan(poses[choice, np.arange(len(parts))], used[0], None, info)
-        tokens = output.token_xyz[0].float().cpu().numpy()  # the same points in every view
-        token_tree = cKDTree(tokens)
-        nearest = token_tree.query(target)[1]
         log_probs = torch.log_softmax(output.logits.float(), dim=-1).cpu().numpy()  # (K, T, N)
         areas = part_areas(reduced)
         bounds = (
@@ -214,10 +220,13 @@ class GPATPlanner:
             maximum_tokens(areas, log_probs.shape[1], self.max_share),
         )
         cache: dict = {}  # the views often agree on a part's segment: its pose is estimated once
-        placed = [
-            self._place_view(target, parts, ordered, (token_tree, nearest), view, bounds, cache)
-            for view in log_probs
-        ]
+        placed = []
+        for view_order, view_log_probs in zip(orders, log_probs, strict=True):
+            token_tree = cKDTree(view_order[: log_probs.shape[1]])  # the view's tokens, unturned
+            tokens = (token_tree, token_tree.query(target)[1])
+            placed.append(
+                self._place_view(target, parts, view_order, tokens, view_log_probs, bounds, cache)
+            )
         poses, used, labels = placed[0]
         if self.views > 1:  # each part's pose from the view that explains the target best
             all_poses, all_used = np.stack([p[0] for p in placed]), np.stack([p[1] for p in placed])

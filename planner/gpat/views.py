@@ -3,12 +3,13 @@
 The model is trained on targets in random orientations and with random instance slots, but it
 is not exactly invariant to either: the same target turned by ``R``, or the same parts in other
 slots, is segmented a little differently, and on shapes unlike the training ones the difference
-can be a whole part. With ``views = K`` the target's FPS-ordered cloud is turned by ``K`` fixed
-rotations ``R_1 = I, R_2, ..., R_K`` (about the origin, as in training), each with its own
-fixed assignment of instance slots (view 1: slots ``0..N-1``), and all go through the model as
-one batch. Token ``t`` of every view is the same target point, so every view's labels segment
-the target as given, and each view is placed on its own (a regressed pose maps back to the
-target's frame as ``P = R_k^T P_k``).
+can be a whole part; so can another farthest point sample of the target (other tokens). With
+``views = K`` the target is ordered by farthest point sampling from ``K`` fixed seed points
+and turned by ``K`` fixed rotations ``R_1 = I, R_2, ..., R_K`` (about the origin, as in
+training), each view with its own fixed assignment of instance slots (view 1: the target as
+given, slots ``0..N-1``), and all go through the model as one batch. Each view's labels are
+carried from its tokens to every target point, and each view is placed on its own (a
+regressed pose maps back to the target's frame as ``P = R_k^T P_k``).
 
 No ground truth says which view is right, but the target says how well an assembly explains
 it: the chamfer distance between the union of the placed parts and target sites ``x`` (its
@@ -24,7 +25,7 @@ from scipy.spatial.transform import Rotation
 
 from gpat_env.geometry import apply_poses
 
-VIEW_SEED = 0  # the rotations and slots of views 2..K: fixed, so that plans are reproducible
+VIEW_SEED = 0  # the rotations, slots and FPS starts of views 2..K: fixed, so plans reproduce
 
 
 def check_views(views: int) -> int:
@@ -51,6 +52,17 @@ def view_slots(views: int, parts: int, slots: int) -> np.ndarray:
     rng = np.random.default_rng(VIEW_SEED)
     drawn = [rng.permutation(slots)[:parts] for _ in range(views - 1)]
     return np.stack([np.arange(parts), *drawn]).astype(np.int64)
+
+
+def view_starts(views: int, points: int) -> np.ndarray:
+    """(K,) the point index each view's farthest point sample is seeded with: view 1 point 0
+    (the target as given), the others fixed random draws (a shorter set is a prefix of a
+    longer one)."""
+    check_views(views)
+    if points < 1:
+        raise ValueError(f"{points} target points: expected at least 1")
+    drawn = np.random.default_rng(VIEW_SEED).integers(0, points, size=views - 1)
+    return np.concatenate([[0], drawn]).astype(np.int64)
 
 
 def combine_views(
