@@ -1,7 +1,8 @@
 """Executed vs planned: planners' plans built by the robot in GPATAssembly-v0.
 
     MUJOCO_GL=egl python benchmarks/bench_execution.py --planners oracle,gpat --episodes 50 \
-        --out runs/execution [--robot panda] [--staging assembly] [--ten-part 5] [--seed 0]
+        --out runs/execution [--robot panda] [--staging assembly] [--ten-part 5] [--seed 0] \
+        [--option gpat.views=8]
 
 Episodes of mixed categories (all seven, 2-12 parts, seeds ``seed .. seed + episodes - 1``),
 executed in ``plan`` mode without rendering; each planner's episodes go to
@@ -26,7 +27,7 @@ def _episodes(planner: str, episodes: int, parts: str, args: argparse.Namespace,
         argparse.Namespace(
             planner=planner, episodes=episodes, robot=args.robot, categories="all",
             num_parts=parts, non_exact=False, random_pose=False, staging=args.staging,
-            seed=args.seed, video="none", option=[], out=out,
+            seed=args.seed, video="none", option=args.option, out=out,
         )
     )  # fmt: skip
 
@@ -44,6 +45,8 @@ def main() -> None:
     parser.add_argument("--ten-part", type=int, default=0, help="oracle 10-part timing episodes")
     parser.add_argument("--seed", type=int, default=0, help="first episode seed")
     parser.add_argument("--out", type=Path, required=True)
+    parser.add_argument("--option", action="append", default=[], metavar="PLANNER.KEY=VALUE",
+                        help="planner option, as for gpat bench (repeatable)")  # fmt: skip
     args = parser.parse_args()
 
     rows, tallies = [], {}

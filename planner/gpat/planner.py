@@ -58,7 +58,7 @@ DEFAULT_MIN_SHARE = 0.5  # tokens reserved per part, as a share of its area's (q
 DEFAULT_MAX_SHARE = 6.0  # most tokens per part, as a multiple of its area's share
 DEFAULT_ISLAND_RADIUS = 2.0  # points linked within this many point spacings (islands.py)
 DEFAULT_REFINE_STEPS = 1  # joint ICP steps of the placed parts on the prefix (refine.py)
-DEFAULT_VIEWS = 1  # orientations and slot sets the target is planned in (views.py)
+DEFAULT_VIEWS = 1  # views (orientation, slots, FPS seed) planned at once, combined (views.py)
 PREFIX_POINTS = 1024  # target points (an FPS prefix) for the islands and the refinement
 
 
