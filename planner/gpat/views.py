@@ -78,10 +78,11 @@ def combine_views(
 
         CD(c) = mean_x min_i D[c_i, i, x] + sum_i B[c_i, i] / (P * #used).
 
-    The start is the view using the most parts, then with the lowest CD (ties: the first); a
-    part it leaves unused takes the first view that uses it. Then coordinate descent: each part
-    in turn takes the view that lowers CD most, sweeps repeating until none does (CD falls at
-    every change, so it ends). Returns the view of every part (N,), the start view and CD.
+    From each view that uses the most parts (a part it leaves unused takes the first view that
+    uses it), coordinate descent: each part in turn takes the view that lowers CD most, sweeps
+    repeating until none does (CD falls at every change, so it ends). The descent reaching the
+    lowest CD is kept (ties: the first start). Returns the view of every part (N,), that
+    descent's start view and its CD.
     """
     views, parts = used.shape
     if not used.any():
@@ -110,24 +111,30 @@ def combine_views(
         union = chosen.sum() * size
         return float(near[choice, every].min(axis=0).mean() + back[choice, every].sum() / union)
 
-    whole = [cost(np.full(parts, k)) if used[k].any() else np.inf for k in range(views)]
-    start = int(np.lexsort((whole, -used.sum(axis=1)))[0])
-    choice = np.where(used[start], start, used.argmax(axis=0))
-    best = cost(choice)
     movable = np.flatnonzero(used.any(axis=0))
-    improved = True
-    while improved:
-        improved = False
-        for i in movable:
-            others = near[choice, every]
-            others[i] = np.inf
-            rest = others.min(axis=0)  # (S,) each site's distance to the other parts
-            union = (used[choice, every].sum() - used[choice[i], i]) * size
-            back_rest = back[choice, every].sum() - back[choice[i], i]
-            trials = np.minimum(rest[None], near[:, i]).mean(axis=1)
-            trials += (back_rest + back[:, i]) / (union + size)
-            trials[~used[:, i]] = np.inf
-            k = int(np.argmin(trials))
-            if trials[k] < best - 1e-12 * max(best, 1.0):
-                choice[i], best, improved = k, float(trials[k]), True
+
+    def descend(start: int) -> tuple[np.ndarray, float]:
+        """Coordinate descent from view ``start``'s plan: the choice and its CD."""
+        choice = np.where(used[start], start, used.argmax(axis=0))
+        best = cost(choice)
+        improved = True
+        while improved:
+            improved = False
+            for i in movable:
+                others = near[choice, every]
+                others[i] = np.inf
+                rest = others.min(axis=0)  # (S,) each site's distance to the other parts
+                union = (used[choice, every].sum() - used[choice[i], i]) * size
+                back_rest = back[choice, every].sum() - back[choice[i], i]
+                trials = np.minimum(rest[None], near[:, i]).mean(axis=1)
+                trials += (back_rest + back[:, i]) / (union + size)
+                trials[~used[:, i]] = np.inf
+                k = int(np.argmin(trials))
+                if trials[k] < best - 1e-12 * max(best, 1.0):
+                    choice[i], best, improved = k, float(trials[k]), True
+        return choice, best
+
+    counts = used.sum(axis=1)
+    descents = [(*descend(k), k) for k in np.flatnonzero(counts == counts.max())]
+    choice, best, start = min(descents, key=lambda d: d[1])  # ties: the first view
     return choice, start, best
