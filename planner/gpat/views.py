@@ -1,4 +1,4 @@
-"""Views: the target planned in several orientations and instance slots, the best poses kept.
+"""Views: the target planned in several orientations, slot sets and samples; the best poses kept.
 
 The model is trained on targets in random orientations and with random instance slots, but it
 is not exactly invariant to either: the same target turned by ``R``, or the same parts in other
@@ -13,9 +13,9 @@ regressed pose maps back to the target's frame as ``P = R_k^T P_k``).
 
 No ground truth says which view is right, but the target says how well an assembly explains
 it: the chamfer distance between the union of the placed parts and target sites ``x`` (its
-farthest point prefix). :func:`combine_views` starts from the view that uses the most parts
-and explains the target best, then lets each part take its pose from another view wherever
-that lowers the union's chamfer distance.
+farthest point prefix). :func:`combine_views` lets each part take its pose from whichever
+view lowers the union's chamfer distance, by coordinate descent from every view that uses the
+most parts, and keeps the best descent.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from scipy.spatial.transform import Rotation
 
 from gpat_env.geometry import apply_poses
 
-VIEW_SEED = 0  # the rotations, slots and FPS starts of views 2..K: fixed, so plans reproduce
+VIEW_SEED = 0  # the rotations, slots and FPS seeds of views 2..K: fixed, so plans reproduce
 
 
 def check_views(views: int) -> int:
