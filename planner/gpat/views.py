@@ -90,8 +90,9 @@ def combine_views(
     size = part_points.shape[1]
     near = np.full((views, parts, len(sites)), np.inf)
     back = np.zeros((views, parts))
-    # one (N P, S) matrix of squared distances per view, in float32 (a few ms, where float64
-    # or k-d trees take tens) about the sites' centroid, which keeps the expansion's digits
+    # one (N P, S) matrix of squared distances per view, in float32 (on the EPYC about 4x
+    # faster than float64 or a k-d tree per part) about the sites' centroid, which keeps the
+    # expansion's digits
     centre = sites.mean(axis=0)
     local = (sites - centre).astype(np.float32)
     site_norms = np.einsum("si,si->s", local, local)
