@@ -148,13 +148,14 @@ def estimate_poses(
     poses = np.tile(make_pose(np.eye(3), target_points.mean(axis=0)), (n, 1, 1))
     used = np.zeros(n, dtype=bool)
     for k in range(n):
-        segment = target_points[labels == k]
+        members = np.flatnonzero(labels == k)
+        segment = target_points[members]
         if len(segment) < config.min_points or np.ptp(segment, axis=0).max() <= 1e-9:
             continue  # too few (or identical) points: unused
         if cache is None:
             poses[k] = estimate_pose(segment, part_points[k], config)
         else:
-            key = (k, np.flatnonzero(labels == k).tobytes())
+            key = (k, members.tobytes())
             if key not in cache:
                 cache[key] = estimate_pose(segment, part_points[k], config)
             poses[k] = cache[key]

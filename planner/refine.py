@@ -42,7 +42,6 @@ class Refinement:
     poses: np.ndarray  # (N, 4, 4)
     site_labels: np.ndarray  # (S,) the placed part nearest to each site
     steps: int
-    chamfer: float  # the used parts' union to the sites, after the steps kept (inf: none used)
 
 
 def check_steps(steps: int, name: str = "steps") -> int:
@@ -73,7 +72,6 @@ def refine_poses(
     prefix: they set the cost); ``part_points`` (N, P, 3) the parts' clouds in their own
     frames (a few hundred points each suffice; a part's repeated points weigh more in the
     union -> sites term); unused parts are left where they are and claim no sites.
-    ``steps=0`` only scores the poses as given.
     """
     check_steps(steps)
     if sites.ndim != 2 or sites.shape[1] != 3 or len(sites) == 0:
@@ -84,7 +82,7 @@ def refine_poses(
         )
     poses = poses.copy()
     if not used.any():
-        return Refinement(poses, np.full(len(sites), -1), 0, float("inf"))
+        return Refinement(poses, np.full(len(sites), -1), 0)
     site_tree = cKDTree(sites)
     local = part_points[used].reshape(-1, 3)  # the union's points in their parts' frames
     owner = np.flatnonzero(used).repeat(part_points.shape[1])  # the part of each union point
@@ -111,4 +109,4 @@ def refine_poses(
             break
         poses, score, nearest = candidate, new_score, new_nearest
         kept += 1
-    return Refinement(poses, owner[nearest], kept, score)
+    return Refinement(poses, owner[nearest], kept)

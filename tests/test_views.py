@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 
 from gpat_env.dataset import SampleSpec, make_sample
 from gpat_env.geometry import apply_poses, make_pose, rotation_about, sample_surface
+from gpat_env.metrics import chamfer_distance
 from gpat_env.prepare import Scenario
 from gpat_env.shapes import primitives as P
 from planner import load_planner
@@ -20,7 +21,6 @@ from planner.gpat.views import (
     view_slots,
     view_starts,
 )
-from planner.refine import refine_poses
 
 
 def _orthonormal(rotations: np.ndarray, atol: float) -> bool:
@@ -72,7 +72,8 @@ def _two_boxes():
 
 
 def _union_chamfer(sites, parts, poses, used):
-    return refine_poses(sites, parts, poses, used, 0).chamfer
+    """The chamfer distance of the used parts' union to the sites (gpat_env.metrics)."""
+    return chamfer_distance(apply_poses(poses, parts)[used].reshape(-1, 3), sites)
 
 
 def test_each_part_takes_the_view_that_places_it_right():
@@ -85,7 +86,7 @@ def test_each_part_takes_the_view_that_places_it_right():
     np.testing.assert_array_equal(choice, [0, 1])  # part 0 from view 0, part 1 from view 1
     assert cost < 1e-9  # the true assembly: every site on a part, every part point on a site
     assert start in (0, 1)  # a view with one part right explains more than one with none
-    # the cost is the chamfer distance of the chosen union, as the refinement measures it
+    # the cost is the chamfer distance of the chosen union to the sites
     mixed = poses[choice, np.arange(2)]
     assert cost == pytest.approx(_union_chamfer(sites, parts, mixed, used[0]), abs=1e-6)
 

@@ -156,7 +156,7 @@ class GPATPlanner:
         tokens: tuple[cKDTree, np.ndarray],
         log_probs: np.ndarray,
         token_bounds: tuple[np.ndarray, np.ndarray],
-        cache: dict,
+        cache: dict | None,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """One view's token log-probabilities (T, N) to poses, used parts and point labels.
         ``tokens``: the token tree and each target point's nearest token."""
@@ -219,7 +219,8 @@ class GPATPlanner:
             minimum_tokens(areas, log_probs.shape[1], self.min_share),
             maximum_tokens(areas, log_probs.shape[1], self.max_share),
         )
-        cache: dict = {}  # the views often agree on a part's segment: its pose is estimated once
+        # the views often agree on a part's segment: its pose is estimated once
+        cache: dict | None = {} if self.views > 1 else None
         placed = []
         for view_order, view_log_probs in zip(orders, log_probs, strict=True):
             token_tree = cKDTree(view_order[: log_probs.shape[1]])  # the view's tokens, unturned
