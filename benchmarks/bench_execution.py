@@ -6,7 +6,8 @@
 
 Episodes of mixed categories (all seven, 2-12 parts, seeds ``seed .. seed + episodes - 1``),
 executed in ``plan`` mode without rendering; each planner's episodes go to
-``OUT/<planner>/episodes.jsonl`` as they finish (a rerun resumes). Prints, per planner,
+``OUT/<planner>/episodes.jsonl`` as they finish (a rerun resumes; other ``--option`` values need
+another ``--out``, a log made with others is refused). Prints, per planner,
 planned and executed PA / SR (means) and their ratios, the median wall time per placed part,
 and the tally of failure reasons; with ``--ten-part N`` also the median wall time of N oracle
 assemblies of exactly 10 parts.

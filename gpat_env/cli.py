@@ -239,7 +239,8 @@ def _add_rollout(commands: argparse._SubParsersAction) -> None:
 
 def run_rollouts(args: argparse.Namespace) -> list[dict]:
     """Episodes ``seed .. seed + episodes - 1``; each record appended to ``episodes.jsonl`` as it
-    finishes, episodes already there skipped (a killed run resumes)."""
+    finishes, episodes already there skipped (a killed run resumes). A log made with another
+    planner or other planner options is refused before any episode runs."""
     import json
 
     _headless()
@@ -251,6 +252,19 @@ def run_rollouts(args: argparse.Namespace) -> list[dict]:
 
     low, high = (int(v) for v in args.num_parts.split(","))
     options = parse_planner_options(args.option).get(args.planner, {})
+    log = args.out / "episodes.jsonl"
+    done = {}
+    if log.exists():
+        for line in log.read_text().splitlines():
+            if line.strip():
+                record = json.loads(line)
+                made_with = (record["planner"], record.get("planner_options", {}))
+                if made_with != (args.planner, options):
+                    raise ValueError(
+                        f"{log} holds episodes of planner {made_with[0]!r} with options "
+                        f"{made_with[1]}, not {args.planner!r} with {options}: use another --out"
+                    )
+                done[record["seed"]] = record
     planner = load_planner(args.planner, **options)
     env = gym.make(
         "GPATAssembly-v0", control_mode="plan", robot=args.robot, categories=args.categories,
@@ -259,13 +273,6 @@ def run_rollouts(args: argparse.Namespace) -> list[dict]:
         height=360,
     )  # fmt: skip
     args.out.mkdir(parents=True, exist_ok=True)
-    log = args.out / "episodes.jsonl"
-    done = {}
-    if log.exists():
-        for line in log.read_text().splitlines():
-            if line.strip():
-                record = json.loads(line)
-                done[record["seed"]] = record
     seeds = range(args.seed, args.seed + args.episodes)
     with log.open("a") as sink:
         for seed in tqdm(seeds, desc=f"rollout {args.planner}", unit="episode"):
@@ -273,7 +280,7 @@ def run_rollouts(args: argparse.Namespace) -> list[dict]:
                 continue
             video = None if args.video == "none" else args.out / f"episode_{seed:04d}.{args.video}"
             record = run_episode(env, planner, seed, video)
-            record["planner"] = args.planner
+            record["planner"], record["planner_options"] = args.planner, options
             done[seed] = record
             sink.write(json.dumps(record) + "\n")
             sink.flush()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from argparse import Namespace
 
 import gymnasium as gym
 import imageio.v2 as imageio
@@ -11,7 +12,7 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-from gpat_env.cli import main  # importing gpat_env registers the env
+from gpat_env.cli import main, run_rollouts  # importing gpat_env registers the env
 from gpat_env.env import GPATAssemblyEnv
 from gpat_env.pose_rows import plan_to_action
 from gpat_env.rollout import run_episode
@@ -135,6 +136,14 @@ def test_rollout_writes_a_playable_video_and_the_episode_json(tmp_path):
     # a second run resumes: nothing new to do, same file
     assert main(["rollout", "--planner", "oracle", "--episodes", "1", "--seed", str(BUILT_SEED),
                  "--num-parts", "3,3", "--video", "none", "--out", str(out)]) == 0  # fmt: skip
+    assert len((out / "episodes.jsonl").read_text().splitlines()) == 1
+    # other options (or another planner) into the same log are refused before any episode
+    with pytest.raises(ValueError, match="episodes of planner 'oracle' with options {}, not "
+                       "'oracle' with {'icp_iterations': 2}: use another --out"):  # fmt: skip
+        run_rollouts(Namespace(planner="oracle", option=["oracle.icp_iterations=2"], out=out,
+                               num_parts="3,3"))  # fmt: skip
+    assert main(["rollout", "--planner", "icp", "--episodes", "1", "--seed", str(BUILT_SEED),
+                 "--num-parts", "3,3", "--video", "none", "--out", str(out)]) == 2  # fmt: skip
     assert len((out / "episodes.jsonl").read_text().splitlines()) == 1
 
 
