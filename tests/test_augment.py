@@ -12,7 +12,16 @@ from scipy.spatial import cKDTree
 
 from gpat_env.dataset import SampleSpec, make_sample
 from gpat_env.prepare import Scenario
-from planner.gpat.augment import Augmentation, arrayed, merged, part_subset, stretched
+from planner.gpat.augment import (
+    AXIS_ROTATIONS,
+    Augmentation,
+    arrayed,
+    merged,
+    part_subset,
+    scrambled,
+    scrambled_at_random,
+    stretched,
+)
 from planner.gpat.data import Item, TrainingSet, prefix
 
 
@@ -146,6 +155,54 @@ def test_array_by_a_known_shift(chair: Item) -> None:
     assert np.allclose(out.gt_poses[:n, :3, 3] - out.gt_poses[3, :3, 3], relative, atol=1e-5)
 
 
+def boxes(item: Item) -> np.ndarray:
+    """(N, 2, 3) corners of each part's labelled target points."""
+    return np.stack([[item.target[item.labels == k].min(0), item.target[item.labels == k].max(0)]
+                     for k in range(len(item.parts))])  # fmt: skip
+
+
+@settings(max_examples=10, deadline=None)
+@given(st.integers(0, 10_000))
+def test_scramble_keeps_the_ground_truth_and_the_parts(chair: Item, seed: int) -> None:
+    out = scrambled_at_random(chair, np.random.default_rng(seed))
+    assert worst_fit(out) < 0.03
+    assert (out.parts == chair.parts).all() and (out.equiv == chair.equiv).all()
+    assert np.abs(out.target.mean(axis=0)).max() < 1e-5
+    assert sorted(np.bincount(out.labels)) == sorted(np.bincount(chair.labels))
+    # each part turned by an axis rotation: its box keeps its extents up to a permutation
+    for before, after in zip(boxes(chair), boxes(out), strict=True):
+        assert np.allclose(np.sort(np.ptp(before, 0)), np.sort(np.ptp(after, 0)), atol=1e-5)
+    # every part touches (within the largest gap, 0.05) the box of some other part
+    corners = boxes(out)
+    for k in range(len(corners)):
+        others = np.delete(corners, k, axis=0)
+        apart = np.maximum(others[:, 0] - corners[k, 1], corners[k, 0] - others[:, 1])
+        assert apart.max(axis=1).min() <= 0.05 + 1e-5
+
+
+def test_scramble_by_a_known_move(chair: Item) -> None:
+    count, turn = len(chair.parts), AXIS_ROTATIONS[5]
+    rotations, offsets = np.repeat(np.eye(3)[None], count, axis=0), np.zeros((count, 3))
+    rotations[2], offsets[2] = turn, [0.0, 3.0, 0.0]
+    out = scrambled(chair, rotations, offsets)
+
+    def centre(item: Item, k: int) -> np.ndarray:
+        return item.target[item.labels == k].mean(axis=0)
+
+    recentring = centre(chair, 0) - centre(out, 0)  # part 0 stays; only the recentring moves it
+    for k in range(count):
+        expected = centre(chair, k) if k != 2 else turn @ centre(chair, 2) + offsets[2]
+        assert np.allclose(centre(out, k) + recentring, expected, atol=1e-5)
+        pose = chair.gt_poses[k].astype(np.float64)
+        if k == 2:
+            pose[:3, :3], pose[:3, 3] = turn @ pose[:3, :3], turn @ pose[:3, 3] + offsets[2]
+        assert np.allclose(out.gt_poses[k, :3, :3], pose[:3, :3], atol=1e-6)
+        assert np.allclose(out.gt_poses[k, :3, 3] + recentring, pose[:3, 3], atol=1e-5)
+    assert len(AXIS_ROTATIONS) == 24 and len({r.tobytes() for r in AXIS_ROTATIONS}) == 24
+    assert np.allclose(np.abs(AXIS_ROTATIONS).sum(axis=1), 1.0)
+    assert np.allclose(np.linalg.det(AXIS_ROTATIONS), 1.0)
+
+
 def test_bad_augmentation_input_is_named(chair: Item) -> None:
     with pytest.raises(ValueError, match="stretch factors"):
         stretched(chair, np.array([1.0, -1.0, 1.0]))
@@ -163,6 +220,13 @@ def test_bad_augmentation_input_is_named(chair: Item) -> None:
         Augmentation.arrayed_at_random(chair, np.random.default_rng(0), 0)
     with pytest.raises(ValueError, match="repeat_copies=0"):
         Augmentation(repeat=1.0, repeat_copies=0)
+    count = len(chair.parts)
+    with pytest.raises(ValueError, match=r"scramble of 16 parts with rotations \(3, 3\)"):
+        scrambled(chair, np.eye(3), np.zeros((count, 3)))
+    with pytest.raises(ValueError, match="scramble rotations"):
+        scrambled(chair, -np.repeat(np.eye(3)[None], count, 0), np.zeros((count, 3)))
+    with pytest.raises(ValueError, match="scramble=-0.1"):
+        Augmentation(scramble=-0.1)
     with pytest.raises(ValueError, match="no room under 16"):
         Augmentation(merge=1.0, max_parts=16).merged_with(chair, chair, np.random.default_rng(0))
 
@@ -181,6 +245,12 @@ def test_augmented_draws_have_the_model_sizes(chair: Item) -> None:
     rows = TrainingSet([chair], [chair], 1024, augmentation=Augmentation(repeat=1.0))
     counts = rows.draw(4, np.random.default_rng(0)).part_mask.sum(dim=1)
     assert ((counts > 16) & (counts <= 20)).all()  # 1-4 copies added to the 16 parts
+    layouts = TrainingSet([chair], [chair], 1024, augmentation=Augmentation(scramble=1.0))
+    scrambled_batch = layouts.draw(2, np.random.default_rng(0))
+    assert (
+        scrambled_batch.target.shape == (2, 1024, 3)
+        and (scrambled_batch.part_mask.sum(1) == 16).all()
+    )
     short = prefix(chair, 5000)
     assert len(short.target) == 5000 and (short.target[3072:4000] == chair.target[:928]).all()
 
@@ -190,7 +260,7 @@ def test_training_with_augmentation_resumes_and_keeps_its_options(tmp_path):
 
     options = TrainConfig(steps=2, batch_size=2, cache_instances=2, val_every=100,
                           val_samples=3, ckpt_every=1, workers=1, stretch=0.5, subset=0.5,
-                          merge=0.5, repeat=0.5,
+                          merge=0.5, repeat=0.5, scramble=0.5,
                           cache_dir=str(tmp_path / "cache"))  # fmt: skip
     train(options, tmp_path / "run", progress=False)
     longer = TrainConfig(**{**options.__dict__, "steps": 3})

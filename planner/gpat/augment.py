@@ -28,6 +28,12 @@ priors while keeping every ground truth exact:
   part but may overlap others (their points keep their own labels). Only parts with target
   points are copied (a small part of a merged item may have none in the prefix), and only
   within ``max_parts``: after a merge, which often reaches it, there is rarely room.
+- ``scrambled``: the same parts in a new, random layout. Each part ``k`` moves rigidly by
+  ``x -> Q_k x + o_k``, its pose becoming ``(Q_k R_k, Q_k t_k + o_k)``; at random ``Q_k`` is
+  one of the 24 rotations that map the axes onto the axes (boards stay square to each other,
+  as in built things), and each part in a random order is set against a random part already
+  placed, box to box along a random axis (a gap in ``[0, 0.05]``, offset sideways within the
+  other's box). No category's layout survives: only a part's shape says where it went.
 
 All apply before the random rotation, on items that hold a longer target prefix than the
 model reads (:attr:`Augmentation.reserve`), so that a subset still has enough points.
@@ -35,6 +41,7 @@ model reads (:attr:`Augmentation.reserve`), so that a subset still has enough po
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
@@ -56,7 +63,8 @@ class Augmentation:
     ``merge``: probability of merging the item with a second one (the caller's ``partner``),
     scaled by a log-uniform factor in ``[1/merge_scale, merge_scale]``, at most ``max_parts``
     parts in all. ``repeat``: probability of adding a row of 1 to ``repeat_copies`` copies of
-    a random part (within ``max_parts``).
+    a random part (within ``max_parts``). ``scramble``: probability of a random new layout of
+    the parts (after the merge and the row, before the subset and the stretch).
     """
 
     stretch: float = 0.0
@@ -67,11 +75,12 @@ class Augmentation:
     merge_scale: float = 1.5
     repeat: float = 0.0
     repeat_copies: int = 4
+    scramble: float = 0.0
     max_parts: int = 20
     reserve: int = 3
 
     def __post_init__(self) -> None:
-        for name in ("stretch", "subset", "subset_keep", "merge", "repeat"):
+        for name in ("stretch", "subset", "subset_keep", "merge", "repeat", "scramble"):
             value = getattr(self, name)
             if not 0.0 <= value <= 1.0:
                 raise ValueError(f"augmentation {name}={value}: expected a value in [0, 1]")
@@ -88,7 +97,9 @@ class Augmentation:
 
     @property
     def active(self) -> bool:
-        return self.stretch > 0 or self.subset > 0 or self.merge > 0 or self.repeat > 0
+        return any(
+            p > 0 for p in (self.stretch, self.subset, self.merge, self.repeat, self.scramble)
+        )
 
     def wants_partner(self, item: Item, rng: np.random.Generator) -> bool:
         """Whether this draw merges ``item`` with a second item (draws from ``rng``)."""
@@ -102,6 +113,8 @@ class Augmentation:
         room = self.max_parts - len(item.parts)
         if self.repeat > 0 and room > 0 and rng.random() < self.repeat:
             item = self.arrayed_at_random(item, rng, min(room, self.repeat_copies))
+        if self.scramble > 0 and rng.random() < self.scramble:
+            item = scrambled_at_random(item, rng)
         if self.subset > 0 and len(item.parts) > 2 and rng.random() < self.subset:
             least = max(2, int(np.ceil(self.subset_keep * len(item.parts))))
             count = int(rng.integers(least, len(item.parts) + 1))
@@ -201,6 +214,83 @@ def arrayed(item: Item, part: int, shift: np.ndarray, copies: int) -> Item:
         equiv=np.concatenate([item.equiv, np.full(copies, item.equiv[part])]),
     )
     return _recentred(out)
+
+
+def scrambled_at_random(item: Item, rng: np.random.Generator) -> Item:
+    """``item`` with its parts in a random layout of axis-aligned turns (see module)."""
+    count = len(item.parts)
+    turns = AXIS_ROTATIONS[rng.integers(len(AXIS_ROTATIONS), size=count)]
+    offsets = np.zeros((count, 3))
+    low, high = np.zeros((count, 3)), np.zeros((count, 3))  # boxes as placed
+    order = rng.permutation(count)
+    for rank, k in enumerate(order):
+        own = _part_points(item, k) @ turns[k].T
+        own_low, own_high = own.min(axis=0), own.max(axis=0)
+        centre = np.zeros(3)
+        if rank > 0:
+            anchor = order[rng.integers(rank)]
+            middle, half = (low[anchor] + high[anchor]) / 2, (high[anchor] - low[anchor]) / 2
+            centre = middle + rng.uniform(-1.0, 1.0, size=3) * half
+            axis, side = int(rng.integers(3)), float(rng.choice([-1.0, 1.0]))
+            reach = half[axis] + (own_high[axis] - own_low[axis]) / 2 + rng.uniform(0.0, 0.05)
+            centre[axis] = middle[axis] + side * reach
+        offsets[k] = centre - (own_low + own_high) / 2
+        low[k], high[k] = own_low + offsets[k], own_high + offsets[k]
+    return scrambled(item, turns, offsets)
+
+
+def _part_points(item: Item, part: int) -> np.ndarray:
+    """The part's labelled target points, or its posed points when it has under 3."""
+    own = item.target[item.labels == part].astype(np.float64)
+    if len(own) >= 3:
+        return own
+    pose = item.gt_poses[part].astype(np.float64)
+    return item.parts[part].astype(np.float64) @ pose[:3, :3].T + pose[:3, 3]
+
+
+def scrambled(item: Item, rotations: np.ndarray, offsets: np.ndarray) -> Item:
+    """``item`` with part ``k`` moved by ``x -> rotations[k] x + offsets[k]`` (its target
+    points and its pose); unlabelled target points dropped, target FPS-ordered, recentred."""
+    rotations = np.asarray(rotations, dtype=np.float64)
+    offsets = np.asarray(offsets, dtype=np.float64)
+    count = len(item.parts)
+    if rotations.shape != (count, 3, 3) or offsets.shape != (count, 3):
+        raise ValueError(
+            f"scramble of {count} parts with rotations {rotations.shape} and offsets "
+            f"{offsets.shape}: expected ({count}, 3, 3) and ({count}, 3)"
+        )
+    products = rotations @ rotations.transpose(0, 2, 1)
+    if not np.allclose(products, np.eye(3), atol=1e-5) or not np.all(np.linalg.det(rotations) > 0):
+        raise ValueError("scramble rotations: expected rotation matrices")
+    labelled = item.labels >= 0
+    labels = item.labels[labelled]
+    target = np.einsum("mij,mj->mi", rotations[labels], item.target[labelled]) + offsets[labels]
+    transforms = np.repeat(np.eye(4)[None], count, axis=0)
+    transforms[:, :3, :3], transforms[:, :3, 3] = rotations, offsets
+    poses = transforms @ item.gt_poses.astype(np.float64)
+    order = farthest_point_sample(target, len(target))
+    out = replace(
+        item,
+        target=target[order].astype(np.float32),
+        labels=labels[order],
+        gt_poses=poses.astype(np.float32),
+    )
+    return _recentred(out)
+
+
+def _axis_rotations() -> np.ndarray:
+    """The 24 proper rotations that permute the axes with signs."""
+    out = []
+    for perm in itertools.permutations(range(3)):
+        for signs in itertools.product((1.0, -1.0), repeat=3):
+            matrix = np.zeros((3, 3))
+            matrix[np.arange(3), perm] = signs
+            if np.linalg.det(matrix) > 0:
+                out.append(matrix)
+    return np.stack(out)
+
+
+AXIS_ROTATIONS = _axis_rotations()
 
 
 def _recentred(item: Item) -> Item:
