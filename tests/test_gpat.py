@@ -1,6 +1,7 @@
 """The GPAT model, its loss, training loop and checkpoints, on tiny configurations."""
 
 import itertools
+import os
 
 import numpy as np
 import pytest
@@ -255,3 +256,50 @@ def test_training_follows_the_schedule_and_refuses_unknown_ones(tmp_path):
     longer = TrainConfig(**{**options.__dict__, "steps": 4})
     with pytest.raises(ValueError, match="decays its learning rate over 2 steps"):
         train(longer, tmp_path / "run", resume=True, progress=False)
+
+
+def test_torchrun_averages_the_ranks_gradients(tmp_path):
+    """The README's torchrun command on two CPU ranks (gloo): one step of rank 0's weights is
+    one step on the mean of both ranks' gradients, each rank on its own draw."""
+    import subprocess
+    import sys
+
+    from planner.gpat.data import TrainingSet
+    from planner.gpat.train import TrainConfig, train, training_loss
+
+    base = TrainConfig(steps=1, batch_size=2, cache_instances=2, val_every=100, val_samples=2,
+                       workers=1, lr=1e-3, seed=3, cache_dir=str(tmp_path / "cache"))  # fmt: skip
+    init = train(base, tmp_path / "init", progress=False)  # some weights, and the cache
+    command = [sys.executable, "-m", "torch.distributed.run", "--standalone",
+               "--nproc_per_node", "2", "-m", "gpat_env.cli", "train", "--model", "gpat",
+               "--preset", "small", "--init", str(init), "--steps", "1", "--batch-size", "2",
+               "--lr", "1e-3", "--seed", "3", "--cache-instances", "2", "--cache-dir",
+               str(tmp_path / "cache"), "--val-every", "100", "--val-samples", "2",
+               "--workers", "1", "--out", str(tmp_path / "ddp")]  # fmt: skip
+    done = subprocess.run(command, capture_output=True, text=True, timeout=300,
+                          env={**os.environ, "OMP_NUM_THREADS": "1"})  # fmt: skip
+    assert done.returncode == 0, done.stderr[-2000:]
+    trained = read_checkpoint(tmp_path / "ddp" / "model.pt", "gpat")["model"]
+
+    config = preset("small", "gpat")
+    start = read_checkpoint(init, "gpat")["model"]
+    data = TrainingSet.load((tmp_path / "cache" / "exact", tmp_path / "cache" / "nonexact"),
+                            config.target_input_points, config.part_input_points)  # fmt: skip
+    grads = []
+    for rank in range(2):  # each rank's seeds, as the trainer sets them
+        torch.manual_seed(3 + rank)
+        model = GPAT(config)
+        model.load_state_dict(start)
+        batch = data.draw(2, np.random.default_rng([3, rank]))
+        training_loss(model, config, batch).backward()
+        grads.append([p.grad.clone() for p in model.parameters()])
+    for param, *rank_grads in zip(model.parameters(), *grads, strict=True):
+        param.grad = (rank_grads[0] + rank_grads[1]) / 2
+    model.load_state_dict(start)  # the weights before the step; the gradients stay
+    torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
+    torch.optim.Adam(model.parameters(), lr=1e-3).step()
+    expected = model.state_dict()
+    changed = [k for k in start if not torch.equal(start[k], trained[k])]
+    assert len(changed) > len(start) / 2
+    for key in start:  # with rank 0's gradient alone, about a sixth of the weights differ
+        torch.testing.assert_close(trained[key], expected[key], atol=1e-6, rtol=1e-5)
