@@ -301,5 +301,5 @@ def test_torchrun_averages_the_ranks_gradients(tmp_path):
     expected = model.state_dict()
     changed = [k for k in start if not torch.equal(start[k], trained[k])]
     assert len(changed) > len(start) / 2
-    for key in start:  # with rank 0's gradient alone, about a sixth of the weights differ
+    for key in start:  # (with rank 0's gradient alone this fails)
         torch.testing.assert_close(trained[key], expected[key], atol=1e-6, rtol=1e-5)
