@@ -1,9 +1,9 @@
 """Shape augmentations of training items, beyond the paper's SO(3) rotation.
 
-The training categories (chairs, lamps, faucets) each have typical proportions and part
-counts; a model trained on them alone learns where a seat usually is rather than which region
-of the target a part's shape fits. Four augmentations of the canonical-pose item break those
-priors while keeping every ground truth exact:
+The training categories (chairs, lamps, faucets) each have typical proportions, part counts
+and layouts; a model trained on them alone learns where a seat usually is rather than which
+region of the target a part's shape fits. Five augmentations of the canonical-pose item break
+those priors while keeping every ground truth exact:
 
 - ``stretched``: the whole assembly under an axis-aligned stretch ``S = diag(s)``. A world
   point ``x = R p + t`` of a part becomes ``S x = R (R^T S R p) + S t``: the target is
