@@ -9,6 +9,7 @@ Conventions used across the project:
 
 from __future__ import annotations
 
+import itertools
 from typing import NamedTuple
 
 import fpsample
@@ -76,6 +77,19 @@ def invert_pose(pose: np.ndarray) -> np.ndarray:
 def random_rotation(rng: np.random.Generator) -> np.ndarray:
     """A rotation matrix drawn uniformly (Haar measure) from SO(3)."""
     return Rotation.random(random_state=rng).as_matrix()
+
+
+def axis_rotations() -> np.ndarray:
+    """(24, 3, 3): the proper rotations mapping the coordinate axes onto themselves (the axes
+    permuted, with signs), identity first, in ``itertools`` order of permutation and signs."""
+    rotations = []
+    for perm in itertools.permutations(range(3)):
+        for signs in itertools.product((1.0, -1.0), repeat=3):
+            matrix = np.zeros((3, 3))
+            matrix[np.arange(3), perm] = signs
+            if np.linalg.det(matrix) > 0:
+                rotations.append(matrix)
+    return np.stack(rotations)
 
 
 def rotation_about(axis: str | np.ndarray, angle: float) -> np.ndarray:

@@ -10,26 +10,13 @@ part-accuracy threshold (chamfer distance, normalised units) of the cloud itself
 
 from __future__ import annotations
 
-import itertools
-
 import numpy as np
 
+from gpat_env.geometry import axis_rotations
 from gpat_env.metrics import PART_ACCURACY_THRESHOLD, chamfer_distance
 
-
-def _axis_rotations() -> tuple[np.ndarray, ...]:
-    """The 24 proper rotations permuting the axes with signs, identity first."""
-    rotations = []
-    for perm in itertools.permutations(range(3)):
-        for signs in itertools.product((1.0, -1.0), repeat=3):
-            rotation = np.zeros((3, 3))
-            rotation[range(3), perm] = signs
-            if np.linalg.det(rotation) > 0:
-                rotations.append(rotation)
-    return tuple(sorted(rotations, key=lambda r: -np.trace(r)))
-
-
-AXIS_ROTATIONS = _axis_rotations()
+# the 24 axis rotations, identity first, then by decreasing trace (fewest axes moved)
+AXIS_ROTATIONS = tuple(sorted(axis_rotations(), key=lambda r: -np.trace(r)))
 
 
 def axis_symmetries(points: np.ndarray, tolerance: float | None = None) -> list[np.ndarray]:

@@ -16,21 +16,9 @@ import time
 import numpy as np
 from scipy.spatial import cKDTree
 
-from gpat_env.geometry import apply_pose, farthest_point_sample, make_pose
+from gpat_env.geometry import apply_pose, axis_rotations, farthest_point_sample, make_pose
 from planner.icp import icp
 from planner.plan import Plan, check_inputs
-
-
-def cube_rotations() -> np.ndarray:
-    """The 24 proper rotations mapping the coordinate axes onto themselves, identity first."""
-    rotations = []
-    for perm in itertools.permutations(range(3)):
-        for signs in itertools.product((1, -1), repeat=3):
-            matrix = np.zeros((3, 3))
-            matrix[list(range(3)), list(perm)] = signs
-            if np.linalg.det(matrix) > 0:
-                rotations.append(matrix)
-    return np.array(rotations)
 
 
 class ICPPlanner:
@@ -48,7 +36,7 @@ class ICPPlanner:
     ) -> None:
         if not 1 <= rotations <= 24:
             raise ValueError(f"rotations must be in 1..24, got {rotations}")
-        self.rotations = cube_rotations()[:rotations]
+        self.rotations = axis_rotations()[:rotations]
         self.starts, self.iterations, self.trim = starts, iterations, trim
         self.part_samples, self.explained_radius = part_samples, explained_radius
 

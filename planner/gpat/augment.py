@@ -41,13 +41,12 @@ model reads (:attr:`Augmentation.reserve`), so that a subset still has enough po
 
 from __future__ import annotations
 
-import itertools
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from gpat_env.geometry import farthest_point_sample, random_rotation
+from gpat_env.geometry import axis_rotations, farthest_point_sample, random_rotation
 
 if TYPE_CHECKING:
     from planner.gpat.data import Item
@@ -278,19 +277,7 @@ def scrambled(item: Item, rotations: np.ndarray, offsets: np.ndarray) -> Item:
     return _recentred(out)
 
 
-def _axis_rotations() -> np.ndarray:
-    """The 24 proper rotations that permute the axes with signs."""
-    out = []
-    for perm in itertools.permutations(range(3)):
-        for signs in itertools.product((1.0, -1.0), repeat=3):
-            matrix = np.zeros((3, 3))
-            matrix[np.arange(3), perm] = signs
-            if np.linalg.det(matrix) > 0:
-                out.append(matrix)
-    return np.stack(out)
-
-
-AXIS_ROTATIONS = _axis_rotations()
+AXIS_ROTATIONS = axis_rotations()  # the scramble's turns
 
 
 def _recentred(item: Item) -> Item:
