@@ -168,7 +168,7 @@ def test_scramble_keeps_the_ground_truth_and_the_parts(chair: Item, seed: int) -
     assert worst_fit(out) < 0.03
     assert (out.parts == chair.parts).all() and (out.equiv == chair.equiv).all()
     assert np.abs(out.target.mean(axis=0)).max() < 1e-5
-    assert sorted(np.bincount(out.labels)) == sorted(np.bincount(chair.labels))
+    assert (np.bincount(out.labels) == np.bincount(chair.labels)).all()  # labels kept
     # each part turned by an axis rotation: its box keeps its extents up to a permutation
     for before, after in zip(boxes(chair), boxes(out), strict=True):
         assert np.allclose(np.sort(np.ptp(before, 0)), np.sort(np.ptp(after, 0)), atol=1e-5)
@@ -198,9 +198,6 @@ def test_scramble_by_a_known_move(chair: Item) -> None:
             pose[:3, :3], pose[:3, 3] = turn @ pose[:3, :3], turn @ pose[:3, 3] + offsets[2]
         assert np.allclose(out.gt_poses[k, :3, :3], pose[:3, :3], atol=1e-6)
         assert np.allclose(out.gt_poses[k, :3, 3] + recentring, pose[:3, 3], atol=1e-5)
-    assert len(AXIS_ROTATIONS) == 24 and len({r.tobytes() for r in AXIS_ROTATIONS}) == 24
-    assert np.allclose(np.abs(AXIS_ROTATIONS).sum(axis=1), 1.0)
-    assert np.allclose(np.linalg.det(AXIS_ROTATIONS), 1.0)
 
 
 def test_bad_augmentation_input_is_named(chair: Item) -> None:

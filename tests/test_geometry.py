@@ -7,6 +7,7 @@ from gpat_env.geometry import (
     Mesh,
     _min_area_rectangle_angle,
     apply_pose,
+    axis_rotations,
     canonical_frame,
     farthest_point_sample,
     invert_pose,
@@ -120,3 +121,16 @@ def test_min_area_rectangle_angle_finds_a_turned_rectangle(angle, aspect, seed):
     found = _min_area_rectangle_angle(turned)
     gap = abs(found - angle) % (np.pi / 2)
     assert min(gap, np.pi / 2 - gap) < 1e-9
+
+
+def test_axis_rotations_are_the_24_that_map_the_axes_onto_the_axes():
+    rotations = axis_rotations()
+    assert rotations.shape == (24, 3, 3) and len({r.tobytes() for r in rotations}) == 24
+    assert np.array_equal(rotations[0], np.eye(3))
+    assert np.allclose(np.abs(rotations).sum(axis=1), 1.0) and set(np.unique(rotations)) <= {
+        -1,
+        0,
+        1,
+    }
+    assert np.allclose(np.linalg.det(rotations), 1.0)
+    assert np.allclose(rotations @ rotations.transpose(0, 2, 1), np.eye(3))
