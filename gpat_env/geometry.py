@@ -221,13 +221,19 @@ def principal_axes(
     variances, axes = np.linalg.eigh(covariance)
     order = np.argsort(variances)[::-1]
     variances, axes = variances[order], axes[:, order]
-    for i in range(2):
-        if variances[i] - variances[i + 1] <= rtol * max(variances[i], 1e-12):
-            plane = axes[:, i : i + 2]
-            angle = _min_area_rectangle_angle(points @ plane)
-            c, s = np.cos(angle), np.sin(angle)
-            axes[:, i : i + 2] = plane @ np.array([[c, -s], [s, c]])
+    for i in np.flatnonzero(degenerate_pairs(variances, rtol)):
+        plane = axes[:, i : i + 2]
+        angle = _min_area_rectangle_angle(points @ plane)
+        c, s = np.cos(angle), np.sin(angle)
+        axes[:, i : i + 2] = plane @ np.array([[c, -s], [s, c]])
     return axes
+
+
+def degenerate_pairs(variances: np.ndarray, rtol: float = DEGENERATE_VARIANCE_RTOL) -> np.ndarray:
+    """(..., 2) bool: whether variances ``i`` and ``i + 1`` of (..., 3) decreasing variances
+    agree within ``rtol`` (relative to the larger), so that their axes are arbitrary."""
+    larger = variances[..., :2]
+    return larger - variances[..., 1:] <= rtol * np.maximum(larger, 1e-12)
 
 
 def canonical_frame(mesh: Mesh) -> np.ndarray:

@@ -15,6 +15,12 @@ For a segment S (target points labelled with part i) and the part cloud P:
    (the part is clean; the segment may carry mislabelled points).
 4. Optional: a few point-to-point ICP iterations from that pose.
 
+All parts of a call are estimated at once (:func:`estimate_poses`): the clouds are padded to
+one array with a mask of their real points, so that each step is a few array operations for
+all of them, not a few per part; the chamfer scores of every part's candidates are one
+(C, P, S) array in float32 (about 3e-5 relative error, far below the gaps between distinct
+candidates).
+
 A segment of fewer than ``min_points`` (3) points, or of identical points, marks the part
 unused; its pose is then the identity rotation at the target centroid. Small parts (a handle
 of a cabinet) often get only a handful of the 5000 target points, so the threshold is low:
@@ -28,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gpat_env.geometry import make_pose, principal_axes
+from gpat_env.geometry import degenerate_pairs, make_pose, principal_axes
 from planner.icp import icp
 
 EXTENT_RTOL = 0.15
@@ -45,27 +51,93 @@ class PoseEstimatorConfig:
     extent_rtol: float = EXTENT_RTOL
 
 
+def _padded(clouds: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """Clouds (L_b, 3) of different sizes as (B, 3, L) coordinates, zero-padded, and the
+    (B, L) mask of their real points."""
+    length = max(len(cloud) for cloud in clouds)
+    points = np.zeros((len(clouds), 3, length))
+    mask = np.zeros((len(clouds), length), dtype=bool)
+    for b, cloud in enumerate(clouds):
+        points[b, :, : len(cloud)], mask[b, : len(cloud)] = cloud.T, True
+    return points, mask
+
+
+# The masked clouds below are (B, 3, L), coordinates first: every reduction over a cloud's
+# points is then along contiguous memory (along a middle axis of (B, L, 3) it is ~10x slower).
+
+
+def _masked_mean(values: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """Mean over the last axis of ``values`` (B, L) or (B, C, L) where ``mask`` (B, L) holds:
+    (B,) or (B, C, 1). The masked-out values must be finite (they are weighted by zero)."""
+    weights = mask / mask.sum(axis=1, keepdims=True)
+    if values.ndim == 2:
+        return (weights * values).sum(axis=1)
+    return values @ weights[:, :, None]
+
+
+def _inliers(points: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """(B, L) the masked points of clouds (B, 3, L) no farther from their cloud's centroid
+    than mean + 1 std of those distances; a cloud keeps all its points where fewer than 3
+    would remain."""
+    distance = np.sqrt((np.square(points - _masked_mean(points, mask))).sum(axis=1))
+    mean = _masked_mean(distance, mask)
+    std = np.sqrt(_masked_mean((distance - mean[:, None]) ** 2, mask))
+    kept = mask & (distance <= (mean + std)[:, None])
+    few = kept.sum(axis=1) < 3
+    kept[few] = mask[few]
+    return kept
+
+
 def filter_outliers(points: np.ndarray) -> np.ndarray:
     """Drop points farther from the centroid than mean + 1 std of the distances."""
-    distance = np.linalg.norm(points - points.mean(axis=0), axis=1)
-    kept = points[distance <= distance.mean() + distance.std()]
-    return kept if len(kept) >= 3 else points
+    coordinates, mask = _padded([points])
+    return points[_inliers(coordinates, mask)[0]]
 
 
 @dataclass(frozen=True)
-class _Box:
+class Box:
     axes: np.ndarray  # (3, 3) columns sorted by decreasing extent
     extents: np.ndarray  # (3,)
     centroid: np.ndarray  # (3,)
 
 
-def _box(points: np.ndarray) -> _Box:
-    centroid = points.mean(axis=0)
-    centered = points - centroid
-    axes = principal_axes(centered.T @ centered / len(points), centered)
-    extents = np.ptp(centered @ axes, axis=0)
-    order = np.argsort(-extents, kind="stable")
-    return _Box(axes[:, order], extents[order], centroid)
+@dataclass(frozen=True)
+class Boxes:
+    """Oriented boxes of B clouds: ``axes`` (B, 3, 3), ``extents`` (B, 3), ``centroids``."""
+
+    axes: np.ndarray
+    extents: np.ndarray
+    centroids: np.ndarray
+
+    def __getitem__(self, b: int) -> Box:
+        return Box(self.axes[b], self.extents[b], self.centroids[b])
+
+
+def _boxes(points: np.ndarray, mask: np.ndarray) -> Boxes:
+    """The principal-axis box of each cloud's masked points (B, 3, L): axes by decreasing
+    extent, degenerate axis pairs resolved as in :func:`gpat_env.geometry.principal_axes`."""
+    centroids = _masked_mean(points, mask)  # (B, 3, 1)
+    centered = np.where(mask[:, None], points - centroids, 0.0)
+    covariances = centered @ centered.transpose(0, 2, 1) / mask.sum(axis=1)[:, None, None]
+    variances, axes = np.linalg.eigh(covariances)  # increasing variance
+    axes = axes[:, :, ::-1].copy()
+    for b in np.flatnonzero(degenerate_pairs(variances[:, ::-1]).any(axis=1)):
+        axes[b] = principal_axes(covariances[b], centered[b][:, mask[b]].T)
+    along = axes.transpose(0, 2, 1) @ centered  # (B, 3, L)
+    inside = mask[:, None]
+    extents = np.where(inside, along, -np.inf).max(axis=2) - np.where(inside, along, np.inf).min(
+        axis=2
+    )
+    order = np.argsort(-extents, axis=1, kind="stable")
+    return Boxes(
+        np.take_along_axis(axes, order[:, None, :], axis=2),
+        np.take_along_axis(extents, order, axis=1),
+        centroids[:, :, 0],
+    )
+
+
+def _box(points: np.ndarray) -> Box:
+    return _boxes(*_padded([points]))[0]
 
 
 def _orders(a: np.ndarray, b: np.ndarray, rtol: float) -> list[tuple[int, ...]]:
@@ -81,13 +153,14 @@ def _orders(a: np.ndarray, b: np.ndarray, rtol: float) -> list[tuple[int, ...]]:
     return orders
 
 
-def _subsample(points: np.ndarray, count: int) -> np.ndarray:
-    if len(points) <= count:
-        return points
-    return points[np.linspace(0, len(points) - 1, count).astype(int)]
+def _subsample(count: int, most: int) -> np.ndarray:
+    """Indices of at most ``most`` of ``count`` points, evenly spread."""
+    if count <= most:
+        return np.arange(count)
+    return np.linspace(0, count - 1, most).astype(int)
 
 
-def candidate_rotations(segment_box: _Box, part_box: _Box, rtol: float) -> np.ndarray:
+def candidate_rotations(segment_box: Box, part_box: Box, rtol: float) -> np.ndarray:
     """(C, 3, 3) proper rotations taking the part's box axes onto the segment's."""
     turned = np.stack(
         [
@@ -100,35 +173,61 @@ def candidate_rotations(segment_box: _Box, part_box: _Box, rtol: float) -> np.nd
     return rotations[np.linalg.det(rotations) > 0]
 
 
+def _chamfer_scores(posed: np.ndarray, segments: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """(R,) chamfer distances between posed part points (R, P, 3) and segment coordinates
+    (R, 3, S) of which ``mask`` (R, S) are real, both about the segment's centroid (so that
+    the expansion |a - b|^2 = |a|^2 + |b|^2 - 2 a.b keeps its digits in float32)."""
+    posed, segments = posed.astype(np.float32), segments.astype(np.float32)
+    squared = posed @ (-2.0 * segments)  # (R, P, S), in place from here
+    squared += np.square(posed).sum(axis=2)[:, :, None]
+    squared += np.where(mask, np.square(segments).sum(axis=1), np.inf)[:, None]
+    np.maximum(squared, 0.0, out=squared)
+    part_to_segment = squared.min(axis=2).mean(axis=1, dtype=np.float64)
+    segment_to_part = np.where(mask, squared.min(axis=1), 0.0).sum(axis=1, dtype=np.float64)
+    return part_to_segment + segment_to_part / mask.sum(axis=1)
+
+
+def _estimate(
+    segments: list[np.ndarray], parts: np.ndarray, config: PoseEstimatorConfig
+) -> np.ndarray:
+    """(B, 4, 4) poses taking each part of ``parts`` (B, P, 3) onto its segment."""
+    points, mask = _padded(segments)  # (B, 3, L)
+    mask = _inliers(points, mask)
+    part_coordinates = np.ascontiguousarray(parts.transpose(0, 2, 1))  # (B, 3, P)
+    part_mask = _inliers(part_coordinates, np.ones(parts.shape[:2], dtype=bool))
+    segment_boxes, part_boxes = _boxes(points, mask), _boxes(part_coordinates, part_mask)
+    part_score = parts[:, _subsample(parts.shape[1], config.score_points)]  # the whole parts
+    rotations, translations, posed, scored, owner = [], [], [], [], []
+    for b in range(len(segments)):
+        candidates = candidate_rotations(segment_boxes[b], part_boxes[b], config.extent_rtol)
+        centroid = segment_boxes.centroids[b]
+        shifts = candidates @ part_boxes.centroids[b]  # t = c_S - R c_P, about c_S: -R c_P
+        rotations.append(candidates)
+        translations.append(centroid - shifts)
+        posed.append(np.einsum("cij,pj->cpi", candidates, part_score[b]) - shifts[:, None])
+        kept = points[b][:, mask[b]].T
+        scored.append(kept[_subsample(len(kept), config.score_points)] - centroid)
+        owner.append(np.full(len(candidates), b))
+    segment_points, segment_mask = _padded(scored)
+    rows = np.concatenate(owner)
+    scores = _chamfer_scores(np.concatenate(posed), segment_points[rows], segment_mask[rows])
+    poses = np.empty((len(segments), 4, 4))
+    for b, b_scores in enumerate(np.split(scores, np.cumsum([len(o) for o in owner])[:-1])):
+        best = int(np.argmin(b_scores))
+        poses[b] = make_pose(rotations[b][best], translations[b][best])
+        if config.icp_iterations > 0:
+            kept = points[b][:, mask[b]].T
+            poses[b], _ = icp(parts[b], kept, poses[b], iterations=config.icp_iterations)
+    return poses
+
+
 def estimate_pose(
     segment: np.ndarray, part: np.ndarray, config: PoseEstimatorConfig = PoseEstimatorConfig()
 ) -> np.ndarray:
     """Pose (4, 4) taking ``part`` (P, 3, its own frame) onto ``segment`` (S, 3)."""
-    seg = filter_outliers(segment)
-    prt = filter_outliers(part)
-    seg_box, part_box = _box(seg), _box(prt)
-    rotations = candidate_rotations(seg_box, part_box, config.extent_rtol)
-    translations = seg_box.centroid - rotations @ part_box.centroid  # (C, 3)
-    # both clouds about the segment's centroid, so that the expansion below keeps its digits
-    seg_score = _subsample(seg, config.score_points) - seg_box.centroid
-    part_score = _subsample(part, config.score_points)
-    shift = translations - seg_box.centroid
-    posed = np.einsum("cij,pj->cpi", rotations, part_score) + shift[:, None]  # (C, P, 3)
-    # squared distances between every posed part point and segment point, (C, P, S; memory
-    # grows with score_points^2): |a - b|^2 = |a|^2 + |b|^2 - 2 a.b (a rigid motion keeps
-    # distances, so the segment -> part term needs no second frame)
-    squared = np.add(  # in place from here: each (C, P, S) temporary costs page faults
-        np.einsum("cpi,cpi->cp", posed, posed)[:, :, None],
-        np.einsum("si,si->s", seg_score, seg_score)[None, None],
-    )
-    squared -= (2.0 * posed) @ seg_score.T.astype(np.float64)
-    np.maximum(squared, 0.0, out=squared)
-    scores = squared.min(axis=2).mean(axis=1) + squared.min(axis=1).mean(axis=1)
-    best = int(np.argmin(scores))
-    pose = make_pose(rotations[best], translations[best])
-    if config.icp_iterations > 0:
-        pose, _ = icp(part, seg, pose, iterations=config.icp_iterations)
-    return pose
+    return _estimate(
+        [np.asarray(segment, dtype=float)], np.asarray(part, dtype=float)[None], config
+    )[0]
 
 
 def estimate_poses(
@@ -147,17 +246,22 @@ def estimate_poses(
     n = len(part_points)
     poses = np.tile(make_pose(np.eye(3), target_points.mean(axis=0)), (n, 1, 1))
     used = np.zeros(n, dtype=bool)
+    todo: list[tuple[int, np.ndarray, tuple]] = []  # part, segment, cache key
     for k in range(n):
         members = np.flatnonzero(labels == k)
         segment = target_points[members]
         if len(segment) < config.min_points or np.ptp(segment, axis=0).max() <= 1e-9:
             continue  # too few (or identical) points: unused
-        if cache is None:
-            poses[k] = estimate_pose(segment, part_points[k], config)
-        else:
-            key = (k, members.tobytes())
-            if key not in cache:
-                cache[key] = estimate_pose(segment, part_points[k], config)
-            poses[k] = cache[key]
         used[k] = True
+        key = (k, members.tobytes())
+        if cache is not None and key in cache:
+            poses[k] = cache[key]
+        else:
+            todo.append((k, segment, key))
+    if todo:
+        indices = [k for k, _, _ in todo]
+        estimated = _estimate([s for _, s, _ in todo], part_points[indices], config)
+        poses[indices] = estimated
+        if cache is not None:
+            cache.update((key, pose) for (_, _, key), pose in zip(todo, estimated, strict=True))
     return poses, used
