@@ -29,7 +29,6 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from gpat_env.geometry import apply_poses
-from planner.icp import kabsch
 
 MIN_PAIRS = 3  # distinct part points a rigid fit needs
 COLLINEAR_RTOL = 1e-6  # second singular value of the sites below this x the first: a line
@@ -51,12 +50,40 @@ def check_steps(steps: int, name: str = "steps") -> int:
     return int(steps)
 
 
-def _fit_determined(points: np.ndarray, pairs: np.ndarray) -> bool:
-    """Whether sites ``points`` (K, 3), paired with part points ``pairs`` (K,), fix a pose."""
-    if len(np.unique(pairs)) < MIN_PAIRS:
-        return False
-    spread = np.linalg.svd(points - points.mean(axis=0), compute_uv=False)
-    return bool(spread[1] > COLLINEAR_RTOL * spread[0])
+def _group_sums(values: np.ndarray, groups: np.ndarray, count: int) -> np.ndarray:
+    """(count, ...) sums of ``values`` (K, ...) over each group id in ``groups`` (K,)."""
+    members = (groups == np.arange(count)[:, None]).astype(float)  # (count, K), one-hot
+    return (members @ values.reshape(len(values), -1)).reshape(count, *values.shape[1:])
+
+
+def _joint_fit(
+    sites: np.ndarray, pairs: np.ndarray, paired: np.ndarray, site_part: np.ndarray, count: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Every part's rigid fit (Kabsch) of its paired part points onto its sites, at once.
+
+    ``sites`` (S, 3) and their ``paired`` part points (S, 3, in the parts' frames), whose
+    union indices are ``pairs`` (S,), of parts ``site_part`` (S,) in 0..count-1. Returns the
+    (count, 4, 4) fits and whether each is determined: at least :data:`MIN_PAIRS` distinct
+    part points, and sites not on a line (the second singular value of the centred sites
+    above :data:`COLLINEAR_RTOL` times the first, from the eigenvalues of their scatter).
+    """
+    sizes = np.bincount(site_part, minlength=count)
+    distinct = np.bincount(site_part[np.unique(pairs, return_index=True)[1]], minlength=count)
+    site_mean = _group_sums(sites, site_part, count) / np.maximum(sizes, 1)[:, None]
+    part_mean = _group_sums(paired, site_part, count) / np.maximum(sizes, 1)[:, None]
+    x, p = sites - site_mean[site_part], paired - part_mean[site_part]
+    scatter = _group_sums(x[:, :, None] * x[:, None, :], site_part, count)  # (count, 3, 3)
+    spread = np.sqrt(np.maximum(np.linalg.eigvalsh(scatter)[:, ::-1], 0.0))  # decreasing
+    determined = (distinct >= MIN_PAIRS) & (spread[:, 1] > COLLINEAR_RTOL * spread[:, 0])
+    u, _, vt = np.linalg.svd(_group_sums(p[:, :, None] * x[:, None, :], site_part, count))
+    v, ut = vt.transpose(0, 2, 1), u.transpose(0, 2, 1)
+    reflection = np.ones((count, 3))
+    reflection[:, 2] = np.sign(np.linalg.det(v @ ut))
+    rotations = (v * reflection[:, None, :]) @ ut  # R = V diag(1, 1, d) U^T
+    fits = np.tile(np.eye(4), (count, 1, 1))
+    fits[:, :3, :3] = rotations
+    fits[:, :3, 3] = site_mean - np.einsum("kij,kj->ki", rotations, part_mean)
+    return fits, determined
 
 
 def refine_poses(
@@ -98,12 +125,9 @@ def refine_poses(
     score, nearest = fit(poses)
     kept = 0
     for _ in range(steps):
-        candidate = poses.copy()
         site_part = owner[nearest]
-        for k in np.flatnonzero(used):
-            mine = site_part == k
-            if _fit_determined(sites[mine], nearest[mine]):
-                candidate[k] = kabsch(local[nearest[mine]], sites[mine])
+        fits, determined = _joint_fit(sites, nearest, local[nearest], site_part, len(poses))
+        candidate = np.where((determined & used)[:, None, None], fits, poses)
         new_score, new_nearest = fit(candidate)
         if new_score >= score:
             break

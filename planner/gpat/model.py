@@ -6,7 +6,8 @@ P points per part, H hidden size, K neighbours.
 - Target encoder: a per-point PointNet (shared MLP, per-point feature concatenated with the
   max-pooled global feature, projected to H) on the M target points. Tokens are the first T
   target points (the cloud is FPS-ordered, so its prefix is a farthest point sample); each token
-  takes the mean feature of its ``pool_neighbours`` nearest input points.
+  takes the mean feature of its ``pool_neighbours`` nearest input points (the mean is taken
+  before the affine projection, which is the same and 4x less work).
 - Part encoder: the same PointNet design, max-pooled per part, plus a learned instance slot
   embedding; the slots are a random permutation per forward in training, so identical parts
   can be told apart without the model keying on part order.
@@ -48,7 +49,8 @@ def gather_rows(values: torch.Tensor, index: torch.Tensor) -> torch.Tensor:
 
 
 class PointNet(nn.Module):
-    """Shared per-point MLP; ``per_point`` concatenates the global max feature to each point."""
+    """Shared per-point MLP, max-pooled; ``per_point``: each point's feature concatenated
+    with the pooled one, averaged over groups of points (one group per token)."""
 
     def __init__(self, widths: tuple[int, ...], hidden: int, per_point: bool) -> None:
         super().__init__()
@@ -61,12 +63,18 @@ class PointNet(nn.Module):
         self.per_point = per_point
         self.project = nn.Linear(2 * previous if per_point else previous, hidden)
 
-    def forward(self, points: torch.Tensor) -> torch.Tensor:
+    def forward(self, points: torch.Tensor, groups: torch.Tensor | None = None) -> torch.Tensor:
+        """``points`` (..., P, 3) -> (..., H); ``per_point``: (B, M, 3) and ``groups``
+        (B, T, K) indices of points -> (B, T, H), the mean of W [f_j, g] + b over each group.
+        The projection is affine, so it is applied after the mean (to T rows, not M)."""
         features = self.mlp(points)  # (..., P, C)
         pooled = features.max(dim=-2).values  # (..., C)
         if not self.per_point:
             return self.project(pooled)  # (..., H)
-        return self.project(torch.cat([features, pooled.unsqueeze(-2).expand_as(features)], -1))
+        if groups is None:
+            raise ValueError("a per-point PointNet needs the groups of points to average")
+        local = gather_rows(features, groups).mean(dim=2)  # (B, T, C)
+        return self.project(torch.cat([local, pooled.unsqueeze(-2).expand_as(local)], -1))
 
 
 class Attention(nn.Module):
@@ -245,10 +253,9 @@ class GPAT(nn.Module):
                 slots = self.random_slots(part_mask)
             else:
                 slots = torch.arange(parts.shape[1], device=parts.device).expand(b, -1)
-        point_features = self.target_encoder(target)  # (B, M, H)
         xyz = target[:, :t]  # (B, T, 3)
         pool = knn_indices(xyz, target, min(config.pool_neighbours, m))
-        x = gather_rows(point_features, pool).mean(dim=2)  # (B, T, H)
+        x = self.target_encoder(target, pool)  # (B, T, H)
         u = self.part_encoder(parts) + self.instance_slots(slots)  # (B, N, H)
         # neighbour sets once per forward: the largest local k's, the smaller ones its prefixes
         local_k = [min(layer.k, t) for layer in self.layers if layer.local]
