@@ -38,13 +38,16 @@ class Planner(Protocol):
     def plan(self, target_points: np.ndarray, part_points: np.ndarray) -> Plan: ...
 
 
-def _nondegenerate(name: str, points: np.ndarray) -> None:
-    centered = points - points.mean(axis=0)
-    spread = np.linalg.svd(centered, compute_uv=False)
-    if spread[0] <= 1e-9:
-        raise ValueError(f"{name} are all identical points; expected a cloud with extent")
-    if spread[1] <= 1e-9 * spread[0]:
-        raise ValueError(f"{name} are collinear; expected a cloud spanning at least a plane")
+def _nondegenerate(name: str, clouds: np.ndarray) -> None:
+    """Refuse any of ``clouds`` (B, L, 3) that is a point or a line; the error names the
+    first such cloud as ``name`` formatted with its index."""
+    centered = clouds - clouds.mean(axis=1, keepdims=True)
+    spread = np.linalg.svd(centered, compute_uv=False)  # (B, 3), decreasing
+    for b in np.flatnonzero((spread[:, 0] <= 1e-9) | (spread[:, 1] <= 1e-9 * spread[:, 0])):
+        what = name.format(b)
+        if spread[b, 0] <= 1e-9:
+            raise ValueError(f"{what} are all identical points; expected a cloud with extent")
+        raise ValueError(f"{what} are collinear; expected a cloud spanning at least a plane")
 
 
 def check_inputs(
@@ -64,7 +67,6 @@ def check_inputs(
     if not np.all(np.isfinite(parts)):
         bad = sorted({int(i) for i in np.argwhere(~np.isfinite(parts))[:, 0]})
         raise ValueError(f"part_points of parts {bad} contain NaN or infinite values")
-    _nondegenerate("target_points", target)
-    for k, part in enumerate(parts):
-        _nondegenerate(f"part_points[{k}]", part)
+    _nondegenerate("target_points", target[None])
+    _nondegenerate("part_points[{}]", parts)
     return target, parts

@@ -19,7 +19,7 @@ All parts of a call are estimated at once (:func:`estimate_poses`): the clouds a
 one array with a mask of their real points, so that each step is a few array operations for
 all of them, not a few per part; the chamfer scores of every part's candidates are one
 (C, P, S) array in float32 (about 3e-5 relative error, far below the gaps between distinct
-candidates).
+candidates), one matrix product.
 
 A segment of fewer than ``min_points`` (3) points, or of identical points, marks the part
 unused; its pose is then the identity rotation at the target centroid. Small parts (a handle
@@ -173,18 +173,28 @@ def candidate_rotations(segment_box: Box, part_box: Box, rtol: float) -> np.ndar
     return rotations[np.linalg.det(rotations) > 0]
 
 
+_FAR = np.float32(1e30)  # the squared distance to a padded segment point: never the nearest
+
+
 def _chamfer_scores(posed: np.ndarray, segments: np.ndarray, mask: np.ndarray) -> np.ndarray:
     """(R,) chamfer distances between posed part points (R, P, 3) and segment coordinates
-    (R, 3, S) of which ``mask`` (R, S) are real, both about the segment's centroid (so that
-    the expansion |a - b|^2 = |a|^2 + |b|^2 - 2 a.b keeps its digits in float32)."""
-    posed, segments = posed.astype(np.float32), segments.astype(np.float32)
-    squared = posed @ (-2.0 * segments)  # (R, P, S), in place from here
-    squared += np.square(posed).sum(axis=2)[:, :, None]
-    squared += np.where(mask, np.square(segments).sum(axis=1), np.inf)[:, None]
-    np.maximum(squared, 0.0, out=squared)
-    part_to_segment = squared.min(axis=2).mean(axis=1, dtype=np.float64)
-    segment_to_part = np.where(mask, squared.min(axis=1), 0.0).sum(axis=1, dtype=np.float64)
-    return part_to_segment + segment_to_part / mask.sum(axis=1)
+    (R, 3, S) of which ``mask`` (R, S) are real, both about the segment's centroid.
+
+    All squared distances come from one float32 product of augmented points,
+    ``[a, |a|^2, 1] . [-2 b, 1, |b|^2] = |a - b|^2`` (about the centroid the expansion keeps
+    its digits); rounding can make them slightly negative, so the nearest ones are clamped
+    at zero.
+    """
+    r, p, s = len(posed), posed.shape[1], segments.shape[2]
+    left = np.empty((r, p, 5), dtype=np.float32)
+    left[:, :, :3], left[:, :, 3], left[:, :, 4] = posed, np.square(posed).sum(axis=2), 1.0
+    right = np.empty((r, 5, s), dtype=np.float32)
+    right[:, :3], right[:, 3] = -2.0 * segments, 1.0
+    right[:, 4] = np.where(mask, np.square(segments).sum(axis=1), _FAR)
+    squared = left @ right  # (R, P, S)
+    part_to_segment = np.maximum(squared.min(axis=2), 0.0).mean(axis=1, dtype=np.float64)
+    segment_to_part = np.where(mask, np.maximum(squared.min(axis=1), 0.0), 0.0)
+    return part_to_segment + segment_to_part.sum(axis=1, dtype=np.float64) / mask.sum(axis=1)
 
 
 def _estimate(
