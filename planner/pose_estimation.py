@@ -140,37 +140,53 @@ def _box(points: np.ndarray) -> Box:
     return _boxes(*_padded([points]))[0]
 
 
-def _orders(a: np.ndarray, b: np.ndarray, rtol: float) -> list[tuple[int, ...]]:
-    """Axis orders consistent with both extent rankings up to ``rtol`` ties."""
-
-    def close(e: np.ndarray, i: int, j: int) -> bool:
-        return abs(e[i] - e[j]) <= rtol * max(e[i], e[j])
-
-    orders = []
-    for perm in itertools.permutations(range(3)):
-        if all(perm[k] == k or close(a, k, perm[k]) or close(b, k, perm[k]) for k in range(3)):
-            orders.append(perm)
-    return orders
+_PERMUTATIONS = np.array(list(itertools.permutations(range(3))))  # (6, 3) axis orders
 
 
-def _subsample(count: int, most: int) -> np.ndarray:
-    """Indices of at most ``most`` of ``count`` points, evenly spread."""
-    if count <= most:
-        return np.arange(count)
-    return np.linspace(0, count - 1, most).astype(int)
+def _allowed_orders(a: np.ndarray, b: np.ndarray, rtol: float) -> np.ndarray:
+    """(B, 6) which of :data:`_PERMUTATIONS` keep both extent rankings (B, 3) up to ``rtol``
+    ties: each axis k goes to itself or to an axis whose extent is within ``rtol``."""
+
+    def close(e: np.ndarray) -> np.ndarray:  # (B, 3, 3): |e_i - e_j| <= rtol max(e_i, e_j)
+        return np.abs(e[:, :, None] - e[:, None, :]) <= rtol * np.maximum(
+            e[:, :, None], e[:, None, :]
+        )
+
+    tied = close(a) | close(b) | np.eye(3, dtype=bool)
+    return tied[:, np.arange(3), _PERMUTATIONS].all(axis=2)
+
+
+def _candidates(segment_boxes: Boxes, part_boxes: Boxes, rtol: float) -> tuple[np.ndarray, ...]:
+    """(R, 3, 3) proper rotations taking each part's box axes onto its segment's, and the
+    (R,) box each belongs to (ascending): every axis order the extents allow, times the
+    sign patterns of determinant +1."""
+    allowed = _allowed_orders(segment_boxes.extents, part_boxes.extents, rtol)
+    turned = segment_boxes.axes[:, :, _PERMUTATIONS].transpose(0, 2, 1, 3)  # (B, 6, 3, 3)
+    signed = turned[:, :, None] * _SIGNS[None, None, :, None, :]  # (B, 6, 8, 3, 3)
+    rotations = signed @ part_boxes.axes.transpose(0, 2, 1)[:, None, None]
+    keep = allowed[:, :, None] & (np.linalg.det(rotations) > 0)
+    return rotations[keep], np.nonzero(keep)[0]
 
 
 def candidate_rotations(segment_box: Box, part_box: Box, rtol: float) -> np.ndarray:
     """(C, 3, 3) proper rotations taking the part's box axes onto the segment's."""
-    turned = np.stack(
-        [
-            segment_box.axes[:, list(order)]
-            for order in _orders(segment_box.extents, part_box.extents, rtol)
-        ]
-    )  # (O, 3, 3): the segment's axes in each allowed order
-    rotations = (turned[:, None] * _SIGNS[None, :, None, :]) @ part_box.axes.T  # (O, 8, 3, 3)
-    rotations = rotations.reshape(-1, 3, 3)
-    return rotations[np.linalg.det(rotations) > 0]
+
+    def boxes(box: Box) -> Boxes:
+        return Boxes(box.axes[None], box.extents[None], box.centroid[None])
+
+    return _candidates(boxes(segment_box), boxes(part_box), rtol)[0]
+
+
+def _even_picks(mask: np.ndarray, most: int) -> tuple[np.ndarray, np.ndarray]:
+    """Indices (B, Q) of at most ``most`` of each cloud's masked points, evenly spread in
+    their order (all of them where there are no more), and which of the Q are real."""
+    count = mask.sum(axis=1)
+    width = int(min(most, count.max()))
+    real_first = np.argsort(~mask, axis=1, kind="stable")  # the real points, in order
+    spread = np.linspace(0, count - 1, most, axis=1).astype(int)  # used where count > most
+    positions = np.where((count > most)[:, None], spread, np.arange(most))[:, :width]
+    positions = np.minimum(positions, mask.shape[1] - 1)
+    return np.take_along_axis(real_first, positions, axis=1), np.arange(width) < count[:, None]
 
 
 _FAR = np.float32(1e30)  # the squared distance to a padded segment point: never the nearest
@@ -206,26 +222,23 @@ def _estimate(
     part_coordinates = np.ascontiguousarray(parts.transpose(0, 2, 1))  # (B, 3, P)
     part_mask = _inliers(part_coordinates, np.ones(parts.shape[:2], dtype=bool))
     segment_boxes, part_boxes = _boxes(points, mask), _boxes(part_coordinates, part_mask)
-    part_score = parts[:, _subsample(parts.shape[1], config.score_points)]  # the whole parts
-    rotations, translations, posed, scored, owner = [], [], [], [], []
-    for b in range(len(segments)):
-        candidates = candidate_rotations(segment_boxes[b], part_boxes[b], config.extent_rtol)
-        centroid = segment_boxes.centroids[b]
-        shifts = candidates @ part_boxes.centroids[b]  # t = c_S - R c_P, about c_S: -R c_P
-        rotations.append(candidates)
-        translations.append(centroid - shifts)
-        posed.append(np.einsum("cij,pj->cpi", candidates, part_score[b]) - shifts[:, None])
-        kept = points[b][:, mask[b]].T
-        scored.append(kept[_subsample(len(kept), config.score_points)] - centroid)
-        owner.append(np.full(len(candidates), b))
-    segment_points, segment_mask = _padded(scored)
-    rows = np.concatenate(owner)
-    scores = _chamfer_scores(np.concatenate(posed), segment_points[rows], segment_mask[rows])
-    poses = np.empty((len(segments), 4, 4))
-    for b, b_scores in enumerate(np.split(scores, np.cumsum([len(o) for o in owner])[:-1])):
-        best = int(np.argmin(b_scores))
-        poses[b] = make_pose(rotations[b][best], translations[b][best])
-        if config.icp_iterations > 0:
+    rotations, rows = _candidates(segment_boxes, part_boxes, config.extent_rtol)
+    shifts = (rotations @ part_boxes.centroids[rows][:, :, None])[:, :, 0]  # R c_P
+    translations = segment_boxes.centroids[rows] - shifts  # t = c_S - R c_P
+    # both clouds about the segment's centroid: the part posed (t - c_S = -R c_P), the
+    # filtered segment; the part whole (it is clean)
+    part_picks, _ = _even_picks(np.ones((1, parts.shape[1]), dtype=bool), config.score_points)
+    part_score = parts[:, part_picks[0]]
+    posed = part_score[rows] @ rotations.transpose(0, 2, 1) - shifts[:, None]  # (R, P, 3)
+    picks, real = _even_picks(mask, config.score_points)
+    scored = np.take_along_axis(points, picks[:, None], axis=2) - segment_boxes.centroids[..., None]
+    scores = _chamfer_scores(posed, scored[rows], real[rows])
+    ranked = np.lexsort((scores, rows))  # by box, then score; ties keep the candidates' order
+    best = ranked[np.searchsorted(rows[ranked], np.arange(len(segments)))]
+    poses = np.tile(np.eye(4), (len(segments), 1, 1))
+    poses[:, :3, :3], poses[:, :3, 3] = rotations[best], translations[best]
+    if config.icp_iterations > 0:
+        for b in range(len(segments)):
             kept = points[b][:, mask[b]].T
             poses[b], _ = icp(parts[b], kept, poses[b], iterations=config.icp_iterations)
     return poses
