@@ -61,6 +61,8 @@ def test_any_number_of_parts_from_one_to_twenty(rng):
     [
         (np.full((50, 3), np.nan), None, "target_points contains NaN"),
         (None, "nan_part", r"part_points of parts \[1\]"),
+        (None, "flat_part", r"part_points\[1\] are collinear"),
+        (None, "point_part", r"part_points\[0\] are all identical"),
         (np.zeros((50, 3)), None, "identical"),
         (np.outer(np.linspace(0, 1, 50), [1, 2, 3]), None, "collinear"),
         (None, "empty", "1 to 20"),
@@ -73,6 +75,10 @@ def test_bad_inputs_raise_clear_errors(target, parts, message, rng):
     good_parts = rng.normal(size=(2, 30, 3))
     if parts == "nan_part":
         good_parts[1, 3, 0] = np.nan
+    elif parts == "flat_part":
+        good_parts[1] = np.outer(np.linspace(-1, 1, 30), [0.3, 0.2, 0.1]) + 5.0
+    elif parts == "point_part":
+        good_parts[0] = 2.0
     elif parts == "empty":
         good_parts = good_parts[:0]
     elif parts == "too_many":

@@ -17,6 +17,7 @@ from planner.icp import icp, kabsch
 from planner.pose_estimation import (
     PoseEstimatorConfig,
     _box,
+    _even_picks,
     candidate_rotations,
     estimate_pose,
     estimate_poses,
@@ -119,3 +120,49 @@ def test_a_cache_reuses_the_poses_of_segments_seen_before(rng):
     assert len(cache) == 2  # nothing estimated again
     estimate_poses(target, relabelled, parts, cache=cache)
     assert len(cache) == 4
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.integers(0, 2**31 - 1))
+def test_all_parts_at_once_is_each_part_alone(seed):
+    # segments of very different sizes (padding), mislabelled points (outliers), a part
+    # with tied extents (several axis orders): the batch must not mix the clouds
+    rng = np.random.default_rng(seed)
+    parts = np.stack([
+        _asymmetric_part(rng),
+        sample_surface(P.box((1.0, 0.3, 0.3)).mesh, 1000, rng)[0],
+        sample_surface(P.box((0.5, 0.4, 0.1)).mesh, 1000, rng)[0],
+    ])  # fmt: skip
+    sizes = rng.integers(5, 900, size=3)
+    segments = []
+    for part, size in zip(parts, sizes, strict=True):
+        pose = make_pose(random_rotation(rng), rng.normal(size=3))
+        picked = apply_pose(pose, part[rng.choice(len(part), size, replace=False)])
+        stray = rng.normal(size=(max(1, size // 10), 3))  # another part's points
+        segments.append(np.concatenate([picked, stray]))
+    target = np.concatenate(segments)
+    labels = np.repeat(np.arange(3), [len(s) for s in segments])
+    config = PoseEstimatorConfig(icp_iterations=int(rng.integers(0, 3)))
+    poses, used = estimate_poses(target, labels, parts, config)
+    assert used.all()
+    for k in range(3):
+        np.testing.assert_allclose(
+            poses[k], estimate_pose(segments[k], parts[k], config), atol=1e-9
+        )
+
+
+@settings(max_examples=50, deadline=None)
+@given(st.lists(st.integers(0, 400), min_size=1, max_size=6), st.integers(1, 200), st.data())
+def test_even_picks_spread_over_each_clouds_real_points_in_order(counts, most, data):
+    length = max(counts) + data.draw(st.integers(0, 5))
+    mask = np.zeros((len(counts), length), dtype=bool)
+    for b, count in enumerate(counts):
+        mask[b, data.draw(st.permutations(range(length)))[:count]] = True
+    picks, real = _even_picks(mask, most)
+    for b, count in enumerate(counts):
+        members = np.flatnonzero(mask[b])
+        if count > most:
+            expected = members[np.linspace(0, count - 1, most).astype(int)]
+        else:
+            expected = members
+        np.testing.assert_array_equal(picks[b][real[b]], expected)

@@ -17,7 +17,7 @@ from gpat_env.geometry import (
 )
 from gpat_env.metrics import chamfer_distance
 from gpat_env.shapes import primitives as P
-from planner.refine import refine_poses
+from planner.refine import _joint_fit, refine_poses
 
 
 def two_boxes() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -122,3 +122,21 @@ def test_a_part_whose_sites_fix_no_pose_keeps_it() -> None:
     refined = refine_poses(line, parts, off, np.array([True, False]), steps=3)
     np.testing.assert_array_equal(refined.poses, off)
     assert refined.steps == 0
+
+
+def test_the_joint_fit_recovers_every_parts_motion_and_refuses_the_undetermined() -> None:
+    rng = np.random.default_rng(3)
+    truth = np.stack([make_pose(random_rotation(rng), rng.normal(size=3)) for _ in range(4)])
+    local = rng.normal(size=(4, 50, 3))  # the parts' points in their own frames
+    sites = apply_poses(truth, local).reshape(-1, 3)
+    site_part = np.repeat(np.arange(4), 50)
+    pairs = np.arange(200)  # each site paired with the part point it came from
+    # part 2: every site paired with one of two points (two distinct pairs fix no pose)
+    pairs[100:150] = 100 + np.arange(50) % 2
+    paired = local.reshape(-1, 3)[pairs]
+    sites[100:150] = apply_pose(truth[2], paired[100:150])
+    # part 3: its sites on a line
+    sites[150:] = np.outer(np.linspace(0, 1, 50), [1.0, 2.0, 3.0])
+    fits, determined = _joint_fit(sites, pairs, paired, site_part, 5)
+    assert determined.tolist() == [True, True, False, False, False]  # part 4: no sites
+    np.testing.assert_allclose(fits[:2], truth[:2], atol=1e-9)
