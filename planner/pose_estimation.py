@@ -258,33 +258,34 @@ def estimate_poses(
     labels: np.ndarray,
     part_points: np.ndarray,
     config: PoseEstimatorConfig = PoseEstimatorConfig(),
-    cache: dict | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Poses (N, 4, 4) and used (N,) from a segmentation ``labels`` (M,) of the target.
+    """Poses (..., N, 4, 4) and used (..., N) from segmentations ``labels`` (..., M) of the
+    target: one (M,) or several (K, M) at once (views of the same target).
 
-    ``cache`` (a dict, empty at first) keeps the pose of every part and segment estimated,
-    keyed by the part's index and its segment's point indices, for later calls on the same
-    target, parts and config: a segment seen before is not estimated again.
+    Across several segmentations a part whose segment holds the same points in two of them
+    is estimated once; every other segment of every segmentation goes in one batch.
     """
+    labels = np.asarray(labels)
+    several = labels.reshape(-1, labels.shape[-1])
     n = len(part_points)
-    poses = np.tile(make_pose(np.eye(3), target_points.mean(axis=0)), (n, 1, 1))
-    used = np.zeros(n, dtype=bool)
-    todo: list[tuple[int, np.ndarray, tuple]] = []  # part, segment, cache key
-    for k in range(n):
-        members = np.flatnonzero(labels == k)
-        segment = target_points[members]
-        if len(segment) < config.min_points or np.ptp(segment, axis=0).max() <= 1e-9:
-            continue  # too few (or identical) points: unused
-        used[k] = True
-        key = (k, members.tobytes())
-        if cache is not None and key in cache:
-            poses[k] = cache[key]
-        else:
-            todo.append((k, segment, key))
-    if todo:
-        indices = [k for k, _, _ in todo]
-        estimated = _estimate([s for _, s, _ in todo], part_points[indices], config)
-        poses[indices] = estimated
-        if cache is not None:
-            cache.update((key, pose) for (_, _, key), pose in zip(todo, estimated, strict=True))
-    return poses, used
+    poses = np.tile(make_pose(np.eye(3), target_points.mean(axis=0)), (len(several), n, 1, 1))
+    used = np.zeros((len(several), n), dtype=bool)
+    first: dict[tuple[int, bytes], int] = {}  # (part, members) -> its place in the batch
+    segments, owners, places = [], [], []  # the batch; (labelling, part) -> place
+    for j, labelling in enumerate(several):
+        for k in range(n):
+            members = np.flatnonzero(labelling == k)
+            segment = target_points[members]
+            if len(segment) < config.min_points or np.ptp(segment, axis=0).max() <= 1e-9:
+                continue  # too few (or identical) points: unused
+            used[j, k] = True
+            key = (k, members.tobytes())
+            if key not in first:
+                first[key] = len(segments)
+                segments.append(segment)
+                owners.append(k)
+            places.append((j, k, first[key]))
+    if segments:
+        views, parts, batch = np.array(places).T
+        poses[views, parts] = _estimate(segments, part_points[owners], config)[batch]
+    return poses.reshape(*labels.shape[:-1], n, 4, 4), used.reshape(*labels.shape[:-1], n)

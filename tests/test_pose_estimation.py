@@ -13,6 +13,7 @@ from gpat_env.geometry import (
 )
 from gpat_env.metrics import chamfer_distance
 from gpat_env.shapes import primitives as P
+from planner import pose_estimation
 from planner.icp import icp, kabsch
 from planner.pose_estimation import (
     PoseEstimatorConfig,
@@ -102,24 +103,30 @@ def test_candidates_are_the_proper_box_symmetries_allowed_by_the_extents(rng):
         assert len(np.unique(np.round(rotations, 6), axis=0)) == 4 * orders
 
 
-def test_a_cache_reuses_the_poses_of_segments_seen_before(rng):
+def test_several_segmentations_at_once_each_alone_and_a_shared_segment_once(rng, monkeypatch):
     part = _asymmetric_part(rng)
     truth = np.stack([make_pose(rotation_about("z", 0.4), (0.0, 0, 0)),
                       make_pose(rotation_about("x", 1.1), (2.0, 0, 0))])  # fmt: skip
     target = np.concatenate([apply_pose(t, part) for t in truth])
     labels = np.repeat([0, 1], len(part))
-    parts = np.stack([part, part])
-    cache: dict = {}
-    poses, used = estimate_poses(target, labels, parts, cache=cache)
-    np.testing.assert_array_equal(poses, estimate_poses(target, labels, parts)[0])
-    assert used.all() and len(cache) == 2
     relabelled = labels.copy()
     relabelled[: len(part) // 2] = 1  # part 1's segment changes, part 0's is a subset: both new
-    again, _ = estimate_poses(target, labels, parts, cache=cache)
-    np.testing.assert_array_equal(again, poses)
-    assert len(cache) == 2  # nothing estimated again
-    estimate_poses(target, relabelled, parts, cache=cache)
-    assert len(cache) == 4
+    parts = np.stack([part, part])
+    estimated = []  # the segments each batch estimates
+    batch = pose_estimation._estimate
+
+    def counting(segments, *args):
+        estimated.append(len(segments))
+        return batch(segments, *args)
+
+    monkeypatch.setattr(pose_estimation, "_estimate", counting)
+    poses, used = estimate_poses(target, np.stack([labels, labels, relabelled]), parts)
+    assert poses.shape == (3, 2, 4, 4) and used.all()
+    assert estimated == [4]  # one batch; the second segmentation repeats the first
+    for view, labelling in enumerate([labels, labels, relabelled]):
+        alone, _ = estimate_poses(target, labelling, parts)
+        np.testing.assert_allclose(poses[view], alone, atol=1e-9)
+    np.testing.assert_allclose(poses[0], truth, atol=0.05)
 
 
 @settings(max_examples=15, deadline=None)

@@ -148,18 +148,17 @@ class GPATPlanner:
         sample_labels = token_labels[token_tree.query(sample)[1]]
         return main_bodies(sample, sample_labels, self.island_radius)[:count]
 
-    def _place_view(
+    def _segment_view(
         self,
-        target: np.ndarray,
         parts: np.ndarray,
         ordered: np.ndarray,
         tokens: tuple[cKDTree, np.ndarray],
         log_probs: np.ndarray,
         token_bounds: tuple[np.ndarray, np.ndarray],
-        cache: dict | None,
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """One view's token log-probabilities (T, N) to poses, used parts and point labels.
-        ``tokens``: the token tree and each target point's nearest token."""
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """One view's token log-probabilities (T, N) to the labels of every target point and
+        those that place each part (its main body: -1 elsewhere). ``tokens``: the token tree
+        and each target point's nearest token."""
         token_tree, nearest = tokens
         token_labels = quota_labels(log_probs, *token_bounds)
         labels = token_labels[nearest].astype(np.int64)
@@ -168,9 +167,7 @@ class GPATPlanner:
         # a segment whose main body is too small to place its part is used whole
         body_sizes = np.bincount(placing[placing >= 0], minlength=len(parts))
         too_small = body_sizes < self.estimator.min_points
-        placing = np.where(too_small[labels], labels, placing)
-        poses, used = estimate_poses(target, placing, parts, self.estimator, cache)
-        return poses, used, labels
+        return labels, np.where(too_small[labels], labels, placing)
 
     def _tensor(self, array: np.ndarray) -> torch.Tensor:
         return torch.as_tensor(array, dtype=torch.float32, device=self.device)
@@ -219,22 +216,20 @@ class GPATPlanner:
             minimum_tokens(areas, log_probs.shape[1], self.min_share),
             maximum_tokens(areas, log_probs.shape[1], self.max_share),
         )
-        # the views often agree on a part's segment: its pose is estimated once
-        cache: dict | None = {} if self.views > 1 else None
-        placed = []
+        segmented = []
         for view_order, view_log_probs in zip(orders, log_probs, strict=True):
             token_tree = cKDTree(view_order[: log_probs.shape[1]])  # the view's tokens, unturned
             tokens = (token_tree, token_tree.query(target)[1])
-            placed.append(
-                self._place_view(target, parts, view_order, tokens, view_log_probs, bounds, cache)
-            )
-        poses, used, labels = placed[0]
+            segmented.append(self._segment_view(parts, view_order, tokens, view_log_probs, bounds))
+        labelings, placings = (np.stack(rows) for rows in zip(*segmented, strict=True))
+        # every view at once; a segment two views agree on is estimated once
+        all_poses, all_used = estimate_poses(target, placings, parts, self.estimator)
+        poses, used, labels = all_poses[0], all_used[0], labelings[0]
         if self.views > 1:  # each part's pose from the view that explains the target best
-            all_poses, all_used = np.stack([p[0] for p in placed]), np.stack([p[1] for p in placed])
             choice, first, _ = combine_views(sites, reduced, all_poses, all_used)
             poses = all_poses[choice, np.arange(len(parts))]
             used = all_used[choice, np.arange(len(parts))]
-            labels = placed[first][2]
+            labels = labelings[first]
             info["views"] = choice
         info["refine_steps"] = 0
         if self.refine_steps:  # joint ICP steps on the target's FPS prefix (planner/refine.py)
