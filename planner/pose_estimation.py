@@ -96,6 +96,8 @@ def filter_outliers(points: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Box:
+    """The oriented box of one cloud."""
+
     axes: np.ndarray  # (3, 3) columns sorted by decreasing extent
     extents: np.ndarray  # (3,)
     centroid: np.ndarray  # (3,)
@@ -286,6 +288,6 @@ def estimate_poses(
                 owners.append(k)
             places.append((j, k, first[key]))
     if segments:
-        views, parts, batch = np.array(places).T
-        poses[views, parts] = _estimate(segments, part_points[owners], config)[batch]
+        labelling_of, part_of, place = np.array(places).T
+        poses[labelling_of, part_of] = _estimate(segments, part_points[owners], config)[place]
     return poses.reshape(*labels.shape[:-1], n, 4, 4), used.reshape(*labels.shape[:-1], n)
