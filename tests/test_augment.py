@@ -121,13 +121,23 @@ def test_array_keeps_the_ground_truth(chair: Item, seed: int) -> None:
     out = Augmentation.arrayed_at_random(chair, np.random.default_rng(seed), 4)
     n, copies = len(chair.parts), len(out.parts) - len(chair.parts)
     assert 1 <= copies <= 4 and len(out.target) == len(chair.target)
-    assert worst_fit(out) < 0.045  # the copies take their share of the target's points
     # the copies are of one part, in its equivalence class
     source = int(np.flatnonzero((chair.parts == out.parts[n]).all(axis=(1, 2)))[0])
     assert (out.parts[n:] == chair.parts[source]).all() and (
         out.equiv[n:] == chair.equiv[source]
     ).all()
     assert (out.equiv[:n] == chair.equiv).all() and np.abs(out.target.mean(axis=0)).max() < 1e-5
+
+    # exact ground truth: every labelled point, carried into its part's frame by its pose,
+    # is one of the source part's own points there (FPS only thins them: a copy crossing
+    # another part can keep few points, so coverage is not asserted)
+    def in_part_frame(item: Item, k: int) -> np.ndarray:
+        pose = item.gt_poses[k].astype(np.float64)
+        return (item.target[item.labels == k] - pose[:3, 3]) @ pose[:3, :3]
+
+    for k, origin in enumerate([*range(n), *[source] * copies]):
+        own = cKDTree(in_part_frame(chair, origin))
+        assert own.query(in_part_frame(out, k))[0].max() < 1e-5
 
 
 def test_array_copies_only_parts_with_target_points(chair: Item) -> None:
