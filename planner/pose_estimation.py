@@ -114,6 +114,10 @@ class Boxes:
     def __getitem__(self, b: int) -> Box:
         return Box(self.axes[b], self.extents[b], self.centroids[b])
 
+    def take(self, index: np.ndarray) -> Boxes:
+        """The boxes at ``index`` (an index array; repeats allowed)."""
+        return Boxes(self.axes[index], self.extents[index], self.centroids[index])
+
 
 def _boxes(points: np.ndarray, mask: np.ndarray) -> Boxes:
     """The principal-axis box of each cloud's masked points (B, 3, L): axes by decreasing
@@ -216,22 +220,24 @@ def _chamfer_scores(posed: np.ndarray, segments: np.ndarray, mask: np.ndarray) -
 
 
 def _estimate(
-    segments: list[np.ndarray], parts: np.ndarray, config: PoseEstimatorConfig
+    segments: list[np.ndarray], parts: np.ndarray, owners: np.ndarray, config: PoseEstimatorConfig
 ) -> np.ndarray:
-    """(B, 4, 4) poses taking each part of ``parts`` (B, P, 3) onto its segment."""
+    """(B, 4, 4) poses taking part ``owners[b]`` of ``parts`` (N, P, 3) onto segment ``b``
+    (a part may own several segments: its own box is found once)."""
     points, mask = _padded(segments)  # (B, 3, L)
     mask = _inliers(points, mask)
-    part_coordinates = np.ascontiguousarray(parts.transpose(0, 2, 1))  # (B, 3, P)
+    part_coordinates = np.ascontiguousarray(parts.transpose(0, 2, 1))  # (N, 3, P)
     part_mask = _inliers(part_coordinates, np.ones(parts.shape[:2], dtype=bool))
     segment_boxes, part_boxes = _boxes(points, mask), _boxes(part_coordinates, part_mask)
-    rotations, rows = _candidates(segment_boxes, part_boxes, config.extent_rtol)
-    shifts = (rotations @ part_boxes.centroids[rows][:, :, None])[:, :, 0]  # R c_P
+    owned = part_boxes.take(owners)  # each segment's part's box
+    rotations, rows = _candidates(segment_boxes, owned, config.extent_rtol)
+    shifts = (rotations @ owned.centroids[rows][:, :, None])[:, :, 0]  # R c_P
     translations = segment_boxes.centroids[rows] - shifts  # t = c_S - R c_P
     # both clouds about the segment's centroid: the part posed (t - c_S = -R c_P), the
     # filtered segment; the part whole (it is clean)
     part_picks, _ = _even_picks(np.ones((1, parts.shape[1]), dtype=bool), config.score_points)
     part_score = parts[:, part_picks[0]]
-    posed = part_score[rows] @ rotations.transpose(0, 2, 1) - shifts[:, None]  # (R, P, 3)
+    posed = part_score[owners[rows]] @ rotations.transpose(0, 2, 1) - shifts[:, None]  # (R,P,3)
     picks, real = _even_picks(mask, config.score_points)
     scored = np.take_along_axis(points, picks[:, None], axis=2) - segment_boxes.centroids[..., None]
     scores = _chamfer_scores(posed, scored[rows], real[rows])
@@ -242,7 +248,7 @@ def _estimate(
     if config.icp_iterations > 0:
         for b in range(len(segments)):
             kept = points[b][:, mask[b]].T
-            poses[b], _ = icp(parts[b], kept, poses[b], iterations=config.icp_iterations)
+            poses[b], _ = icp(parts[owners[b]], kept, poses[b], iterations=config.icp_iterations)
     return poses
 
 
@@ -250,9 +256,8 @@ def estimate_pose(
     segment: np.ndarray, part: np.ndarray, config: PoseEstimatorConfig = PoseEstimatorConfig()
 ) -> np.ndarray:
     """Pose (4, 4) taking ``part`` (P, 3, its own frame) onto ``segment`` (S, 3)."""
-    return _estimate(
-        [np.asarray(segment, dtype=float)], np.asarray(part, dtype=float)[None], config
-    )[0]
+    part = np.asarray(part, dtype=float)[None]
+    return _estimate([np.asarray(segment, dtype=float)], part, np.zeros(1, dtype=int), config)[0]
 
 
 def estimate_poses(
@@ -289,5 +294,6 @@ def estimate_poses(
             places.append((j, k, first[key]))
     if segments:
         labelling_of, part_of, place = np.array(places).T
-        poses[labelling_of, part_of] = _estimate(segments, part_points[owners], config)[place]
+        estimated = _estimate(segments, part_points, np.array(owners), config)
+        poses[labelling_of, part_of] = estimated[place]
     return poses.reshape(*labels.shape[:-1], n, 4, 4), used.reshape(*labels.shape[:-1], n)

@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
@@ -18,6 +19,7 @@ from planner.icp import icp, kabsch
 from planner.pose_estimation import (
     PoseEstimatorConfig,
     _box,
+    _chamfer_scores,
     _even_picks,
     candidate_rotations,
     estimate_pose,
@@ -173,3 +175,19 @@ def test_even_picks_spread_over_each_clouds_real_points_in_order(counts, most, d
         else:
             expected = members
         np.testing.assert_array_equal(picks[b][real[b]], expected)
+
+
+def test_the_float32_scores_are_the_chamfer_distances_of_the_real_points(rng):
+    # against the float64 definition; padded segment points (set far away, and to 0) ignored
+    posed = rng.normal(size=(5, 40, 3)) * 0.3
+    segments = rng.normal(size=(5, 3, 30)) * 0.3
+    mask = rng.random((5, 30)) < 0.7
+    mask[:, 0] = True
+    padded = np.where(mask[:, None], segments, 0.0)
+    for b, far in enumerate([0.0, 1e3, 0.0, 1e3, 0.0]):
+        padded[b][:, ~mask[b]] = far
+    scores = _chamfer_scores(posed, padded, mask)
+    for b in range(5):
+        real = segments[b][:, mask[b]].T
+        expected = chamfer_distance(posed[b], real)  # mean squared, both ways
+        assert scores[b] == pytest.approx(expected, rel=1e-4)
