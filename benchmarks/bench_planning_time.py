@@ -1,10 +1,13 @@
 """Planning time per assembly (median over samples with exactly 10 parts).
 
     python benchmarks/bench_planning_time.py [--planners oracle,icp,opt] [--samples 20] [--threads 1] \
-        [--option gpat.refine_steps=0]
+        [--rounds 1] [--option gpat.refine_steps=0]
 
 Samples are test-split samples of every category (canonical pose, exact parts) that have 10
-parts; each planner plans each once after one warm-up call. Prints a markdown table.
+parts; each planner plans each once per round after one warm-up call. With several rounds the
+planners take turns, round by round, so that a machine whose speed drifts (shared or
+throttled cores) slows them alike; the table then also gives the range of the rounds' medians.
+Prints a markdown table.
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ import numpy as np
 from gpat_env.categories import CATEGORIES
 from gpat_env.cli import parse_planner_options
 from gpat_env.dataset import SampleSpec, make_sample
+from planner.plan import Planner
 from planner.registry import load_planner
 
 
@@ -36,33 +40,52 @@ def main() -> None:
     parser.add_argument("--planners", default="oracle,icp,opt")
     parser.add_argument("--samples", type=int, default=20)
     parser.add_argument("--threads", type=int, default=1, help="torch threads (learned planners)")
+    parser.add_argument("--rounds", type=int, default=1, help="turns of every planner")
     parser.add_argument("--option", action="append", default=[], metavar="PLANNER.KEY=VALUE",
                         help="planner option, as for gpat bench (repeatable)")  # fmt: skip
     args = parser.parse_args()
+    if args.rounds < 1:
+        parser.error(f"--rounds {args.rounds}: expected at least 1")
     import torch
 
     torch.set_num_threads(args.threads)
     samples = ten_part_samples(args.samples)
-    print(f"{len(samples)} samples with 10 parts, {args.threads} torch thread(s)")
-    print("| planner | median ms | p90 ms |")
-    print("|---|---|---|")
     options = parse_planner_options(args.option)
     names = args.planners.split(",")
     unknown = sorted(set(options) - set(names))
     if unknown:
         parser.error(f"--option for {', '.join(unknown)}, which --planners ({args.planners}) lacks")
+    planners = {name: load_planner(name, **options.get(name, {})) for name in names}
+    rounds: dict[str, list[list[float]]] = {name: [] for name in names}
+    for _ in range(args.rounds):
+        for name, planner in planners.items():
+            rounds[name].append(_plan_times(planner, samples))
+    print(f"{len(samples)} samples with 10 parts, {args.threads} torch thread(s), "
+          f"{args.rounds} round(s)")  # fmt: skip
+    spread = args.rounds > 1
+    print("| planner | median ms | p90 ms |" + (" round medians ms |" if spread else ""))
+    print("|---|---|---|" + ("---|" if spread else ""))
     for name in names:
-        planner = load_planner(name, **options.get(name, {}))
-        times = []
-        for k, sample in enumerate([samples[0], *samples]):
-            kwargs = {"target_labels": sample.target_labels} if planner.needs_ground_truth else {}
-            start = time.perf_counter()
-            planner.plan(sample.target_points, sample.part_points, **kwargs)
-            if k > 0:  # the first call warms up
-                times.append((time.perf_counter() - start) * 1000)
+        times = np.concatenate(rounds[name])
         given = ", ".join(f"{k}={v}" for k, v in options.get(name, {}).items())
         label = f"{name} ({given})" if given else name
-        print(f"| {label} | {np.median(times):.1f} | {np.percentile(times, 90):.1f} |")
+        row = f"| {label} | {np.median(times):.1f} | {np.percentile(times, 90):.1f} |"
+        if spread:
+            medians = [np.median(r) for r in rounds[name]]
+            row += f" {min(medians):.1f}-{max(medians):.1f} |"
+        print(row)
+
+
+def _plan_times(planner: Planner, samples: list) -> list[float]:
+    """Milliseconds of each sample's plan, after one warm-up plan."""
+    times = []
+    for k, sample in enumerate([samples[0], *samples]):
+        kwargs = {"target_labels": sample.target_labels} if planner.needs_ground_truth else {}
+        start = time.perf_counter()
+        planner.plan(sample.target_points, sample.part_points, **kwargs)
+        if k > 0:  # the first call warms up
+            times.append((time.perf_counter() - start) * 1000)
+    return times
 
 
 if __name__ == "__main__":
