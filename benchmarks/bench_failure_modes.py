@@ -1,0 +1,103 @@
+"""Where a segmenting planner fails: its segments' shapes, or which part each segment went to.
+
+    python benchmarks/bench_failure_modes.py [--planner gpat] \
+        [--scenario unseen_category_random_nonexact] [--num 40] [--seed 0] [--threads 2]
+
+For each test sample of the scenario (the samples of ``gpat bench``), PA four ways:
+
+- ``plan``: the planner's plan, as the benchmark scores it;
+- ``segments``: its predicted segmentation alone through the box pose estimator (no islands
+  left out, no refinement), the baseline of the next column;
+- ``segments, right parts``: the same segments, each handed to the part whose true segment it
+  overlaps most (a Hungarian matching on the overlap counts, so each part gets one segment).
+  A gain over ``segments`` is what the planner's choice of a part for each segment cost (a
+  loss: the overlap alone chose worse, as it can for a segment spread over several parts);
+- ``true segments``: the ground-truth segmentation through the same estimator (the oracle):
+  what is left between it and ``segments, right parts`` is the segments' shapes.
+
+Prints a table per category (mean segmentation accuracy, PA %). Uses the ground truth, so it
+is a diagnostic, never a planner.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections import defaultdict
+
+import numpy as np
+import torch
+from scipy.optimize import linear_sum_assignment
+from tqdm import tqdm
+
+from gpat_env.dataset import make_sample
+from gpat_env.metrics import assembly_metrics, segmentation_accuracy
+from gpat_env.sample import AssemblySample
+from planner.benchmark import SCENARIOS, scenario_specs
+from planner.plan import Planner
+from planner.pose_estimation import PoseEstimatorConfig, estimate_poses
+from planner.registry import load_planner
+
+COLUMNS = ("plan", "segments", "segments, right parts", "true segments")
+
+
+def matched_labels(predicted: np.ndarray, truth: np.ndarray, parts: int) -> np.ndarray:
+    """``predicted`` (M,) labels renamed so that each predicted segment carries the part whose
+    true segment it overlaps most, one segment per part (Hungarian on the overlap counts)."""
+    overlap = np.zeros((parts, parts), dtype=np.int64)  # predicted label x true label
+    np.add.at(overlap, (predicted, truth), 1)
+    rows, cols = linear_sum_assignment(-overlap)
+    renamed = np.empty(parts, dtype=np.int64)
+    renamed[rows] = cols
+    return renamed[predicted]
+
+
+def failure_modes(sample: AssemblySample, planner: Planner) -> tuple[float, dict[str, float]]:
+    """The plan's segmentation accuracy and the PA of each of :data:`COLUMNS`."""
+    plan = planner.plan(sample.target_points, sample.part_points)
+    if plan.labels is None:
+        raise ValueError(f"planner {planner.name!r} gives no segmentation to diagnose")
+
+    def accuracy(poses: np.ndarray, used: np.ndarray) -> float:
+        return assembly_metrics(sample.part_points, poses, sample.gt_poses, sample.equiv,
+                                sample.target_points, used)["pa"]  # fmt: skip
+
+    labelings = np.stack([
+        plan.labels,
+        matched_labels(plan.labels, sample.target_labels, sample.num_parts),
+        sample.target_labels,
+    ])  # fmt: skip
+    poses, used = estimate_poses(
+        sample.target_points, labelings, sample.part_points, PoseEstimatorConfig()
+    )
+    pa = [accuracy(plan.poses, plan.used), *map(accuracy, poses, used)]
+    seg = segmentation_accuracy(plan.labels, sample.target_labels, sample.equiv)
+    return seg, dict(zip(COLUMNS, pa, strict=True))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--planner", default="gpat")
+    parser.add_argument("--scenario", default="unseen_category_random_nonexact", choices=SCENARIOS)
+    parser.add_argument("--num", type=int, default=40)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--threads", type=int, default=2)
+    args = parser.parse_args()
+    torch.set_num_threads(args.threads)
+    planner = load_planner(args.planner)
+    rows: dict[str, list] = defaultdict(list)
+    for spec in tqdm(scenario_specs(args.scenario, args.num, args.seed), desc=args.scenario):
+        sample = make_sample(spec)
+        seg, pa = failure_modes(sample, planner)
+        for key in (sample.category, "all"):
+            rows[key].append((seg, sample.num_parts, [pa[c] for c in COLUMNS]))
+    print(f"{args.planner} on {args.scenario}, {args.num} samples, PA %\n")
+    print("| category | samples | parts | segmentation % | " + " | ".join(COLUMNS) + " |")
+    print("|---|---|---|---|" + "---|" * len(COLUMNS))
+    for key in [*sorted(k for k in rows if k != "all"), "all"]:
+        seg, parts, pa = (np.array(v, dtype=float) for v in zip(*rows[key], strict=True))
+        cells = " | ".join(f"{100 * v:.1f}" for v in pa.mean(axis=0))
+        print(f"| {key} | {len(seg)} | {parts.mean():.1f} | {100 * seg.mean():.1f} | {cells} |")
+
+
+if __name__ == "__main__":
+    main()
