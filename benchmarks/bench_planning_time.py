@@ -16,6 +16,7 @@ import argparse
 import time
 
 import numpy as np
+from tqdm import tqdm
 
 from gpat_env.categories import CATEGORIES
 from gpat_env.cli import parse_planner_options
@@ -57,9 +58,9 @@ def main() -> None:
         parser.error(f"--option for {', '.join(unknown)}, which --planners ({args.planners}) lacks")
     planners = {name: load_planner(name, **options.get(name, {})) for name in names}
     rounds: dict[str, list[list[float]]] = {name: [] for name in names}
-    for _ in range(args.rounds):
-        for name, planner in planners.items():
-            rounds[name].append(_plan_times(planner, samples))
+    turns = [(r, name) for r in range(args.rounds) for name in names]
+    for _, name in tqdm(turns, desc="planner turns", leave=False):
+        rounds[name].append(_plan_times(planners[name], samples))
     print(f"{len(samples)} samples with 10 parts, {args.threads} torch thread(s), "
           f"{args.rounds} round(s)")  # fmt: skip
     spread = args.rounds > 1
