@@ -1,7 +1,8 @@
 """Where a segmenting planner fails: its segments' shapes, or which part each segment went to.
 
     python benchmarks/bench_failure_modes.py [--planner gpat] \
-        [--scenario unseen_category_random_nonexact] [--num 40] [--seed 0] [--threads 2]
+        [--scenario unseen_category_random_nonexact] [--num 40] [--seed 0] [--threads 2] \
+        [--option gpat.views=8]
 
 For each test sample of the scenario (the samples of ``gpat bench``), PA four ways:
 
@@ -29,6 +30,7 @@ import torch
 from scipy.optimize import linear_sum_assignment
 from tqdm import tqdm
 
+from gpat_env.cli import parse_planner_options
 from gpat_env.dataset import make_sample
 from gpat_env.metrics import assembly_metrics, segmentation_accuracy
 from gpat_env.sample import AssemblySample
@@ -81,16 +83,24 @@ def main() -> None:
     parser.add_argument("--num", type=int, default=40)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--option", action="append", default=[], metavar="PLANNER.KEY=VALUE",
+                        help="planner option, as for gpat bench (repeatable)")  # fmt: skip
     args = parser.parse_args()
+    options = parse_planner_options(args.option)
+    unknown = sorted(set(options) - {args.planner})
+    if unknown:
+        parser.error(f"--option for {', '.join(unknown)}, not the --planner ({args.planner})")
     torch.set_num_threads(args.threads)
-    planner = load_planner(args.planner)
+    planner = load_planner(args.planner, **options.get(args.planner, {}))
     rows: dict[str, list] = defaultdict(list)
     for spec in tqdm(scenario_specs(args.scenario, args.num, args.seed), desc=args.scenario):
         sample = make_sample(spec)
         seg, pa = failure_modes(sample, planner)
         for key in (sample.category, "all"):
             rows[key].append((seg, sample.num_parts, [pa[c] for c in COLUMNS]))
-    print(f"{args.planner} on {args.scenario}, {args.num} samples, PA %\n")
+    given = ", ".join(f"{k}={v}" for k, v in options.get(args.planner, {}).items())
+    label = f"{args.planner} ({given})" if given else args.planner
+    print(f"{label} on {args.scenario}, {args.num} samples, PA %\n")
     print("| category | samples | parts | segmentation % | " + " | ".join(COLUMNS) + " |")
     print("|---|---|---|---|" + "---|" * len(COLUMNS))
     for key in [*sorted(k for k in rows if k != "all"), "all"]:

@@ -33,6 +33,12 @@ def test_planning_time_refuses_no_rounds():
     assert "--rounds 0: expected at least 1" in done.stderr
 
 
+def test_failure_modes_refuse_options_of_another_planner():
+    done = _run("bench_failure_modes.py", "--planner", "gpat", "--option", "tf.views=2")
+    assert done.returncode != 0
+    assert "--option for tf, not the --planner (gpat)" in done.stderr
+
+
 def _failure_modes():
     sys.path.insert(0, str(BENCHMARKS))
     try:
