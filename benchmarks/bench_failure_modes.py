@@ -43,23 +43,27 @@ COLUMNS = ("plan", "segments", "segments, right parts", "true segments")
 
 
 def matched_labels(predicted: np.ndarray, truth: np.ndarray, parts: int) -> np.ndarray:
-    """``predicted`` (M,) labels renamed so that each predicted segment carries the part whose
-    true segment it overlaps most, one segment per part (Hungarian on the overlap counts)."""
+    """``predicted`` (M,) labels renamed one to one so that the segments overlap the true
+    segments of their new parts as much as possible (Hungarian on the overlap counts; a
+    segment may so lose the part it overlaps most to a larger claim). Points labelled -1 (no
+    part) stay -1 and count in no overlap, on either side."""
+    counted = (predicted >= 0) & (truth >= 0)
     overlap = np.zeros((parts, parts), dtype=np.int64)  # predicted label x true label
-    np.add.at(overlap, (predicted, truth), 1)
+    np.add.at(overlap, (predicted[counted], truth[counted]), 1)
     rows, cols = linear_sum_assignment(-overlap)
     renamed = np.empty(parts, dtype=np.int64)
     renamed[rows] = cols
-    return renamed[predicted]
+    return np.where(predicted >= 0, renamed[predicted], -1)
 
 
 def failure_modes(sample: AssemblySample, planner: Planner) -> tuple[float, dict[str, float]]:
-    """The plan's segmentation accuracy and the PA of each of :data:`COLUMNS`."""
+    """The plan's segmentation accuracy and the PA of each of :data:`COLUMNS`; the segments
+    are placed with the planner's own pose estimator options where it has them."""
     plan = planner.plan(sample.target_points, sample.part_points)
     if plan.labels is None:
         raise ValueError(f"planner {planner.name!r} gives no segmentation to diagnose")
 
-    def accuracy(poses: np.ndarray, used: np.ndarray) -> float:
+    def part_accuracy(poses: np.ndarray, used: np.ndarray) -> float:
         return assembly_metrics(sample.part_points, poses, sample.gt_poses, sample.equiv,
                                 sample.target_points, used)["pa"]  # fmt: skip
 
@@ -68,10 +72,9 @@ def failure_modes(sample: AssemblySample, planner: Planner) -> tuple[float, dict
         matched_labels(plan.labels, sample.target_labels, sample.num_parts),
         sample.target_labels,
     ])  # fmt: skip
-    poses, used = estimate_poses(
-        sample.target_points, labelings, sample.part_points, PoseEstimatorConfig()
-    )
-    pa = [accuracy(plan.poses, plan.used), *map(accuracy, poses, used)]
+    estimator = getattr(planner, "estimator", PoseEstimatorConfig())
+    poses, used = estimate_poses(sample.target_points, labelings, sample.part_points, estimator)
+    pa = [part_accuracy(plan.poses, plan.used), *map(part_accuracy, poses, used)]
     seg = segmentation_accuracy(plan.labels, sample.target_labels, sample.equiv)
     return seg, dict(zip(COLUMNS, pa, strict=True))
 
@@ -90,9 +93,14 @@ def main() -> None:
     unknown = sorted(set(options) - {args.planner})
     if unknown:
         parser.error(f"--option for {', '.join(unknown)}, not the --planner ({args.planner})")
+    if args.num < 1 or args.threads < 1:
+        parser.error(f"--num {args.num}, --threads {args.threads}: expected at least 1 each")
     torch.set_num_threads(args.threads)
     planner = load_planner(args.planner, **options.get(args.planner, {}))
-    rows: dict[str, list] = defaultdict(list)
+    if getattr(planner, "needs_ground_truth", False):
+        parser.error(f"--planner {args.planner} plans from the true segmentation: nothing to "
+                     "diagnose")  # fmt: skip
+    rows: dict[str, list[tuple[float, int, list[float]]]] = defaultdict(list)
     for spec in tqdm(scenario_specs(args.scenario, args.num, args.seed), desc=args.scenario):
         sample = make_sample(spec)
         seg, pa = failure_modes(sample, planner)

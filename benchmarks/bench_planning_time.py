@@ -21,11 +21,13 @@ from tqdm import tqdm
 from gpat_env.categories import CATEGORIES
 from gpat_env.cli import parse_planner_options
 from gpat_env.dataset import SampleSpec, make_sample
+from gpat_env.sample import AssemblySample
 from planner.plan import Planner
 from planner.registry import load_planner
 
 
-def ten_part_samples(count: int) -> list:
+def ten_part_samples(count: int) -> list[AssemblySample]:
+    """The first ``count`` test samples with exactly 10 parts, the categories taking turns."""
     samples, instance = [], 0
     while len(samples) < count:
         for category in CATEGORIES:
@@ -45,8 +47,10 @@ def main() -> None:
     parser.add_argument("--option", action="append", default=[], metavar="PLANNER.KEY=VALUE",
                         help="planner option, as for gpat bench (repeatable)")  # fmt: skip
     args = parser.parse_args()
-    if args.rounds < 1:
-        parser.error(f"--rounds {args.rounds}: expected at least 1")
+    for flag, value in (("--samples", args.samples), ("--threads", args.threads),
+                        ("--rounds", args.rounds)):  # fmt: skip
+        if value < 1:
+            parser.error(f"{flag} {value}: expected at least 1")
     import torch
 
     torch.set_num_threads(args.threads)
@@ -58,8 +62,7 @@ def main() -> None:
         parser.error(f"--option for {', '.join(unknown)}, which --planners ({args.planners}) lacks")
     planners = {name: load_planner(name, **options.get(name, {})) for name in names}
     rounds: dict[str, list[list[float]]] = {name: [] for name in names}
-    turns = [(r, name) for r in range(args.rounds) for name in names]
-    for _, name in tqdm(turns, desc="planner turns", leave=False):
+    for name in tqdm(names * args.rounds, desc="planner turns", leave=False):
         rounds[name].append(_plan_times(planners[name], samples))
     print(f"{len(samples)} samples with 10 parts, {args.threads} torch thread(s), "
           f"{args.rounds} round(s)")  # fmt: skip
@@ -77,7 +80,7 @@ def main() -> None:
         print(row)
 
 
-def _plan_times(planner: Planner, samples: list) -> list[float]:
+def _plan_times(planner: Planner, samples: list[AssemblySample]) -> list[float]:
     """Milliseconds of each sample's plan, after one warm-up plan."""
     times = []
     for k, sample in enumerate([samples[0], *samples]):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import re
 import subprocess
 import sys
@@ -17,6 +18,14 @@ def _run(script: str, *args: str) -> subprocess.CompletedProcess:
                           capture_output=True, text=True, timeout=300)  # fmt: skip
 
 
+def _benchmark(module: str):
+    sys.path.insert(0, str(BENCHMARKS))
+    try:
+        return importlib.import_module(module)
+    finally:
+        sys.path.remove(str(BENCHMARKS))
+
+
 def test_planning_time_rounds_give_the_spread_of_their_medians():
     done = _run("bench_planning_time.py", "--planners", "oracle", "--samples", "2", "--rounds", "3")
     assert done.returncode == 0, done.stderr
@@ -24,13 +33,43 @@ def test_planning_time_rounds_give_the_spread_of_their_medians():
     row = next(line for line in done.stdout.splitlines() if line.startswith("| oracle |"))
     median, p90, low, high = map(float, re.findall(r"\d+\.\d+", row))
     assert 0 < median <= p90
-    assert 0 < low <= median <= high  # the median of all plans lies within the rounds' medians
+    assert 0 < low <= median <= high
 
 
-def test_planning_time_refuses_no_rounds():
-    done = _run("bench_planning_time.py", "--planners", "oracle", "--rounds", "0")
-    assert done.returncode != 0
-    assert "--rounds 0: expected at least 1" in done.stderr
+def test_planning_time_planners_take_turns(monkeypatch, capsys):
+    bench = _benchmark("bench_planning_time")
+    turns: list[str] = []
+
+    class Timed:
+        def __init__(self, name: str) -> None:
+            self.name = name
+
+    def plan_times(planner, samples):  # round r of planner "a" takes 10 r + 1 ms, "b" 10 r + 2
+        turns.append(planner.name)
+        return [10.0 * (turns.count(planner.name) - 1) + {"a": 1, "b": 2}[planner.name]] * 3
+
+    monkeypatch.setattr(bench, "ten_part_samples", lambda count: [None] * count)
+    monkeypatch.setattr(bench, "load_planner", lambda name, **options: Timed(name))
+    monkeypatch.setattr(bench, "_plan_times", plan_times)
+    monkeypatch.setattr(sys, "argv", ["bench", "--planners", "a,b", "--rounds", "3"])
+    bench.main()
+    assert turns == ["a", "b", "a", "b", "a", "b"]
+    table = capsys.readouterr().out
+    assert "| a | 11.0 | 21.0 | 1.0-21.0 |" in table  # 9 plans of 1, 11 and 21 ms
+    assert "| b | 12.0 | 22.0 | 2.0-22.0 |" in table
+    monkeypatch.setattr(sys, "argv", ["bench", "--planners", "a", "--rounds", "1"])
+    turns.clear()
+    bench.main()
+    assert "| planner | median ms | p90 ms |\n|---|---|---|\n| a | 1.0 | 1.0 |" in (
+        capsys.readouterr().out
+    )
+
+
+def test_planning_time_refuses_no_rounds_or_samples():
+    for flag in ("--rounds", "--samples", "--threads"):
+        done = _run("bench_planning_time.py", "--planners", "oracle", flag, "0")
+        assert done.returncode != 0
+        assert f"{flag} 0: expected at least 1" in done.stderr
 
 
 def test_failure_modes_refuse_options_of_another_planner():
@@ -39,17 +78,8 @@ def test_failure_modes_refuse_options_of_another_planner():
     assert "--option for tf, not the --planner (gpat)" in done.stderr
 
 
-def _failure_modes():
-    sys.path.insert(0, str(BENCHMARKS))
-    try:
-        import bench_failure_modes
-    finally:
-        sys.path.remove(str(BENCHMARKS))
-    return bench_failure_modes
-
-
 def test_matched_labels_give_each_segment_the_part_it_overlaps_most():
-    matched_labels = _failure_modes().matched_labels
+    matched_labels = _benchmark("bench_failure_modes").matched_labels
     truth = np.array([0, 0, 0, 1, 1, 2, 2, 2])
     predicted = np.array([2, 2, 1, 0, 0, 1, 1, 1])  # segment 2 is mostly part 0, 0 is 1, 1 is 2
     np.testing.assert_array_equal(matched_labels(predicted, truth, 3), [0, 0, 2, 1, 1, 2, 2, 2])
@@ -57,28 +87,41 @@ def test_matched_labels_give_each_segment_the_part_it_overlaps_most():
     predicted = np.array([0, 0, 1, 1, 1, 2, 2, 2])
     truth = np.array([0, 0, 0, 0, 0, 2, 2, 2])  # part 1 got no target points
     np.testing.assert_array_equal(matched_labels(predicted, truth, 3), [1, 1, 0, 0, 0, 2, 2, 2])
+    # points of no part (-1) stay so, and count in no overlap
+    predicted = np.array([1, 1, -1, -1, -1, 0, 0, 0])
+    truth = np.array([0, 0, 1, 1, 1, -1, -1, 2])
+    np.testing.assert_array_equal(matched_labels(predicted, truth, 3), [0, 0, -1, -1, -1, 2, 2, 2])
 
 
-def test_failure_modes_of_a_planner_that_returns_the_true_segmentation():
+def test_failure_modes_tell_misnamed_segments_from_misshapen_ones():
     from gpat_env.dataset import SampleSpec, make_sample
     from planner.plan import Plan
     from planner.pose_estimation import PoseEstimatorConfig, estimate_poses
 
-    bench = _failure_modes()
+    bench = _benchmark("bench_failure_modes")
     sample = make_sample(SampleSpec("table", "test", 0))
-    shuffled = np.roll(np.arange(sample.num_parts), 1)  # every segment on another part
+    top, other = 0, int(np.flatnonzero(sample.equiv != sample.equiv[0])[0])
 
-    class Misnamed:
-        name = "misnamed"
+    class Segmenting:
+        name = "segmenting"
+
+        def __init__(self, names: np.ndarray) -> None:
+            self.names = names  # the label given to each true segment
 
         def plan(self, target_points, part_points):
-            labels = shuffled[sample.target_labels]
+            labels = self.names[sample.target_labels]
             poses, used = estimate_poses(target_points, labels, part_points, PoseEstimatorConfig())
             return Plan(poses, used, labels)
 
-    seg, pa = bench.failure_modes(sample, Misnamed())
-    assert seg < 1.0  # the segmentation accuracy is that of the misnamed labels
+    # the true segments, each under another part's name: misnamed, not misshapen
+    seg, pa = bench.failure_modes(sample, Segmenting(np.roll(np.arange(sample.num_parts), 1)))
+    assert seg < 1.0
     oracle = pa["true segments"]
     assert oracle > 0.9
     assert pa["segments"] == pa["plan"] < oracle  # the same estimate, on the wrong parts
-    assert pa["segments, right parts"] == oracle  # renamed back, the segments are the truth
+    assert pa["segments, right parts"] == oracle  # renamed back, they are the truth
+    # two parts' points in one segment: misshapen, and no renaming mends it
+    merged = np.arange(sample.num_parts)
+    merged[other] = top
+    _, pa = bench.failure_modes(sample, Segmenting(merged))
+    assert pa["segments, right parts"] <= pa["true segments"] - 1 / sample.num_parts  # one unused
