@@ -19,7 +19,7 @@ from planner.gpat.model import (
     point_logits,
     rotation_from_6d,
 )
-from planner.gpat.planner import GPATPlanner
+from planner.gpat.planner import GPATPlanner, pick_device
 
 TINY = dict(hidden=32, heads=2, k_schedule=(8, 16, 64), num_tokens=64, target_input_points=128,
             part_input_points=32, pointnet_widths=(16, 32), max_parts=20)  # fmt: skip
@@ -192,6 +192,16 @@ def test_checkpoint_round_trip_gives_identical_predictions(tmp_path, chair_sampl
     np.testing.assert_array_equal(a.labels, b.labels)
     np.testing.assert_allclose(a.poses, b.poses)
     assert a.labels.shape == (len(chair_sample.target_points),)
+
+
+def test_devices_are_checked_by_name():
+    assert pick_device("cpu") == torch.device("cpu")
+    assert pick_device("auto").type == ("cuda" if torch.cuda.is_available() else "cpu")
+    with pytest.raises(ValueError, match=r"device='gpu0': expected 'auto', 'cpu' or 'cuda\[:N\]'"):
+        pick_device("gpu0")
+    missing = "cuda:99" if torch.cuda.is_available() else "cuda"
+    with pytest.raises(ValueError, match=f"device='{missing}': this machine has"):
+        GPATPlanner("gpat", device=missing)
 
 
 def test_wrong_checkpoints_are_refused(tmp_path):

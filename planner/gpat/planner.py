@@ -74,10 +74,21 @@ def shipped_checkpoint(kind: str) -> Path:
 
 
 def pick_device(name: str = "auto") -> torch.device:
-    """``auto``: CUDA when present, else the CPU; any other name as given."""
+    """``auto``: CUDA when present, else the CPU; any other torch device name as given, if
+    this machine has it (a ValueError naming it otherwise)."""
     if name == "auto":
         return torch.device("cuda" if torch.cuda.is_available() else "cpu")
-    return torch.device(name)
+    try:
+        device = torch.device(name)
+    except RuntimeError as error:
+        raise ValueError(f"device={name!r}: expected 'auto', 'cpu' or 'cuda[:N]'") from error
+    if device.type == "cuda" and not torch.cuda.is_available():
+        raise ValueError(f"device={name!r}: this machine has no CUDA device; use 'auto' or 'cpu'")
+    if device.type == "cuda" and (device.index or 0) >= torch.cuda.device_count():
+        raise ValueError(
+            f"device={name!r}: this machine has {torch.cuda.device_count()} CUDA device(s)"
+        )
+    return device
 
 
 def _fps_order(points: np.ndarray, count: int, start: int = 0) -> np.ndarray:
