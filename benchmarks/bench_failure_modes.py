@@ -2,9 +2,11 @@
 
     python benchmarks/bench_failure_modes.py [--planner gpat] \
         [--scenario unseen_category_random_nonexact] [--num 40] [--seed 0] [--threads 2] \
-        [--option gpat.views=8]
+        [--option gpat.views=8] [--data DIR]
 
-For each test sample of the scenario (the samples of ``gpat bench``), PA four ways:
+For each test sample of the scenario (the samples of ``gpat bench``), or each sample file of
+``--data DIR`` (e.g. a PartNet category written by ``gpat dataset partnet``; ``--num`` then
+caps their number), PA four ways:
 
 - ``plan``: the planner's plan, as the benchmark scores it;
 - ``segments``: its predicted segmentation alone through the box pose estimator (no islands
@@ -31,9 +33,9 @@ from scipy.optimize import linear_sum_assignment
 from tqdm import tqdm
 
 from gpat_env.cli import parse_planner_options
-from gpat_env.dataset import make_sample
+from gpat_env.dataset import make_sample, sample_files
 from gpat_env.metrics import assembly_metrics, segmentation_accuracy
-from gpat_env.sample import AssemblySample
+from gpat_env.sample import AssemblySample, load_sample
 from planner.benchmark import SCENARIOS, scenario_specs
 from planner.plan import Planner
 from planner.pose_estimation import PoseEstimatorConfig, estimate_poses
@@ -86,6 +88,7 @@ def main() -> None:
     parser.add_argument("--num", type=int, default=40)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--data", help="a directory of sample files instead of a scenario")
     parser.add_argument("--option", action="append", default=[], metavar="PLANNER.KEY=VALUE",
                         help="planner option, as for gpat bench (repeatable)")  # fmt: skip
     args = parser.parse_args()
@@ -101,14 +104,21 @@ def main() -> None:
         parser.error(f"--planner {args.planner} plans from the true segmentation: nothing to "
                      "diagnose")  # fmt: skip
     rows: dict[str, list[tuple[float, int, list[float]]]] = defaultdict(list)
-    for spec in tqdm(scenario_specs(args.scenario, args.num, args.seed), desc=args.scenario):
-        sample = make_sample(spec)
+    if args.data is None:
+        source, sources = args.scenario, scenario_specs(args.scenario, args.num, args.seed)
+    else:
+        try:
+            source, sources = args.data, sample_files(args.data)[: args.num]
+        except FileNotFoundError as error:
+            parser.error(f"--data {args.data}: {error}")
+    for item in tqdm(sources, desc=source):
+        sample = make_sample(item) if args.data is None else load_sample(item)
         seg, pa = failure_modes(sample, planner)
         for key in (sample.category, "all"):
             rows[key].append((seg, sample.num_parts, [pa[c] for c in COLUMNS]))
     given = ", ".join(f"{k}={v}" for k, v in options.get(args.planner, {}).items())
     label = f"{args.planner} ({given})" if given else args.planner
-    print(f"{label} on {args.scenario}, {args.num} samples, PA %\n")
+    print(f"{label} on {source}, {len(sources)} samples, PA %\n")
     print("| category | samples | parts | segmentation % | " + " | ".join(COLUMNS) + " |")
     print("|---|---|---|---|" + "---|" * len(COLUMNS))
     for key in [*sorted(k for k in rows if k != "all"), "all"]:

@@ -78,6 +78,21 @@ def test_failure_modes_refuse_options_of_another_planner():
     assert "--option for tf, not the --planner (gpat)" in done.stderr
 
 
+def test_failure_modes_on_a_data_directory(tmp_path):
+    from gpat_env.dataset import SampleSpec, generate_dataset
+
+    specs = [SampleSpec("display", "test", instance) for instance in (0, 1)]
+    generate_dataset(specs, tmp_path / "data", progress=False)
+    done = _run("bench_failure_modes.py", "--data", str(tmp_path / "data"), "--num", "2",
+                "--threads", "1")  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert f"gpat on {tmp_path / 'data'}, 2 samples, PA %" in done.stdout
+    row = next(line for line in done.stdout.splitlines() if line.startswith("| display | 2 |"))
+    assert row.endswith("| 100.0 |")  # a display's true segments place every part
+    missing = _run("bench_failure_modes.py", "--data", str(tmp_path / "none"))
+    assert missing.returncode != 0 and f"--data {tmp_path / 'none'}:" in missing.stderr
+
+
 def test_matched_labels_give_each_segment_the_part_it_overlaps_most():
     matched_labels = _benchmark("bench_failure_modes").matched_labels
     truth = np.array([0, 0, 0, 1, 1, 2, 2, 2])
