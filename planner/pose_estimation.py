@@ -189,7 +189,11 @@ def _even_picks(mask: np.ndarray, most: int) -> tuple[np.ndarray, np.ndarray]:
     count = mask.sum(axis=1)
     width = int(min(most, count.max()))
     real_first = np.argsort(~mask, axis=1, kind="stable")  # the real points, in order
-    spread = np.linspace(0, count - 1, most, axis=1).astype(int)  # used where count > most
+    # used where count > most: each row as np.linspace(0, count - 1, most) gives it alone
+    # (a batched linspace changes its rounding for every row once one row has a zero step)
+    spread = np.arange(most) * ((count - 1) / max(most - 1, 1))[:, None]
+    spread[:, -1] = np.where(most > 1, count - 1, 0)
+    spread = spread.astype(int)
     positions = np.where((count > most)[:, None], spread, np.arange(most))[:, :width]
     positions = np.minimum(positions, mask.shape[1] - 1)
     return np.take_along_axis(real_first, positions, axis=1), np.arange(width) < count[:, None]
