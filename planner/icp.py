@@ -5,16 +5,30 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
-from gpat_env.geometry import apply_pose, make_pose
+from gpat_env.geometry import apply_pose
+
+
+def rigid_fits(cross: np.ndarray, source_means: np.ndarray, target_means: np.ndarray) -> np.ndarray:
+    """(B, 4, 4) Kabsch fits from the cross-covariances ``cross`` (B, 3, 3),
+    ``sum_i (s_i - mu_s)(t_i - mu_t)^T``, and the means (B, 3) of the paired points: with
+    ``cross = U S V^T``, ``R = V diag(1, 1, det(V U^T)) U^T`` (a proper rotation) and
+    ``t = mu_t - R mu_s``."""
+    u, _, vt = np.linalg.svd(cross)
+    v, ut = vt.transpose(0, 2, 1), u.transpose(0, 2, 1)
+    reflection = np.ones((len(cross), 3))
+    reflection[:, 2] = np.sign(np.linalg.det(v @ ut))
+    rotations = (v * reflection[:, None, :]) @ ut
+    fits = np.tile(np.eye(4), (len(cross), 1, 1))
+    fits[:, :3, :3] = rotations
+    fits[:, :3, 3] = target_means - np.einsum("kij,kj->ki", rotations, source_means)
+    return fits
 
 
 def kabsch(source: np.ndarray, target: np.ndarray) -> np.ndarray:
     """Rigid pose minimising ``sum |R s_i + t - t_i|^2`` over paired points (K, 3)."""
     mu_s, mu_t = source.mean(axis=0), target.mean(axis=0)
-    u, _, vt = np.linalg.svd((source - mu_s).T @ (target - mu_t))
-    d = np.sign(np.linalg.det(vt.T @ u.T))
-    rotation = vt.T @ np.diag([1.0, 1.0, d]) @ u.T
-    return make_pose(rotation, mu_t - rotation @ mu_s)
+    cross = (source - mu_s).T @ (target - mu_t)
+    return rigid_fits(cross[None], mu_s[None], mu_t[None])[0]
 
 
 def icp(

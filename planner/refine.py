@@ -29,6 +29,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from gpat_env.geometry import apply_poses
+from planner.icp import rigid_fits
 
 MIN_PAIRS = 3  # distinct part points a rigid fit needs
 COLLINEAR_RTOL = 1e-6  # second singular value of the sites below this x the first: a line
@@ -75,15 +76,8 @@ def _joint_fit(
     scatter = _group_sums(x[:, :, None] * x[:, None, :], site_part, count)  # (count, 3, 3)
     spread = np.sqrt(np.maximum(np.linalg.eigvalsh(scatter)[:, ::-1], 0.0))  # decreasing
     determined = (distinct >= MIN_PAIRS) & (spread[:, 1] > COLLINEAR_RTOL * spread[:, 0])
-    u, _, vt = np.linalg.svd(_group_sums(p[:, :, None] * x[:, None, :], site_part, count))
-    v, ut = vt.transpose(0, 2, 1), u.transpose(0, 2, 1)
-    reflection = np.ones((count, 3))
-    reflection[:, 2] = np.sign(np.linalg.det(v @ ut))
-    rotations = (v * reflection[:, None, :]) @ ut  # R = V diag(1, 1, d) U^T
-    fits = np.tile(np.eye(4), (count, 1, 1))
-    fits[:, :3, :3] = rotations
-    fits[:, :3, 3] = site_mean - np.einsum("kij,kj->ki", rotations, part_mean)
-    return fits, determined
+    cross = _group_sums(p[:, :, None] * x[:, None, :], site_part, count)  # (count, 3, 3)
+    return rigid_fits(cross, part_mean, site_mean), determined
 
 
 def refine_poses(
