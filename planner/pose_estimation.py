@@ -88,21 +88,6 @@ def _inliers(points: np.ndarray, mask: np.ndarray) -> np.ndarray:
     return kept
 
 
-def filter_outliers(points: np.ndarray) -> np.ndarray:
-    """Drop points farther from the centroid than mean + 1 std of the distances."""
-    coordinates, mask = _padded([points])
-    return points[_inliers(coordinates, mask)[0]]
-
-
-@dataclass(frozen=True)
-class Box:
-    """The oriented box of one cloud."""
-
-    axes: np.ndarray  # (3, 3) columns sorted by decreasing extent
-    extents: np.ndarray  # (3,)
-    centroid: np.ndarray  # (3,)
-
-
 @dataclass(frozen=True)
 class Boxes:
     """Oriented boxes of B clouds: ``axes`` (B, 3, 3), ``extents`` (B, 3), ``centroids``."""
@@ -110,9 +95,6 @@ class Boxes:
     axes: np.ndarray
     extents: np.ndarray
     centroids: np.ndarray
-
-    def __getitem__(self, b: int) -> Box:
-        return Box(self.axes[b], self.extents[b], self.centroids[b])
 
     def take(self, index: np.ndarray) -> Boxes:
         """The boxes at ``index`` (an index array; repeats allowed)."""
@@ -142,10 +124,6 @@ def _boxes(points: np.ndarray, mask: np.ndarray) -> Boxes:
     )
 
 
-def _box(points: np.ndarray) -> Box:
-    return _boxes(*_padded([points]))[0]
-
-
 _PERMUTATIONS = np.array(list(itertools.permutations(range(3))))  # (6, 3) axis orders
 
 
@@ -172,15 +150,6 @@ def _candidates(segment_boxes: Boxes, part_boxes: Boxes, rtol: float) -> tuple[n
     rotations = signed @ part_boxes.axes.transpose(0, 2, 1)[:, None, None]
     keep = allowed[:, :, None] & (np.linalg.det(rotations) > 0)
     return rotations[keep], np.nonzero(keep)[0]
-
-
-def candidate_rotations(segment_box: Box, part_box: Box, rtol: float) -> np.ndarray:
-    """(C, 3, 3) proper rotations taking the part's box axes onto the segment's."""
-
-    def boxes(box: Box) -> Boxes:
-        return Boxes(box.axes[None], box.extents[None], box.centroid[None])
-
-    return _candidates(boxes(segment_box), boxes(part_box), rtol)[0]
 
 
 def _even_picks(mask: np.ndarray, most: int) -> tuple[np.ndarray, np.ndarray]:

@@ -18,13 +18,14 @@ from planner import pose_estimation
 from planner.icp import icp, kabsch
 from planner.pose_estimation import (
     PoseEstimatorConfig,
-    _box,
+    _boxes,
+    _candidates,
     _chamfer_scores,
     _even_picks,
-    candidate_rotations,
+    _inliers,
+    _padded,
     estimate_pose,
     estimate_poses,
-    filter_outliers,
 )
 
 
@@ -73,7 +74,8 @@ def test_symmetric_part_is_recovered_up_to_its_symmetry(rng):
 
 def test_outliers_beyond_one_std_are_dropped():
     points = np.concatenate([np.zeros((50, 3)), np.full((1, 3), 10.0)])
-    assert len(filter_outliers(points)) == 50
+    kept = _inliers(*_padded([points]))[0]
+    assert kept.tolist() == [True] * 50 + [False]
 
 
 def test_tiny_or_empty_segment_marks_the_part_unused(rng):
@@ -93,7 +95,9 @@ def test_candidates_are_the_proper_box_symmetries_allowed_by_the_extents(rng):
     for size, orders in [((1.0, 0.5, 0.2), 1), ((1.0, 0.3, 0.3), 2), ((1.0, 1.0, 0.3), 2)]:
         points, _ = sample_surface(P.box(size).mesh, 2000, rng)
         true = random_rotation(rng)
-        rotations = candidate_rotations(_box(points @ true.T), _box(points), 0.15)
+        segment_box, part_box = (_boxes(*_padded([cloud])) for cloud in (points @ true.T, points))
+        rotations, boxes = _candidates(segment_box, part_box, 0.15)
+        assert boxes.tolist() == [0] * len(rotations)  # all of the one box
         assert rotations.shape == (4 * orders, 3, 3)
         assert np.abs(rotations - true).max(axis=(1, 2)).min() < 0.05  # the true one is there
         np.testing.assert_allclose(
