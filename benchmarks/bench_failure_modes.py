@@ -18,14 +18,17 @@ caps their number), PA four ways:
 - ``true segments``: the ground-truth segmentation through the same estimator (the oracle):
   what is left between it and ``segments, right parts`` is the segments' shapes.
 
-Prints a table per category (mean segmentation accuracy, PA %). Uses the ground truth, so it
-is a diagnostic, never a planner.
+Prints a table per category (mean segmentation accuracy, PA % four ways, the plan's SR %),
+then the same PA by part size: parts binned by their share of the target's points (a knob
+of 30 of 5000 points is under 1 %), the plan's PA beside that of the true segments. Uses the
+ground truth, so it is a diagnostic, never a planner.
 """
 
 from __future__ import annotations
 
 import argparse
 from collections import defaultdict
+from itertools import pairwise
 
 import numpy as np
 import torch
@@ -34,7 +37,7 @@ from tqdm import tqdm
 
 from gpat_env.cli import parse_planner_options
 from gpat_env.dataset import make_sample, sample_files
-from gpat_env.metrics import assembly_metrics, segmentation_accuracy
+from gpat_env.metrics import PART_ACCURACY_THRESHOLD, assembly_metrics, segmentation_accuracy
 from gpat_env.sample import AssemblySample, load_sample
 from planner.benchmark import SCENARIOS, scenario_specs
 from planner.plan import Planner
@@ -42,6 +45,21 @@ from planner.pose_estimation import PoseEstimatorConfig, estimate_poses
 from planner.registry import load_planner
 
 COLUMNS = ("plan", "segments", "segments, right parts", "true segments")
+SIZE_EDGES = (0.01, 0.03, 0.08, 0.2)  # bins of a part's share of the target's points
+
+
+def size_bins(labels: np.ndarray, parts: int) -> np.ndarray:
+    """(N,) the bin of each part by its share of the points ``labels`` (M,) give it: 0 below
+    ``SIZE_EDGES[0]``, ..., ``len(SIZE_EDGES)`` from the last edge on."""
+    share = np.bincount(labels[labels >= 0], minlength=parts)[:parts] / len(labels)
+    return np.searchsorted(np.asarray(SIZE_EDGES), share, side="right")
+
+
+def size_names() -> list[str]:
+    """The size bins' names, in %: ``< 1``, ``1-3``, ..., ``>= 20``."""
+    edges = [f"{100 * e:g}" for e in SIZE_EDGES]
+    inner = [f"{a}-{b}" for a, b in pairwise(edges)]
+    return [f"< {edges[0]}", *inner, f">= {edges[-1]}"]
 
 
 def matched_labels(predicted: np.ndarray, truth: np.ndarray, parts: int) -> np.ndarray:
@@ -58,16 +76,17 @@ def matched_labels(predicted: np.ndarray, truth: np.ndarray, parts: int) -> np.n
     return np.where(predicted >= 0, renamed[predicted], -1)
 
 
-def failure_modes(sample: AssemblySample, planner: Planner) -> tuple[float, dict[str, float]]:
-    """The plan's segmentation accuracy and the PA of each of :data:`COLUMNS`; the segments
-    are placed with the planner's own pose estimator options where it has them."""
+def failure_modes(sample: AssemblySample, planner: Planner) -> tuple[float, dict[str, np.ndarray]]:
+    """The plan's segmentation accuracy and, for each of :data:`COLUMNS`, whether each part
+    is accurate (N,) (its PA is their mean); the segments are placed with the planner's own
+    pose estimator options where it has them."""
     plan = planner.plan(sample.target_points, sample.part_points)
     if plan.labels is None:
         raise ValueError(f"planner {planner.name!r} gives no segmentation to diagnose")
 
-    def part_accuracy(poses: np.ndarray, used: np.ndarray) -> float:
+    def accurate(poses: np.ndarray, used: np.ndarray) -> np.ndarray:
         return assembly_metrics(sample.part_points, poses, sample.gt_poses, sample.equiv,
-                                sample.target_points, used)["pa"]  # fmt: skip
+                                sample.target_points, used)["part_cd"] < PART_ACCURACY_THRESHOLD  # fmt: skip
 
     labelings = np.stack([
         plan.labels,
@@ -76,9 +95,9 @@ def failure_modes(sample: AssemblySample, planner: Planner) -> tuple[float, dict
     ])  # fmt: skip
     estimator = getattr(planner, "estimator", PoseEstimatorConfig())
     poses, used = estimate_poses(sample.target_points, labelings, sample.part_points, estimator)
-    pa = [part_accuracy(plan.poses, plan.used), *map(part_accuracy, poses, used)]
+    parts = [accurate(plan.poses, plan.used), *map(accurate, poses, used)]
     seg = segmentation_accuracy(plan.labels, sample.target_labels, sample.equiv)
-    return seg, dict(zip(COLUMNS, pa, strict=True))
+    return seg, dict(zip(COLUMNS, parts, strict=True))
 
 
 def main() -> None:
@@ -104,6 +123,7 @@ def main() -> None:
         parser.error(f"--planner {args.planner} plans from the true segmentation: nothing to "
                      "diagnose")  # fmt: skip
     rows: dict[str, list[tuple[float, int, list[float]]]] = defaultdict(list)
+    by_size: dict[str, list[tuple[np.ndarray, np.ndarray, np.ndarray]]] = defaultdict(list)
     if args.data is None:
         source, sources = args.scenario, scenario_specs(args.scenario, args.num, args.seed)
     else:
@@ -113,18 +133,35 @@ def main() -> None:
             parser.error(f"--data {args.data}: {error}")
     for item in tqdm(sources, desc=source):
         sample = make_sample(item) if args.data is None else load_sample(item)
-        seg, pa = failure_modes(sample, planner)
+        seg, accurate = failure_modes(sample, planner)
+        bins = size_bins(sample.target_labels, sample.num_parts)
         for key in (sample.category, "all"):
-            rows[key].append((seg, sample.num_parts, [pa[c] for c in COLUMNS]))
+            rows[key].append((seg, sample.num_parts, [accurate[c].mean() for c in COLUMNS]))
+            by_size[key].append((bins, accurate["plan"], accurate["true segments"]))
     given = ", ".join(f"{k}={v}" for k, v in options.get(args.planner, {}).items())
     label = f"{args.planner} ({given})" if given else args.planner
+    keys = [*sorted(k for k in rows if k != "all"), "all"]
     print(f"{label} on {source}, {len(sources)} samples, PA %\n")
-    print("| category | samples | parts | segmentation % | " + " | ".join(COLUMNS) + " |")
-    print("|---|---|---|---|" + "---|" * len(COLUMNS))
-    for key in [*sorted(k for k in rows if k != "all"), "all"]:
+    print("| category | samples | parts | segmentation % | " + " | ".join(COLUMNS)
+          + " | plan SR % |")  # fmt: skip
+    print("|---|---|---|---|" + "---|" * (len(COLUMNS) + 1))
+    for key in keys:
         seg, parts, pa = (np.array(v, dtype=float) for v in zip(*rows[key], strict=True))
         cells = " | ".join(f"{100 * v:.1f}" for v in pa.mean(axis=0))
-        print(f"| {key} | {len(seg)} | {parts.mean():.1f} | {100 * seg.mean():.1f} | {cells} |")
+        success = 100 * np.mean(pa[:, 0] == 1.0)
+        print(f"| {key} | {len(seg)} | {parts.mean():.1f} | {100 * seg.mean():.1f} | {cells} "
+              f"| {success:.1f} |")  # fmt: skip
+    print("\nBy part size (share of the target's points): parts, plan PA % / true segments PA %\n")
+    print("| category | " + " | ".join(f"{name} %" for name in size_names()) + " |")
+    print("|---|" + "---|" * len(size_names()))
+    for key in keys:
+        bins, plan, truth = (np.concatenate(v) for v in zip(*by_size[key], strict=True))
+        cells = []
+        for b in range(len(size_names())):
+            inside = bins == b
+            cells.append(f"{inside.sum()}: {100 * plan[inside].mean():.1f} / "
+                         f"{100 * truth[inside].mean():.1f}" if inside.any() else "-")  # fmt: skip
+        print(f"| {key} | " + " | ".join(cells) + " |")
 
 
 if __name__ == "__main__":

@@ -359,6 +359,8 @@ def _add_train(commands: argparse._SubParsersAction) -> None:
                        help="probability of adding a row of copies of one part")  # fmt: skip
     train.add_argument("--scramble", type=float, default=0.0,
                        help="probability of a random new layout of the parts")  # fmt: skip
+    train.add_argument("--detail", type=float, default=0.0,
+                       help="probability of adding small parts on the parts' surfaces")  # fmt: skip
     train.set_defaults(run=_train)
 
 
@@ -373,7 +375,7 @@ def _train(args: argparse.Namespace) -> int:
         seed=args.seed, workers=args.workers,
         init=None if args.init is None else str(args.init),
         stretch=args.stretch, subset=args.subset, merge=args.merge, repeat=args.repeat,
-        scramble=args.scramble, lr_schedule=args.lr_schedule,
+        scramble=args.scramble, detail=args.detail, lr_schedule=args.lr_schedule,
     )  # fmt: skip
     print(f"wrote {train(options, args.out, resume=args.resume)}")
     return 0

@@ -11,15 +11,21 @@ from hypothesis import strategies as st
 from scipy.spatial import cKDTree
 
 from gpat_env.dataset import SampleSpec, make_sample
+from gpat_env.geometry import make_pose
 from gpat_env.prepare import Scenario
 from planner.gpat.augment import (
     AXIS_ROTATIONS,
     Augmentation,
     arrayed,
+    detail_piece,
+    detailed,
+    detailed_at_random,
     merged,
+    outward_normal,
     part_subset,
     scrambled,
     scrambled_at_random,
+    standing_on,
     stretched,
 )
 from planner.gpat.data import Item, TrainingSet, prefix
@@ -276,3 +282,82 @@ def test_training_with_augmentation_resumes_and_keeps_its_options(tmp_path):
     changed = TrainConfig(**{**options.__dict__, "steps": 4, "subset": 0.0})
     with pytest.raises(ValueError, match=r"\['subset'\]"):
         train(changed, tmp_path / "run", resume=True, progress=False)
+
+
+def test_detail_by_a_known_pose(chair: Item) -> None:
+    piece = detail_piece("box", np.array([0.05, 0.1, 0.02]))
+    assert np.allclose(np.ptp(piece.mesh.vertices, axis=0), [0.1, 0.05, 0.02])  # sorted
+    poses = np.stack([make_pose(np.eye(3), [2.0, 0.0, 0.0]), make_pose(np.eye(3), [0, 3.0, 0])])
+    out = detailed(chair, piece, poses, np.random.default_rng(0))
+    n = len(chair.parts)
+    assert len(out.parts) == n + 2 and len(out.target) == len(chair.target)
+    assert (out.equiv[n:] == chair.equiv.max() + 1).all() and (out.equiv[:n] == chair.equiv).all()
+    assert np.allclose(np.ptp(out.parts[n], axis=0), [0.1, 0.05, 0.02], atol=0.01)
+    assert worst_fit(out) < 0.03  # every part, old and new, on its own target points
+    # the copies sit where their poses put them, relative to the chair's parts
+    shift = out.gt_poses[0, :3, 3] - chair.gt_poses[0, :3, 3]  # the recentring
+    assert np.allclose(out.gt_poses[n:, :3, 3] - shift, poses[:, :3, 3], atol=1e-5)
+    centres = np.stack([out.target[out.labels == k].mean(axis=0) for k in (n, n + 1)])
+    assert np.allclose(centres - shift, poses[:, :3, 3], atol=0.01)
+
+
+@settings(max_examples=10, deadline=None)
+@given(st.integers(0, 10_000))
+def test_details_sit_on_the_parts(chair: Item, seed: int) -> None:
+    out = detailed_at_random(chair, np.random.default_rng(seed), 4)
+    n = len(chair.parts)
+    assert n + 1 <= len(out.parts) <= n + 4
+    assert worst_fit(out) < 0.03 and len(set(out.equiv[n:])) == 1
+    old = cKDTree(out.target[(out.labels >= 0) & (out.labels < n)])
+    for k in range(n, len(out.parts)):
+        assert np.ptp(out.parts[k], axis=0).max() <= 0.2 + 1e-6  # a small part
+        posed = out.parts[k] @ out.gt_poses[k, :3, :3].T + out.gt_poses[k, :3, 3]
+        assert old.query(posed)[0].min() < 0.05  # touching a part, not floating
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.lists(st.floats(-1, 1), min_size=3, max_size=3), st.integers(0, 2),
+       st.floats(0, 2 * np.pi))  # fmt: skip
+def test_standing_on_puts_an_axis_along_the_normal(vector, axis, angle) -> None:
+    vector = np.asarray(vector)
+    if np.linalg.norm(vector) < 1e-3:
+        return
+    normal = vector / np.linalg.norm(vector)
+    rotation = standing_on(normal, axis, angle)
+    assert np.allclose(rotation @ rotation.T, np.eye(3), atol=1e-9)
+    assert np.isclose(np.linalg.det(rotation), 1.0)
+    assert np.allclose(rotation[:, axis], normal)
+
+
+def test_outward_normal_of_a_board() -> None:
+    # a 1 x 1 board, 0.1 thick, its top face points at z = 0.05 and bottom ones at -0.05
+    grid = np.stack(np.meshgrid(np.linspace(0, 1, 20), np.linspace(0, 1, 20)), -1).reshape(-1, 2)
+    top, bottom = np.c_[grid, np.full(len(grid), 0.05)], np.c_[grid, np.full(len(grid), -0.05)]
+    board = np.concatenate([top, bottom]).astype(np.float32)
+    item = Item(board, np.zeros(len(board), dtype=np.int64), board[None, :128], np.eye(4)[None],
+                np.zeros(1, dtype=np.int64))  # fmt: skip
+    assert np.allclose(outward_normal(item, 210), [0, 0, 1], atol=1e-6)  # a top point, inside
+    assert np.allclose(outward_normal(item, 400 + 210), [0, 0, -1], atol=1e-6)
+
+
+def test_bad_detail_input_is_named(chair: Item) -> None:
+    piece = detail_piece("ellipsoid", np.array([0.1, 0.05, 0.05]))
+    with pytest.raises(ValueError, match=r"detail poses \(4, 4\)"):
+        detailed(chair, piece, np.eye(4), np.random.default_rng(0))
+    with pytest.raises(ValueError, match="detail poses: expected rotations"):
+        detailed(chair, piece, np.diag([1.0, 1.0, -1.0, 1.0])[None], np.random.default_rng(0))
+    with pytest.raises(ValueError, match="detail kind 'cone'"):
+        detail_piece("cone", np.ones(3))
+    with pytest.raises(ValueError, match="at most 0 copies"):
+        detailed_at_random(chair, np.random.default_rng(0), 0)
+    with pytest.raises(ValueError, match="detail=1.5"):
+        Augmentation(detail=1.5)
+    with pytest.raises(ValueError, match="detail_copies=0"):
+        Augmentation(detail=1.0, detail_copies=0)
+
+
+def test_detailed_draws_add_small_parts(chair: Item) -> None:
+    data = TrainingSet([chair], [chair], 1024, augmentation=Augmentation(detail=1.0))
+    batch = data.draw(4, np.random.default_rng(0))
+    counts = batch.part_mask.sum(dim=1)
+    assert batch.target.shape == (4, 1024, 3) and ((counts > 16) & (counts <= 20)).all()

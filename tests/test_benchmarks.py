@@ -88,7 +88,10 @@ def test_failure_modes_on_a_data_directory(tmp_path):
     assert done.returncode == 0, done.stderr
     assert f"gpat on {tmp_path / 'data'}, 2 samples, PA %" in done.stdout
     row = next(line for line in done.stdout.splitlines() if line.startswith("| display | 2 |"))
-    assert row.endswith("| 100.0 |")  # a display's true segments place every part
+    cells = [cell.strip() for cell in row.strip("|").split("|")]
+    assert cells[7] == "100.0"  # a display's true segments place every part
+    assert float(cells[8]) in (0.0, 50.0, 100.0)  # the plan's SR over two samples
+    assert "| category | < 1 % | 1-3 % | 3-8 % | 8-20 % | >= 20 % |" in done.stdout
     missing = _run("bench_failure_modes.py", "--data", str(tmp_path / "none"))
     assert missing.returncode != 0 and f"--data {tmp_path / 'none'}:" in missing.stderr
 
@@ -129,14 +132,25 @@ def test_failure_modes_tell_misnamed_segments_from_misshapen_ones():
             return Plan(poses, used, labels)
 
     # the true segments, each under another part's name: misnamed, not misshapen
-    seg, pa = bench.failure_modes(sample, Segmenting(np.roll(np.arange(sample.num_parts), 1)))
+    seg, accurate = bench.failure_modes(sample, Segmenting(np.roll(np.arange(sample.num_parts), 1)))
+    pa = {column: parts.mean() for column, parts in accurate.items()}
     assert seg < 1.0
     oracle = pa["true segments"]
     assert oracle > 0.9
     assert pa["segments"] == pa["plan"] < oracle  # the same estimate, on the wrong parts
-    assert pa["segments, right parts"] == oracle  # renamed back, they are the truth
+    np.testing.assert_array_equal(accurate["segments, right parts"], accurate["true segments"])
     # two parts' points in one segment: misshapen, and no renaming mends it
     merged = np.arange(sample.num_parts)
     merged[other] = top
-    _, pa = bench.failure_modes(sample, Segmenting(merged))
-    assert pa["segments, right parts"] <= pa["true segments"] - 1 / sample.num_parts  # one unused
+    _, accurate = bench.failure_modes(sample, Segmenting(merged))
+    assert not accurate["segments, right parts"][other]  # its points went to the top
+    assert accurate["segments, right parts"].sum() <= accurate["true segments"].sum() - 1
+
+
+def test_size_bins_by_share_of_the_target_points():
+    bench = _benchmark("bench_failure_modes")
+    assert bench.size_names() == ["< 1", "1-3", "3-8", "8-20", ">= 20"]
+    # 1000 points: part 0 has 5 (0.5 %), 1 has 10 (1 %, the edge goes up), 2 has 80 (8 %),
+    # 3 has 905; part 4 none; 5 points of no part (-1) count in the total only
+    labels = np.repeat([0, 1, 2, 3, -1], [5, 10, 80, 900, 5])
+    np.testing.assert_array_equal(bench.size_bins(labels, 5), [0, 1, 3, 4, 0])

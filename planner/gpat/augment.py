@@ -2,7 +2,7 @@
 
 The training categories (chairs, lamps, faucets) each have typical proportions, part counts
 and layouts; a model trained on them alone learns where a seat usually is rather than which
-region of the target a part's shape fits. Five augmentations of the canonical-pose item break
+region of the target a part's shape fits. Six augmentations of the canonical-pose item break
 those priors while keeping every ground truth exact:
 
 - ``stretched``: the whole assembly under an axis-aligned stretch ``S = diag(s)``. A world
@@ -34,6 +34,18 @@ those priors while keeping every ground truth exact:
   as in built things), and each part in a random order is set against a random part already
   placed, box to box along a random axis (a gap in ``[0, 0.05]``, offset sideways within the
   other's box). No category's layout survives: only a part's shape says where it went.
+- ``detailed``: 1 to ``detail_copies`` copies of one small part (a box, an ellipsoid or a
+  cylinder, longest side 0.04-0.2 of the largest part's) set on the surfaces of the others:
+  the knobs, handles, hinges and casters that real assemblies carry and the training
+  categories rarely do (a quarter of the test parts of the held-out categories have under
+  1 % of the target's points, one in twenty of the training categories'). A copy touches
+  its host at a random target point ``x`` of the host, one of its axes along the host's
+  local normal ``n`` there (the least principal axis of the host's 16 or so target points
+  nearest ``x``, turned away from the host's centroid), turned about ``n`` at random, and
+  sunk into the host by up to 40 % of its height ``h`` along ``n``: its pose is
+  ``(R, x + u h n)``, ``u`` in ``[0.1, 0.5]``. Its target points are surface samples of the
+  posed part (several times its share of the target), then FPS keeps the target's size; the
+  copies form one equivalence class.
 
 All apply before the random rotation, on items that hold a longer target prefix than the
 model reads (:attr:`Augmentation.reserve`), so that a subset still has enough points.
@@ -46,7 +58,15 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from gpat_env.geometry import axis_rotations, farthest_point_sample, random_rotation
+from gpat_env.geometry import (
+    axis_rotations,
+    farthest_point_sample,
+    make_pose,
+    random_rotation,
+    rotation_about,
+    sample_surface,
+)
+from gpat_env.shapes import primitives as P
 
 if TYPE_CHECKING:
     from planner.gpat.data import Item
@@ -75,11 +95,13 @@ class Augmentation:
     repeat: float = 0.0
     repeat_copies: int = 4
     scramble: float = 0.0
+    detail: float = 0.0
+    detail_copies: int = 4
     max_parts: int = 20
     reserve: int = 3
 
     def __post_init__(self) -> None:
-        for name in ("stretch", "subset", "subset_keep", "merge", "repeat", "scramble"):
+        for name in ("stretch", "subset", "subset_keep", "merge", "repeat", "scramble", "detail"):
             value = getattr(self, name)
             if not 0.0 <= value <= 1.0:
                 raise ValueError(f"augmentation {name}={value}: expected a value in [0, 1]")
@@ -93,12 +115,13 @@ class Augmentation:
             raise ValueError(f"max_parts={self.max_parts}: expected >= 2")
         if self.repeat_copies < 1:
             raise ValueError(f"repeat_copies={self.repeat_copies}: expected >= 1")
+        if self.detail_copies < 1:
+            raise ValueError(f"detail_copies={self.detail_copies}: expected >= 1")
 
     @property
     def active(self) -> bool:
-        return any(
-            p > 0 for p in (self.stretch, self.subset, self.merge, self.repeat, self.scramble)
-        )
+        chances = (self.stretch, self.subset, self.merge, self.repeat, self.scramble, self.detail)
+        return any(p > 0 for p in chances)
 
     def wants_partner(self, item: Item, rng: np.random.Generator) -> bool:
         """Whether this draw merges ``item`` with a second item (draws from ``rng``)."""
@@ -118,6 +141,9 @@ class Augmentation:
             least = max(2, int(np.ceil(self.subset_keep * len(item.parts))))
             count = int(rng.integers(least, len(item.parts) + 1))
             item = part_subset(item, np.sort(rng.choice(len(item.parts), count, replace=False)))
+        room = self.max_parts - len(item.parts)
+        if self.detail > 0 and room > 0 and rng.random() < self.detail:
+            item = detailed_at_random(item, rng, min(room, self.detail_copies))
         if self.stretch > 0 and rng.random() < self.stretch:
             bound = np.log1p(self.stretch_range)
             item = stretched(item, np.exp(rng.uniform(-bound, bound, size=3)))
@@ -278,6 +304,105 @@ def scrambled(item: Item, rotations: np.ndarray, offsets: np.ndarray) -> Item:
 
 
 AXIS_ROTATIONS = axis_rotations()  # the scramble's turns
+DETAIL_KINDS = ("box", "ellipsoid", "cylinder")
+DETAIL_SIZE = (0.04, 0.2)  # range of a detail's longest side (the largest part's is 1)
+DETAIL_SINK = (0.1, 0.5)  # its centre's height above the host surface, in its heights
+DETAIL_SAMPLES = 256  # surface samples per copy offered to the target's FPS
+
+
+def detail_piece(kind: str, extents: np.ndarray) -> P.Piece:
+    """A small part centred at the origin with sorted ``extents`` (3,) along x, y, z (its
+    canonical frame: principal axes by decreasing extent, origin at the box centre); a
+    cylinder's axis is the odd one of its extents."""
+    a, b, c = np.sort(np.asarray(extents, dtype=np.float64))[::-1]
+    if kind == "box":
+        return P.box((a, b, c))
+    if kind == "ellipsoid":
+        return P.ellipsoid((a, b, c))
+    if kind == "cylinder":  # a rod (along x) when long, a disc (axis z) when flat
+        if a - b > b - c:
+            rod = P.cylinder(b / 2, a)  # along z, turned onto x
+            return rod.transformed(make_pose(rotation_about("y", np.pi / 2), np.zeros(3)))
+        return P.cylinder(a / 2, c)
+    raise ValueError(f"detail kind {kind!r}: expected one of {DETAIL_KINDS}")
+
+
+def detailed_at_random(item: Item, rng: np.random.Generator, most: int) -> Item:
+    """``item`` with 1 to ``most`` copies of a random small part on its parts (see module)."""
+    if most < 1:
+        raise ValueError(f"detail of at most {most} copies: expected at least 1")
+    extents = rng.uniform(*DETAIL_SIZE) * np.array([1.0, rng.uniform(0.3, 1.0), 1.0])
+    extents[2] = extents[1] * rng.uniform(0.2, 1.0)
+    piece = detail_piece(str(rng.choice(DETAIL_KINDS)), extents)
+    size = np.ptp(piece.mesh.vertices, axis=0)  # along its axes x, y, z
+    copies = int(rng.integers(1, most + 1))
+    poses = np.zeros((copies, 4, 4))
+    for k, anchor in enumerate(rng.choice(np.flatnonzero(item.labels >= 0), copies)):
+        normal = outward_normal(item, int(anchor))
+        axis = int(rng.integers(3))  # the axis that stands along the normal
+        rotation = standing_on(normal, axis, rng.uniform(0.0, 2 * np.pi))
+        height = rng.uniform(*DETAIL_SINK) * size[axis]
+        poses[k] = make_pose(rotation, item.target[anchor] + height * normal)
+    return detailed(item, piece, poses, rng)
+
+
+def outward_normal(item: Item, anchor: int) -> np.ndarray:
+    """The unit normal of target point ``anchor``'s part there: the least principal axis of
+    that part's target points in the ball about it that holds its 16 nearest (all of them,
+    ties included), turned away from the part's centroid (its points' mean)."""
+    own = item.target[item.labels == item.labels[anchor]].astype(np.float64)
+    point = item.target[anchor].astype(np.float64)
+    distances = np.linalg.norm(own - point, axis=1)
+    near = own[distances <= np.sort(distances)[min(15, len(own) - 1)] * (1 + 1e-6)]
+    normal = np.linalg.eigh(np.cov((near - near.mean(axis=0)).T))[1][:, 0]
+    return normal if normal @ (point - own.mean(axis=0)) >= 0 else -normal
+
+
+def standing_on(normal: np.ndarray, axis: int, angle: float) -> np.ndarray:
+    """The rotation whose column ``axis`` is the unit ``normal`` and whose other two columns
+    (cyclically after it) span the tangent plane, turned by ``angle`` about the normal."""
+    normal = np.asarray(normal, dtype=np.float64)
+    helper = np.eye(3)[int(np.argmin(np.abs(normal)))]
+    u = np.cross(normal, helper)
+    u /= np.linalg.norm(u)
+    v = np.cross(normal, u)  # (normal, u, v) is right-handed
+    u, v = np.cos(angle) * u + np.sin(angle) * v, np.cos(angle) * v - np.sin(angle) * u
+    rotation = np.empty((3, 3))
+    for offset, column in enumerate((normal, u, v)):
+        rotation[:, (axis + offset) % 3] = column
+    return rotation
+
+
+def detailed(item: Item, piece: P.Piece, poses: np.ndarray, rng: np.random.Generator) -> Item:
+    """``item`` with one copy of the small ``piece`` (in its canonical frame) per pose in
+    ``poses`` (K, 4, 4), one equivalence class; each copy's part cloud and target points are
+    surface samples (``rng``), the target FPS-ordered to its size, recentred."""
+    poses = np.asarray(poses, dtype=np.float64)
+    if poses.ndim != 3 or poses.shape[1:] != (4, 4) or len(poses) < 1:
+        raise ValueError(f"detail poses {poses.shape}: expected (K, 4, 4) with K >= 1")
+    rotations = poses[:, :3, :3]
+    products = rotations @ rotations.transpose(0, 2, 1)
+    if not np.allclose(products, np.eye(3), atol=1e-6) or not np.all(np.linalg.det(rotations) > 0):
+        raise ValueError("detail poses: expected rotations in their upper-left blocks")
+    count = item.parts.shape[1]
+    dense, _ = sample_surface(piece.mesh, 4 * count, rng)
+    local = dense[farthest_point_sample(dense, count)]  # the part cloud, FPS-ordered
+    samples = np.stack([sample_surface(piece.mesh, DETAIL_SAMPLES, rng)[0] for _ in poses])
+    posed = np.einsum("kij,kpj->kpi", rotations, samples) + poses[:, None, :3, 3]
+    first = len(item.parts)
+    target = np.concatenate([item.target, posed.reshape(-1, 3)])
+    labels = np.concatenate([item.labels, np.repeat(first + np.arange(len(poses)), DETAIL_SAMPLES)])
+    order = farthest_point_sample(target, len(item.target))
+    parts = np.concatenate([item.parts, np.repeat(local[None], len(poses), axis=0)])
+    out = replace(
+        item,
+        target=target[order].astype(np.float32),
+        labels=labels[order],
+        parts=parts.astype(np.float32),
+        gt_poses=np.concatenate([item.gt_poses, poses.astype(np.float32)]),
+        equiv=np.concatenate([item.equiv, np.full(len(poses), item.equiv.max() + 1)]),
+    )
+    return _recentred(out)
 
 
 def _recentred(item: Item) -> Item:

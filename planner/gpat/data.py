@@ -6,9 +6,9 @@ cores. The trainer therefore generates a cache once (``num_instances`` training 
 the training categories, each as an exact and a non-exact sample, canonical pose, in parallel
 processes, resumable) and augments every draw: the exact or the non-exact version (70 %
 non-exact, the official recipe), optionally the shape augmentations of
-:mod:`planner.gpat.augment` (merge, array, scramble, stretch, part subset), and a uniform SO(3)
-rotation of the target. Only the training categories are ever loaded: the held-out categories
-never reach the trainer.
+:mod:`planner.gpat.augment` (merge, array, scramble, part subset, detail, stretch), and a
+uniform SO(3) rotation of the target. Only the training categories are ever loaded: the
+held-out categories never reach the trainer.
 
 Targets are stored FPS-ordered, so the first ``k`` points of a target are a farthest point
 sample of it; parts likewise. A model that reads fewer points takes prefixes.

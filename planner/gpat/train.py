@@ -1,8 +1,8 @@
 """Training GPAT and its ablations: ``gpat train --model gpat --preset small --out DIR``.
 
 - Data: :mod:`planner.gpat.data` (a cached training set of the training categories only,
-  70 % non-exact, random SO(3) targets; optionally merged, arrayed, scrambled, stretched and
-  part-subset items, :mod:`planner.gpat.augment`).
+  70 % non-exact, random SO(3) targets; optionally merged, arrayed, scrambled, part-subset,
+  detailed and stretched items, :mod:`planner.gpat.augment`).
 - Adam, at a constant learning rate or on a cosine decay to 0 over the run (``lr_at``);
   device chosen automatically (CUDA when present, bf16 autocast there).
 - Every ``val_every`` steps: segmentation accuracy, PA and SR on a fixed validation set (the
@@ -86,6 +86,7 @@ class TrainConfig:
     merge: float = 0.0  # probability of merging two training items into one
     repeat: float = 0.0  # probability of adding a row of copies of one part
     scramble: float = 0.0  # probability of a random new layout of the parts
+    detail: float = 0.0  # probability of adding small parts on the parts' surfaces
     lr_schedule: str = "constant"  # or "cosine": lr_at() from lr down to 0 at `steps`
 
     def __post_init__(self) -> None:
@@ -95,7 +96,7 @@ class TrainConfig:
     def augmentation(self) -> Augmentation:
         return Augmentation(
             stretch=self.stretch, subset=self.subset, merge=self.merge, repeat=self.repeat,
-            scramble=self.scramble,
+            scramble=self.scramble, detail=self.detail,
         )  # fmt: skip
 
 
