@@ -306,13 +306,73 @@ def test_detail_by_a_known_pose(chair: Item) -> None:
 def test_details_sit_on_the_parts(chair: Item, seed: int) -> None:
     out = detailed_at_random(chair, np.random.default_rng(seed), 4)
     n = len(chair.parts)
-    assert n + 1 <= len(out.parts) <= n + 4
-    assert worst_fit(out) < 0.03 and len(set(out.equiv[n:])) == 1
-    old = cKDTree(out.target[(out.labels >= 0) & (out.labels < n)])
+    assert n + 1 <= len(out.parts) <= n + 4 and len(set(out.equiv[n:])) == 1
+    assert worst_fit(replace(out, parts=out.parts[:n], gt_poses=out.gt_poses[:n])) < 0.03
+    shift = out.gt_poses[0, :3, 3] - chair.gt_poses[0, :3, 3]  # the recentring
+    surface = cKDTree(chair.target + shift)  # the parts' points before the FPS dropped some
     for k in range(n, len(out.parts)):
         assert np.ptp(out.parts[k], axis=0).max() <= 0.2 + 1e-6  # a small part
         posed = out.parts[k] @ out.gt_poses[k, :3, :3].T + out.gt_poses[k, :3, 3]
-        assert old.query(posed)[0].min() < 0.05  # touching a part, not floating
+        own = out.target[out.labels == k]
+        if len(own):  # a flat detail may keep no target point after the FPS
+            assert cKDTree(own).query(posed)[0].mean() < 0.03
+        # it touches a part: one of its points lies within 0.02 of that part's surface
+        # (300 seeds: at most 0.0195; the target's spacing is about 0.036)
+        assert surface.query(posed)[0].min() < 0.025
+
+
+def board_item() -> Item:
+    """A 1.2 x 1.2 board, 0.1 thick (its cloud: the box corners), of which the target holds
+    the middle of the top face (z = 0.05, points 0-399) and of the bottom one (400-799)."""
+    grid = np.stack(np.meshgrid(np.linspace(0, 1, 20), np.linspace(0, 1, 20)), -1).reshape(-1, 2)
+    top, bottom = np.c_[grid, np.full(len(grid), 0.05)], np.c_[grid, np.full(len(grid), -0.05)]
+    board = np.concatenate([top, bottom]).astype(np.float32)
+    corners = np.array([[x, y, z] for x in (-0.1, 1.1) for y in (-0.1, 1.1) for z in (-0.05, 0.05)])
+    return Item(board, np.zeros(len(board), dtype=np.int64), corners[None].astype(np.float32),
+                np.eye(4, dtype=np.float32)[None], np.zeros(1, dtype=np.int64))  # fmt: skip
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_a_detail_stands_on_the_surface_it_touches(seed: int) -> None:
+    board = board_item()
+    out = detailed_at_random(board, np.random.default_rng(seed), 1)
+    pose = out.gt_poses[1].astype(np.float64)
+    pose[:3, 3] -= out.gt_poses[0, :3, 3]  # undo the recentring: the board's frame
+    extents = np.ptp(out.parts[1], axis=0)  # along the detail's axes
+    # one of its axes lies along the board's normal (z): that is the axis it stands on
+    along = np.abs(pose[2, :3])
+    axis = int(np.argmax(along))
+    assert np.isclose(along[axis], 1.0, atol=1e-5)
+    # its centre is 0.1-0.5 of its height above the face it touches (sunk 0-40 %)
+    height = abs(pose[2, 3]) - 0.05
+    assert 0.1 * extents[axis] - 0.01 <= height <= 0.5 * extents[axis] + 0.01
+
+
+@pytest.mark.parametrize("kind", ["box", "ellipsoid", "cylinder"])
+@pytest.mark.parametrize("extents", [(0.2, 0.05, 0.04), (0.1, 0.09, 0.02), (0.1, 0.1, 0.1)])
+def test_detail_pieces_are_in_their_canonical_frame(kind: str, extents) -> None:
+    vertices = detail_piece(kind, np.array(extents)).mesh.vertices
+    size = np.ptp(vertices, axis=0)
+    assert size[0] >= size[1] - 1e-9 >= size[2] - 2e-9  # decreasing along x, y, z
+    assert np.allclose(vertices.min(axis=0) + vertices.max(axis=0), 0.0, atol=1e-9)  # centred
+    assert np.isclose(size[0], max(extents), rtol=0.02)
+
+
+def test_outward_normal_of_a_posed_box() -> None:
+    # a 0.6 x 0.4 x 0.1 box cloud, turned 90 degrees about z and moved to (1, 2, 3)
+    corners = np.array([[x, y, z] for x in (-0.3, 0.3) for y in (-0.2, 0.2) for z in (-0.05, 0.05)])
+    turn = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    pose = make_pose(turn, [1.0, 2.0, 3.0])
+    # target points: on the top face (z), on the +x end (turned onto +y), on the -y side
+    # (turned onto +x), each a little inside its face
+    local = np.array([[0.1, 0.05, 0.049], [0.29, 0.0, 0.0], [0.0, -0.19, 0.01]])
+    world = (local @ turn.T + pose[:3, 3]).astype(np.float32)
+    item = Item(world, np.zeros(3, dtype=np.int64), corners[None].astype(np.float32),
+                pose[None].astype(np.float32), np.zeros(1, dtype=np.int64))  # fmt: skip
+    for anchor, normal in enumerate(([0, 0, 1], [0, 1, 0], [1, 0, 0])):
+        assert np.allclose(outward_normal(item, anchor), normal, atol=1e-6)
+    with pytest.raises(ValueError, match="target point 0: it belongs to no part"):
+        outward_normal(replace(item, labels=np.array([-1, 0, 0])), 0)
 
 
 @settings(max_examples=30, deadline=None)
@@ -330,14 +390,10 @@ def test_standing_on_puts_an_axis_along_the_normal(vector, axis, angle) -> None:
 
 
 def test_outward_normal_of_a_board() -> None:
-    # a 1 x 1 board, 0.1 thick, its top face points at z = 0.05 and bottom ones at -0.05
-    grid = np.stack(np.meshgrid(np.linspace(0, 1, 20), np.linspace(0, 1, 20)), -1).reshape(-1, 2)
-    top, bottom = np.c_[grid, np.full(len(grid), 0.05)], np.c_[grid, np.full(len(grid), -0.05)]
-    board = np.concatenate([top, bottom]).astype(np.float32)
-    item = Item(board, np.zeros(len(board), dtype=np.int64), board[None, :128], np.eye(4)[None],
-                np.zeros(1, dtype=np.int64))  # fmt: skip
-    assert np.allclose(outward_normal(item, 210), [0, 0, 1], atol=1e-6)  # a top point, inside
-    assert np.allclose(outward_normal(item, 400 + 210), [0, 0, -1], atol=1e-6)
+    item = board_item()
+    for anchor in (0, 19, 210, 399):  # corners and middle of the top face's points
+        assert np.allclose(outward_normal(item, anchor), [0, 0, 1], atol=1e-6)
+        assert np.allclose(outward_normal(item, 400 + anchor), [0, 0, -1], atol=1e-6)
 
 
 def test_bad_detail_input_is_named(chair: Item) -> None:

@@ -151,6 +151,6 @@ def test_size_bins_by_share_of_the_target_points():
     bench = _benchmark("bench_failure_modes")
     assert bench.size_names() == ["< 1", "1-3", "3-8", "8-20", ">= 20"]
     # 1000 points: part 0 has 5 (0.5 %), 1 has 10 (1 %, the edge goes up), 2 has 80 (8 %),
-    # 3 has 905; part 4 none; 5 points of no part (-1) count in the total only
+    # 3 has 900; part 4 none; 5 points of no part (-1) count in the total only
     labels = np.repeat([0, 1, 2, 3, -1], [5, 10, 80, 900, 5])
     np.testing.assert_array_equal(bench.size_bins(labels, 5), [0, 1, 3, 4, 0])

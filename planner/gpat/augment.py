@@ -35,17 +35,17 @@ those priors while keeping every ground truth exact:
   placed, box to box along a random axis (a gap in ``[0, 0.05]``, offset sideways within the
   other's box). No category's layout survives: only a part's shape says where it went.
 - ``detailed``: 1 to ``detail_copies`` copies of one small part (a box, an ellipsoid or a
-  cylinder, longest side 0.04-0.2 of the largest part's) set on the surfaces of the others:
-  the knobs, handles, hinges and casters that real assemblies carry and the training
+  cylinder, longest side 0.04-0.2 in the sample's unit) set on the surfaces of the others:
+  the handles, knobs, feet and casters that real assemblies carry and the training
   categories rarely do (a quarter of the test parts of the held-out categories have under
-  1 % of the target's points, one in twenty of the training categories'). A copy touches
-  its host at a random target point ``x`` of the host, one of its axes along the host's
-  local normal ``n`` there (the least principal axis of the host's 16 or so target points
-  nearest ``x``, turned away from the host's centroid), turned about ``n`` at random, and
-  sunk into the host by up to 40 % of its height ``h`` along ``n``: its pose is
-  ``(R, x + u h n)``, ``u`` in ``[0.1, 0.5]``. Its target points are surface samples of the
-  posed part (several times its share of the target), then FPS keeps the target's size; the
-  copies form one equivalence class.
+  1 % of the target's points, one in twenty-two of the training categories'). A copy touches
+  its host at a random target point ``x`` of the host, one of its axes along the outward
+  normal ``n`` of the host's box face nearest ``x`` (the box of the host's cloud, posed by
+  its ground truth: exact on boards and legs, whatever their thickness), turned about ``n``
+  at random, and sunk into the host by up to 40 % of its height ``h`` along ``n``: its pose
+  is ``(R, x + u h n)``, ``u`` in ``[0.1, 0.5]``. Its target points are surface samples of
+  the posed part (256, more than its share of the target), then FPS keeps the target's
+  size; the copies form one equivalence class.
 
 All apply before the random rotation, on items that hold a longer target prefix than the
 model reads (:attr:`Augmentation.reserve`), so that a subset still has enough points.
@@ -284,9 +284,7 @@ def scrambled(item: Item, rotations: np.ndarray, offsets: np.ndarray) -> Item:
             f"scramble of {count} parts with rotations {rotations.shape} and offsets "
             f"{offsets.shape}: expected ({count}, 3, 3) and ({count}, 3)"
         )
-    products = rotations @ rotations.transpose(0, 2, 1)
-    if not np.allclose(products, np.eye(3), atol=1e-5) or not np.all(np.linalg.det(rotations) > 0):
-        raise ValueError("scramble rotations: expected rotation matrices")
+    _check_rotations(rotations, "scramble rotations: expected rotation matrices")
     labelled = item.labels >= 0
     labels = item.labels[labelled]
     target = np.einsum("mij,mj->mi", rotations[labels], item.target[labelled]) + offsets[labels]
@@ -303,17 +301,26 @@ def scrambled(item: Item, rotations: np.ndarray, offsets: np.ndarray) -> Item:
     return _recentred(out)
 
 
+def _check_rotations(rotations: np.ndarray, message: str) -> None:
+    """A ValueError with ``message`` unless ``rotations`` (K, 3, 3) are all proper rotations."""
+    products = rotations @ rotations.transpose(0, 2, 1)
+    if not np.allclose(products, np.eye(3), atol=1e-5) or not np.all(np.linalg.det(rotations) > 0):
+        raise ValueError(message)
+
+
 AXIS_ROTATIONS = axis_rotations()  # the scramble's turns
 DETAIL_KINDS = ("box", "ellipsoid", "cylinder")
-DETAIL_SIZE = (0.04, 0.2)  # range of a detail's longest side (the largest part's is 1)
+DETAIL_SIZE = (0.04, 0.2)  # range of a detail's longest side, in the sample's unit
 DETAIL_SINK = (0.1, 0.5)  # its centre's height above the host surface, in its heights
-DETAIL_SAMPLES = 256  # surface samples per copy offered to the target's FPS
+DETAIL_SAMPLES = 256  # surface samples per copy offered to the target's FPS (more than
+# its share of a 3072-point target unless the item is a few small parts)
 
 
 def detail_piece(kind: str, extents: np.ndarray) -> P.Piece:
     """A small part centred at the origin with sorted ``extents`` (3,) along x, y, z (its
-    canonical frame: principal axes by decreasing extent, origin at the box centre); a
-    cylinder's axis is the odd one of its extents."""
+    canonical frame: principal axes by decreasing extent, origin at the box centre). A
+    cylinder's axis is the odd one of its extents: a rod ``(a, b, b)`` along x when ``a - b >
+    b - c``, else a disc ``(a, a, c)`` about z."""
     a, b, c = np.sort(np.asarray(extents, dtype=np.float64))[::-1]
     if kind == "box":
         return P.box((a, b, c))
@@ -347,15 +354,20 @@ def detailed_at_random(item: Item, rng: np.random.Generator, most: int) -> Item:
 
 
 def outward_normal(item: Item, anchor: int) -> np.ndarray:
-    """The unit normal of target point ``anchor``'s part there: the least principal axis of
-    that part's target points in the ball about it that holds its 16 nearest (all of them,
-    ties included), turned away from the part's centroid (its points' mean)."""
-    own = item.target[item.labels == item.labels[anchor]].astype(np.float64)
-    point = item.target[anchor].astype(np.float64)
-    distances = np.linalg.norm(own - point, axis=1)
-    near = own[distances <= np.sort(distances)[min(15, len(own) - 1)] * (1 + 1e-6)]
-    normal = np.linalg.eigh(np.cov((near - near.mean(axis=0)).T))[1][:, 0]
-    return normal if normal @ (point - own.mean(axis=0)) >= 0 else -normal
+    """The outward unit normal of the face of its part's box nearest target point
+    ``anchor``: the box of the part's cloud in its own frame, posed by its ground truth
+    (``x_local = R^T (x - t)``; the face is the one the point is nearest to along its axis)."""
+    part = int(item.labels[anchor])
+    if part < 0:
+        raise ValueError(f"normal at target point {anchor}: it belongs to no part")
+    pose = item.gt_poses[part].astype(np.float64)
+    local = (item.target[anchor] - pose[:3, 3]) @ pose[:3, :3]
+    cloud = item.parts[part].astype(np.float64)
+    centre = (cloud.min(axis=0) + cloud.max(axis=0)) / 2
+    half = (cloud.max(axis=0) - cloud.min(axis=0)) / 2
+    axis = int(np.argmin(half - np.abs(local - centre)))  # the nearest pair of faces
+    side = 1.0 if local[axis] >= centre[axis] else -1.0
+    return side * pose[:3, axis]
 
 
 def standing_on(normal: np.ndarray, axis: int, angle: float) -> np.ndarray:
@@ -381,9 +393,7 @@ def detailed(item: Item, piece: P.Piece, poses: np.ndarray, rng: np.random.Gener
     if poses.ndim != 3 or poses.shape[1:] != (4, 4) or len(poses) < 1:
         raise ValueError(f"detail poses {poses.shape}: expected (K, 4, 4) with K >= 1")
     rotations = poses[:, :3, :3]
-    products = rotations @ rotations.transpose(0, 2, 1)
-    if not np.allclose(products, np.eye(3), atol=1e-6) or not np.all(np.linalg.det(rotations) > 0):
-        raise ValueError("detail poses: expected rotations in their upper-left blocks")
+    _check_rotations(rotations, "detail poses: expected rotations in their upper-left blocks")
     count = item.parts.shape[1]
     dense, _ = sample_surface(piece.mesh, 4 * count, rng)
     local = dense[farthest_point_sample(dense, count)]  # the part cloud, FPS-ordered
