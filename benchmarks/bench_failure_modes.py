@@ -19,8 +19,9 @@ caps their number), PA four ways:
   what is left between it and ``segments, right parts`` is the segments' shapes.
 
 Prints a table per category (mean segmentation accuracy, PA % four ways, the plan's SR %),
-then the same PA by part size: parts binned by their share of the target's points (a knob
-of 30 of 5000 points is under 1 %), the plan's PA beside that of the true segments. Uses the
+then the same PA by part size: the parts of all samples pooled and binned by their share of
+the target's points (a knob of 30 of 5000 points is under 1 %), the plan's PA beside that of
+the true segments. Uses the
 ground truth, so it is a diagnostic, never a planner.
 """
 
@@ -151,7 +152,8 @@ def main() -> None:
         success = 100 * np.mean(pa[:, 0] == 1.0)
         print(f"| {key} | {len(seg)} | {parts.mean():.1f} | {100 * seg.mean():.1f} | {cells} "
               f"| {success:.1f} |")  # fmt: skip
-    print("\nBy part size (share of the target's points): parts, plan PA % / true segments PA %\n")
+    print("\nBy part size (share of the target's points), all parts pooled: parts, plan PA % / "
+          "true segments PA %\n")  # fmt: skip
     print("| category | " + " | ".join(f"{name} %" for name in size_names()) + " |")
     print("|---|" + "---|" * len(size_names()))
     for key in keys:
