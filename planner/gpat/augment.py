@@ -227,16 +227,37 @@ def arrayed(item: Item, part: int, shift: np.ndarray, copies: int) -> Item:
     steps = np.arange(1, copies + 1)[:, None] * shift  # (copies, 3)
     poses = np.repeat(item.gt_poses[part : part + 1], copies, axis=0).astype(np.float64)
     poses[:, :3, 3] += steps
-    target = np.concatenate([item.target, (own[None] + steps[:, None]).reshape(-1, 3)])
-    labels = np.concatenate([item.labels, np.repeat(len(item.parts) + np.arange(copies), len(own))])
+    return _with_new_parts(
+        item,
+        (own[None] + steps[:, None]).reshape(-1, 3),
+        np.repeat(len(item.parts) + np.arange(copies), len(own)),
+        np.repeat(item.parts[part : part + 1], copies, 0),
+        poses,
+        np.full(copies, item.equiv[part]),
+    )
+
+
+def _with_new_parts(
+    item: Item,
+    points: np.ndarray,
+    point_labels: np.ndarray,
+    parts: np.ndarray,
+    poses: np.ndarray,
+    equiv: np.ndarray,
+) -> Item:
+    """``item`` with ``parts`` (K, P, 3), their ``poses`` (K, 4, 4) and classes ``equiv`` (K,)
+    appended and their target ``points`` (labelled ``point_labels``) joined to its target,
+    FPS-ordered to the target's size, recentred."""
+    target = np.concatenate([item.target, points])
+    labels = np.concatenate([item.labels, point_labels])
     order = farthest_point_sample(target, len(item.target))
     out = replace(
         item,
         target=target[order].astype(np.float32),
         labels=labels[order],
-        parts=np.concatenate([item.parts, np.repeat(item.parts[part : part + 1], copies, 0)]),
+        parts=np.concatenate([item.parts, parts]).astype(np.float32),
         gt_poses=np.concatenate([item.gt_poses, poses.astype(np.float32)]),
-        equiv=np.concatenate([item.equiv, np.full(copies, item.equiv[part])]),
+        equiv=np.concatenate([item.equiv, equiv]),
     )
     return _recentred(out)
 
@@ -399,20 +420,14 @@ def detailed(item: Item, piece: P.Piece, poses: np.ndarray, rng: np.random.Gener
     local = dense[farthest_point_sample(dense, count)]  # the part cloud, FPS-ordered
     samples = np.stack([sample_surface(piece.mesh, DETAIL_SAMPLES, rng)[0] for _ in poses])
     posed = np.einsum("kij,kpj->kpi", rotations, samples) + poses[:, None, :3, 3]
-    first = len(item.parts)
-    target = np.concatenate([item.target, posed.reshape(-1, 3)])
-    labels = np.concatenate([item.labels, np.repeat(first + np.arange(len(poses)), DETAIL_SAMPLES)])
-    order = farthest_point_sample(target, len(item.target))
-    parts = np.concatenate([item.parts, np.repeat(local[None], len(poses), axis=0)])
-    out = replace(
+    return _with_new_parts(
         item,
-        target=target[order].astype(np.float32),
-        labels=labels[order],
-        parts=parts.astype(np.float32),
-        gt_poses=np.concatenate([item.gt_poses, poses.astype(np.float32)]),
-        equiv=np.concatenate([item.equiv, np.full(len(poses), item.equiv.max() + 1)]),
+        posed.reshape(-1, 3),
+        np.repeat(len(item.parts) + np.arange(len(poses)), DETAIL_SAMPLES),
+        np.repeat(local[None], len(poses), axis=0),
+        poses,
+        np.full(len(poses), item.equiv.max() + 1),
     )
-    return _recentred(out)
 
 
 def _recentred(item: Item) -> Item:
