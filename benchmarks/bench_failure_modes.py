@@ -38,7 +38,7 @@ from tqdm import tqdm
 
 from gpat_env.cli import parse_planner_options
 from gpat_env.dataset import make_sample, sample_files
-from gpat_env.metrics import PART_ACCURACY_THRESHOLD, assembly_metrics, segmentation_accuracy
+from gpat_env.metrics import assembly_metrics, segmentation_accuracy
 from gpat_env.sample import AssemblySample, load_sample
 from planner.benchmark import SCENARIOS, scenario_specs
 from planner.plan import Planner
@@ -87,7 +87,7 @@ def failure_modes(sample: AssemblySample, planner: Planner) -> tuple[float, dict
 
     def accurate(poses: np.ndarray, used: np.ndarray) -> np.ndarray:
         return assembly_metrics(sample.part_points, poses, sample.gt_poses, sample.equiv,
-                                sample.target_points, used)["part_cd"] < PART_ACCURACY_THRESHOLD  # fmt: skip
+                                sample.target_points, used)["accurate"]  # fmt: skip
 
     labelings = np.stack([
         plan.labels,

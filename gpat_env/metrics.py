@@ -62,7 +62,8 @@ def assembly_metrics(
     ``part_points`` (N, P, 3) canonical part clouds, ``pred_poses`` and ``gt_poses`` (N, 4, 4),
     ``equiv`` (N,) class ids, ``target_points`` (M, 3), ``used`` (N,) bool (default all used).
     Unused parts are left out of the predicted union and count as misplaced (part CD = inf).
-    Returns ``{"cd": float, "pa": float, "success": bool, "part_cd": (N,) array}``.
+    Returns ``{"cd": float, "pa": float, "success": bool, "part_cd": (N,) array,
+    "accurate": (N,) bool array}`` (``pa`` is the mean of ``accurate``, ``success`` its all).
     """
     part_points = np.asarray(part_points, dtype=np.float64)
     if part_points.ndim != 3 or part_points.shape[2] != 3 or part_points.shape[:2].count(0):
@@ -108,7 +109,8 @@ def assembly_metrics(
     else:
         shape_cd = float("inf")
     pa = float(accurate.mean())
-    return {"cd": shape_cd, "pa": pa, "success": bool(accurate.all()), "part_cd": part_cd}
+    return {"cd": shape_cd, "pa": pa, "success": bool(accurate.all()), "part_cd": part_cd,
+            "accurate": accurate}  # fmt: skip
 
 
 def segmentation_accuracy(

@@ -225,6 +225,8 @@ def test_bad_augmentation_input_is_named(chair: Item) -> None:
         Augmentation(subset=1.5)
     with pytest.raises(ValueError, match="merge rotation"):
         merged(chair, chair, 2 * np.eye(3), 1.0, np.zeros(3))
+    with pytest.raises(ValueError, match="merge rotation"):  # a reflection
+        merged(chair, chair, np.diag([1.0, 1.0, -1.0]), 1.0, np.zeros(3))
     with pytest.raises(ValueError, match="array of part 16"):
         arrayed(chair, 16, np.zeros(3), 1)
     with pytest.raises(ValueError, match=r"x 0: expected 3 numbers"):

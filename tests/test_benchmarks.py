@@ -92,6 +92,12 @@ def test_failure_modes_on_a_data_directory(tmp_path):
     assert cells[7] == "100.0"  # a display's true segments place every part
     assert float(cells[8]) in (0.0, 50.0, 100.0)  # the plan's SR over two samples
     assert "| category | < 1 % | 1-3 % | 3-8 % | 8-20 % | >= 20 % |" in done.stdout
+    # every part of both samples lands in one size bin of the pooled "all" row
+    from gpat_env.sample import load_sample
+
+    total = sum(load_sample(f).num_parts for f in sorted((tmp_path / "data").glob("*.npz")))
+    sizes = next(line for line in done.stdout.splitlines()[::-1] if line.startswith("| all |"))
+    assert sum(int(cell.split(":")[0]) for cell in sizes.split("|")[2:-1] if ":" in cell) == total
     missing = _run("bench_failure_modes.py", "--data", str(tmp_path / "none"))
     assert missing.returncode != 0 and f"--data {tmp_path / 'none'}:" in missing.stderr
 

@@ -59,7 +59,7 @@ def test_a_shifted_part_is_counted_wrong():
     pred = gt.copy()
     pred[2, :3, 3] += [0, 0, 0.2]  # the 0.06-thick seat moves 0.2 up
     m = assembly_metrics(parts, pred, gt, equiv, target)
-    assert m["pa"] == pytest.approx(2 / 3)
+    assert m["pa"] == pytest.approx(2 / 3) and m["accurate"].tolist() == [True, True, False]
     # every nearest distance lies in [0.2 - 0.06, 0.2], both ways
     assert 2 * 0.14**2 <= m["part_cd"][2] <= 2 * 0.2**2
 
@@ -68,6 +68,7 @@ def test_unused_parts_are_misplaced():
     parts, gt, equiv, target = _two_legs()
     m = assembly_metrics(parts, gt, gt, equiv, target, used=np.array([True, False, True]))
     assert m["pa"] == pytest.approx(2 / 3) and np.isinf(m["part_cd"]).sum() == 1
+    assert m["accurate"].tolist() == [True, False, True] and not m["success"]
 
 
 @pytest.mark.parametrize(

@@ -188,8 +188,10 @@ def merged(
     """The union of ``first`` and ``second`` mapped by ``x -> scale R x + offset``,
     renormalised (largest part extent 1), target FPS-ordered, recentred."""
     rotation = np.asarray(rotation, dtype=np.float64)
-    if rotation.shape != (3, 3) or not np.allclose(rotation @ rotation.T, np.eye(3), atol=1e-5):
-        raise ValueError(f"merge rotation {rotation.tolist()}: expected a 3x3 rotation matrix")
+    message = f"merge rotation {rotation.tolist()}: expected a 3x3 rotation matrix"
+    if rotation.shape != (3, 3):
+        raise ValueError(message)
+    _check_rotations(rotation[None], message)  # a reflection would mirror the parts
     if not scale > 0:
         raise ValueError(f"merge scale {scale}: expected > 0")
     transform = np.eye(4)
