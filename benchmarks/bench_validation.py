@@ -2,14 +2,15 @@
 
     python benchmarks/bench_validation.py --model gpat [--checkpoint PATH] [--samples 96] \
         [--shares 0,0.25,0.5,0.75] [--max-shares inf] [--icp-iterations 0] \
-        [--island-radii 2] [--refine-steps 0] [--views 1]
+        [--island-radii 2] [--refine-steps 0] [--relaxations 2] [--views 1]
 
 The same fixed val-split samples the trainer validates on (``validation_items``: the three
 training categories, all four pose / exactness scenarios), planned with each share of tokens
 reserved per part and each cap (``planner/gpat/quota.py``; 0 and inf are the plain argmax),
 with the given ICP refinement of the box poses, and each island radius (``island_radius``,
 ``planner/islands.py``; 0 keeps the islands) and each number of joint ICP steps
-(``refine_steps``, ``planner/refine.py``), and each number of views (``views``,
+(``refine_steps``, ``planner/refine.py``) and over-relaxation of those steps
+(``refine_relaxation``; 1: plain ICP steps), and each number of views (``views``,
 ``planner/gpat/views.py``). Prints mean segmentation accuracy, PA and SR
 and the median planning time. This is where inference options and checkpoints are chosen:
 the test scenarios of ``gpat bench`` are never used for it.
@@ -30,6 +31,7 @@ from planner.gpat.planner import (
     GPATPlanner,
 )
 from planner.gpat.train import validation_items
+from planner.refine import DEFAULT_RELAXATION
 
 
 def main() -> None:
@@ -42,6 +44,7 @@ def main() -> None:
     parser.add_argument("--icp-iterations", type=int, default=0)
     parser.add_argument("--island-radii", default=str(DEFAULT_ISLAND_RADIUS))
     parser.add_argument("--refine-steps", default=str(DEFAULT_REFINE_STEPS))
+    parser.add_argument("--relaxations", default=f"{DEFAULT_RELAXATION:g}")
     parser.add_argument("--views", default=str(DEFAULT_VIEWS))
     parser.add_argument("--threads", type=int, default=1)
     args = parser.parse_args()
@@ -49,19 +52,20 @@ def main() -> None:
     samples = validation_items(args.samples)
     print(f"{args.model} ({args.checkpoint or 'shipped'}), {len(samples)} validation samples\n")
     print(
-        "| islands | refine | views | min_share | max_share | segmentation % | PA % | SR % "
-        "| median ms |"
+        "| islands | refine | relaxation | views | min_share | max_share | segmentation % | PA % "
+        "| SR % | median ms |"
     )
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     settings = [
-        (float(radius), int(refine), int(views), float(cap), float(share))
+        (float(radius), int(refine), float(relax), int(views), float(cap), float(share))
         for radius in args.island_radii.split(",")
         for refine in args.refine_steps.split(",")
+        for relax in args.relaxations.split(",")
         for views in args.views.split(",")
         for cap in args.max_shares.split(",")
         for share in args.shares.split(",")
     ]
-    for radius, refine, views, cap, share in settings:
+    for radius, refine, relax, views, cap, share in settings:
         planner = GPATPlanner(
             kind=args.model,
             checkpoint=args.checkpoint,
@@ -70,13 +74,15 @@ def main() -> None:
             icp_iterations=args.icp_iterations,
             island_radius=radius,
             refine_steps=refine,
+            refine_relaxation=relax,
             views=views,
         )
         records = [evaluate_plan(planner, sample)[0] for sample in samples]
         seg, pa, sr = (100 * np.mean([r[k] for r in records]) for k in ("seg_acc", "pa", "success"))
         ms = np.median([r["plan_ms"] for r in records])
         print(
-            f"| {radius:g} | {refine} | {views} | {share:g} | {cap:g} | {seg:.1f} | {pa:.2f} | {sr:.1f} | {ms:.0f} |"
+            f"| {radius:g} | {refine} | {relax:g} | {views} | {share:g} | {cap:g} | {seg:.1f} "
+            f"| {pa:.2f} | {sr:.1f} | {ms:.0f} |"
         )
 
 

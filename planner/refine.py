@@ -10,8 +10,15 @@ sites, pairing each site with its nearest point of the part (Kabsch):
     T_i <- argmin_T  sum_{x : l(x) = i} ||T p(x) - x||^2,   l(x) = argmin_i min_p ||x - T_i p||.
 
 This is one point-to-point ICP iteration for all parts together, in which the parts compete
-for the target points. A step is kept only when it lowers the chamfer distance between the
-union of the placed parts and the sites,
+for the target points. Point-to-point ICP creeps: each step covers a roughly constant
+fraction of what is left, so a part a few centimetres off needs many steps. Each step is
+therefore first tried over-relaxed: with the plain fit ``(R', t')`` of a part at ``(R, t)``,
+
+    R_a = exp(a log(R' R^T)) R,   t_a = t + a (t' - t)   (a = ``relaxation``),
+
+the same motion taken ``a`` times (about the part's own origin), and the plain step is tried
+only when that one does not help. A step is kept only when it lowers the chamfer distance
+between the union of the placed parts and the sites,
 
     CD = mean_x min_q ||x - q||^2 + mean_q min_x ||q - x||^2,
 
@@ -27,12 +34,14 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.spatial import cKDTree
+from scipy.spatial.transform import Rotation
 
 from gpat_env.geometry import apply_poses
 from planner.icp import rigid_fits
 
 MIN_PAIRS = 3  # distinct part points a rigid fit needs
 COLLINEAR_RTOL = 1e-6  # second singular value of the sites below this x the first: a line
+DEFAULT_RELAXATION = 2.0  # each step first tried as twice the plain ICP motion
 
 
 @dataclass(frozen=True)
@@ -49,6 +58,27 @@ def check_steps(steps: int, name: str = "steps") -> int:
     if isinstance(steps, bool) or not isinstance(steps, int | np.integer) or steps < 0:
         raise ValueError(f"{name}={steps!r}: expected an integer >= 0")
     return int(steps)
+
+
+def check_relaxation(relaxation: float) -> float:
+    """``relaxation`` if it is a number >= 1 (1: plain ICP steps); a ValueError otherwise."""
+    if isinstance(relaxation, bool) or not isinstance(relaxation, int | float | np.number):
+        raise ValueError(f"relaxation={relaxation!r}: expected a number >= 1 (1: plain ICP)")
+    if not relaxation >= 1:
+        raise ValueError(f"relaxation={relaxation!r}: expected a number >= 1 (1: plain ICP)")
+    return float(relaxation)
+
+
+def relaxed(poses: np.ndarray, fits: np.ndarray, relaxation: float) -> np.ndarray:
+    """(N, 4, 4): the motion from each of ``poses`` to its ``fits`` taken ``relaxation``
+    times, about the part's own origin: ``R_a = exp(a log(R' R^T)) R``, ``t_a = t + a (t' -
+    t)``. ``relaxation = 1`` gives the fits (to rounding)."""
+    turns = Rotation.from_matrix(fits[:, :3, :3] @ poses[:, :3, :3].transpose(0, 2, 1))
+    out = fits.copy()
+    out[:, :3, :3] = Rotation.from_rotvec(relaxation * turns.as_rotvec()).as_matrix()
+    out[:, :3, :3] = out[:, :3, :3] @ poses[:, :3, :3]
+    out[:, :3, 3] = poses[:, :3, 3] + relaxation * (fits[:, :3, 3] - poses[:, :3, 3])
+    return out
 
 
 def _group_sums(values: np.ndarray, groups: np.ndarray, count: int) -> np.ndarray:
@@ -86,15 +116,18 @@ def refine_poses(
     poses: np.ndarray,
     used: np.ndarray,
     steps: int,
+    relaxation: float = DEFAULT_RELAXATION,
 ) -> Refinement:
     """Up to ``steps`` joint ICP steps of the used parts' ``poses`` (N, 4, 4) on ``sites``.
 
     ``sites`` (S, 3) are target points (a uniform sample such as the target's farthest point
     prefix: they set the cost); ``part_points`` (N, P, 3) the parts' clouds in their own
     frames (a few hundred points each suffice; a part's repeated points weigh more in the
-    union -> sites term); unused parts are left where they are and claim no sites.
+    union -> sites term); unused parts are left where they are and claim no sites. Each step
+    is first tried over-relaxed by ``relaxation`` (see the module; 1: plain ICP steps).
     """
     check_steps(steps)
+    relaxation = check_relaxation(relaxation)
     if sites.ndim != 2 or sites.shape[1] != 3 or len(sites) == 0:
         raise ValueError(f"sites: expected a non-empty (S, 3) array, got shape {sites.shape}")
     if len(used) != len(part_points) or len(poses) != len(part_points):
@@ -121,10 +154,15 @@ def refine_poses(
     for _ in range(steps):
         site_part = owner[nearest]
         fits, determined = _joint_fit(sites, nearest, local[nearest], site_part, len(poses))
-        candidate = np.where((determined & used)[:, None, None], fits, poses)
-        new_score, new_nearest = fit(candidate)
-        if new_score >= score:
+        moving = (determined & used)[:, None, None]
+        plain = np.where(moving, fits, poses)
+        trials = [plain]  # the over-relaxed step first, the plain one when that does not help
+        if relaxation != 1.0:
+            trials.insert(0, np.where(moving, relaxed(poses, plain, relaxation), poses))
+        scored = ((candidate, *fit(candidate)) for candidate in trials)  # lazily: in turn
+        better = next((trial for trial in scored if trial[1] < score), None)
+        if better is None:
             break
-        poses, score, nearest = candidate, new_score, new_nearest
+        poses, score, nearest = better
         kept += 1
     return Refinement(poses, owner[nearest], kept)

@@ -17,7 +17,7 @@ from gpat_env.geometry import (
 )
 from gpat_env.metrics import chamfer_distance
 from gpat_env.shapes import primitives as P
-from planner.refine import _joint_fit, refine_poses
+from planner.refine import _joint_fit, refine_poses, relaxed
 
 
 def two_boxes() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -140,3 +140,41 @@ def test_the_joint_fit_recovers_every_parts_motion_and_refuses_the_undetermined(
     fits, determined = _joint_fit(sites, pairs, paired, site_part, 5)
     assert determined.tolist() == [True, True, False, False, False]  # part 4: no sites
     np.testing.assert_allclose(fits[:2], truth[:2], atol=1e-9)
+
+
+def test_an_over_relaxed_step_is_the_plain_motion_taken_twice() -> None:
+    """From (I, 0) with the plain fit a turn by 0.1 rad about z and a shift d, relaxation 2
+    turns by 0.2 rad and shifts by 2 d (about the part's origin); relaxation 1 is the fit."""
+    start = np.stack([np.eye(4), make_pose(rotation_about((1, 0, 0), 0.3), (1.0, 2.0, 3.0))])
+    motion = make_pose(rotation_about((0, 0, 1), 0.1), (0.0, 0.0, 0.0))
+    fits = start.copy()
+    fits[:, :3, :3] = motion[:3, :3] @ start[:, :3, :3]
+    fits[:, :3, 3] += (0.02, -0.01, 0.03)
+    twice = relaxed(start, fits, 2.0)
+    turned = rotation_about((0, 0, 1), 0.2) @ start[:, :3, :3]
+    np.testing.assert_allclose(twice[:, :3, :3], turned, atol=1e-12)
+    np.testing.assert_allclose(twice[:, :3, 3], start[:, :3, 3] + (0.04, -0.02, 0.06))
+    np.testing.assert_allclose(relaxed(start, fits, 1.0), fits, atol=1e-12)
+
+
+def test_over_relaxed_steps_come_back_in_fewer_steps_than_plain_ones() -> None:
+    """Both reach the true pose (to sampling); the over-relaxed steps in half as many."""
+    parts, truth, target = two_boxes()
+    off = truth.copy()
+    off[0] = make_pose(rotation_about((0, 0, 1), 0.1), (-0.23, 0.02, 0.0))
+    used = np.ones(2, bool)
+
+    def error(steps: int, relaxation: float) -> float:
+        refined = refine_poses(target, parts, off, used, steps, relaxation)
+        return errors(refined.poses, truth, parts)[0]
+
+    start = errors(off, truth, parts)[0]
+    assert error(6, 2.0) < 0.01 * start and error(6, 2.0) < 0.1 * error(6, 1.0)
+    assert error(12, 1.0) < 0.01 * start  # plain steps get there too, later
+
+
+def test_a_relaxation_below_one_is_refused() -> None:
+    parts, truth, target = two_boxes()
+    for bad in (0.5, 0, True, float("nan"), "2"):
+        with pytest.raises(ValueError, match=rf"relaxation={bad!r}: expected a number >= 1"):
+            refine_poses(target, parts, truth, np.ones(2, bool), 1, relaxation=bad)

@@ -51,13 +51,13 @@ from planner.gpat.views import (
 from planner.islands import main_bodies
 from planner.plan import Plan, check_inputs
 from planner.pose_estimation import PoseEstimatorConfig, estimate_poses
-from planner.refine import check_steps, refine_poses
+from planner.refine import DEFAULT_RELAXATION, check_relaxation, check_steps, refine_poses
 
 WEIGHTS = Path(__file__).resolve().parent.parent / "weights"
 DEFAULT_MIN_SHARE = 0.5  # tokens reserved per part, as a share of its area's (quota.py)
 DEFAULT_MAX_SHARE = 6.0  # most tokens per part, as a multiple of its area's share
 DEFAULT_ISLAND_RADIUS = 2.0  # points linked within this many point spacings (islands.py)
-DEFAULT_REFINE_STEPS = 1  # joint ICP steps of the placed parts on the prefix (refine.py)
+DEFAULT_REFINE_STEPS = 6  # joint ICP steps of the placed parts on the prefix (refine.py)
 DEFAULT_VIEWS = 1  # views (orientation, slots, FPS seed) planned at once, combined (views.py)
 PREFIX_POINTS = 1024  # target points (an FPS prefix) for the islands and the refinement
 
@@ -113,12 +113,21 @@ class GPATPlanner:
         island_radius: float = DEFAULT_ISLAND_RADIUS,
         refine_steps: int = DEFAULT_REFINE_STEPS,
         views: int = DEFAULT_VIEWS,
+        refine_relaxation: float = DEFAULT_RELAXATION,
     ) -> None:
         path = shipped_checkpoint(kind) if checkpoint is None else Path(checkpoint)
         self.device = pick_device(device)
         self.model = load_model(path, kind, self.device)
         self.name = kind
-        self._set_options(icp_iterations, min_share, max_share, island_radius, refine_steps, views)
+        self._set_options(
+            icp_iterations,
+            min_share,
+            max_share,
+            island_radius,
+            refine_steps,
+            views,
+            refine_relaxation,
+        )
         if threads is not None:
             torch.set_num_threads(threads)
 
@@ -130,6 +139,7 @@ class GPATPlanner:
         island_radius: float = DEFAULT_ISLAND_RADIUS,
         refine_steps: int = DEFAULT_REFINE_STEPS,
         views: int = DEFAULT_VIEWS,
+        refine_relaxation: float = DEFAULT_RELAXATION,
     ) -> None:
         """Inference options, checked here so that bad values fail before any planning."""
         self.estimator = PoseEstimatorConfig(icp_iterations=icp_iterations)
@@ -139,6 +149,7 @@ class GPATPlanner:
             raise ValueError(f"island_radius={island_radius}: expected >= 0 (0 keeps islands)")
         self.island_radius = float(island_radius)
         self.refine_steps = check_steps(refine_steps, "refine_steps")
+        self.refine_relaxation = check_relaxation(refine_relaxation)
         self.views = check_views(views)
 
     @classmethod
@@ -244,7 +255,9 @@ class GPATPlanner:
             info["views"] = choice
         info["refine_steps"] = 0
         if self.refine_steps:  # joint ICP steps on the target's FPS prefix (planner/refine.py)
-            refined = refine_poses(sites, reduced, poses, used, self.refine_steps)
+            refined = refine_poses(
+                sites, reduced, poses, used, self.refine_steps, self.refine_relaxation
+            )
             poses, info["refine_steps"] = refined.poses, refined.steps
         info["plan_ms"] = (time.perf_counter() - start) * 1000
         return Plan(poses, used, labels, info)
