@@ -61,11 +61,11 @@ def check_steps(steps: int, name: str = "steps") -> int:
 
 
 def check_relaxation(relaxation: float) -> float:
-    """``relaxation`` if it is a number >= 1 (1: plain ICP steps); a ValueError otherwise."""
-    if isinstance(relaxation, bool) or not isinstance(relaxation, int | float | np.number):
-        raise ValueError(f"relaxation={relaxation!r}: expected a number >= 1 (1: plain ICP)")
-    if not relaxation >= 1:
-        raise ValueError(f"relaxation={relaxation!r}: expected a number >= 1 (1: plain ICP)")
+    """``relaxation`` if it is a finite number >= 1 (1: plain ICP steps); a ValueError
+    otherwise."""
+    number = not isinstance(relaxation, bool) and isinstance(relaxation, int | float | np.number)
+    if not (number and np.isfinite(relaxation) and relaxation >= 1):
+        raise ValueError(f"relaxation={relaxation!r}: expected a finite number >= 1 (1: plain ICP)")
     return float(relaxation)
 
 

@@ -173,8 +173,8 @@ def test_over_relaxed_steps_come_back_in_fewer_steps_than_plain_ones() -> None:
     assert error(12, 1.0) < 0.01 * start  # plain steps get there too, later
 
 
-def test_a_relaxation_below_one_is_refused() -> None:
+def test_bad_relaxations_are_refused() -> None:
     parts, truth, target = two_boxes()
-    for bad in (0.5, 0, True, float("nan"), "2"):
-        with pytest.raises(ValueError, match=rf"relaxation={bad!r}: expected a number >= 1"):
+    for bad in (0.5, 0, True, float("nan"), float("inf"), "2"):
+        with pytest.raises(ValueError, match=rf"relaxation={bad!r}: expected a finite number"):
             refine_poses(target, parts, truth, np.ones(2, bool), 1, relaxation=bad)

@@ -95,5 +95,5 @@ def test_refinement_lowers_the_assembly_chamfer_distance_and_keeps_the_segmentat
     assert kept > 0 and np.mean(cds, axis=0)[1] < np.mean(cds, axis=0)[0]
     with pytest.raises(ValueError, match="refine_steps=1.5: expected an integer >= 0"):
         load_planner("gpat", device="cpu", refine_steps=1.5)
-    with pytest.raises(ValueError, match="relaxation=0.5: expected a number >= 1"):
+    with pytest.raises(ValueError, match="relaxation=0.5: expected a finite number >= 1"):
         load_planner("gpat", device="cpu", refine_relaxation=0.5)
