@@ -170,7 +170,7 @@ def test_over_relaxed_steps_come_back_in_fewer_steps_than_plain_ones() -> None:
 
     start = errors(off, truth, parts)[0]
     assert error(6, 2.0) < 0.01 * start and error(6, 2.0) < 0.1 * error(6, 1.0)
-    assert error(12, 1.0) < 0.01 * start  # plain steps get there too, later
+    assert error(8, 1.0) > 0.1 * start and error(12, 1.0) < 0.01 * start  # plain: later
 
 
 def test_bad_relaxations_are_refused() -> None:

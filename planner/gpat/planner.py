@@ -120,13 +120,13 @@ class GPATPlanner:
         self.model = load_model(path, kind, self.device)
         self.name = kind
         self._set_options(
-            icp_iterations,
-            min_share,
-            max_share,
-            island_radius,
-            refine_steps,
-            views,
-            refine_relaxation,
+            icp_iterations=icp_iterations,
+            min_share=min_share,
+            max_share=max_share,
+            island_radius=island_radius,
+            refine_steps=refine_steps,
+            views=views,
+            refine_relaxation=refine_relaxation,
         )
         if threads is not None:
             torch.set_num_threads(threads)
