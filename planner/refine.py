@@ -33,11 +33,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
 from gpat_env.geometry import apply_poses
 from planner.icp import rigid_fits
+from planner.nearest import NearestTree
 
 MIN_PAIRS = 3  # distinct part points a rigid fit needs
 COLLINEAR_RTOL = 1e-6  # second singular value of the sites below this x the first: a line
@@ -137,7 +137,7 @@ def refine_poses(
     poses = poses.copy()
     if not used.any():
         return Refinement(poses, np.full(len(sites), -1), 0)
-    site_tree = cKDTree(sites)
+    site_tree = NearestTree(sites)
     local = part_points[used].reshape(-1, 3)  # the union's points in their parts' frames
     owner = np.flatnonzero(used).repeat(part_points.shape[1])  # the part of each union point
 
@@ -145,9 +145,9 @@ def refine_poses(
         """The chamfer distance of the used parts' union to the sites, and each site's
         nearest union point."""
         union = apply_poses(candidate, part_points)[used].reshape(-1, 3)
-        forward, nearest = cKDTree(union).query(sites)
-        backward = site_tree.query(union)[0]
-        return float(np.mean(forward**2) + np.mean(backward**2)), nearest
+        forward, nearest = NearestTree(union).query(sites, squared=True)
+        backward = site_tree.query(union, squared=True)[0]
+        return float(np.mean(forward) + np.mean(backward)), nearest
 
     score, nearest = fit(poses)
     kept = 0

@@ -28,7 +28,6 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from scipy.spatial import cKDTree
 
 from gpat_env.geometry import farthest_point_sample, make_pose
 from planner.gpat.checkpoint import load_model
@@ -49,6 +48,7 @@ from planner.gpat.views import (
     view_starts,
 )
 from planner.islands import main_bodies
+from planner.nearest import NearestTree
 from planner.plan import Plan, check_inputs
 from planner.pose_estimation import PoseEstimatorConfig, estimate_poses
 from planner.refine import DEFAULT_RELAXATION, check_relaxation, check_steps, refine_poses
@@ -161,7 +161,7 @@ class GPATPlanner:
         return planner
 
     def _main_body_tokens(
-        self, ordered: np.ndarray, token_tree: cKDTree, token_labels: np.ndarray
+        self, ordered: np.ndarray, token_tree: NearestTree, token_labels: np.ndarray
     ) -> np.ndarray:
         """(T,) bool: tokens in the main body of their segment (:mod:`planner.islands`),
         found on the FPS prefix of the target (the tokens are its first T points)."""
@@ -174,7 +174,7 @@ class GPATPlanner:
         self,
         parts: np.ndarray,
         ordered: np.ndarray,
-        tokens: tuple[cKDTree, np.ndarray],
+        tokens: tuple[NearestTree, np.ndarray],
         log_probs: np.ndarray,
         token_bounds: tuple[np.ndarray, np.ndarray],
     ) -> tuple[np.ndarray, np.ndarray]:
@@ -240,7 +240,7 @@ class GPATPlanner:
         )
         segmented = []
         for view_order, view_log_probs in zip(orders, log_probs, strict=True):
-            token_tree = cKDTree(view_order[: log_probs.shape[1]])  # the view's tokens, unturned
+            token_tree = NearestTree(view_order[: log_probs.shape[1]])  # unturned tokens
             tokens = (token_tree, token_tree.query(target)[1])
             segmented.append(self._segment_view(parts, view_order, tokens, view_log_probs, bounds))
         labelings, placings = (np.stack(rows) for rows in zip(*segmented, strict=True))
