@@ -72,19 +72,23 @@ def check_relaxation(relaxation: float) -> float:
 def relaxed(poses: np.ndarray, fits: np.ndarray, relaxation: float) -> np.ndarray:
     """(N, 4, 4): the motion from each of ``poses`` to its ``fits`` taken ``relaxation``
     times, about the part's own origin: ``R_a = exp(a log(R' R^T)) R``, ``t_a = t + a (t' -
-    t)``. ``relaxation = 1`` gives the fits (to rounding)."""
-    turns = Rotation.from_matrix(fits[:, :3, :3] @ poses[:, :3, :3].transpose(0, 2, 1))
+    t)``. ``relaxation = 1`` gives the fits (to rounding). A whole ``a`` needs no logarithm:
+    ``exp(a log A) = A^a``, a matrix power."""
+    turns = fits[:, :3, :3] @ poses[:, :3, :3].transpose(0, 2, 1)
     out = fits.copy()
-    out[:, :3, :3] = Rotation.from_rotvec(relaxation * turns.as_rotvec()).as_matrix()
-    out[:, :3, :3] = out[:, :3, :3] @ poses[:, :3, :3]
+    if float(relaxation).is_integer():
+        out[:, :3, :3] = np.linalg.matrix_power(turns, int(relaxation)) @ poses[:, :3, :3]
+    else:
+        rotvecs = Rotation.from_matrix(turns).as_rotvec()
+        out[:, :3, :3] = Rotation.from_rotvec(relaxation * rotvecs).as_matrix() @ poses[:, :3, :3]
     out[:, :3, 3] = poses[:, :3, 3] + relaxation * (fits[:, :3, 3] - poses[:, :3, 3])
     return out
 
 
-def _group_sums(values: np.ndarray, groups: np.ndarray, count: int) -> np.ndarray:
-    """(count, ...) sums of ``values`` (K, ...) over each group id in ``groups`` (K,)."""
-    members = (groups == np.arange(count)[:, None]).astype(float)  # (count, K), one-hot
-    return (members @ values.reshape(len(values), -1)).reshape(count, *values.shape[1:])
+def _group_sums(values: np.ndarray, members: np.ndarray) -> np.ndarray:
+    """(count, ...) sums of ``values`` (K, ...) over each group of the one-hot ``members``
+    (count, K)."""
+    return (members @ values.reshape(len(values), -1)).reshape(len(members), *values.shape[1:])
 
 
 def _joint_fit(
@@ -98,15 +102,18 @@ def _joint_fit(
     part points, and sites not on a line (the second singular value of the centred sites
     above :data:`COLLINEAR_RTOL` times the first, from the eigenvalues of their scatter).
     """
+    members = (site_part == np.arange(count)[:, None]).astype(float)  # (count, S), one-hot
     sizes = np.bincount(site_part, minlength=count)
-    distinct = np.bincount(site_part[np.unique(pairs, return_index=True)[1]], minlength=count)
-    site_mean = _group_sums(sites, site_part, count) / np.maximum(sizes, 1)[:, None]
-    part_mean = _group_sums(paired, site_part, count) / np.maximum(sizes, 1)[:, None]
+    part_of_pair = np.full(pairs.max() + 1, -1)  # each union point's part, where it is paired
+    part_of_pair[pairs] = site_part
+    distinct = np.bincount(part_of_pair[part_of_pair >= 0], minlength=count)
+    means = _group_sums(np.hstack([sites, paired]), members) / np.maximum(sizes, 1)[:, None]
+    site_mean, part_mean = means[:, :3], means[:, 3:]
     x, p = sites - site_mean[site_part], paired - part_mean[site_part]
-    scatter = _group_sums(x[:, :, None] * x[:, None, :], site_part, count)  # (count, 3, 3)
+    moments = _group_sums(x[:, None, None, :] * np.stack([x, p], axis=1)[:, :, :, None], members)
+    scatter, cross = moments[:, 0], moments[:, 1]  # (count, 3, 3): sum x x^T, sum p x^T
     spread = np.sqrt(np.maximum(np.linalg.eigvalsh(scatter)[:, ::-1], 0.0))  # decreasing
     determined = (distinct >= MIN_PAIRS) & (spread[:, 1] > COLLINEAR_RTOL * spread[:, 0])
-    cross = _group_sums(p[:, :, None] * x[:, None, :], site_part, count)  # (count, 3, 3)
     return rigid_fits(cross, part_mean, site_mean), determined
 
 

@@ -144,7 +144,8 @@ def test_the_joint_fit_recovers_every_parts_motion_and_refuses_the_undetermined(
 
 def test_an_over_relaxed_step_is_the_plain_motion_taken_twice() -> None:
     """From (I, 0) with the plain fit a turn by 0.1 rad about z and a shift d, relaxation 2
-    turns by 0.2 rad and shifts by 2 d (about the part's origin); relaxation 1 is the fit."""
+    turns by 0.2 rad and shifts by 2 d (about the part's origin), 2.5 and 3 alike;
+    relaxation 1 is the fit."""
     start = np.stack([np.eye(4), make_pose(rotation_about((1, 0, 0), 0.3), (1.0, 2.0, 3.0))])
     motion = make_pose(rotation_about((0, 0, 1), 0.1), (0.0, 0.0, 0.0))
     fits = start.copy()
@@ -155,6 +156,13 @@ def test_an_over_relaxed_step_is_the_plain_motion_taken_twice() -> None:
     np.testing.assert_allclose(twice[:, :3, :3], turned, atol=1e-12)
     np.testing.assert_allclose(twice[:, :3, 3], start[:, :3, 3] + (0.04, -0.02, 0.06))
     np.testing.assert_allclose(relaxed(start, fits, 1.0), fits, atol=1e-12)
+    for relaxation in (2.5, 3.0):  # by the logarithm, and by the matrix power
+        taken = relaxed(start, fits, relaxation)
+        turned = rotation_about((0, 0, 1), 0.1 * relaxation) @ start[:, :3, :3]
+        np.testing.assert_allclose(taken[:, :3, :3], turned, atol=1e-12)
+        np.testing.assert_allclose(
+            taken[:, :3, 3], start[:, :3, 3] + relaxation * np.array([0.02, -0.01, 0.03])
+        )
 
 
 def test_over_relaxed_steps_come_back_in_fewer_steps_than_plain_ones() -> None:
