@@ -16,6 +16,8 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
+from planner.nearest import neighbour_gaps
+
 
 def main_bodies(points: np.ndarray, labels: np.ndarray, radius: float) -> np.ndarray:
     """(M,) bool: whether each point lies in the largest connected piece of its label.
@@ -36,15 +38,14 @@ def main_bodies(points: np.ndarray, labels: np.ndarray, radius: float) -> np.nda
     labelled = labels >= 0
     if radius <= 0 or labelled.sum() < 2:
         return labelled
-    tree = cKDTree(points)
-    gaps = tree.query(points, k=2)[0][:, 1]
+    gaps = neighbour_gaps(points)
     if not gaps.all():  # coincident points: measure the spacing on the distinct ones
         distinct = np.unique(points, axis=0)
         if len(distinct) < 2:
             return labelled  # all points coincide: one piece
-        gaps = cKDTree(distinct).query(distinct, k=2)[0][:, 1]
+        gaps = neighbour_gaps(distinct)
     spacing = float(np.median(gaps))
-    pairs = tree.query_pairs(radius * spacing, output_type="ndarray")
+    pairs = cKDTree(points).query_pairs(radius * spacing, output_type="ndarray")
     pairs = pairs[labels[pairs[:, 0]] == labels[pairs[:, 1]]]
     graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), (len(points),) * 2)
     _, component = connected_components(graph, directed=False)

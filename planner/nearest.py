@@ -4,7 +4,8 @@ The refinement scores every candidate step by two nearest-neighbour queries of a
 thousand points each, and every plan labels its whole target by the nearest token; pykdtree
 answers these about twice as fast as ``scipy.spatial.cKDTree`` (its tree build is cheaper
 and its query has less overhead per point), with the same distances to rounding. Only
-the single nearest neighbour is offered: it is all those loops need.
+the single nearest neighbour is offered (and each point's nearest other one, for a cloud's
+spacing): it is all those loops need.
 """
 
 from __future__ import annotations
@@ -35,3 +36,12 @@ class NearestTree:
             return np.empty(0), np.empty(0, dtype=np.int64)
         distances, index = self._tree.query(queries, k=1, sqr_dists=squared)
         return distances, index.astype(np.int64)
+
+
+def neighbour_gaps(points: np.ndarray) -> np.ndarray:
+    """(M,) distance from each of ``points`` (M >= 2, 3) to its nearest other point (0 where
+    another point coincides with it)."""
+    points = np.ascontiguousarray(points, dtype=np.float64)
+    if points.ndim != 2 or points.shape[1] != 3 or len(points) < 2:
+        raise ValueError(f"points: expected an (M, 3) array, M >= 2, got shape {points.shape}")
+    return KDTree(points).query(points, k=2)[0][:, 1]

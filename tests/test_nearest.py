@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from planner.nearest import NearestTree
+from planner.nearest import NearestTree, neighbour_gaps
 
 
 @settings(max_examples=30, deadline=None)
@@ -46,3 +46,14 @@ def test_bad_points_are_refused(shape: tuple[int, ...]) -> None:
 def test_bad_queries_are_refused(shape: tuple[int, ...]) -> None:
     with pytest.raises(ValueError, match=r"queries: expected an \(M, 3\) array"):
         NearestTree(np.zeros((4, 3))).query(np.zeros(shape))
+
+
+def test_neighbour_gaps_by_brute_force_and_coincident_points() -> None:
+    rng = np.random.default_rng(4)
+    points = rng.normal(size=(200, 3))
+    gaps = np.linalg.norm(points[:, None] - points[None], axis=2) + np.diag(np.full(200, np.inf))
+    np.testing.assert_allclose(neighbour_gaps(points), gaps.min(axis=1), rtol=1e-12)
+    twice = np.vstack([points[:3], points[:1]])  # the first point twice
+    assert neighbour_gaps(twice)[0] == 0.0 and neighbour_gaps(twice)[3] == 0.0
+    with pytest.raises(ValueError, match=r"M >= 2, got shape \(1, 3\)"):
+        neighbour_gaps(points[:1])
