@@ -65,7 +65,8 @@ def apply_pose(pose: np.ndarray, points: np.ndarray) -> np.ndarray:
 
 def apply_poses(poses: np.ndarray, points: np.ndarray) -> np.ndarray:
     """(N, P, 3): each of N clouds ``points`` (N, P, 3) moved by its pose (N, 4, 4)."""
-    return np.einsum("nij,npj->npi", poses[:, :3, :3], points) + poses[:, None, :3, 3]
+    # a batched product, not einsum: the same sums, several times faster for small N
+    return points @ poses[:, :3, :3].transpose(0, 2, 1) + poses[:, None, :3, 3]
 
 
 def invert_pose(pose: np.ndarray) -> np.ndarray:
