@@ -316,8 +316,14 @@ def test_details_sit_on_the_parts(chair: Item, seed: int) -> None:
         assert np.ptp(out.parts[k], axis=0).max() <= 0.2 + 1e-6  # a small part
         posed = out.parts[k] @ out.gt_poses[k, :3, :3].T + out.gt_poses[k, :3, 3]
         own = out.target[out.labels == k]
-        if len(own):  # a flat detail may keep no target point after the FPS
-            assert cKDTree(own).query(posed)[0].mean() < 0.03
+        # its target points lie on it: inside its cloud's box, grown by 5 % of the box's
+        # longest side for a curved side's sampling (1500 seeds: at most 3.5 %); a mean
+        # distance to them is no test where the FPS left one or two (a flat detail may keep
+        # none)
+        local = (own - out.gt_poses[k, :3, 3]) @ out.gt_poses[k, :3, :3]
+        grow = 0.05 * np.ptp(out.parts[k], axis=0).max()
+        assert (local >= out.parts[k].min(axis=0) - grow).all()
+        assert (local <= out.parts[k].max(axis=0) + grow).all()
         # it touches a part: one of its points lies within 0.02 of that part's surface
         # (300 seeds: at most 0.0195; the target's spacing is about 0.036)
         assert surface.query(posed)[0].min() < 0.025
