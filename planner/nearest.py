@@ -2,8 +2,8 @@
 
 The refinement scores every candidate step by two nearest-neighbour queries of about a
 thousand points each, and every plan labels its whole target by the nearest token; pykdtree
-answers these about twice as fast as ``scipy.spatial.cKDTree`` (its tree build is cheaper
-and its query has less overhead per point), with the same distances to rounding. Only
+answers these faster than ``scipy.spatial.cKDTree`` (its tree build is cheaper and its
+query has less overhead per point), with the same distances to rounding. Only
 the single nearest neighbour is offered (and each point's nearest other one, for a cloud's
 spacing): it is all those loops need.
 """
@@ -23,7 +23,6 @@ class NearestTree:
         points = np.ascontiguousarray(points, dtype=np.float64)
         if points.ndim != 2 or points.shape[1] != 3 or len(points) == 0:
             raise ValueError(f"points: expected a non-empty (S, 3) array, got shape {points.shape}")
-        self.points = points
         self._tree = KDTree(points)
 
     def query(self, queries: np.ndarray, squared: bool = False) -> tuple[np.ndarray, np.ndarray]:
