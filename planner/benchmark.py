@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import importlib
 import json
+import multiprocessing
 import time
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
@@ -339,7 +340,11 @@ def run_benchmark(
             bar.update()
 
         if workers > 1:
-            with ProcessPoolExecutor(workers) as pool:
+            # spawned, not forked: a fork of a process that has run torch's (or pykdtree's)
+            # OpenMP threads hangs at the child's first parallel region, so a benchmark run
+            # after planning in the same process would never finish
+            spawn = multiprocessing.get_context("spawn")
+            with ProcessPoolExecutor(workers, mp_context=spawn) as pool:
                 for records in pool.map(_run_job, jobs):
                     keep(records)
         else:

@@ -1,4 +1,7 @@
 import json
+import subprocess
+import sys
+import textwrap
 from dataclasses import replace
 
 import numpy as np
@@ -147,6 +150,31 @@ def test_benchmark_json_schema_and_determinism(tmp_path):
     assert set(results["planners"]) == {"oracle", "icp", "opt"}
     with pytest.raises(ValueError, match="other samples"):
         run_benchmark(replace(config, num=3), tmp_path / "a", workers=1, progress=False)
+
+
+def test_a_parallel_benchmark_after_planning_in_the_same_process_finishes(tmp_path):
+    """Workers forked from a process that has run torch's OpenMP threads hang at their first
+    parallel region; the benchmark's workers are spawned. In a subprocess, so that a
+    regression fails by its timeout instead of hanging the suite."""
+    script = tmp_path / "plan_then_bench.py"
+    script.write_text(
+        textwrap.dedent(f"""
+        from gpat_env.dataset import SampleSpec, make_sample
+        from planner import load_planner
+        from planner.benchmark import SCENARIOS, BenchmarkConfig, run_benchmark
+
+        if __name__ == "__main__":
+            sample = make_sample(SampleSpec("chair", "test", 0))
+            load_planner("gpat", threads=2).plan(sample.target_points, sample.part_points)
+            config = BenchmarkConfig(planners=("gpat",), scenarios=SCENARIOS[:1], num=2)
+            results = run_benchmark(config, {str(tmp_path / "out")!r}, workers=2, progress=False)
+            print("pa", results["planners"]["gpat"]["scenarios"][SCENARIOS[0]]["pa"])
+    """)
+    )
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                          timeout=300)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert float(done.stdout.split()[-1]) > 0.5  # two unseen-instance chairs, planned
 
 
 @pytest.mark.parametrize("name", ["opt", "icp"])
