@@ -1,8 +1,11 @@
 import json
+import os
+import signal
 import subprocess
 import sys
 import textwrap
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -154,8 +157,9 @@ def test_benchmark_json_schema_and_determinism(tmp_path):
 
 def test_a_parallel_benchmark_after_planning_in_the_same_process_finishes(tmp_path):
     """Workers forked from a process that has run torch's OpenMP threads hang at their first
-    parallel region; the benchmark's workers are spawned. In a subprocess, so that a
-    regression fails by its timeout instead of hanging the suite."""
+    parallel region; the benchmark's workers are spawned. In a subprocess of this checkout,
+    in a session of its own, so that a regression fails by its timeout (its hung workers
+    killed with it) instead of hanging the suite."""
     script = tmp_path / "plan_then_bench.py"
     script.write_text(
         textwrap.dedent(f"""
@@ -171,10 +175,18 @@ def test_a_parallel_benchmark_after_planning_in_the_same_process_finishes(tmp_pa
             print("pa", results["planners"]["gpat"]["scenarios"][SCENARIOS[0]]["pa"])
     """)
     )
-    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
-                          timeout=300)  # fmt: skip
-    assert done.returncode == 0, done.stderr
-    assert float(done.stdout.split()[-1]) > 0.5  # two unseen-instance chairs, planned
+    paths = [str(Path(__file__).resolve().parent.parent), os.environ.get("PYTHONPATH", "")]
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(path for path in paths if path)}
+    child = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True, env=env, start_new_session=True)  # fmt: skip
+    try:
+        out, err = child.communicate(timeout=300)
+    except subprocess.TimeoutExpired:
+        os.killpg(child.pid, signal.SIGKILL)  # the script and its workers
+        child.communicate()
+        pytest.fail("planning, then benchmarking with two workers, did not finish in 300 s")
+    assert child.returncode == 0, err
+    assert float(out.split()[-1]) > 0.5  # a chair and a lamp of the unseen instances, planned
 
 
 @pytest.mark.parametrize("name", ["opt", "icp"])

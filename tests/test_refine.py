@@ -131,10 +131,10 @@ def test_the_joint_fit_recovers_every_parts_motion_and_refuses_the_undetermined(
     sites = apply_poses(truth, local).reshape(-1, 3)
     site_part = np.repeat(np.arange(4), 50)
     pairs = np.arange(200)  # each site paired with the part point it came from
-    # part 2: every site paired with one of two points (two distinct pairs fix no pose)
+    # part 2: every site paired with one of two points (two distinct pairs fix no pose),
+    # its sites spread in 3-D (so that only the count of distinct pairs refuses it)
     pairs[100:150] = 100 + np.arange(50) % 2
     paired = local.reshape(-1, 3)[pairs]
-    sites[100:150] = apply_pose(truth[2], paired[100:150])
     # part 3: its sites on a line
     sites[150:] = np.outer(np.linspace(0, 1, 50), [1.0, 2.0, 3.0])
     fits, determined = _joint_fit(sites, pairs, paired, site_part, 5)
