@@ -2,10 +2,12 @@
 
     python benchmarks/bench_validation.py --model gpat [--checkpoint PATH] [--samples 96] \
         [--shares 0,0.25,0.5,0.75] [--max-shares inf] [--icp-iterations 0] \
-        [--island-radii 2] [--refine-steps 0] [--relaxations 2] [--views 1]
+        [--island-radii 2] [--refine-steps 0] [--relaxations 2] [--views 1] \
+        [--categories chair,lamp,faucet]
 
 The same fixed val-split samples the trainer validates on (``validation_items``: the three
-training categories, all four pose / exactness scenarios), planned with each share of tokens
+training categories, all four pose / exactness scenarios; ``--categories`` some of them, e.g.
+the one a checkpoint was trained without), planned with each share of tokens
 reserved per part and each cap (``planner/gpat/quota.py``; 0 and inf are the plain argmax),
 with the given ICP refinement of the box poses, and each island radius (``island_radius``,
 ``planner/islands.py``; 0 keeps the islands) and each number of joint ICP steps
@@ -23,6 +25,7 @@ import argparse
 import numpy as np
 import torch
 
+from gpat_env.categories import parse_categories
 from planner.benchmark import evaluate_plan
 from planner.gpat.planner import (
     DEFAULT_ISLAND_RADIUS,
@@ -47,9 +50,10 @@ def main() -> None:
     parser.add_argument("--relaxations", default=f"{DEFAULT_RELAXATION:g}")
     parser.add_argument("--views", default=str(DEFAULT_VIEWS))
     parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--categories", default="train", help="training categories to validate on")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
-    samples = validation_items(args.samples)
+    samples = validation_items(args.samples, parse_categories(args.categories))
     print(f"{args.model} ({args.checkpoint or 'shipped'}), {len(samples)} validation samples\n")
     print(
         "| islands | refine | relaxation | views | min_share | max_share | segmentation % | PA % "

@@ -348,6 +348,11 @@ def _add_train(commands: argparse._SubParsersAction) -> None:
     train.add_argument("--seed", type=int, default=0)
     train.add_argument("--workers", type=int, default=2, help="processes generating the cache")
     train.add_argument("--resume", action="store_true", help="continue OUT/last.pt exactly")
+    train.add_argument(
+        "--categories",
+        default="train",
+        help="training categories to train and validate on (default: all)",
+    )
     train.add_argument("--init", type=Path, help="start from these weights, fresh optimizer")
     train.add_argument("--stretch", type=float, default=0.0,
                        help="probability of stretching an item along the axes")  # fmt: skip
@@ -376,6 +381,7 @@ def _train(args: argparse.Namespace) -> int:
         init=None if args.init is None else str(args.init),
         stretch=args.stretch, subset=args.subset, merge=args.merge, repeat=args.repeat,
         scramble=args.scramble, detail=args.detail, lr_schedule=args.lr_schedule,
+        categories=parse_categories(args.categories),
     )  # fmt: skip
     print(f"wrote {train(options, args.out, resume=args.resume)}")
     return 0

@@ -313,3 +313,51 @@ def test_torchrun_averages_the_ranks_gradients(tmp_path):
     assert len(changed) > len(start) / 2
     for key in start:  # (with rank 0's gradient alone this fails)
         torch.testing.assert_close(trained[key], expected[key], atol=1e-6, rtol=1e-5)
+
+
+def test_training_on_some_categories_loads_and_validates_those_only(tmp_path, monkeypatch):
+    """A run on chairs alone: the shared cache holds every training category, the run draws
+    and validates chairs only, records its categories, and resumes with them."""
+    import planner.gpat.train as trainer
+    from gpat_env.categories import TRAIN_CATEGORIES
+    from planner.gpat.data import TrainingSet
+    from planner.gpat.train import TrainConfig, train, validation_items
+
+    loaded, validated = [], []
+    load, validate = TrainingSet.load, trainer.validation_items
+    monkeypatch.setattr(
+        TrainingSet,
+        "load",
+        staticmethod(lambda *a, **k: loaded.append(load(*a, **k)) or loaded[-1]),
+    )
+    monkeypatch.setattr(trainer, "validation_items",
+                        lambda *a: validated.extend(validate(*a)) or validated)  # fmt: skip
+    options = TrainConfig(steps=1, batch_size=2, cache_instances=6, val_every=1, val_samples=2,
+                          ckpt_every=1, workers=1, categories=("chair",),
+                          cache_dir=str(tmp_path / "cache"))  # fmt: skip
+    train(options, tmp_path / "run", progress=False)
+    cached = {path.name.split("_")[1] for path in (tmp_path / "cache" / "exact").glob("*.npz")}
+    assert cached == set(TRAIN_CATEGORIES)  # the cache is shared by any subset
+    items = loaded[0].exact + loaded[0].nonexact
+    assert len(items) == 4  # two of the six instances are chairs, each exact and non-exact
+    assert {s.category for s in validated} == {"chair"} and len(validated) == 2
+    state = read_checkpoint(tmp_path / "run" / "last.pt", "gpat")
+    assert tuple(state["train_config"]["categories"]) == ("chair",)
+    train(TrainConfig(**{**options.__dict__, "steps": 2}), tmp_path / "run", resume=True,
+          progress=False)  # fmt: skip
+    with pytest.raises(ValueError, match="options other than those"):
+        train(TrainConfig(**{**options.__dict__, "steps": 3, "categories": ("lamp",)}),
+              tmp_path / "run", resume=True, progress=False)  # fmt: skip
+    # the default validation set is the one it always was: the three categories in turn
+    assert [s.category for s in validation_items(6)] == list(TRAIN_CATEGORIES) * 2
+    assert [s.category for s in validation_items(3, ("faucet",))] == ["faucet"] * 3
+
+
+@pytest.mark.parametrize("categories", [(), ("table",), ("chair", "chair"), ("chair", "bed")])
+def test_training_categories_must_be_distinct_training_ones(categories):
+    from planner.gpat.train import TrainConfig, validation_items
+
+    with pytest.raises(ValueError, match=r"expected distinct training categories"):
+        TrainConfig(categories=categories)
+    with pytest.raises(ValueError, match=r"expected distinct training categories"):
+        validation_items(2, categories)

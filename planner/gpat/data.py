@@ -148,8 +148,10 @@ class TrainingSet:
         part_points: int,
         nonexact_fraction: float = 0.7,
         augmentation: Augmentation = NO_AUGMENTATION,
+        categories: tuple[str, ...] = TRAIN_CATEGORIES,
     ) -> TrainingSet:
-        """Items of the cache folders; augmented sets keep a longer target prefix to cut."""
+        """Items of the cache folders of ``categories`` (the others are skipped); augmented
+        sets keep a longer target prefix to cut."""
         stored = target_points * (augmentation.reserve if augmentation.active else 1)
         lists = []
         for folder in folders:
@@ -160,6 +162,8 @@ class TrainingSet:
                     raise ValueError(
                         f"{path}: category {sample.category} is held out from training"
                     )
+                if sample.category not in categories:
+                    continue
                 items.append(Item.from_sample(sample, stored, part_points))
             lists.append(items)
         return TrainingSet(lists[0], lists[1], target_points, nonexact_fraction,

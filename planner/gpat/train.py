@@ -2,7 +2,10 @@
 
 - Data: :mod:`planner.gpat.data` (a cached training set of the training categories only,
   70 % non-exact, random SO(3) targets; optionally merged, arrayed, scrambled, part-subset,
-  detailed and stretched items, :mod:`planner.gpat.augment`).
+  detailed and stretched items, :mod:`planner.gpat.augment`). ``categories`` trains on some
+  of the training categories only (the cache still holds all of them, so that runs share
+  it), validating on those: a category left out is then a validation of generalization to
+  an unseen category that never touches the held-out test categories.
 - Adam, at a constant learning rate or on a cosine decay to 0 over the run (``lr_at``);
   device chosen automatically (CUDA when present, bf16 autocast there).
 - Every ``val_every`` steps: segmentation accuracy, PA and SR on a fixed validation set (the
@@ -63,6 +66,19 @@ def lr_at(base: float, step: int, steps: int, schedule: str) -> float:
     return base * 0.5 * (1.0 + float(np.cos(np.pi * min(step, steps) / steps)))
 
 
+def check_training_categories(categories: tuple[str, ...] | list[str]) -> tuple[str, ...]:
+    """``categories`` as a tuple if it is a non-empty set of training categories (no repeats);
+    a ValueError naming the offending value otherwise."""
+    names = (categories,) if isinstance(categories, str) else tuple(categories)
+    unknown = [name for name in names if name not in TRAIN_CATEGORIES]
+    if not names or unknown or len(set(names)) != len(names):
+        raise ValueError(
+            f"categories={names!r}: expected distinct training categories, some of "
+            f"{', '.join(TRAIN_CATEGORIES)} (the held-out ones never reach the trainer)"
+        )
+    return names
+
+
 @dataclass(frozen=True)
 class TrainConfig:
     """Options of a training run (recorded in its checkpoints)."""
@@ -88,9 +104,11 @@ class TrainConfig:
     scramble: float = 0.0  # probability of a random new layout of the parts
     detail: float = 0.0  # probability of adding small parts on the parts' surfaces
     lr_schedule: str = "constant"  # or "cosine": lr_at() from lr down to 0 at `steps`
+    categories: tuple[str, ...] = TRAIN_CATEGORIES  # trained and validated on (a subset)
 
     def __post_init__(self) -> None:
         check_lr_schedule(self.lr_schedule)
+        object.__setattr__(self, "categories", check_training_categories(self.categories))
 
     @property
     def augmentation(self) -> Augmentation:
@@ -109,13 +127,17 @@ def training_loss(model: torch.nn.Module, config: GPATConfig, batch: Batch) -> t
     return loss
 
 
-def validation_items(count: int) -> list[AssemblySample]:
-    """Fixed validation samples: val split of the training categories, four scenarios."""
+def validation_items(
+    count: int, categories: tuple[str, ...] = TRAIN_CATEGORIES
+) -> list[AssemblySample]:
+    """Fixed validation samples: val split of the training ``categories`` (taking turns),
+    four scenarios."""
+    categories = check_training_categories(categories)
     scenarios = [Scenario(p, e) for p in (False, True) for e in (False, True)]
     samples = []
     for j in range(count):
-        category = TRAIN_CATEGORIES[j % len(TRAIN_CATEGORIES)]
-        scenario = scenarios[(j // len(TRAIN_CATEGORIES)) % len(scenarios)]
+        category = categories[j % len(categories)]
+        scenario = scenarios[(j // len(categories)) % len(scenarios)]
         samples.append(make_sample(SampleSpec(category, "val", j, scenario)))
     return samples
 
@@ -211,8 +233,9 @@ def train(
     folders = (cache / "exact", cache / "nonexact")
     augmentation = replace(options.augmentation, max_parts=config.max_parts)
     data = TrainingSet.load(folders, config.target_input_points, config.part_input_points,
-                            options.nonexact_fraction, augmentation)  # fmt: skip
-    val = validation_items(options.val_samples) if rank == 0 else []
+                            options.nonexact_fraction, augmentation,
+                            options.categories)  # fmt: skip
+    val = validation_items(options.val_samples, options.categories) if rank == 0 else []
     autocast = (
         torch.autocast("cuda", dtype=torch.bfloat16)
         if device.type == "cuda"
