@@ -366,6 +366,9 @@ def _add_train(commands: argparse._SubParsersAction) -> None:
                        help="probability of a random new layout of the parts")  # fmt: skip
     train.add_argument("--detail", type=float, default=0.0,
                        help="probability of adding small parts on the parts' surfaces")  # fmt: skip
+    train.add_argument("--part-balance", type=float, default=0.0,
+                       help="loss weight of a point: its part's point count to the power -B "
+                            "(0: every point alike, 1: every part alike)")  # fmt: skip
     train.set_defaults(run=_train)
 
 
@@ -381,7 +384,7 @@ def _train(args: argparse.Namespace) -> int:
         init=None if args.init is None else str(args.init),
         stretch=args.stretch, subset=args.subset, merge=args.merge, repeat=args.repeat,
         scramble=args.scramble, detail=args.detail, lr_schedule=args.lr_schedule,
-        categories=parse_categories(args.categories),
+        part_balance=args.part_balance, categories=parse_categories(args.categories),
     )  # fmt: skip
     print(f"wrote {train(options, args.out, resume=args.resume)}")
     return 0

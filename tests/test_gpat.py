@@ -149,6 +149,40 @@ def test_equivalence_aware_loss_ignores_permutations_of_equivalent_labels():
     )
 
 
+def test_part_balanced_loss_weighs_every_part_alike():
+    torch.manual_seed(1)
+    logits = torch.randn(2, 40, 3)
+    labels = torch.tensor([[0] * 30 + [1] * 8 + [2] * 2, [1] * 25 + [0] * 10 + [-1] * 5])
+    equiv = torch.tensor([[0, 1, 2], [0, 1, -1]])  # the second sample has two parts
+    terms = -torch.log_softmax(logits, -1).gather(2, labels.clamp(min=0)[..., None])[..., 0]
+    # known answers: a = 0 the mean over the 75 labelled points, a = 1 the mean over the five
+    # (sample, part) pairs of each part's mean term
+    per_point = terms[labels >= 0].mean()
+    per_part = torch.stack(
+        [terms[b][labels[b] == i].mean() for b, n in ((0, 3), (1, 2)) for i in range(n)]
+    ).mean()
+    torch.testing.assert_close(segmentation_loss(logits, labels, equiv)[0], per_point)
+    torch.testing.assert_close(segmentation_loss(logits, labels, equiv, 1.0)[0], per_part)
+    half = segmentation_loss(logits, labels, equiv, 0.5)[0]
+    weights = torch.cat([labels[b][labels[b] >= 0].bincount()[labels[b][labels[b] >= 0]]
+                         for b in range(2)]).float() ** -0.5  # fmt: skip
+    torch.testing.assert_close(half, (weights * terms[labels >= 0]).sum() / weights.sum())
+    # still blind to permutations of equivalent labels
+    same = torch.tensor([[0, 0, 1], [0, 1, -1]])
+    swapped = labels.clone()
+    swapped[0, :30], swapped[0, 30:38] = 1, 0
+    a = segmentation_loss(logits, labels, same, 1.0)[0]
+    b = segmentation_loss(logits, swapped, same, 1.0)[0]
+    torch.testing.assert_close(a, b)
+    for bad in (-0.1, 1.5, float("nan")):
+        with pytest.raises(ValueError, match="part_balance"):
+            segmentation_loss(logits, labels, equiv, bad)
+    from planner.gpat.train import TrainConfig
+
+    with pytest.raises(ValueError, match="part_balance=2.0"):
+        TrainConfig(part_balance=2.0)  # refused before any training
+
+
 def test_regression_loss_is_zero_on_truth_and_matches_equivalents():
     poses = torch.eye(4).repeat(1, 3, 1, 1)
     poses[0, :, :3, 3] = torch.tensor([[0.0, 0, 0], [1, 0, 0], [0, 2, 0]])
@@ -313,6 +347,38 @@ def test_torchrun_averages_the_ranks_gradients(tmp_path):
     assert len(changed) > len(start) / 2
     for key in start:  # (with rank 0's gradient alone this fails)
         torch.testing.assert_close(trained[key], expected[key], atol=1e-6, rtol=1e-5)
+
+
+def test_the_command_lines_part_balance_reaches_the_trainers_loss(tmp_path):
+    """``gpat train --part-balance 1``: its one step is the step on the part-balanced loss (by
+    hand, as the trainer seeds and draws), not the one on the plain loss; it is recorded."""
+    from gpat_env.cli import main
+    from planner.gpat.data import TrainingSet
+    from planner.gpat.train import training_loss
+
+    cache = tmp_path / "cache"
+    assert main(["train", "--model", "gpat", "--preset", "small", "--steps", "1",
+                 "--batch-size", "2", "--lr", "1e-3", "--seed", "3", "--cache-instances", "2",
+                 "--cache-dir", str(cache), "--val-every", "100", "--val-samples", "2",
+                 "--workers", "1", "--part-balance", "1", "--out", str(tmp_path / "run")]) == 0  # fmt: skip
+    saved = read_checkpoint(tmp_path / "run" / "model.pt", "gpat")
+    assert saved["train_config"]["part_balance"] == 1.0
+    config = preset("small", "gpat")
+    data = TrainingSet.load((cache / "exact", cache / "nonexact"), config.target_input_points,
+                            config.part_input_points)  # fmt: skip
+    stepped = {}
+    for balance in (0.0, 1.0):
+        torch.manual_seed(3)
+        model = GPAT(config)
+        batch = data.draw(2, np.random.default_rng([3, 0]))
+        training_loss(model, config, batch, balance).backward()
+        torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
+        torch.optim.Adam(model.parameters(), lr=1e-3).step()
+        stepped[balance] = model.state_dict()
+    trained = saved["model"]
+    assert any(not torch.allclose(trained[k], stepped[0.0][k]) for k in trained)
+    for key in trained:
+        torch.testing.assert_close(trained[key], stepped[1.0][key], atol=1e-6, rtol=1e-5)
 
 
 def test_training_on_some_categories_loads_and_validates_those_only(tmp_path, monkeypatch):

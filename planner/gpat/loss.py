@@ -1,6 +1,11 @@
 """Losses with equivalence-aware ground truth.
 
 Segmentation (``gpat``, ``tf``): per-point cross entropy on the logits (not on probabilities).
+With ``part_balance`` a, each point's term is weighted by ``n^-a``, ``n`` the number of points
+of its (matched) part in its sample: the loss is ``sum w l / sum w`` over the batch's labelled
+points. a = 0 is the plain mean over points, where a part counts by its size; a = 1 is the
+mean over parts of each part's mean cross entropy, where every part counts alike, as it does
+in part accuracy (PA), so that a knob of 30 points weighs as much as a seat of 3000.
 Geometrically equivalent parts are interchangeable, so before the loss the ground-truth labels
 are permuted within each equivalence class to the cheapest assignment: for a class with parts
 A, the cost of relabelling part a as b is ``sum over points of a of -log p(b)``, and the
@@ -43,14 +48,38 @@ def match_labels(log_probs: np.ndarray, labels: np.ndarray, equiv: np.ndarray) -
     return out
 
 
+def check_part_balance(part_balance: float) -> float:
+    """``part_balance`` if it lies in [0, 1]; a ValueError naming it otherwise."""
+    if not 0.0 <= part_balance <= 1.0:
+        raise ValueError(f"part_balance={part_balance!r}: expected a number in [0, 1]")
+    return float(part_balance)
+
+
+def part_weights(labels: torch.Tensor, parts: int, part_balance: float) -> torch.Tensor:
+    """(B, M) weight ``n^-part_balance`` of each labelled point, ``n`` its part's point count
+    in its sample; 0 for unlabelled (-1) points."""
+    valid = labels >= 0
+    index = labels.clamp(min=0)
+    counts = torch.zeros(labels.shape[0], parts, device=labels.device, dtype=torch.float32)
+    counts.scatter_add_(1, index, valid.float())
+    weights = counts.gather(1, index).clamp(min=1.0) ** -part_balance
+    return torch.where(valid, weights, torch.zeros_like(weights))
+
+
 def segmentation_loss(
-    point_logits: torch.Tensor, labels: torch.Tensor, equiv: torch.Tensor
+    point_logits: torch.Tensor,
+    labels: torch.Tensor,
+    equiv: torch.Tensor,
+    part_balance: float = 0.0,
 ) -> tuple[torch.Tensor, torch.Tensor]:
-    """Mean per-point cross entropy after equivalence matching; also returns matched labels.
+    """Per-point cross entropy after equivalence matching, weighted by the part sizes to the
+    power ``-part_balance`` (module docstring; 0: the plain mean); also returns the matched
+    labels.
 
     ``point_logits`` (B, M, N), ``labels`` (B, M) int64 (-1 ignored), ``equiv`` (B, N) int64
     (-1 for padding).
     """
+    check_part_balance(part_balance)
     log_probs = F.log_softmax(point_logits.float(), dim=-1)
     detached = log_probs.detach().cpu().numpy()
     matched = np.stack([
@@ -58,8 +87,14 @@ def segmentation_loss(
         for b in range(len(labels))
     ])  # fmt: skip
     matched_t = torch.from_numpy(matched).to(labels.device)
-    loss = F.nll_loss(log_probs.flatten(0, 1), matched_t.flatten(), ignore_index=-1)
-    return loss, matched_t
+    if part_balance == 0.0:
+        loss = F.nll_loss(log_probs.flatten(0, 1), matched_t.flatten(), ignore_index=-1)
+        return loss, matched_t
+    terms = F.nll_loss(
+        log_probs.flatten(0, 1), matched_t.flatten(), ignore_index=-1, reduction="none"
+    )
+    weights = part_weights(matched_t, point_logits.shape[-1], part_balance).flatten()
+    return (weights * terms).sum() / weights.sum().clamp(min=1e-12), matched_t
 
 
 def pose_cost(pred: torch.Tensor, gt_poses: torch.Tensor) -> torch.Tensor:

@@ -40,7 +40,7 @@ from planner.gpat.augment import Augmentation
 from planner.gpat.checkpoint import read_checkpoint, save_checkpoint
 from planner.gpat.config import GPATConfig, preset
 from planner.gpat.data import Batch, TrainingSet, build_cache
-from planner.gpat.loss import regression_loss, segmentation_loss
+from planner.gpat.loss import check_part_balance, regression_loss, segmentation_loss
 from planner.gpat.model import GPAT, point_logits
 from planner.gpat.planner import GPATPlanner, pick_device
 
@@ -103,11 +103,13 @@ class TrainConfig:
     repeat: float = 0.0  # probability of adding a row of copies of one part
     scramble: float = 0.0  # probability of a random new layout of the parts
     detail: float = 0.0  # probability of adding small parts on the parts' surfaces
+    part_balance: float = 0.0  # loss weight of a point: its part's size ** -part_balance
     lr_schedule: str = "constant"  # or "cosine": lr_at() from lr down to 0 at `steps`
     categories: tuple[str, ...] = TRAIN_CATEGORIES  # trained and validated on (a subset)
 
     def __post_init__(self) -> None:
         check_lr_schedule(self.lr_schedule)
+        check_part_balance(self.part_balance)
         object.__setattr__(self, "categories", check_training_categories(self.categories))
 
     @property
@@ -118,12 +120,15 @@ class TrainConfig:
         )  # fmt: skip
 
 
-def training_loss(model: torch.nn.Module, config: GPATConfig, batch: Batch) -> torch.Tensor:
-    """The loss of one batch for any model kind."""
+def training_loss(
+    model: torch.nn.Module, config: GPATConfig, batch: Batch, part_balance: float = 0.0
+) -> torch.Tensor:
+    """The loss of one batch for any model kind (``part_balance``: the segmenting kinds')."""
     output = model(batch.target, batch.parts, batch.part_mask)
     if config.kind == "reg":
         return regression_loss(output.pose.float(), batch.gt_poses, batch.equiv)
-    loss, _ = segmentation_loss(point_logits(output, batch.target), batch.labels, batch.equiv)
+    logits = point_logits(output, batch.target)
+    loss, _ = segmentation_loss(logits, batch.labels, batch.equiv, part_balance)
     return loss
 
 
@@ -261,7 +266,7 @@ def train(
     while step < options.steps:
         batch = data.draw(options.batch_size, rng).to(device)
         with autocast:
-            loss = training_loss(trained, config, batch)
+            loss = training_loss(trained, config, batch, options.part_balance)
         optimizer.zero_grad(set_to_none=True)
         loss.backward()
         for group in optimizer.param_groups:
