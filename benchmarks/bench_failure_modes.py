@@ -32,7 +32,6 @@ from collections import defaultdict
 from itertools import pairwise
 
 import numpy as np
-import torch
 from scipy.optimize import linear_sum_assignment
 from tqdm import tqdm
 
@@ -44,6 +43,7 @@ from planner.benchmark import SCENARIOS, scenario_specs
 from planner.plan import Planner
 from planner.pose_estimation import PoseEstimatorConfig, estimate_poses
 from planner.registry import load_planner
+from planner.threads import limit_threads
 
 COLUMNS = ("plan", "segments", "segments, right parts", "true segments")
 SIZE_EDGES = (0.01, 0.03, 0.08, 0.2)  # bins of a part's share of the target's points
@@ -118,7 +118,7 @@ def main() -> None:
         parser.error(f"--option for {', '.join(unknown)}, not the --planner ({args.planner})")
     if args.num < 1 or args.threads < 1:
         parser.error(f"--num {args.num}, --threads {args.threads}: expected at least 1 each")
-    torch.set_num_threads(args.threads)
+    limit_threads(args.threads)
     planner = load_planner(args.planner, **options.get(args.planner, {}))
     if getattr(planner, "needs_ground_truth", False):
         parser.error(f"--planner {args.planner} plans from the true segmentation: nothing to "

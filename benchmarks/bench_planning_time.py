@@ -24,6 +24,7 @@ from gpat_env.dataset import SampleSpec, make_sample
 from gpat_env.sample import AssemblySample
 from planner.plan import Planner
 from planner.registry import load_planner
+from planner.threads import limit_threads
 
 
 def ten_part_samples(count: int) -> list[AssemblySample]:
@@ -51,9 +52,7 @@ def main() -> None:
                         ("--rounds", args.rounds)):  # fmt: skip
         if value < 1:
             parser.error(f"{flag} {value}: expected at least 1")
-    import torch
-
-    torch.set_num_threads(args.threads)
+    limit_threads(args.threads)
     samples = ten_part_samples(args.samples)
     options = parse_planner_options(args.option)
     names = args.planners.split(",")

@@ -23,7 +23,6 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
-import torch
 
 from gpat_env.categories import parse_categories
 from planner.benchmark import evaluate_plan
@@ -35,6 +34,7 @@ from planner.gpat.planner import (
 )
 from planner.gpat.train import validation_items
 from planner.refine import DEFAULT_RELAXATION
+from planner.threads import limit_threads
 
 
 def main() -> None:
@@ -52,7 +52,7 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--categories", default="train", help="training categories to validate on")
     args = parser.parse_args()
-    torch.set_num_threads(args.threads)
+    limit_threads(args.threads)
     samples = validation_items(args.samples, parse_categories(args.categories))
     print(f"{args.model} ({args.checkpoint or 'shipped'}), {len(samples)} validation samples\n")
     print(

@@ -195,3 +195,33 @@ def test_tiny_clouds_plan_without_crashing(name, rng):
     parts = rng.normal(size=(2, 5, 3))
     plan = load_planner(name, **FAST.get(name, {})).plan(target, parts)
     assert plan.poses.shape == (2, 4, 4) and np.all(np.isfinite(plan.poses))
+
+
+def test_the_threads_option_bounds_every_native_thread_pool():
+    """``threads=1`` bounds torch and every thread pool loaded beside it (numpy's BLAS,
+    pykdtree's own OpenMP runtime), in a subprocess, since the bound is process-wide."""
+    script = textwrap.dedent("""
+        import json, torch
+        from threadpoolctl import threadpool_info
+        from planner import load_planner
+
+        load_planner("gpat", threads=1)
+        pools = [(i["user_api"], i["filepath"], i["num_threads"]) for i in threadpool_info()]
+        print(json.dumps({"torch": torch.get_num_threads(), "pools": pools}))
+    """)
+    paths = [str(Path(__file__).resolve().parent.parent), os.environ.get("PYTHONPATH", "")]
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(path for path in paths if path)}
+    env.pop("OMP_NUM_THREADS", None)
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                          timeout=120, env=env)  # fmt: skip
+    assert done.returncode == 0, done.stderr[-2000:]
+    seen = json.loads(done.stdout.strip().splitlines()[-1])
+    assert seen["torch"] == 1
+    assert {api for api, _, _ in seen["pools"]} >= {"blas", "openmp"}
+    assert [pool for pool in seen["pools"] if pool[2] != 1] == []
+
+
+@pytest.mark.parametrize("threads", [0, -2, 1.5, True])
+def test_bad_thread_counts_are_refused(threads):
+    with pytest.raises(ValueError, match=f"threads={threads!r}: expected an integer >= 1"):
+        load_planner("gpat", threads=threads)

@@ -52,6 +52,7 @@ from planner.nearest import NearestTree
 from planner.plan import Plan, check_inputs
 from planner.pose_estimation import PoseEstimatorConfig, estimate_poses
 from planner.refine import DEFAULT_RELAXATION, check_relaxation, check_steps, refine_poses
+from planner.threads import limit_threads
 
 WEIGHTS = Path(__file__).resolve().parent.parent / "weights"
 DEFAULT_MIN_SHARE = 0.5  # tokens reserved per part, as a share of its area's (quota.py)
@@ -128,8 +129,8 @@ class GPATPlanner:
             views=views,
             refine_relaxation=refine_relaxation,
         )
-        if threads is not None:
-            torch.set_num_threads(threads)
+        if threads is not None:  # torch's threads and the native libraries' (planner/threads.py)
+            limit_threads(threads)
 
     def _set_options(
         self,

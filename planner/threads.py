@@ -1,0 +1,28 @@
+"""How many threads planning may use: torch's, and the native libraries' beside it.
+
+``torch.set_num_threads`` bounds torch's own thread pool only. A plan also runs numpy's BLAS
+(OpenBLAS) and pykdtree's queries, which bring OpenMP runtimes of their own (pykdtree's wheel
+bundles its libgomp), each sized to every core by default; ``threadpoolctl`` finds the
+runtimes loaded in the process and bounds them all. Like ``torch.set_num_threads`` it acts on
+the whole process, so two planners in one process share the last bound set.
+"""
+
+from __future__ import annotations
+
+import torch
+from threadpoolctl import threadpool_limits
+
+import planner.nearest  # noqa: F401  (pykdtree's OpenMP runtime is loaded before it is bounded)
+
+
+def check_threads(threads: int) -> int:
+    """``threads`` if it is an integer >= 1; a ValueError naming it otherwise."""
+    if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
+        raise ValueError(f"threads={threads!r}: expected an integer >= 1")
+    return threads
+
+
+def limit_threads(threads: int) -> None:
+    """Bound torch, BLAS and every loaded OpenMP runtime to ``threads`` threads each."""
+    torch.set_num_threads(check_threads(threads))
+    threadpool_limits(limits=threads)
