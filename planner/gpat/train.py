@@ -103,7 +103,7 @@ class TrainConfig:
     repeat: float = 0.0  # probability of adding a row of copies of one part
     scramble: float = 0.0  # probability of a random new layout of the parts
     detail: float = 0.0  # probability of adding small parts on the parts' surfaces
-    part_balance: float = 0.0  # loss weight of a point: its part's size ** -part_balance
+    part_balance: float = 0.0  # a point's loss weight: its part's point count ** -part_balance
     lr_schedule: str = "constant"  # or "cosine": lr_at() from lr down to 0 at `steps`
     categories: tuple[str, ...] = TRAIN_CATEGORIES  # trained and validated on (a subset)
 
