@@ -70,3 +70,11 @@ def check_inputs(
     _nondegenerate("target_points", target[None])
     _nondegenerate("part_points[{}]", parts)
     return target, parts
+
+
+def check_count(value: int, name: str, minimum: int, hint: str = "") -> int:
+    """``value`` as an int if it is an integer (numpy's too, not a bool) >= ``minimum``; a
+    ValueError naming it, with ``hint`` after what was expected, otherwise."""
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < minimum:
+        raise ValueError(f"{name}={value!r}: expected an integer >= {minimum}{hint}")
+    return int(value)

@@ -38,6 +38,7 @@ from scipy.spatial.transform import Rotation
 from gpat_env.geometry import apply_poses
 from planner.icp import rigid_fits
 from planner.nearest import NearestTree
+from planner.plan import check_count
 
 MIN_PAIRS = 3  # distinct part points a rigid fit needs
 COLLINEAR_RTOL = 1e-6  # second singular value of the sites below this x the first: a line
@@ -55,9 +56,7 @@ class Refinement:
 
 def check_steps(steps: int, name: str = "steps") -> int:
     """``steps`` if it is an integer >= 0; a ValueError naming it otherwise."""
-    if isinstance(steps, bool) or not isinstance(steps, int | np.integer) or steps < 0:
-        raise ValueError(f"{name}={steps!r}: expected an integer >= 0")
-    return int(steps)
+    return check_count(steps, name, 0)
 
 
 def check_relaxation(relaxation: float) -> float:

@@ -13,16 +13,12 @@ import torch
 from threadpoolctl import threadpool_limits
 
 import planner.nearest  # noqa: F401  (pykdtree's OpenMP runtime is loaded before it is bounded)
-
-
-def check_threads(threads: int) -> int:
-    """``threads`` if it is an integer >= 1; a ValueError naming it otherwise."""
-    if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
-        raise ValueError(f"threads={threads!r}: expected an integer >= 1")
-    return threads
+from planner.plan import check_count
 
 
 def limit_threads(threads: int) -> None:
-    """Bound torch, BLAS and every loaded OpenMP runtime to ``threads`` threads each."""
-    torch.set_num_threads(check_threads(threads))
+    """Bound torch, BLAS and every loaded OpenMP runtime to ``threads`` (an integer >= 1)
+    threads each."""
+    threads = check_count(threads, "threads", 1)
+    torch.set_num_threads(threads)
     threadpool_limits(limits=threads)

@@ -199,15 +199,20 @@ def test_tiny_clouds_plan_without_crashing(name, rng):
 
 def test_the_threads_option_bounds_every_native_thread_pool():
     """``threads=1`` bounds torch and every thread pool loaded beside it (numpy's BLAS,
-    pykdtree's own OpenMP runtime), in a subprocess, since the bound is process-wide."""
+    pykdtree's own OpenMP runtime), in a subprocess, since the bound is process-wide; a plan
+    made before the bound is the plan made after it."""
     script = textwrap.dedent("""
-        import json, torch
+        import json, numpy as np, torch
         from threadpoolctl import threadpool_info
+        from gpat_env.dataset import SampleSpec, make_sample
         from planner import load_planner
 
-        load_planner("gpat", threads=1)
+        sample = make_sample(SampleSpec("table", "test", 0))
+        unbounded = load_planner("gpat").plan(sample.target_points, sample.part_points)
+        bounded = load_planner("gpat", threads=1).plan(sample.target_points, sample.part_points)
         pools = [(i["user_api"], i["filepath"], i["num_threads"]) for i in threadpool_info()]
-        print(json.dumps({"torch": torch.get_num_threads(), "pools": pools}))
+        print(json.dumps({"torch": torch.get_num_threads(), "pools": pools,
+                          "same": bool(np.array_equal(unbounded.poses, bounded.poses))}))
     """)
     paths = [str(Path(__file__).resolve().parent.parent), os.environ.get("PYTHONPATH", "")]
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(path for path in paths if path)}
@@ -219,6 +224,7 @@ def test_the_threads_option_bounds_every_native_thread_pool():
     assert seen["torch"] == 1
     assert {api for api, _, _ in seen["pools"]} >= {"blas", "openmp"}
     assert [pool for pool in seen["pools"] if pool[2] != 1] == []
+    assert seen["same"]
 
 
 @pytest.mark.parametrize("threads", [0, -2, 1.5, True])

@@ -24,15 +24,14 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from gpat_env.geometry import apply_poses
+from planner.plan import check_count
 
 VIEW_SEED = 0  # the rotations, slots and FPS seeds of views 2..K: fixed, so plans reproduce
 
 
 def check_views(views: int) -> int:
     """``views`` if it is an integer >= 1; a ValueError naming it otherwise."""
-    if isinstance(views, bool) or not isinstance(views, int | np.integer) or views < 1:
-        raise ValueError(f"views={views!r}: expected an integer >= 1 (1: the target as given)")
-    return int(views)
+    return check_count(views, "views", 1, " (1: the target as given)")
 
 
 def view_rotations(views: int) -> np.ndarray:
