@@ -369,6 +369,8 @@ def _add_train(commands: argparse._SubParsersAction) -> None:
     train.add_argument("--part-balance", type=float, default=0.0,
                        help="loss weight of a point: its part's point count to the power -B "
                             "(0: every point alike, 1: every part alike)")  # fmt: skip
+    train.add_argument("--local-shape", action="store_true",
+                       help="add the local shape branch (grows an --init model)")  # fmt: skip
     train.set_defaults(run=_train)
 
 
@@ -385,6 +387,7 @@ def _train(args: argparse.Namespace) -> int:
         stretch=args.stretch, subset=args.subset, merge=args.merge, repeat=args.repeat,
         scramble=args.scramble, detail=args.detail, lr_schedule=args.lr_schedule,
         part_balance=args.part_balance, categories=parse_categories(args.categories),
+        local_shape=args.local_shape,
     )  # fmt: skip
     print(f"wrote {train(options, args.out, resume=args.resume)}")
     return 0

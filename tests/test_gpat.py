@@ -14,6 +14,7 @@ from planner.gpat.loss import match_labels, regression_loss, segmentation_loss
 from planner.gpat.model import (
     GPAT,
     LocalAttention,
+    LocalShape,
     Neighbourhood,
     gather_rows,
     point_logits,
@@ -69,6 +70,43 @@ def test_output_shapes(kind):
         assert out.logits.shape == (b, 64, n)
         assert torch.isinf(out.logits[1, :, -1]).all()  # the padded part is masked
         assert point_logits(out, batch.target).shape == (b, 128, n)
+
+
+def test_the_local_shape_branch_sees_relative_positions_and_grows_a_model_unchanged(tmp_path):
+    """``LocalShape`` is blind to a translation of the points with their tokens and not to a
+    change of shape; a model grown with it from a checkpoint without it gives the same logits
+    (the branch starts at zero) until it is trained; other configurations are refused."""
+    from dataclasses import replace
+
+    from planner.gpat.train import load_initial_weights
+
+    torch.manual_seed(0)
+    branch = LocalShape((8, 16), 32)
+    torch.nn.init.normal_(branch.project.weight)  # a trained branch: not zero
+    points = torch.randn(1, 40, 3)
+    groups = torch.randint(0, 40, (1, 6, 5))
+    centres = points[:, :6]
+    feature = branch(points, centres, groups)
+    shift = torch.tensor([0.3, -2.0, 5.0])
+    torch.testing.assert_close(branch(points + shift, centres + shift, groups), feature)
+    stretched = points * torch.tensor([1.0, 1.0, 3.0])
+    assert not torch.allclose(branch(stretched, stretched[:, :6], groups), feature)
+    assert torch.count_nonzero(LocalShape((8, 16), 32)(points, centres, groups)) == 0
+
+    plain = GPAT(tiny()).eval()
+    save_checkpoint(tmp_path / "plain.pt", plain)
+    grown = GPAT(replace(tiny(), local_shape=True)).eval()
+    load_initial_weights(grown, tmp_path / "plain.pt")
+    batch = _batch()
+    torch.testing.assert_close(
+        grown(batch.target, batch.parts, batch.part_mask).logits,
+        plain(batch.target, batch.parts, batch.part_mask).logits,
+    )
+    save_checkpoint(tmp_path / "grown.pt", grown)
+    with pytest.raises(ValueError, match=r"grown.pt has another configuration than the run"):
+        load_initial_weights(GPAT(tiny()), tmp_path / "grown.pt")  # a branch is never dropped
+    with pytest.raises(ValueError, match=r"plain.pt has another configuration than the run"):
+        load_initial_weights(GPAT(replace(tiny(), hidden=16)), tmp_path / "plain.pt")
 
 
 def test_local_attention_equals_the_dense_masked_definition():
@@ -379,6 +417,29 @@ def test_the_command_lines_part_balance_reaches_the_trainers_loss(tmp_path):
     assert any(not torch.allclose(trained[k], stepped[0.0][k]) for k in trained)
     for key in trained:
         torch.testing.assert_close(trained[key], stepped[1.0][key], atol=1e-6, rtol=1e-5)
+
+
+def test_the_command_lines_local_shape_grows_the_init_model_and_trains_its_branch(tmp_path):
+    """``gpat train --local-shape --init <a model without the branch>``: the run's model has
+    the branch, trained away from zero in one step, and records the option; the weights it
+    shares with the init model moved from them by that step only."""
+    from gpat_env.cli import main
+
+    cache = tmp_path / "cache"
+    common = ["train", "--model", "gpat", "--preset", "small", "--steps", "1", "--batch-size",
+              "2", "--lr", "1e-3", "--seed", "3", "--cache-instances", "2", "--cache-dir",
+              str(cache), "--val-every", "100", "--val-samples", "2", "--workers", "1"]  # fmt: skip
+    assert main([*common, "--out", str(tmp_path / "plain")]) == 0
+    init = tmp_path / "plain" / "model.pt"
+    assert (
+        main([*common, "--local-shape", "--init", str(init), "--out", str(tmp_path / "grown")]) == 0
+    )
+    saved = read_checkpoint(tmp_path / "grown" / "model.pt", "gpat")
+    assert saved["config"]["local_shape"] and saved["train_config"]["local_shape"]
+    assert torch.count_nonzero(saved["model"]["local_shape.project.weight"]) > 0
+    before = read_checkpoint(init, "gpat")["model"]
+    for key, value in before.items():  # one Adam step of 1e-3 moves a weight by about 1e-3
+        assert (saved["model"][key] - value).abs().max() < 2e-3, key
 
 
 def test_training_on_some_categories_loads_and_validates_those_only(tmp_path, monkeypatch):

@@ -18,6 +18,8 @@ class GPATConfig:
     of segmentation).
     The target PointNet runs on the first ``target_input_points`` target points (a farthest
     point prefix of the sample's FPS-ordered cloud); tokens are its first ``num_tokens``.
+    ``local_shape`` adds a branch that encodes each token's neighbourhood relative to it
+    (:class:`planner.gpat.model.LocalShape`; not in the paper).
     """
 
     kind: str = "gpat"
@@ -32,6 +34,7 @@ class GPATConfig:
     max_parts: int = 20
     ffn_ratio: int = 2
     dropout: float = 0.0
+    local_shape: bool = False
 
     def __post_init__(self) -> None:
         if self.kind not in MODEL_KINDS:

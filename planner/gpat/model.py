@@ -8,6 +8,8 @@ P points per part, H hidden size, K neighbours.
   target points (the cloud is FPS-ordered, so its prefix is a farthest point sample); each token
   takes the mean feature of its ``pool_neighbours`` nearest input points (the mean is taken
   before the affine projection, which is the same and 4x less work).
+- Local shape (``local_shape``, off in the paper's design): each token also max-pools an MLP
+  of its pooled points' coordinates relative to it, added to its feature.
 - Part encoder: the same PointNet design, max-pooled per part, plus a learned instance slot
   embedding; the slots are a random permutation per forward in training, so identical parts
   can be told apart without the model keying on part order.
@@ -32,6 +34,8 @@ import torch.nn.functional as F
 from torch import nn
 
 from planner.gpat.config import GPATConfig
+
+LOCAL_SHAPE_WIDTHS = (32, 64)  # the local shape branch's MLP (GPATConfig.local_shape)
 
 
 def knn_indices(queries: torch.Tensor, points: torch.Tensor, k: int) -> torch.Tensor:
@@ -75,6 +79,33 @@ class PointNet(nn.Module):
             raise ValueError("a per-point PointNet needs the groups of points to average")
         local = gather_rows(features, groups).mean(dim=2)  # (B, T, C)
         return self.project(torch.cat([local, pooled.unsqueeze(-2).expand_as(local)], -1))
+
+
+class LocalShape(nn.Module):
+    """The shape of each token's neighbourhood: ``W max_j MLP(x_j - c_t)`` over its pooled
+    input points ``x_j`` relative to the token ``c_t`` (a PointNet++ set abstraction). The
+    per-point PointNet sees absolute coordinates only, so it cannot tell a crease or a gap
+    from a flat stretch; this branch can. ``W`` starts at zero, so a model grown with it
+    computes what it did before."""
+
+    def __init__(self, widths: tuple[int, ...], hidden: int) -> None:
+        super().__init__()
+        layers: list[nn.Module] = []
+        previous = 3
+        for width in widths:
+            layers += [nn.Linear(previous, width), nn.LayerNorm(width), nn.GELU()]
+            previous = width
+        self.mlp = nn.Sequential(*layers)
+        self.project = nn.Linear(previous, hidden)
+        nn.init.zeros_(self.project.weight)
+        nn.init.zeros_(self.project.bias)
+
+    def forward(
+        self, points: torch.Tensor, centres: torch.Tensor, groups: torch.Tensor
+    ) -> torch.Tensor:
+        """``points`` (B, M, 3), ``centres`` (B, T, 3), ``groups`` (B, T, K) -> (B, T, H)."""
+        relative = gather_rows(points, groups) - centres.unsqueeze(2)  # (B, T, K, 3)
+        return self.project(self.mlp(relative).max(dim=2).values)
 
 
 class Attention(nn.Module):
@@ -220,6 +251,7 @@ class GPAT(nn.Module):
         self.config = config
         h = config.hidden
         self.target_encoder = PointNet(config.pointnet_widths, h, per_point=True)
+        self.local_shape = LocalShape(LOCAL_SHAPE_WIDTHS, h) if config.local_shape else None
         self.part_encoder = PointNet(config.pointnet_widths, h, per_point=False)
         self.instance_slots = nn.Embedding(config.max_parts, h)
         self.layers = nn.ModuleList(GPATLayer(config, k) for k in config.k_schedule)
@@ -256,6 +288,8 @@ class GPAT(nn.Module):
         xyz = target[:, :t]  # (B, T, 3)
         pool = knn_indices(xyz, target, min(config.pool_neighbours, m))
         x = self.target_encoder(target, pool)  # (B, T, H)
+        if self.local_shape is not None:
+            x = x + self.local_shape(target, xyz, pool)
         u = self.part_encoder(parts) + self.instance_slots(slots)  # (B, N, H)
         # neighbour sets once per forward: the largest local k's, the smaller ones its prefixes
         local_k = [min(layer.k, t) for layer in self.layers if layer.local]

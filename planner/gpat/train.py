@@ -104,6 +104,7 @@ class TrainConfig:
     scramble: float = 0.0  # probability of a random new layout of the parts
     detail: float = 0.0  # probability of adding small parts on the parts' surfaces
     part_balance: float = 0.0  # a point's loss weight: its part's point count ** -part_balance
+    local_shape: bool = False  # add the local shape branch to the preset (GPATConfig)
     lr_schedule: str = "constant"  # or "cosine": lr_at() from lr down to 0 at `steps`
     categories: tuple[str, ...] = TRAIN_CATEGORIES  # trained and validated on (a subset)
 
@@ -157,6 +158,20 @@ def validate(model: GPAT, samples: list[AssemblySample], device: torch.device) -
             "sr": float(np.mean([r["success"] for r in records]))}  # fmt: skip
 
 
+def load_initial_weights(model: GPAT, path: str | Path) -> None:
+    """Load ``--init`` weights into ``model``: a checkpoint of the same configuration, or of
+    the same without the local shape branch, which the model then grows (the branch starts
+    at zero, so the grown model computes what the checkpoint did)."""
+    init = read_checkpoint(path, model.config.kind)
+    config = GPATConfig.from_dict(init["config"])
+    grown = model.config.local_shape and replace(config, local_shape=True) == model.config
+    if config != model.config and not grown:
+        raise ValueError(f"--init {path} has another configuration than the run: {config}")
+    missing, unexpected = model.load_state_dict(init["model"], strict=not grown)
+    if unexpected or any(not key.startswith("local_shape.") for key in missing):
+        raise ValueError(f"--init {path}: weights do not fit the model ({missing}, {unexpected})")
+
+
 def _distributed() -> tuple[int, int]:
     world = int(os.environ.get("WORLD_SIZE", "1"))
     if world > 1 and not torch.distributed.is_initialized():
@@ -177,6 +192,8 @@ def train(
         device = torch.device("cuda", int(os.environ.get("LOCAL_RANK", rank)))
         torch.cuda.set_device(device)
     config = preset(options.preset, options.model)
+    if options.local_shape:
+        config = replace(config, local_shape=True)
     last = out / "last.pt"
     state: dict[str, Any] | None = None
     if resume:
@@ -205,12 +222,7 @@ def train(
     rng = np.random.default_rng([options.seed, rank])
     step, history = 0, []
     if state is None and options.init is not None:
-        init = read_checkpoint(options.init, options.model)
-        if GPATConfig.from_dict(init["config"]) != config:
-            raise ValueError(
-                f"--init {options.init} has another configuration than preset {options.preset}"
-            )
-        model.load_state_dict(init["model"])
+        load_initial_weights(model, options.init)
     if state is not None:
         model.load_state_dict(state["model"])
         optimizer.load_state_dict(state["optimizer"])
