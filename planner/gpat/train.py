@@ -13,7 +13,8 @@
   planner path as inference (segmentation, then the box pose estimator).
 - Every ``ckpt_every`` steps: ``last.pt`` with model, optimizer, step, RNG states and history
   (``--resume`` continues from it exactly, losing at most one interval) and ``model.pt`` with
-  the weights alone (what ships). ``--init`` starts from given weights with a fresh optimizer.
+  the weights alone (what ships). ``--init`` starts from given weights with a fresh optimizer
+  (weights without the local shape branch grow it when the run has it).
 - Multi-GPU: launch with ``torchrun --nproc_per_node K -m gpat_env.cli train ...``; each rank
   draws its own batches, gradients are averaged by DistributedDataParallel, rank 0 writes.
 """
@@ -166,7 +167,9 @@ def load_initial_weights(model: GPAT, path: str | Path) -> None:
     config = GPATConfig.from_dict(init["config"])
     grown = model.config.local_shape and replace(config, local_shape=True) == model.config
     if config != model.config and not grown:
-        raise ValueError(f"--init {path} has another configuration than the run: {config}")
+        run = model.config.to_dict()
+        differ = {k: f"{v} (the run: {run[k]})" for k, v in config.to_dict().items() if run[k] != v}
+        raise ValueError(f"--init {path} has another configuration than the run: {differ}")
     missing, unexpected = model.load_state_dict(init["model"], strict=not grown)
     if unexpected or any(not key.startswith("local_shape.") for key in missing):
         raise ValueError(f"--init {path}: weights do not fit the model ({missing}, {unexpected})")
