@@ -52,20 +52,25 @@ def gather_rows(values: torch.Tensor, index: torch.Tensor) -> torch.Tensor:
     return values.reshape(b * s, c).index_select(0, flat).reshape(*index.shape, c)
 
 
+def point_mlp(widths: tuple[int, ...]) -> nn.Sequential:
+    """A shared MLP on 3-D points: Linear, LayerNorm and GELU per width."""
+    layers: list[nn.Module] = []
+    previous = 3
+    for width in widths:
+        layers += [nn.Linear(previous, width), nn.LayerNorm(width), nn.GELU()]
+        previous = width
+    return nn.Sequential(*layers)
+
+
 class PointNet(nn.Module):
     """Shared per-point MLP, max-pooled; ``per_point``: each point's feature concatenated
     with the pooled one, averaged over groups of points (one group per token)."""
 
     def __init__(self, widths: tuple[int, ...], hidden: int, per_point: bool) -> None:
         super().__init__()
-        layers: list[nn.Module] = []
-        previous = 3
-        for width in widths:
-            layers += [nn.Linear(previous, width), nn.LayerNorm(width), nn.GELU()]
-            previous = width
-        self.mlp = nn.Sequential(*layers)
+        self.mlp = point_mlp(widths)
         self.per_point = per_point
-        self.project = nn.Linear(2 * previous if per_point else previous, hidden)
+        self.project = nn.Linear(2 * widths[-1] if per_point else widths[-1], hidden)
 
     def forward(self, points: torch.Tensor, groups: torch.Tensor | None = None) -> torch.Tensor:
         """``points`` (..., P, 3) -> (..., H); ``per_point``: (B, M, 3) and ``groups``
@@ -90,13 +95,8 @@ class LocalShape(nn.Module):
 
     def __init__(self, widths: tuple[int, ...], hidden: int) -> None:
         super().__init__()
-        layers: list[nn.Module] = []
-        previous = 3
-        for width in widths:
-            layers += [nn.Linear(previous, width), nn.LayerNorm(width), nn.GELU()]
-            previous = width
-        self.mlp = nn.Sequential(*layers)
-        self.project = nn.Linear(previous, hidden)
+        self.mlp = point_mlp(widths)
+        self.project = nn.Linear(widths[-1], hidden)
         nn.init.zeros_(self.project.weight)
         nn.init.zeros_(self.project.bias)
 
