@@ -112,10 +112,10 @@ def main() -> None:
     parser.add_argument("--option", action="append", default=[], metavar="PLANNER.KEY=VALUE",
                         help="planner option, as for gpat bench (repeatable)")  # fmt: skip
     args = parser.parse_args()
-    options = parse_planner_options(args.option)
-    unknown = sorted(set(options) - {args.planner})
-    if unknown:
-        parser.error(f"--option for {', '.join(unknown)}, not the --planner ({args.planner})")
+    try:
+        options = parse_planner_options(args.option, [args.planner])
+    except ValueError as error:
+        parser.error(str(error))
     if args.num < 1 or args.threads < 1:
         parser.error(f"--num {args.num}, --threads {args.threads}: expected at least 1 each")
     limit_threads(args.threads)

@@ -52,13 +52,13 @@ def main() -> None:
                         ("--rounds", args.rounds)):  # fmt: skip
         if value < 1:
             parser.error(f"{flag} {value}: expected at least 1")
+    names = args.planners.split(",")
+    try:
+        options = parse_planner_options(args.option, names)
+    except ValueError as error:
+        parser.error(str(error))
     limit_threads(args.threads)
     samples = ten_part_samples(args.samples)
-    options = parse_planner_options(args.option)
-    names = args.planners.split(",")
-    unknown = sorted(set(options) - set(names))
-    if unknown:
-        parser.error(f"--option for {', '.join(unknown)}, which --planners ({args.planners}) lacks")
     planners = {name: load_planner(name, **options.get(name, {})) for name in names}
     rounds: dict[str, list[list[float]]] = {name: [] for name in names}
     for name in tqdm(names * args.rounds, desc="planner turns", leave=False):

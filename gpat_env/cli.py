@@ -166,8 +166,12 @@ def _add_bench(commands: argparse._SubParsersAction) -> None:
     bench.set_defaults(run=_bench)
 
 
-def parse_planner_options(items: list[str]) -> dict[str, dict]:
-    """``["opt.max_evals=500", "oracle.icp_iterations=3"]`` -> nested dict of JSON values."""
+def parse_planner_options(items: list[str], planners: Sequence[str]) -> dict[str, dict]:
+    """``["opt.max_evals=500", "oracle.icp_iterations=3"]`` -> nested dict of JSON values.
+
+    An option for a planner outside ``planners`` (those the command runs) is refused rather
+    than dropped, so that ``--option gpat.views=8`` without ``--planner gpat`` fails loudly.
+    """
     import json
 
     options: dict[str, dict] = {}
@@ -181,6 +185,10 @@ def parse_planner_options(items: list[str]) -> dict[str, dict]:
         except json.JSONDecodeError:
             parsed = value
         options.setdefault(planner, {})[name] = parsed
+    unknown = sorted(set(options) - set(planners))
+    if unknown:
+        raise ValueError(f"--option for {', '.join(unknown)}, which this command does not run "
+                         f"(planners: {', '.join(planners)})")  # fmt: skip
     return options
 
 
@@ -200,7 +208,7 @@ def _bench(args: argparse.Namespace) -> int:
         num=args.num,
         seed=args.seed,
         data_dir=None if args.data is None else str(args.data),
-        planner_options=parse_planner_options(args.option),
+        planner_options=parse_planner_options(args.option, planners),
         execute="gpat_env.rollout:execute_sample" if args.execute else None,
         execute_options={"robot": args.robot} if args.execute else {},
     )
@@ -251,7 +259,7 @@ def run_rollouts(args: argparse.Namespace) -> list[dict]:
     from planner.registry import load_planner
 
     low, high = (int(v) for v in args.num_parts.split(","))
-    options = parse_planner_options(args.option).get(args.planner, {})
+    options = parse_planner_options(args.option, [args.planner]).get(args.planner, {})
     log = args.out / "episodes.jsonl"
     done = {}
     if log.exists():
@@ -307,7 +315,7 @@ def _rollout(args: argparse.Namespace) -> int:
 def _add_show_plan(commands: argparse._SubParsersAction) -> None:
     show = commands.add_parser("show-plan", help="draw a planner's segmentation and posed parts")
     show.add_argument("file", type=Path, help="a sample file")
-    show.add_argument("--planner", default="oracle")
+    show.add_argument("--planner", default="gpat", help="planner (default: the shipped GPAT)")
     show.add_argument("--option", action="append", default=[], metavar="PLANNER.KEY=VALUE")
     show.add_argument("--out", type=Path, required=True, help="PNG to write")
     show.set_defaults(run=_show_plan)
@@ -319,8 +327,9 @@ def _show_plan(args: argparse.Namespace) -> int:
     from planner.benchmark import evaluate_plan
     from planner.registry import load_planner
 
+    options = parse_planner_options(args.option, [args.planner])
     sample = load_sample(args.file)
-    planner = load_planner(args.planner, **parse_planner_options(args.option).get(args.planner, {}))
+    planner = load_planner(args.planner, **options.get(args.planner, {}))
     scores, plan = evaluate_plan(planner, sample)
     title = (f"{args.planner} on {args.file.name}: CD x1000 {scores['cd'] * 1000:.2f}, "
              f"PA {scores['pa'] * 100:.0f} %, success {scores['success']}")  # fmt: skip

@@ -75,7 +75,7 @@ def test_planning_time_refuses_no_rounds_or_samples():
 def test_failure_modes_refuse_options_of_another_planner():
     done = _run("bench_failure_modes.py", "--planner", "gpat", "--option", "tf.views=2")
     assert done.returncode != 0
-    assert "--option for tf, not the --planner (gpat)" in done.stderr
+    assert "--option for tf, which this command does not run (planners: gpat)" in done.stderr
 
 
 def test_failure_modes_on_a_data_directory(tmp_path):

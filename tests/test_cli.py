@@ -77,3 +77,16 @@ def test_planner_option_syntax_is_checked(tmp_path, capsys):
     assert "PLANNER.KEY=VALUE" in capsys.readouterr().err
     assert main(["bench", "--planners", "magic", "--num", "1", "--out", str(tmp_path)]) == 2
     assert "available: oracle" in capsys.readouterr().err
+
+
+def test_an_option_for_a_planner_not_run_is_refused(tmp_path, capsys):
+    assert main(["bench", "--planners", "oracle", "--num", "1", "--option", "gpat.views=8",
+                 "--out", str(tmp_path / "bench")]) == 2  # fmt: skip
+    assert "--option for gpat, which this command does not run (planners: oracle)" in (
+        capsys.readouterr().err
+    )
+    assert not (tmp_path / "bench").exists()
+    sample = tmp_path / "missing.npz"
+    assert main(["show-plan", str(sample), "--planner", "oracle", "--option", "icp.starts=1",
+                 "--out", str(tmp_path / "plan.png")]) == 2  # fmt: skip
+    assert "--option for icp" in capsys.readouterr().err
