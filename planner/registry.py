@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib
+import inspect
 from typing import Any
 
 from planner.plan import Planner
@@ -33,6 +34,20 @@ def load_planner(name: str, **options: Any) -> Planner:
     """A planner by name, with its options (e.g. ``load_planner("opt", max_evals=500)``)."""
     if name not in _REGISTRY:
         raise ValueError(f"unknown planner {name!r}; available: {', '.join(_REGISTRY)}")
-    module_name, factory = _REGISTRY[name].split(":")
-    planner = getattr(importlib.import_module(module_name), factory)(**options)
-    return planner
+    module_name, factory_name = _REGISTRY[name].split(":")
+    factory = getattr(importlib.import_module(module_name), factory_name)
+    accepted = _option_names(factory)
+    unknown = sorted(set(options) - accepted) if accepted is not None else []
+    if unknown:
+        raise ValueError(f"planner {name!r} has no option {', '.join(map(repr, unknown))}; "
+                         f"its options: {', '.join(sorted(accepted or ())) or 'none'}")  # fmt: skip
+    return factory(**options)
+
+
+def _option_names(factory: Any) -> set[str] | None:
+    """The keyword options ``factory`` takes; None when it takes any (``**kwargs``)."""
+    parameters = inspect.signature(factory).parameters.values()
+    if any(p.kind is inspect.Parameter.VAR_KEYWORD for p in parameters):
+        return None
+    keyword = (inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY)
+    return {p.name for p in parameters if p.kind in keyword}

@@ -100,6 +100,12 @@ def test_registry_errors_and_oracle_needs_labels(chair_sample):
     assert {"oracle", "opt", "icp"} <= set(available_planners())
     with pytest.raises(TypeError):
         load_planner("oracle").plan(chair_sample.target_points, chair_sample.part_points)
+    with pytest.raises(
+        ValueError, match="'oracle' has no option 'icp_iter'; its options: icp_iter"
+    ):
+        load_planner("oracle", icp_iter=3)
+    with pytest.raises(ValueError, match="'tf' has no option 'kind', 'viewz'; its options: check"):
+        load_planner("tf", viewz=8, kind="gpat")
     with pytest.raises(ValueError, match="target_labels"):
         load_planner("oracle").plan(chair_sample.target_points, chair_sample.part_points,
                                     target_labels=np.zeros(3, dtype=np.int64))  # fmt: skip

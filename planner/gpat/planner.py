@@ -23,8 +23,11 @@ its pose from the view that lets the assembly explain the target best
 
 from __future__ import annotations
 
+import inspect
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import torch
@@ -273,13 +276,23 @@ def _regressed_poses(pose: torch.Tensor, rotation: np.ndarray) -> np.ndarray:
     return poses
 
 
-def gpat_planner(**options) -> GPATPlanner:
-    return GPATPlanner(kind="gpat", **options)
+def _planner_of_kind(kind: str) -> Callable[..., GPATPlanner]:
+    """A factory of ``GPATPlanner(kind=kind, ...)`` whose signature lists the other options, so
+    that :func:`planner.registry.load_planner` can refuse an option it does not have."""
+
+    def factory(**options: Any) -> GPATPlanner:
+        return GPATPlanner(kind=kind, **options)
+
+    signature = inspect.signature(GPATPlanner)
+    factory.__signature__ = signature.replace(  # type: ignore[attr-defined]
+        parameters=[p for name, p in signature.parameters.items() if name != "kind"],
+        return_annotation=GPATPlanner,
+    )
+    factory.__name__ = factory.__qualname__ = f"{kind}_planner"
+    factory.__doc__ = f"The ``{kind}`` planner: ``GPATPlanner(kind={kind!r}, **options)``."
+    return factory
 
 
-def tf_planner(**options) -> GPATPlanner:
-    return GPATPlanner(kind="tf", **options)
-
-
-def reg_planner(**options) -> GPATPlanner:
-    return GPATPlanner(kind="reg", **options)
+gpat_planner = _planner_of_kind("gpat")
+tf_planner = _planner_of_kind("tf")
+reg_planner = _planner_of_kind("reg")
