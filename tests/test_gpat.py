@@ -221,6 +221,34 @@ def test_part_balanced_loss_weighs_every_part_alike():
         TrainConfig(part_balance=2.0)  # refused before any training
 
 
+@pytest.mark.parametrize(
+    ("option", "value", "message"),
+    [
+        ("steps", 0, "steps=0: expected an integer >= 1"),
+        ("batch_size", 2.5, "batch_size=2.5: expected an integer >= 1"),
+        ("val_every", -1, "val_every=-1: expected an integer >= 1"),
+        ("lr", float("nan"), "lr=nan: expected a finite value > 0"),
+        ("lr", 0.0, "lr=0.0: expected a finite value > 0"),
+        ("nonexact_fraction", 1.5, r"nonexact_fraction=1.5: expected \[0, 1\]"),
+        ("merge", 1.5, r"augmentation merge=1.5: expected a value in \[0, 1\]"),
+    ],
+)
+def test_training_options_are_checked(option, value, message):
+    from planner.gpat.train import TrainConfig
+
+    with pytest.raises(ValueError, match=message):
+        TrainConfig(**{option: value})
+
+
+def test_bad_training_options_are_refused_before_any_work(tmp_path, capsys):
+    from gpat_env.cli import main
+
+    for flags in (["--steps", "0"], ["--merge", "1.5"]):
+        assert main(["train", "--out", str(tmp_path / "run"), *flags]) == 2
+        assert f"{flags[0][2:]}={flags[1]}" in capsys.readouterr().err
+    assert not (tmp_path / "run").exists()  # no cache built, nothing written
+
+
 def test_regression_loss_is_zero_on_truth_and_matches_equivalents():
     poses = torch.eye(4).repeat(1, 3, 1, 1)
     poses[0, :, :3, 3] = torch.tensor([[0.0, 0, 0], [1, 0, 0], [0, 2, 0]])

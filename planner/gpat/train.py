@@ -22,6 +22,7 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 import time
 from dataclasses import asdict, dataclass, replace
@@ -44,6 +45,7 @@ from planner.gpat.data import Batch, TrainingSet, build_cache
 from planner.gpat.loss import check_part_balance, regression_loss, segmentation_loss
 from planner.gpat.model import GPAT, point_logits
 from planner.gpat.planner import GPATPlanner, pick_device
+from planner.plan import check_count
 
 LR_SCHEDULES = ("constant", "cosine")
 
@@ -110,6 +112,15 @@ class TrainConfig:
     categories: tuple[str, ...] = TRAIN_CATEGORIES  # trained and validated on (a subset)
 
     def __post_init__(self) -> None:
+        """Every option checked here, before a cache is built or a step is taken."""
+        for name in ("steps", "batch_size", "cache_instances", "val_every", "val_samples",
+                     "ckpt_every", "workers"):  # fmt: skip
+            check_count(getattr(self, name), name, 1)
+        if not (math.isfinite(self.lr) and self.lr > 0):
+            raise ValueError(f"lr={self.lr!r}: expected a finite value > 0")
+        if not 0.0 <= self.nonexact_fraction <= 1.0:
+            raise ValueError(f"nonexact_fraction={self.nonexact_fraction!r}: expected [0, 1]")
+        _ = self.augmentation  # its own checks: each probability in [0, 1]
         check_lr_schedule(self.lr_schedule)
         check_part_balance(self.part_balance)
         object.__setattr__(self, "categories", check_training_categories(self.categories))
