@@ -245,6 +245,15 @@ def _add_rollout(commands: argparse._SubParsersAction) -> None:
     rollout.set_defaults(run=_rollout)
 
 
+def parse_num_parts(text: str) -> tuple[int, int]:
+    """``"2,12"`` -> ``(2, 12)``; the range itself is checked by the environment."""
+    try:
+        low, high = (int(v) for v in text.split(","))
+    except ValueError:
+        raise ValueError(f"--num-parts {text!r}: expected LOW,HIGH, e.g. 2,12") from None
+    return low, high
+
+
 def run_rollouts(args: argparse.Namespace) -> list[dict]:
     """Episodes ``seed .. seed + episodes - 1``; each record appended to ``episodes.jsonl`` as it
     finishes, episodes already there skipped (a killed run resumes). A log made with another
@@ -256,9 +265,11 @@ def run_rollouts(args: argparse.Namespace) -> list[dict]:
     from tqdm import tqdm
 
     from gpat_env.rollout import run_episode
+    from planner.plan import check_count
     from planner.registry import load_planner
 
-    low, high = (int(v) for v in args.num_parts.split(","))
+    check_count(args.episodes, "--episodes", 1)
+    low, high = parse_num_parts(args.num_parts)
     options = parse_planner_options(args.option, [args.planner]).get(args.planner, {})
     log = args.out / "episodes.jsonl"
     done = {}

@@ -39,7 +39,7 @@ from gpat_env.dataset import SampleSpec, dataset_specs, make_sample, sample_file
 from gpat_env.metrics import assembly_metrics, segmentation_accuracy
 from gpat_env.prepare import Scenario
 from gpat_env.sample import AssemblySample, load_sample
-from planner.plan import Plan
+from planner.plan import Plan, check_count
 from planner.registry import load_planner
 
 SCENARIOS: tuple[str, ...] = tuple(
@@ -83,6 +83,11 @@ class BenchmarkConfig:
     planner_options: dict[str, dict[str, Any]] = field(default_factory=dict)
     execute: str | None = None
     execute_options: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if not self.planners:
+            raise ValueError("planners=(): expected at least one planner")
+        check_count(self.num, "num", 1)
 
 
 @dataclass(frozen=True)
@@ -277,6 +282,7 @@ def run_benchmark(
     config: BenchmarkConfig, out_dir: str | Path, workers: int = 1, progress: bool = True
 ) -> dict[str, Any]:
     """Evaluate, write ``results.json``, ``results.md`` and ``samples.jsonl``; return results."""
+    check_count(workers, "workers", 1)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     # records are keyed by planner, its options and the sample; the samples must match to reuse

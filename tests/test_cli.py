@@ -46,6 +46,15 @@ def test_bad_arguments_give_clear_errors(tmp_path, capsys):
     assert "unknown category 'sofa'" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         main(["dataset", "frobnicate"])
+    for command, message in (
+        (["bench", "--num", "0"], "num=0: expected an integer >= 1"),
+        (["bench", "--num", "1", "--workers", "0"], "workers=0: expected an integer >= 1"),
+        (["rollout", "--episodes", "0"], "--episodes=0: expected an integer >= 1"),
+        (["rollout", "--num-parts", "5"], "--num-parts '5': expected LOW,HIGH"),
+    ):
+        assert main([*command, "--out", str(tmp_path / "out")]) == 2
+        assert message in capsys.readouterr().err
+        assert not (tmp_path / "out").exists()  # refused before anything is written
 
 
 def test_console_script_runs():
