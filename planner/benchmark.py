@@ -40,7 +40,7 @@ from gpat_env.metrics import assembly_metrics, segmentation_accuracy
 from gpat_env.prepare import Scenario
 from gpat_env.sample import AssemblySample, load_sample
 from planner.plan import Plan, check_count
-from planner.registry import load_planner
+from planner.registry import check_planner_options, load_planner
 
 SCENARIOS: tuple[str, ...] = tuple(
     f"{group}_{pose}_{parts}"
@@ -283,6 +283,8 @@ def run_benchmark(
 ) -> dict[str, Any]:
     """Evaluate, write ``results.json``, ``results.md`` and ``samples.jsonl``; return results."""
     check_count(workers, "workers", 1)
+    for name in config.planners:  # refused here, not in a worker after samples were made
+        check_planner_options(name, config.planner_options.get(name, {}))
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     # records are keyed by planner, its options and the sample; the samples must match to reuse

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib
 import inspect
+from collections.abc import Callable
 from typing import Any
 
 from planner.plan import Planner
@@ -32,6 +33,12 @@ def register_planner(name: str, target: str) -> None:
 
 def load_planner(name: str, **options: Any) -> Planner:
     """A planner by name, with its options (e.g. ``load_planner("opt", max_evals=500)``)."""
+    return check_planner_options(name, options)(**options)
+
+
+def check_planner_options(name: str, options: dict[str, Any]) -> Callable[..., Planner]:
+    """The factory of planner ``name``, once ``options`` are all names it takes; a ValueError
+    naming the planner's options otherwise (checked without building the planner)."""
     if name not in _REGISTRY:
         raise ValueError(f"unknown planner {name!r}; available: {', '.join(_REGISTRY)}")
     module_name, factory_name = _REGISTRY[name].split(":")
@@ -41,7 +48,7 @@ def load_planner(name: str, **options: Any) -> Planner:
     if unknown:
         raise ValueError(f"planner {name!r} has no option {', '.join(map(repr, unknown))}; "
                          f"its options: {', '.join(sorted(accepted or ())) or 'none'}")  # fmt: skip
-    return factory(**options)
+    return factory
 
 
 def _option_names(factory: Any) -> set[str] | None:

@@ -47,12 +47,14 @@ def test_bad_arguments_give_clear_errors(tmp_path, capsys):
     with pytest.raises(SystemExit):
         main(["dataset", "frobnicate"])
     for command, message in (
-        (["bench", "--num", "0"], "num=0: expected an integer >= 1"),
-        (["bench", "--num", "1", "--workers", "0"], "workers=0: expected an integer >= 1"),
-        (["rollout", "--episodes", "0"], "--episodes=0: expected an integer >= 1"),
-        (["rollout", "--num-parts", "5"], "--num-parts '5': expected LOW,HIGH"),
-    ):
-        assert main([*command, "--out", str(tmp_path / "out")]) == 2
+        ("bench --num 0", "num=0: expected an integer >= 1"),
+        ("bench --num 1 --workers 0", "workers=0: expected an integer >= 1"),
+        ("bench --planners icp --num 1 --workers 2 --option icp.startz=1",
+         "planner 'icp' has no option 'startz'; its options: explained_radius"),
+        ("rollout --episodes 0", "--episodes=0: expected an integer >= 1"),
+        ("rollout --num-parts 5", "--num-parts '5': expected LOW,HIGH"),
+    ):  # fmt: skip
+        assert main([*command.split(), "--out", str(tmp_path / "out")]) == 2
         assert message in capsys.readouterr().err
         assert not (tmp_path / "out").exists()  # refused before anything is written
 
