@@ -20,7 +20,7 @@ import statistics
 from collections import Counter
 from pathlib import Path
 
-from gpat_env.cli import run_rollouts
+from gpat_env.cli import parse_planner_options, run_rollouts
 
 
 def _episodes(planner: str, episodes: int, parts: str, args: argparse.Namespace, out: Path):
@@ -28,7 +28,8 @@ def _episodes(planner: str, episodes: int, parts: str, args: argparse.Namespace,
         argparse.Namespace(
             planner=planner, episodes=episodes, robot=args.robot, categories="all",
             num_parts=parts, non_exact=False, random_pose=False, staging=args.staging,
-            seed=args.seed, video="none", option=args.option, out=out,
+            seed=args.seed, video="none", out=out,
+            option=[item for item in args.option if item.startswith(f"{planner}.")],
         )
     )  # fmt: skip
 
@@ -49,6 +50,10 @@ def main() -> None:
     parser.add_argument("--option", action="append", default=[], metavar="PLANNER.KEY=VALUE",
                         help="planner option, as for gpat bench (repeatable)")  # fmt: skip
     args = parser.parse_args()
+    try:
+        parse_planner_options(args.option, args.planners.split(","))
+    except ValueError as error:
+        parser.error(str(error))
 
     rows, tallies = [], {}
     for planner in args.planners.split(","):

@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 BENCHMARKS = Path(__file__).resolve().parent.parent / "benchmarks"
 
@@ -72,10 +73,17 @@ def test_planning_time_refuses_no_rounds_or_samples():
         assert f"{flag} 0: expected at least 1" in done.stderr
 
 
-def test_failure_modes_refuse_options_of_another_planner():
-    done = _run("bench_failure_modes.py", "--planner", "gpat", "--option", "tf.views=2")
+@pytest.mark.parametrize(
+    ("script", "flags"),
+    [
+        ("bench_failure_modes.py", ["--planner", "gpat"]),
+        ("bench_execution.py", ["--planners", "oracle,gpat", "--out", "unused"]),
+    ],
+)
+def test_scripts_refuse_options_of_a_planner_they_do_not_run(script, flags):
+    done = _run(script, *flags, "--option", "gpat.views=2", "--option", "tf.views=2")
     assert done.returncode != 0
-    assert "--option for tf, which this command does not run (planners: gpat)" in done.stderr
+    assert "--option for tf, which this command does not run (planners: " in done.stderr
 
 
 def test_failure_modes_on_a_data_directory(tmp_path):
