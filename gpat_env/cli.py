@@ -194,14 +194,8 @@ def parse_planner_options(items: list[str], planners: Sequence[str]) -> dict[str
 
 def _bench(args: argparse.Namespace) -> int:
     from planner.benchmark import BenchmarkConfig, format_table, parse_scenarios, run_benchmark
-    from planner.registry import available_planners
 
-    planners = tuple(p.strip() for p in args.planners.split(","))
-    for name in planners:
-        if name not in available_planners():
-            raise ValueError(
-                f"unknown planner {name!r}; available: {', '.join(available_planners())}"
-            )
+    planners = tuple(p.strip() for p in args.planners.split(","))  # checked by run_benchmark
     config = BenchmarkConfig(
         planners=planners,
         scenarios=parse_scenarios(args.scenarios),

@@ -111,6 +111,13 @@ def test_registry_errors_and_oracle_needs_labels(chair_sample):
                                     target_labels=np.zeros(3, dtype=np.int64))  # fmt: skip
 
 
+def test_benchmark_config_needs_planners_and_samples():
+    with pytest.raises(ValueError, match=r"planners=\(\): expected at least one planner"):
+        BenchmarkConfig(planners=())
+    with pytest.raises(ValueError, match="num=0: expected an integer >= 1"):
+        BenchmarkConfig(planners=("icp",), num=0)
+
+
 def test_benchmark_json_schema_and_determinism(tmp_path):
     config = BenchmarkConfig(planners=("oracle", "icp"), scenarios=SCENARIOS[:2] + SCENARIOS[-1:],
                              num=2, planner_options=FAST)  # fmt: skip
