@@ -45,7 +45,8 @@ def _slerp(a: np.ndarray, b: np.ndarray, t: float) -> np.ndarray:
 
 
 class Arm:
-    """One robot acting in one simulation."""
+    """One robot acting in one simulation, ``control_dt`` (a whole multiple of the model's
+    timestep) per control step."""
 
     def __init__(
         self,
@@ -57,11 +58,17 @@ class Arm:
         control_dt: float,
         spare: IKController | None = None,
     ) -> None:
+        ratio = control_dt / model.opt.timestep
+        if not (round(ratio) >= 1 and abs(ratio - round(ratio)) <= 1e-9 * round(ratio)):
+            raise ValueError(
+                f"control_dt {control_dt} s must be a whole multiple of the model timestep "
+                f"{model.opt.timestep} s (got {ratio:.6g} timesteps)"
+            )
         self.robot, self.model, self.data = robot, model, data
         self.controller = controller
         self.spare = spare
         self.control_dt = control_dt
-        self.substeps = max(round(control_dt / model.opt.timestep), 1)
+        self.substeps = round(ratio)  # physics steps per control step
         joints = [prefix + j for j in robot.arm_joints + robot.gripper_joints]
         self.qpos = np.array([model.jnt_qposadr[model.joint(j).id] for j in joints])
         self.qvel = np.array([model.jnt_dofadr[model.joint(j).id] for j in joints])
@@ -128,7 +135,7 @@ class Arm:
             self.data.ctrl[self.arm_actuators] = self.controller.solve(target, self.control_dt)
         self.data.ctrl[self.gripper_actuators] = self.robot.gripper_command(self.closure)
         mujoco.mj_step(self.model, self.data, nstep=self.substeps)
-        self.sim_time += self.control_dt
+        self.sim_time += self.substeps * self.model.opt.timestep
         if self.on_step is not None:
             self.on_step()
 
@@ -202,12 +209,9 @@ class Arm:
     def joint_margin(self, q: np.ndarray) -> float:
         """Smallest distance (rad or m) of the arm joints of configuration ``q`` (IK model
         order) to their limits; unlimited joints do not count."""
-        ik = self.controller.model
+        ik, controller = self.controller.model, self.controller
         margins = [np.inf]
-        for adr, joint in zip(self.controller.arm_qpos, self.robot.arm_joints, strict=True):
-            jid = ik.joint(
-                self.controller.joint_names[0].split(self.robot.arm_joints[0])[0] + joint
-            ).id
+        for adr, jid in zip(controller.arm_qpos, controller.arm_joint_ids, strict=True):
             if ik.jnt_limited[jid]:
                 low, high = ik.jnt_range[jid]
                 margins.append(min(q[adr] - low, high - q[adr]))

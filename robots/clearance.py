@@ -85,7 +85,13 @@ class ClearanceProbe:
     def _place(self, body: int, pose: np.ndarray) -> None:
         """Set the free joint of ``body`` in the scratch state to the world ``pose``."""
         model = self.arm.model
-        adr = model.jnt_qposadr[model.body_jntadr[body]]
+        joint = model.body_jntadr[body]
+        if joint < 0 or model.jnt_type[joint] != mujoco.mjtJoint.mjJNT_FREE:
+            raise ValueError(
+                f"body {body} ({model.body(body).name!r}) has no free joint; expected a free "
+                "body to move to a hypothetical pose"
+            )
+        adr = model.jnt_qposadr[joint]
         self.scratch.qpos[adr : adr + 3] = pose[:3, 3]
         quat = np.empty(4)
         mujoco.mju_mat2Quat(quat, np.ascontiguousarray(pose[:3, :3]).ravel())
@@ -94,10 +100,6 @@ class ClearanceProbe:
     def deepest(self, q: np.ndarray, width: float, carried: int) -> float:
         """The deepest penetration (m, 0 when clear) of configuration ``q`` into anything."""
         return max(self.touched(q, width, carried).values(), default=0.0)
-
-    def clear(self, q: np.ndarray, width: float, carried: int) -> bool:
-        """Whether configuration ``q`` (fingers at ``width``) touches nothing but ``carried``."""
-        return not self.touched(q, width, carried)
 
     def path_clear(
         self,

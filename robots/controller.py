@@ -21,6 +21,8 @@ import numpy as np
 
 from robots.spec import RobotSpec
 
+SOLVE_ITERATIONS = 1  # QP solves per IKController.solve call, each over an equal part of dt
+
 
 def rotation_angle(a: np.ndarray, b: np.ndarray) -> float:
     """Angle (rad) of the rotation between rotation matrices ``a`` and ``b``."""
@@ -49,7 +51,6 @@ class IKController:
             [ik_model.jnt_qposadr[ik_model.joint(prefix + j).id] for j in robot.arm_joints]
         )
         self.arm_joint_ids = np.array([ik_model.joint(prefix + j).id for j in robot.arm_joints])
-        self.joint_names = [prefix + j for j in robot.arm_joints + robot.gripper_joints]
         self.ee_task = mink.FrameTask(
             prefix + robot.ee_site, "site", position_cost=1.0, orientation_cost=0.5,
             lm_damping=1.0,
@@ -96,11 +97,12 @@ class IKController:
             self.ee_task.frame_name, "site"
         ).as_matrix()
 
-    def solve(self, target: np.ndarray, dt: float, iterations: int = 1) -> np.ndarray:
-        """Move the IK configuration toward the (4, 4) world ``target``; return arm joints."""
+    def solve(self, target: np.ndarray, dt: float) -> np.ndarray:
+        """Move the IK configuration toward the (4, 4) world ``target`` over ``dt`` seconds
+        (``SOLVE_ITERATIONS`` QP solves); return arm joints."""
         self.ee_task.set_target(mink.SE3.from_matrix(np.asarray(target, dtype=float)))
-        step = dt / iterations
-        for _ in range(iterations):
+        step = dt / SOLVE_ITERATIONS
+        for _ in range(SOLVE_ITERATIONS):
             velocity = mink.solve_ik(
                 self.configuration, [self.ee_task, self.posture_task], step, "daqp",
                 damping=self.damping, limits=self.limits,

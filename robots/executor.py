@@ -129,6 +129,11 @@ def execute_assembly(
         if not options:
             outcomes[k].reason, outcomes[k].phase = reason, "grasp"
             outcomes[k].position_error, outcomes[k].angle_error = pose_error(part_pose(k), job.goal)
+            outcomes[k].distance = (  # as pick_and_place measures it
+                outcomes[k].position_error
+                if job.points is None
+                else surface_distance(job.points, part_pose(k), job.goal)
+            )
             continue
         if probe is not None:
             depth = [  # at place and pre-place, and at the pick with the fingers pre-shaped

@@ -13,9 +13,13 @@ pair is made shallower (:func:`clear_of_table`).
 A grasp must hold material between its pads (see :func:`top_down_grasps`). Closing directions
 are the normals of the footprint's edges (where a convex footprint's narrowest widths lie) and
 ``yaw_samples`` uniform yaws. Since the part does not move in the hand, the tool pose at the
-place is ``T_goal G``: its tilt from vertical is fixed by the grasp, so the grasps are ranked
-by that tilt (then deepest, then narrowest) and the first one whose pick, pre-pick, place and
-pre-place poses the IK reaches (and whose fingers clear the parts already placed) is taken.
+place is ``T_goal G``: its tilt from vertical is fixed by the grasp, so the (grasp, goal) pairs
+are ranked by that tilt (to 0.01 rad), then aligned grasps first, then the deepest (after
+:func:`clear_of_table`), then the narrowest; up to ``wanted`` options whose pick, pre-pick,
+place and pre-place poses the IK reaches are collected (:func:`grasp_options`). The executor
+keeps those whose fingers clear the parts already placed (the least colliding one if none
+does), and :func:`best_option` takes, among the first few of the best (tilt, aligned) rank, the
+one with the most joint-limit margin.
 """
 
 from __future__ import annotations

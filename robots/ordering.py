@@ -24,10 +24,12 @@ def assembly_order(
     """Indices of the parts in placing order.
 
     ``lowest_points`` (N,) world z of each part's lowest vertex at its goal; ``goal_positions``
-    (N, 3) its goal position; ``robot_base`` (2,) the base's xy.
+    (N, 3) its goal position; ``robot_base`` (2,) the base's xy. Layers are ``layer`` thick
+    from the lowest part's lowest point up, so parts resting on the table share the first.
     """
     lowest_points = np.asarray(lowest_points, dtype=float)
-    layers = np.floor((lowest_points - lowest_points.min(initial=0.0)) / layer)
+    base = lowest_points.min() if lowest_points.size else 0.0  # layers start at the lowest part
+    layers = np.floor((lowest_points - base) / layer)
     distance = np.linalg.norm(np.asarray(goal_positions)[:, :2] - np.asarray(robot_base), axis=1)
     return [int(k) for k in np.lexsort((-distance, layers))]
 

@@ -6,12 +6,19 @@ grasp is detected, and the fingers hold there), ``lift`` (to transit height; the
 still move with the hand (within 1 cm of where it was gripped) and be off the table; the place
 pose is recomputed from the part's measured pose in the hand, or kept as planned if that is out
 of reach), ``transport`` (to a via point above the pre-place pose, turning to the place
-orientation, through joint space or, where that path is not clear, in a straight line; the part
-must still be in the hand), ``align`` (to the pre-place pose, ``approach_distance`` back along
-the approach axis; within ``ALIGN_SLACK`` of it counts), ``place`` (to the goal, then up to
-``PLACE_CORRECTIONS`` rounds shifting the command by the part's measured position error),
-``release`` and ``retreat``. Every motion is bounded in time by :meth:`robots.arm.Arm.move_to`;
-a phase that does not arrive or loses the part ends the skill with a named failure.
+orientation, through joint space or, where that path is not clear or the via point has no IK
+solution on the pre-place branch, in a straight line; the part must still be in the hand),
+``align`` (to the pre-place pose, ``approach_distance`` back along the approach axis; within
+``ALIGN_SLACK`` of it counts), ``place`` (to the goal, then up to ``PLACE_CORRECTIONS`` rounds
+shifting the command by the part's measured position error), ``release`` and ``retreat``. Every
+motion is bounded in time (:meth:`robots.arm.Arm.move_to`, ``move_joints_to``). These end the
+skill with a named failure (``Outcome.phase``): ``approach`` when the pre-grasp pose is not
+reached (the moves up to transit height before it are not checked), ``close`` when no grasp is
+detected, ``lift`` when the part has left the hand or has not risen 1 cm, ``transport``
+when it has left the hand, and ``align`` when the pre-place pose is missed by more than
+``ALIGN_SLACK``. Whether the descent, the lift, the transport, the place and the retreat arrive
+is not checked: a blocked descent fails at ``close``, a transport that falls short goes on to
+the align, and a part off its goal after the place is a ``release`` failure naming the miss.
 
 Holding (``hold`` callback, optional) is told ``"grasped"`` once the closed fingers touch the
 part and ``"released"`` when they open; the env then frees the part from its staging fixture
@@ -146,11 +153,15 @@ def pick_and_place(
     above[2, 3] = max(transit_height, pre_place[2, 3])
     # a via point on the pre-place configuration's branch: the joint-space move down from it
     # is short, never a swing of the wrist through the assembly. The joint-space path there
-    # may dip into the assembly; when ``path_clear`` says so, go in a straight line at transit
-    # height instead. The via point need not be reached exactly.
+    # may dip into the assembly; when ``path_clear`` says so, or when the via point has no IK
+    # solution on that branch (the joint-space move would not start), go in a straight line
+    # at transit height instead. The via point need not be reached exactly.
     q_pre = arm.solve(pre_place, near)
     q_above = None if q_pre is None else arm.solve(above, start=q_pre)
-    if q_above is None or path_clear is None or path_clear(arm.controller.q, q_above, in_hand):
+    if q_pre is None or (
+        q_above is not None
+        and (path_clear is None or path_clear(arm.controller.q, q_above, in_hand))
+    ):
         arm.move_joints_to(above, settle_time=0.0, start=q_pre)
     else:
         arm.move_to(above, speed=0.4, settle_time=0.0)

@@ -8,6 +8,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+AXIS_TOLERANCE = 1e-6  # on the closing axis's length and its component along the approach
+
 
 class RobotDefinitionError(ValueError):
     """A robot definition is inconsistent with its own model."""
@@ -25,8 +27,8 @@ class RobotSpec:
     ``gripper_joint_open``. ``max_opening`` is the widest graspable extent in metres.
     ``finger_bodies`` are the bodies that touch a grasped object. ``reach`` is the (min, max)
     horizontal distance from the base at which the IK reaches a top-down pose 4 cm above the
-    table (measured, with a margin). ``closing_axis`` is the direction, in the end-effector
-    site's frame, along which the fingers close (the site's z axis is the approach direction);
+    table (measured, with a margin). ``closing_axis`` is the unit direction, in the end-effector
+    site's frame, along which the fingers close (perpendicular to the site's z axis, the approach);
     ``tip_offset`` is how far the closed fingertips reach beyond the site along the approach.
     ``pad_width`` (across the closing plane) and ``pad_length`` (back from the tips along the
     approach) bound the finger pads: a grasp holds what lies between them.
@@ -73,9 +75,31 @@ class RobotSpec:
                 f"robot {self.name!r}: reach must be (min, max) with 0 < min < max, got "
                 f"{self.reach}"
             )
-        if not self.max_opening > 0:
+        for field_name in ("max_opening", "tip_offset", "pad_width", "pad_length"):
+            if not getattr(self, field_name) > 0:
+                raise RobotDefinitionError(
+                    f"robot {self.name!r}: {field_name} must be > 0, got "
+                    f"{getattr(self, field_name)}"
+                )
+        for k, (open_, closed) in enumerate(
+            zip(self.gripper_joint_open, self.gripper_joint_closed, strict=True)
+        ):
+            if open_ == closed:
+                raise RobotDefinitionError(
+                    f"robot {self.name!r}: gripper joint {self.gripper_joints[k]!r} has the same "
+                    f"open and closed position ({open_}); expected gripper_joint_open != "
+                    "gripper_joint_closed"
+                )
+        axis = np.asarray(self.closing_axis, dtype=float)
+        if axis.shape != (3,) or not abs(np.linalg.norm(axis) - 1.0) <= AXIS_TOLERANCE:
             raise RobotDefinitionError(
-                f"robot {self.name!r}: max_opening must be > 0, got {self.max_opening}"
+                f"robot {self.name!r}: closing_axis must be a unit 3-vector (within "
+                f"{AXIS_TOLERANCE}), got {self.closing_axis}"
+            )
+        if not abs(axis[2]) <= AXIS_TOLERANCE:  # the site's z axis is the approach
+            raise RobotDefinitionError(
+                f"robot {self.name!r}: closing_axis must be perpendicular to the approach axis "
+                f"(the site's z, within {AXIS_TOLERANCE}), got {self.closing_axis}"
             )
 
     def check(self, model: mujoco.MjModel, prefix: str = "") -> None:

@@ -162,7 +162,7 @@ def test_the_probe_sees_the_fingers_in_the_table_and_in_a_part(env):
     arm, probe = env.arm, env.execution_geometry()[0]
     top = env.config.layout.table_top
     above = arm.controller.ee_pose()
-    assert probe.clear(arm.controller.q, 0.02, carried=-1)  # home is clear
+    assert probe.deepest(arm.controller.q, 0.02, carried=-1) == 0.0  # home is clear
     down = above.copy()
     down[2, 3] = top + arm.robot.tip_offset - 0.01  # fingertips 1 cm into the table
     q = arm.solve(down)

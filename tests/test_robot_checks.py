@@ -1,0 +1,256 @@
+"""Checks of the robot layer: definitions, timing, clearance, ordering, transport, outcomes."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import mujoco
+import numpy as np
+import pytest
+
+from gpat_env.layout import Layout
+from gpat_env.scene import ROBOT_PREFIX, TABLE_GEOM, compose_scene
+from robots.arm import Arm
+from robots.catalog import PANDA
+from robots.clearance import ClearanceProbe
+from robots.controller import IKController
+from robots.executor import PartJob, execute_assembly
+from robots.grasp import Grasp
+from robots.ordering import assembly_order
+from robots.pick_place import pick_and_place
+from robots.spec import RobotDefinitionError, RobotSpec
+
+# ------------------------------------------------------------------ definitions
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"closing_axis": (0.0, 0.5, 0.0)}, r"closing_axis must be a unit 3-vector.*\(0.0, 0.5"),
+        ({"closing_axis": (0.0, 1.0)}, r"closing_axis must be a unit 3-vector.*\(0.0, 1.0\)"),
+        ({"closing_axis": (0.0, 0.0, 1.0)}, r"closing_axis must be perpendicular.*\(0.0, 0.0, 1"),
+        (
+            {"closing_axis": (0.0, 0.6, 0.8)},
+            r"closing_axis must be perpendicular.*\(0.0, 0.6, 0.8\)",
+        ),
+        (
+            {"gripper_joint_open": (0.04, 0.0)},
+            r"gripper joint 'robot:panda0_finger_joint2' has the same open and closed position "
+            r"\(0.0\); expected gripper_joint_open != gripper_joint_closed",
+        ),
+        ({"tip_offset": 0.0}, r"tip_offset must be > 0, got 0.0"),
+        ({"pad_width": -0.01}, r"pad_width must be > 0, got -0.01"),
+        ({"pad_length": float("nan")}, r"pad_length must be > 0, got nan"),
+        ({"max_opening": 0.0}, r"max_opening must be > 0, got 0.0"),
+    ],
+)
+def test_a_definition_with_bad_geometry_is_refused(change, message):
+    with pytest.raises(RobotDefinitionError, match=rf"robot 'panda': {message}"):
+        RobotSpec(**{**PANDA.__dict__, **change})
+
+
+def test_a_horizontal_unit_closing_axis_is_accepted():
+    for axis in [(0.6, 0.8, 0.0), (0.0, 1.0 + 5e-7, 5e-7)]:
+        assert RobotSpec(**{**PANDA.__dict__, "closing_axis": axis}).closing_axis == axis
+
+
+# ------------------------------------------------------------------ arm timing and margins
+
+
+@pytest.fixture(scope="module")
+def panda_scene() -> tuple[mujoco.MjModel, IKController]:
+    model = compose_scene(PANDA, Layout())
+    return model, IKController(PANDA, model, ROBOT_PREFIX, TABLE_GEOM)
+
+
+def _arm(panda_scene: tuple[mujoco.MjModel, IKController], control_dt: float) -> Arm:
+    model, controller = panda_scene
+    return Arm(PANDA, model, mujoco.MjData(model), controller, ROBOT_PREFIX, control_dt)
+
+
+@pytest.mark.parametrize("control_dt", [0.005, 0.001, 0.0])
+def test_a_control_step_must_be_whole_physics_steps(panda_scene, control_dt):
+    assert panda_scene[0].opt.timestep == 0.002
+    with pytest.raises(
+        ValueError,
+        match=rf"control_dt {control_dt} s must be a whole multiple of the model timestep 0.002 s",
+    ):
+        _arm(panda_scene, control_dt)
+
+
+def test_sim_time_is_the_physics_time(panda_scene):
+    arm = _arm(panda_scene, 0.006)  # 0.006 / 0.002 is 2.9999999999999996: three steps
+    assert arm.substeps == 3
+    for _ in range(5):
+        arm.step()
+    assert arm.sim_time == pytest.approx(0.03, abs=1e-12)
+    assert arm.sim_time == pytest.approx(arm.data.time, abs=1e-12)
+
+
+def test_joint_margin_counts_the_arm_joints_only(panda_scene):
+    arm = _arm(panda_scene, 0.04)
+    home = arm.controller.home_q.copy()
+    # joint 4 at -2.273 is 0.7988 above its lower limit -3.0718; the fingers (at 0, their
+    # closed limit) do not count
+    assert arm.joint_margin(home) == pytest.approx(3.0718 - 2.273, abs=1e-6)
+    home[arm.controller.arm_qpos[0]] = 2.8973 - 0.05
+    assert arm.joint_margin(home) == pytest.approx(0.05, abs=1e-6)
+
+
+# ------------------------------------------------------------------ clearance probe
+
+_BODIES = """
+<mujoco>
+  <worldbody>
+    <body name="post"><geom size="0.01"/></body>
+    <body name="lever"><joint name="hinge" type="hinge"/><geom size="0.01"/></body>
+    <body name="box"><freejoint/><geom size="0.01"/></body>
+  </worldbody>
+</mujoco>
+"""
+
+
+def _probe() -> tuple[ClearanceProbe, mujoco.MjModel]:
+    model = mujoco.MjModel.from_xml_string(_BODIES)
+    arm = SimpleNamespace(
+        model=model, data=mujoco.MjData(model), robot=SimpleNamespace(arm_joints=())
+    )
+    return ClearanceProbe(arm, np.zeros(model.nbody, bool)), model  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("name", ["post", "lever"])
+def test_the_probe_only_moves_free_bodies(name):
+    probe, model = _probe()
+    body = model.body(name).id
+    with pytest.raises(ValueError, match=rf"body {body} \('{name}'\) has no free joint"):
+        probe.touched(np.zeros(0), 0.0, -1, poses={body: np.eye(4)})
+
+
+def test_the_probe_moves_a_free_body_to_its_pose():
+    probe, model = _probe()
+    pose = np.eye(4)
+    pose[:3, :3] = [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]  # 90 degrees about z
+    pose[:3, 3] = [0.1, 0.2, 0.3]
+    probe._place(model.body("box").id, pose)
+    assert probe.scratch.qpos[0] == 0.0  # the hinge is untouched
+    assert np.allclose(probe.scratch.qpos[1:4], [0.1, 0.2, 0.3])
+    assert np.allclose(probe.scratch.qpos[4:8], [np.sqrt(0.5), 0.0, 0.0, np.sqrt(0.5)])
+
+
+# ------------------------------------------------------------------ assembly order
+
+
+def test_parts_resting_on_the_table_share_a_layer():
+    """Lowest points a hair either side of the table top (0.6 m) are one layer: far to near."""
+    lowest = np.array([0.59999999, 0.6000001, 0.6000002])
+    goals = np.array([[0.3, 0.0, 0.6], [0.6, 0.0, 0.6], [0.45, 0.0, 0.6]])
+    assert assembly_order(lowest, goals, np.zeros(2)) == [1, 2, 0]
+    # a part a layer up still goes after them, however far it is
+    lowest[1] = 0.62
+    assert assembly_order(lowest, goals, np.zeros(2)) == [2, 0, 1]
+    assert assembly_order(np.zeros(0), np.zeros((0, 3)), np.zeros(2)) == []
+
+
+# ------------------------------------------------------------------ transport
+
+DOWN_TOOL = np.diag([1.0, -1.0, -1.0, 1.0])  # a tool pointing straight down
+
+
+class _FakeArm:
+    """A hand that goes exactly where it is sent and records each move; the IK solves every
+    pose, except from a given start when ``via_solvable`` is False."""
+
+    def __init__(self, via_solvable: bool) -> None:
+        self.robot, self.closure, self.via_solvable = PANDA, 0.0, via_solvable
+        self.pose = DOWN_TOOL.copy()
+        self.pose[:3, 3] = [0.3, 0.0, 0.4]
+        self.part = np.eye(4)
+        self.part[:3, 3] = [0.5, 0.0, 0.0]
+        self.grip: np.ndarray | None = None
+        self.moves: list[tuple[str, np.ndarray]] = []
+        self.controller = SimpleNamespace(ee_pose=self.ee_pose, q=np.zeros(9))
+
+    def ee_pose(self) -> np.ndarray:
+        return self.pose.copy()
+
+    def part_pose(self) -> np.ndarray:
+        return self.part if self.grip is None else self.pose @ self.grip
+
+    def solve(self, target: np.ndarray, start: np.ndarray | None = None) -> np.ndarray | None:
+        return None if start is not None and not self.via_solvable else np.zeros(9)
+
+    def move_to(self, target: np.ndarray, **_: object) -> bool:
+        self.moves.append(("line", target.copy()))
+        self.pose = target.copy()
+        return True
+
+    def move_joints_to(
+        self, target: np.ndarray, *, start: np.ndarray | None = None, **_: object
+    ) -> bool:
+        if self.solve(target, start) is None:
+            return False  # as the real arm: no solution, no motion
+        self.moves.append(("joints", target.copy()))
+        self.pose = target.copy()
+        return True
+
+    def close_until_contact(self, body: int) -> bool:
+        self.grip = np.linalg.inv(self.pose) @ self.part
+        return True
+
+    def set_gripper(self, closure: float) -> None:
+        if closure == 0.0 and self.grip is not None:
+            self.part, self.grip = self.part_pose(), None
+
+
+def _transport(via_solvable: bool) -> tuple[str, list, bool]:
+    """How the hand went to the via point above the pre-place pose before the align
+    (``"line"``, ``"joints"``, ``"none"``), the path checks asked for, and whether the part was
+    placed."""
+    arm = _FakeArm(via_solvable)
+    tool = DOWN_TOOL.copy()
+    tool[2, 3] = 0.02
+    goal = np.eye(4)
+    goal[:3, 3] = [0.4, 0.2, 0.05]
+    checks = []
+    outcome = pick_and_place(
+        arm, 1, arm.part_pose, Grasp(tool, 0.02), goal, 0.3, lambda: None,  # type: ignore[arg-type]
+        path_clear=lambda a, b, in_hand: checks.append((a, b)) or True,
+    )  # fmt: skip
+    above = DOWN_TOOL.copy()
+    above[:3, 3] = [0.4, 0.2, 0.3]  # over the place (0.4, 0.2, 0.07) at transit height
+    pre_place = above.copy()
+    pre_place[2, 3] = 0.13
+    align = next(k for k, (_, target) in enumerate(arm.moves) if np.allclose(target, pre_place))
+    kind, target = arm.moves[align - 1]  # the transport, just before the align
+    return kind if np.allclose(target, above) else "none", checks, outcome.placed
+
+
+def test_transport_goes_straight_when_the_via_point_has_no_solution():
+    assert _transport(via_solvable=False) == ("line", [], True)
+
+
+def test_transport_goes_through_joint_space_when_that_path_is_clear():
+    how, checks, placed = _transport(via_solvable=True)
+    assert (how, len(checks), placed) == ("joints", 1, True)
+
+
+# ------------------------------------------------------------------ outcomes
+
+
+@pytest.mark.parametrize("with_points", [True, False])
+def test_a_part_without_grasps_still_gets_its_distance(with_points):
+    """A 20 cm cube fits no gripper; its goal turns it 90 degrees in place: its surface is on
+    target (distance 0) though it is turned, and without points the distance is the position
+    error (0.1 m off)."""
+    cube = np.array([[x, y, z] for x in (-0.1, 0.1) for y in (-0.1, 0.1) for z in (-0.1, 0.1)])
+    here = np.eye(4)
+    here[:3, 3] = [0.5, 0.0, 0.1]
+    goal = np.eye(4)
+    goal[:3, :3] = [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]
+    goal[:3, 3] = [0.5, 0.0, 0.1] if with_points else [0.6, 0.0, 0.1]
+    job = PartJob(1, cube, cube, goal, points=cube if with_points else None)
+    arm = SimpleNamespace(robot=PANDA, solve=lambda *_: None, joint_margin=lambda q: 0.0)
+    (outcome,) = execute_assembly(arm, [job], lambda k: here, lambda k: None, 0.0, np.zeros(2))
+    assert (outcome.phase, outcome.reason) == ("grasp", "no extent fits the gripper")
+    assert outcome.angle_error == pytest.approx(np.pi / 2)
+    assert outcome.distance == pytest.approx(0.0 if with_points else 0.1, abs=1e-9)
