@@ -19,6 +19,7 @@ import mujoco
 import numpy as np
 
 from gpat_env.env import GPATAssemblyEnv
+from robots.catalog import available_robots
 
 
 def _median_time(fn, repeats: int) -> float:
@@ -87,6 +88,11 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=100)
     parser.add_argument("--robot", default="panda")
     args = parser.parse_args()
+    for flag, value in (("--episodes", args.episodes), ("--steps", args.steps)):
+        if value < 1:
+            parser.error(f"{flag} {value}: expected at least 1")
+    if args.robot not in available_robots():
+        parser.error(f"--robot {args.robot}: expected one of {', '.join(available_robots())}")
 
     keys = ("reset", "physics", "ik", "env", "overhead", "r240", "r480")
     rows: dict[str, list[float]] = {k: [] for k in keys}
@@ -95,11 +101,11 @@ def main() -> None:
         env = GPATAssemblyEnv(robot=args.robot, num_parts=(10, 10), render_mode="rgb_array")
         for key, value in measure_episode(env, episode, rng, args.steps).items():
             rows[key].append(value)
+        # the scene's own: physics steps per control step and the physics timestep
+        substeps, timestep = env.arm.substeps, env.model.opt.timestep
         env.close()
-    substeps = round(0.04 / 0.002)
 
     med = {k: statistics.median(v) for k, v in rows.items()}
-    timestep = 0.002
     print(f"robot {args.robot}, 10 parts, {args.episodes} episodes, medians\n")
     print("| quantity | value |")
     print("|---|---|")

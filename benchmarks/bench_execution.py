@@ -21,6 +21,7 @@ from collections import Counter
 from pathlib import Path
 
 from gpat_env.cli import parse_planner_options, run_rollouts
+from robots.catalog import available_robots
 
 
 def _episodes(planner: str, episodes: int, parts: str, args: argparse.Namespace, out: Path):
@@ -50,6 +51,13 @@ def main() -> None:
     parser.add_argument("--option", action="append", default=[], metavar="PLANNER.KEY=VALUE",
                         help="planner option, as for gpat bench (repeatable)")  # fmt: skip
     args = parser.parse_args()
+    # every flag checked before an episode runs (--ten-part's come after all the others)
+    for flag, value, least in (("--episodes", args.episodes, 1), ("--ten-part", args.ten_part, 0),
+                               ("--seed", args.seed, 0)):  # fmt: skip
+        if value < least:
+            parser.error(f"{flag} {value}: expected at least {least}")
+    if args.robot not in available_robots():
+        parser.error(f"--robot {args.robot}: expected one of {', '.join(available_robots())}")
     try:
         parse_planner_options(args.option, args.planners.split(","))
     except ValueError as error:

@@ -6,7 +6,7 @@
 
 For each test sample of the scenario (the samples of ``gpat bench``), or each sample file of
 ``--data DIR`` (e.g. a PartNet category written by ``gpat dataset partnet``; ``--num`` then
-caps their number), PA four ways:
+caps their number, ``--scenario`` and ``--seed`` are refused), PA four ways:
 
 - ``plan``: the planner's plan, as the benchmark scores it;
 - ``segments``: its predicted segmentation alone through the box pose estimator (no islands
@@ -45,6 +45,7 @@ from planner.pose_estimation import PoseEstimatorConfig, estimate_poses
 from planner.registry import load_planner
 from planner.threads import limit_threads
 
+DEFAULT_SCENARIO = "unseen_category_random_nonexact"
 COLUMNS = ("plan", "segments", "segments, right parts", "true segments")
 SIZE_EDGES = (0.01, 0.03, 0.08, 0.2)  # bins of a part's share of the target's points
 
@@ -104,9 +105,9 @@ def failure_modes(sample: AssemblySample, planner: Planner) -> tuple[float, dict
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--planner", default="gpat")
-    parser.add_argument("--scenario", default="unseen_category_random_nonexact", choices=SCENARIOS)
+    parser.add_argument("--scenario", choices=SCENARIOS, help=f"default: {DEFAULT_SCENARIO}")
     parser.add_argument("--num", type=int, default=40)
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seed", type=int, help="first instance index (default: 0)")
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--data", help="a directory of sample files instead of a scenario")
     parser.add_argument("--option", action="append", default=[], metavar="PLANNER.KEY=VALUE",
@@ -118,20 +119,30 @@ def main() -> None:
         parser.error(str(error))
     if args.num < 1 or args.threads < 1:
         parser.error(f"--num {args.num}, --threads {args.threads}: expected at least 1 each")
+    if args.data is not None:  # the samples are the directory's: a scenario or seed is unused
+        for flag, value in (("--scenario", args.scenario), ("--seed", args.seed)):
+            if value is not None:
+                parser.error(f"{flag} {value}: not used with --data (its files are the samples)")
+        try:
+            source, sources = args.data, sample_files(args.data)[: args.num]
+        except FileNotFoundError as error:
+            parser.error(f"--data {args.data}: {error}")
+    else:
+        seed = 0 if args.seed is None else args.seed
+        if seed < 0:
+            parser.error(f"--seed {seed}: expected at least 0")
+        source = args.scenario or DEFAULT_SCENARIO
+        sources = scenario_specs(source, args.num, seed)
     limit_threads(args.threads)
-    planner = load_planner(args.planner, **options.get(args.planner, {}))
+    try:
+        planner = load_planner(args.planner, **options.get(args.planner, {}))
+    except ValueError as error:
+        parser.error(str(error))
     if getattr(planner, "needs_ground_truth", False):
         parser.error(f"--planner {args.planner} plans from the true segmentation: nothing to "
                      "diagnose")  # fmt: skip
     rows: dict[str, list[tuple[float, int, list[float]]]] = defaultdict(list)
     by_size: dict[str, list[tuple[np.ndarray, np.ndarray, np.ndarray]]] = defaultdict(list)
-    if args.data is None:
-        source, sources = args.scenario, scenario_specs(args.scenario, args.num, args.seed)
-    else:
-        try:
-            source, sources = args.data, sample_files(args.data)[: args.num]
-        except FileNotFoundError as error:
-            parser.error(f"--data {args.data}: {error}")
     for item in tqdm(sources, desc=source):
         sample = make_sample(item) if args.data is None else load_sample(item)
         seg, accurate = failure_modes(sample, planner)

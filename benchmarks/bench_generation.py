@@ -25,6 +25,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--num", type=int, default=20, help="samples per cell")
     args = parser.parse_args()
+    if args.num < 1:
+        parser.error(f"--num {args.num}: expected at least 1")
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, 1 used")
     print("| category | " + " | ".join(s.name for s in SCENARIOS) + " | parts (mean) |")
     print("|---|" + "---|" * (len(SCENARIOS) + 1))

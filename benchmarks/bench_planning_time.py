@@ -58,8 +58,11 @@ def main() -> None:
     except ValueError as error:
         parser.error(str(error))
     limit_threads(args.threads)
+    try:  # before the samples are made: a bad option value is refused at once
+        planners = {name: load_planner(name, **options.get(name, {})) for name in names}
+    except ValueError as error:
+        parser.error(str(error))
     samples = ten_part_samples(args.samples)
-    planners = {name: load_planner(name, **options.get(name, {})) for name in names}
     rounds: dict[str, list[list[float]]] = {name: [] for name in names}
     for name in tqdm(names * args.rounds, desc="planner turns", leave=False):
         rounds[name].append(_plan_times(planners[name], samples))
@@ -83,7 +86,8 @@ def _plan_times(planner: Planner, samples: list[AssemblySample]) -> list[float]:
     """Milliseconds of each sample's plan, after one warm-up plan."""
     times = []
     for k, sample in enumerate([samples[0], *samples]):
-        kwargs = {"target_labels": sample.target_labels} if planner.needs_ground_truth else {}
+        truth = getattr(planner, "needs_ground_truth", False)
+        kwargs = {"target_labels": sample.target_labels} if truth else {}
         start = time.perf_counter()
         planner.plan(sample.target_points, sample.part_points, **kwargs)
         if k > 0:  # the first call warms up

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from planner.gpat.config import preset
+from planner.gpat.config import PRESETS, preset
 from planner.gpat.data import TrainingSet, build_cache
 from planner.gpat.model import GPAT
 from planner.gpat.train import pick_device, training_loss
@@ -24,11 +24,16 @@ from planner.gpat.train import pick_device, training_loss
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--preset", default="small")
+    parser.add_argument("--preset", default="small", choices=tuple(PRESETS))
     parser.add_argument("--steps", type=int, default=20)
     parser.add_argument("--batch-size", type=int, default=8)
     parser.add_argument("--cache", type=Path, help="reuse a sample cache directory")
     args = parser.parse_args()
+    for flag, value in (("--steps", args.steps), ("--batch-size", args.batch_size)):
+        if value < 1:
+            parser.error(f"{flag} {value}: expected at least 1")
+    if args.cache is not None and args.cache.exists() and not args.cache.is_dir():
+        parser.error(f"--cache {args.cache}: a file; expected a cache directory")
     device = pick_device()
     cache = args.cache or Path(tempfile.mkdtemp()) / "cache"
     folders = build_cache(cache, 24, workers=2)

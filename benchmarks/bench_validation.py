@@ -21,6 +21,9 @@ the test scenarios of ``gpat bench`` are never used for it.
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -32,9 +35,31 @@ from planner.gpat.planner import (
     DEFAULT_VIEWS,
     GPATPlanner,
 )
-from planner.gpat.train import validation_items
-from planner.refine import DEFAULT_RELAXATION
+from planner.gpat.quota import check_max_share, check_min_share
+from planner.gpat.train import check_training_categories, validation_items
+from planner.gpat.views import check_views
+from planner.refine import DEFAULT_RELAXATION, check_relaxation, check_steps
 from planner.threads import limit_threads
+
+
+def _numbers(
+    parser: argparse.ArgumentParser, flag: str, text: str, kind: type, check: Callable[..., Any]
+) -> list:
+    """The comma-separated values of ``flag`` as ``kind``, each passed by ``check``; a
+    ``parser.error`` naming the flag and the value otherwise."""
+    values = []
+    for item in text.split(","):
+        try:
+            values.append(check(kind(item.strip())))
+        except ValueError as error:
+            parser.error(f"{flag} {text}: {item.strip()!r} is not a valid value ({error})")
+    return values
+
+
+def _at_least_zero(value: float) -> float:
+    if not value >= 0:
+        raise ValueError(f"{value}: expected a value >= 0 (0 keeps islands)")
+    return value
 
 
 def main() -> None:
@@ -52,8 +77,25 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--categories", default="train", help="training categories to validate on")
     args = parser.parse_args()
+    # every flag checked before a sample is made
+    for flag, value, least in (("--samples", args.samples, 1), ("--threads", args.threads, 1),
+                               ("--icp-iterations", args.icp_iterations, 0)):  # fmt: skip
+        if value < least:
+            parser.error(f"{flag} {value}: expected at least {least}")
+    radii = _numbers(parser, "--island-radii", args.island_radii, float, _at_least_zero)
+    refines = _numbers(parser, "--refine-steps", args.refine_steps, int, check_steps)
+    relaxations = _numbers(parser, "--relaxations", args.relaxations, float, check_relaxation)
+    view_counts = _numbers(parser, "--views", args.views, int, check_views)
+    caps = _numbers(parser, "--max-shares", args.max_shares, float, check_max_share)
+    shares = _numbers(parser, "--shares", args.shares, float, check_min_share)
+    try:
+        categories = check_training_categories(parse_categories(args.categories))
+    except ValueError as error:
+        parser.error(f"--categories {args.categories}: {error}")
+    if args.checkpoint is not None and not Path(args.checkpoint).is_file():
+        parser.error(f"--checkpoint {args.checkpoint}: no such file")
     limit_threads(args.threads)
-    samples = validation_items(args.samples, parse_categories(args.categories))
+    samples = validation_items(args.samples, categories)
     print(f"{args.model} ({args.checkpoint or 'shipped'}), {len(samples)} validation samples\n")
     print(
         "| islands | refine | relaxation | views | min_share | max_share | segmentation % | PA % "
@@ -61,13 +103,13 @@ def main() -> None:
     )
     print("|---|---|---|---|---|---|---|---|---|---|")
     settings = [
-        (float(radius), int(refine), float(relax), int(views), float(cap), float(share))
-        for radius in args.island_radii.split(",")
-        for refine in args.refine_steps.split(",")
-        for relax in args.relaxations.split(",")
-        for views in args.views.split(",")
-        for cap in args.max_shares.split(",")
-        for share in args.shares.split(",")
+        (radius, refine, relax, views, cap, share)
+        for radius in radii
+        for refine in refines
+        for relax in relaxations
+        for views in view_counts
+        for cap in caps
+        for share in shares
     ]
     for radius, refine, relax, views, cap, share in settings:
         planner = GPATPlanner(

@@ -8,9 +8,11 @@ scenario ``data`` holds its files.
 
 Per-sample records go to ``samples.jsonl`` as they finish, keyed by planner, planner options
 and sample; a rerun into the same output directory skips the records already there, so an
-interrupted run resumes and planners (or other options) can be added to a finished table. An
-output directory made for other samples (scenarios, number, seed, data) is refused. Results
-are deterministic for a given seed whatever the worker count: a job depends only on its sample.
+interrupted run resumes (a last record cut short by the interruption is dropped, with a
+warning) and planners (or other options) can be added to a finished table. An output directory
+holding records for other samples (scenarios, number, seed, data) is refused; one without
+records is taken over. Every option is checked before anything is written. Results are
+deterministic for a given seed whatever the worker count: a job depends only on its sample.
 
 With ``execute`` (a ``"module:function"`` called as ``function(sample, plan, **execute_options)``,
 returning a dict with ``cd``, ``pa``, ``success``), each plan is also carried out, e.g. by the
@@ -24,6 +26,7 @@ from __future__ import annotations
 import importlib
 import json
 import multiprocessing
+import sys
 import time
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
@@ -55,13 +58,29 @@ def parse_scenarios(text: str) -> tuple[str, ...]:
     """'all' or a comma-separated list of scenario names."""
     if text == "all":
         return SCENARIOS
-    names = tuple(n.strip() for n in text.split(","))
+    return check_scenarios(tuple(n.strip() for n in text.split(",")))
+
+
+def _check_names(names: tuple[str, ...], field_name: str, what: str) -> None:
+    """Refuse a plain string (a tuple of its letters), no names or a name given twice."""
+    if isinstance(names, str):
+        raise ValueError(f"{field_name}={names!r}: expected a tuple of {what}, e.g. ({names!r},)")
+    if not names:
+        raise ValueError(f"{field_name}=(): expected at least one {what[:-1]}")
+    twice = sorted({n for n in names if list(names).count(n) > 1})
+    if twice:
+        raise ValueError(f"{field_name}={tuple(names)!r} names {', '.join(twice)} more than once")
+
+
+def check_scenarios(names: tuple[str, ...]) -> tuple[str, ...]:
+    """``names`` if they are distinct scenario names; a ValueError naming the bad one."""
+    _check_names(names, "scenarios", "scenario names")
     for name in names:
         if name not in SCENARIOS:
             raise ValueError(
                 f"unknown scenario {name!r}; expected 'all' or some of {', '.join(SCENARIOS)}"
             )
-    return names
+    return tuple(names)
 
 
 def scenario_specs(scenario: str, num: int, seed: int) -> list[SampleSpec]:
@@ -85,9 +104,26 @@ class BenchmarkConfig:
     execute_options: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        if not self.planners:
-            raise ValueError("planners=(): expected at least one planner")
+        """Every option checked here, before a sample is made or a file written (the planner
+        names and options by :func:`run_benchmark`, which imports the planners)."""
+        _check_names(self.planners, "planners", "planner names")
+        check_scenarios(self.scenarios)
         check_count(self.num, "num", 1)
+        check_count(self.seed, "seed", 0, " (the first instance index)")
+        if self.execute is not None:
+            module, sep, function = (
+                self.execute.partition(":") if isinstance(self.execute, str) else ("", "", "")
+            )
+            if not (sep and module and function):
+                raise ValueError(
+                    f"execute={self.execute!r}: expected 'module:function', e.g. "
+                    f"'gpat_env.rollout:execute_sample', or None"
+                )
+        elif self.execute_options:
+            raise ValueError(
+                f"execute_options={self.execute_options!r} without execute: they would be "
+                f"ignored; expected execute='module:function' with them"
+            )
 
 
 @dataclass(frozen=True)
@@ -102,8 +138,16 @@ class _Job:
 
 
 def _executor(spec: str) -> Any:
+    """The function ``"module:function"`` names; a ValueError naming ``spec`` if there is
+    none."""
     module, _, name = spec.partition(":")
-    return getattr(importlib.import_module(module), name)
+    try:
+        function = getattr(importlib.import_module(module), name, None)
+    except ImportError as error:
+        raise ValueError(f"execute={spec!r}: cannot import {module!r} ({error})") from error
+    if not callable(function):
+        raise ValueError(f"execute={spec!r}: {module!r} has no function {name!r}")
+    return function
 
 
 _PLANNERS: dict[tuple[str, str], Any] = {}
@@ -155,7 +199,14 @@ def _run_job(job: _Job) -> list[dict[str, Any]]:
 def _jobs(config: BenchmarkConfig) -> list[_Job]:
     jobs = []
     if config.data_dir is not None:
-        for j, path in enumerate(sample_files(config.data_dir)):
+        files = sample_files(config.data_dir)
+        missing = [path for path in files if not Path(path).is_file()]
+        if missing:
+            raise FileNotFoundError(
+                f"{config.data_dir} lists {len(missing)} sample file(s) it does not hold, e.g. "
+                f"{missing[0]}"
+            )
+        for j, path in enumerate(files):
             jobs.append(_Job(DATA_SCENARIO, j, str(path), config.planners, config.planner_options,
                              config.execute, config.execute_options))  # fmt: skip
         return jobs
@@ -278,15 +329,45 @@ def format_table(results: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def _read_records(path: Path, text: str) -> tuple[list[dict[str, Any]], str]:
+    """The records of ``samples.jsonl`` (its ``text``) and the text to keep. An unparsable
+    last line, a write cut short when a run was killed, is dropped with a warning (its sample
+    runs again); an unparsable line before it is a ValueError naming its line number."""
+    lines = text.splitlines(keepends=True)
+    last = max(n for n, line in enumerate(lines) if line.strip())
+    records = []
+    for n, line in enumerate(lines):
+        if not line.strip():
+            continue
+        try:
+            records.append(json.loads(line))
+        except json.JSONDecodeError as error:
+            if n < last:
+                raise ValueError(
+                    f"{path} line {n + 1} is not a JSON record ({error}); expected one record "
+                    f"per line: mend or delete the line"
+                ) from error
+            print(f"warning: {path} line {n + 1} is a record cut short (an interrupted run); "
+                  f"dropped, its sample runs again", file=sys.stderr)  # fmt: skip
+            return records, "".join(lines[:n])
+    return records, text if text.endswith("\n") else text + "\n"
+
+
 def run_benchmark(
     config: BenchmarkConfig, out_dir: str | Path, workers: int = 1, progress: bool = True
 ) -> dict[str, Any]:
     """Evaluate, write ``results.json``, ``results.md`` and ``samples.jsonl``; return results."""
     check_count(workers, "workers", 1)
+    # everything that can fail is checked before anything is written: a failed run leaves no
+    # settings behind that a later run into the same directory would be refused for
     for name in config.planners:  # refused here, not in a worker after samples were made
         check_planner_options(name, config.planner_options.get(name, {}))
+    if config.execute is not None:
+        _executor(config.execute)
+    all_jobs = _jobs(config)  # the sample specs (or files): a bad seed or data directory
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"out_dir={str(out)!r} is a file; expected a directory")
     # records are keyed by planner, its options and the sample; the samples must match to reuse
     settings = json.dumps(
         {
@@ -312,21 +393,25 @@ def run_benchmark(
         return planner, options, scenario, index
 
     done: dict[tuple[str, str, str, int], dict[str, Any]] = {}
-    if settings_file.exists() and records_file.exists():
-        if settings_file.read_text() != settings:
+    text = records_file.read_text() if records_file.exists() else ""
+    kept = text  # the records file as it is to be kept (a truncated last record dropped)
+    if text.strip():  # results to protect: only for the same samples
+        if not settings_file.exists() or settings_file.read_text() != settings:
+            held = settings_file.read_text() if settings_file.exists() else "no settings.json"
             raise ValueError(
-                f"{out} holds results for other samples ({settings_file.read_text()}); "
-                f"use another --out or delete it"
+                f"{out} holds results for other samples ({held}); use another --out or delete it"
             )
-        for line in records_file.read_text().splitlines():
-            if line.strip():
-                r = json.loads(line)
-                done[key(r["planner"], r["options"], r["scenario"], r["index"])] = r
-    else:
-        records_file.write_text("")
+        records, kept = _read_records(records_file, text)
+        for r in records:
+            done[key(r["planner"], r["options"], r["scenario"], r["index"])] = r
+    out.mkdir(parents=True, exist_ok=True)
+    if not text.strip():  # new, or no results yet: these samples' directory from now on
         settings_file.write_text(settings)
+        records_file.write_text("")
+    elif kept != text:
+        records_file.write_text(kept)
     jobs = []
-    for job in _jobs(config):  # run only the planners a job has no record of yet
+    for job in all_jobs:  # run only the planners a job has no record of yet
         missing = tuple(
             p
             for p in job.planners

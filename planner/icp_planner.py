@@ -5,7 +5,8 @@ point-to-point ICP to the target points not yet explained, from every combinatio
 ``rotations`` initial orientations (the 24 rotations of the cube, or a subset) and
 ``starts`` initial positions (farthest-point spread over the unexplained points). The pose
 with the lowest trimmed error wins; target points within ``explained_radius`` of the posed
-part are then marked explained.
+part are then marked explained. Once fewer than 3 target points are left unexplained the
+remaining parts are not registered: they are unused, posed at the target's centroid.
 """
 
 from __future__ import annotations
@@ -18,7 +19,12 @@ from scipy.spatial import cKDTree
 
 from gpat_env.geometry import apply_pose, axis_rotations, farthest_point_sample, make_pose
 from planner.icp import icp
-from planner.plan import Plan, check_inputs
+from planner.plan import Plan, check_count, check_inputs
+
+
+def _real(value: object) -> bool:
+    """Whether ``value`` is a real number (a Python or numpy one, not a bool)."""
+    return not isinstance(value, bool) and isinstance(value, int | float | np.number)
 
 
 class ICPPlanner:
@@ -34,8 +40,17 @@ class ICPPlanner:
         part_samples: int = 128,
         explained_radius: float = 0.03,
     ) -> None:
-        if not 1 <= rotations <= 24:
-            raise ValueError(f"rotations must be in 1..24, got {rotations}")
+        rotations = check_count(rotations, "rotations", 1)
+        if rotations > 24:
+            raise ValueError(f"rotations={rotations!r}: expected an integer in 1..24")
+        starts = check_count(starts, "starts", 1)
+        iterations = check_count(iterations, "iterations", 0)
+        # the rigid fit of a part's samples needs 3 of them (icp keeps at least 3 pairs)
+        part_samples = check_count(part_samples, "part_samples", 3)
+        if not (_real(trim) and 0 < trim <= 1):
+            raise ValueError(f"trim={trim!r}: expected the kept fraction of pairs, in (0, 1]")
+        if not (_real(explained_radius) and 0 < explained_radius < np.inf):
+            raise ValueError(f"explained_radius={explained_radius!r}: expected a finite value > 0")
         self.rotations = axis_rotations()[:rotations]
         self.starts, self.iterations, self.trim = starts, iterations, trim
         self.part_samples, self.explained_radius = part_samples, explained_radius
@@ -45,6 +60,7 @@ class ICPPlanner:
         target, parts = check_inputs(target_points, part_points)
         n = len(parts)
         poses = np.tile(make_pose(np.eye(3), target.mean(axis=0)), (n, 1, 1))
+        used = np.zeros(n, dtype=bool)  # a part is used once it is registered
         labels = np.full(len(target), -1, dtype=np.int64)
         sizes = [np.ptp(p, axis=0).max() for p in parts]
         for k in np.argsort(sizes)[::-1]:
@@ -68,6 +84,6 @@ class ICPPlanner:
                 cKDTree(apply_pose(poses[k], parts[k])).query(remaining)[0] < self.explained_radius
             )
             labels[free[near]] = k
-        used = np.ones(n, dtype=bool)
+            used[k] = True
         ms = (time.perf_counter() - start) * 1000
         return Plan(poses, used, labels, {"plan_ms": ms})

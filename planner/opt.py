@@ -4,8 +4,11 @@ Each part pose is a translation and a rotation vector (6 numbers, 6N in all). Th
 the chamfer distance between the target and the union of posed parts, on fixed subsamples
 (``target_samples`` target points, ``part_samples`` per part). The search starts with every
 part canonical, the parts spread over the target by farthest point sampling, with step size
-``sigma0``, and stops after ``max_evals``
-objective evaluations or ``time_budget_s`` seconds, whichever comes first.
+``sigma0``. It evaluates whole generations (CMA-ES's population, ``4 + floor(3 ln 6N)``
+candidates) and starts no new one once ``max_evals`` objective evaluations are done or
+``time_budget_s`` seconds have passed, whichever comes first: the last generation can take it
+up to one population size minus one past ``max_evals`` (``info["evals"]`` is the count).
+CMA-ES's own stopping criteria can end it sooner.
 """
 
 from __future__ import annotations
@@ -18,7 +21,7 @@ from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
 from gpat_env.geometry import farthest_point_sample, make_pose
-from planner.plan import Plan, check_inputs
+from planner.plan import Plan, check_count, check_inputs
 
 
 def _subsample(points: np.ndarray, count: int, rng: np.random.Generator) -> np.ndarray:
@@ -35,6 +38,11 @@ def _poses(x: np.ndarray, center: np.ndarray) -> np.ndarray:
     )
 
 
+def _real(value: object) -> bool:
+    """Whether ``value`` is a real number (a Python or numpy one, not a bool)."""
+    return not isinstance(value, bool) and isinstance(value, int | float | np.number)
+
+
 class OptPlanner:
     name = "opt"
     needs_ground_truth = False
@@ -48,8 +56,16 @@ class OptPlanner:
         part_samples: int = 64,
         seed: int = 0,
     ) -> None:
-        if max_evals < 1:
-            raise ValueError(f"max_evals must be >= 1, got {max_evals}")
+        max_evals = check_count(max_evals, "max_evals", 1)
+        target_samples = check_count(target_samples, "target_samples", 1)
+        part_samples = check_count(part_samples, "part_samples", 1)
+        seed = check_count(seed, "seed", 0)
+        if time_budget_s is not None and not (_real(time_budget_s) and time_budget_s > 0):
+            raise ValueError(
+                f"time_budget_s={time_budget_s!r}: expected seconds > 0, or None for no limit"
+            )
+        if not (_real(sigma0) and 0 < sigma0 < np.inf):
+            raise ValueError(f"sigma0={sigma0!r}: expected a finite step size > 0")
         self.max_evals, self.time_budget_s, self.sigma0 = max_evals, time_budget_s, sigma0
         self.target_samples, self.part_samples, self.seed = target_samples, part_samples, seed
 
@@ -74,8 +90,10 @@ class OptPlanner:
             return float(np.mean(forward**2) + np.mean(backward**2))
 
         # start: every part canonical, spread over the target by farthest point sampling
+        # (repeated in turn when there are fewer target points than parts)
+        spread = farthest_point_sample(target_sub, min(len(parts), len(target_sub)))
         x0 = np.zeros((len(parts), 6))
-        x0[:, :3] = target_sub[farthest_point_sample(target_sub, len(parts))] - center
+        x0[:, :3] = target_sub[np.resize(spread, len(parts))] - center
         x0 = x0.ravel()
         options = {
             "seed": int(rng.integers(1, 2**31 - 1)),

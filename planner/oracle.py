@@ -20,6 +20,8 @@ class OraclePlanner:
     needs_ground_truth = True
 
     def __init__(self, icp_iterations: int = 0) -> None:
+        """``icp_iterations`` ICP steps after each box pose (an integer >= 0, checked by
+        :class:`PoseEstimatorConfig`)."""
         self.config = PoseEstimatorConfig(icp_iterations=icp_iterations)
 
     def plan(

@@ -36,6 +36,7 @@ import numpy as np
 
 from gpat_env.geometry import degenerate_pairs, make_pose, principal_axes
 from planner.icp import icp
+from planner.plan import check_count
 
 EXTENT_RTOL = 0.15
 _SIGNS = np.array(list(itertools.product((1, -1), repeat=3)), dtype=float)  # (8, 3)
@@ -43,12 +44,21 @@ _SIGNS = np.array(list(itertools.product((1, -1), repeat=3)), dtype=float)  # (8
 
 @dataclass(frozen=True)
 class PoseEstimatorConfig:
-    """Options of the box pose estimator."""
+    """Options of the box pose estimator, checked when it is made."""
 
-    min_points: int = 3
-    score_points: int = 128
+    min_points: int = 3  # fewest segment points that place a part (not all identical)
+    score_points: int = 128  # points of each cloud in the chamfer score of a candidate
     icp_iterations: int = 0
-    extent_rtol: float = EXTENT_RTOL
+    extent_rtol: float = EXTENT_RTOL  # extents this close (relatively) may swap axes
+
+    def __post_init__(self) -> None:
+        check_count(self.min_points, "min_points", 1, " (an empty segment has no box)")
+        check_count(self.score_points, "score_points", 1)
+        check_count(self.icp_iterations, "icp_iterations", 0)
+        rtol = self.extent_rtol
+        real = not isinstance(rtol, bool) and isinstance(rtol, int | float | np.number)
+        if not (real and 0 <= rtol <= 1):
+            raise ValueError(f"extent_rtol={rtol!r}: expected a relative tolerance in [0, 1]")
 
 
 def _padded(clouds: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:

@@ -168,3 +168,94 @@ def test_size_bins_by_share_of_the_target_points():
     # 3 has 900; part 4 none; 5 points of no part (-1) count in the total only
     labels = np.repeat([0, 1, 2, 3, -1], [5, 10, 80, 900, 5])
     np.testing.assert_array_equal(bench.size_bins(labels, 5), [0, 1, 3, 4, 0])
+
+
+def _never(*args, **kwargs):
+    raise AssertionError("work started before the flags were checked")
+
+
+def _refused(monkeypatch, capsys, module: str, argv: list[str], work: tuple[str, ...]) -> str:
+    """``module``'s main on ``argv`` exits by ``parser.error`` before any of ``work`` (the
+    script's functions that make samples, caches or episodes) is called; its stderr."""
+    bench = _benchmark(module)
+    for name in work:
+        monkeypatch.setattr(bench, name, _never)
+    monkeypatch.setattr(sys, "argv", [module, *argv])
+    with pytest.raises(SystemExit) as exited:
+        bench.main()
+    assert exited.value.code == 2
+    return capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("module", "argv", "work", "message"),
+    [
+        ("bench_env", ["--episodes", "0"], ("GPATAssemblyEnv",), "--episodes 0: expected at"),
+        ("bench_env", ["--steps", "-1"], ("GPATAssemblyEnv",), "--steps -1: expected at least 1"),
+        ("bench_env", ["--robot", "ur5"], ("GPATAssemblyEnv",), "--robot ur5: expected one of"),
+        ("bench_generation", ["--num", "0"], ("make_sample",), "--num 0: expected at least 1"),
+        ("bench_training", ["--preset", "huge"], ("build_cache",), "invalid choice: 'huge'"),
+        ("bench_training", ["--steps", "0"], ("build_cache",), "--steps 0: expected at least 1"),
+        ("bench_training", ["--batch-size", "0"], ("build_cache",), "--batch-size 0: expected"),
+        ("bench_validation", ["--views", "1,x"], ("validation_items", "limit_threads"),
+         "--views 1,x: 'x' is not a valid value"),
+        ("bench_validation", ["--shares", "0,2"], ("validation_items", "limit_threads"),
+         r"--shares 0,2: '2' is not a valid value \(min_share=2.0: expected a value in \[0, 1\]\)"),
+        ("bench_validation", ["--refine-steps", "1.5"], ("validation_items", "limit_threads"),
+         "--refine-steps 1.5: '1.5' is not a valid value"),
+        ("bench_validation", ["--relaxations", "0.5"], ("validation_items", "limit_threads"),
+         "--relaxations 0.5: '0.5' is not a valid value"),
+        ("bench_validation", ["--island-radii", "-1"], ("validation_items", "limit_threads"),
+         "--island-radii -1: '-1' is not a valid value"),
+        ("bench_validation", ["--max-shares", "0.5"], ("validation_items", "limit_threads"),
+         "--max-shares 0.5: '0.5' is not a valid value"),
+        ("bench_validation", ["--samples", "0"], ("validation_items",), "--samples 0: expected"),
+        ("bench_validation", ["--threads", "0"], ("validation_items",), "--threads 0: expected"),
+        ("bench_validation", ["--categories", "table"], ("validation_items",), "--categories tab"),
+        ("bench_execution", ["--ten-part", "-1", "--out", "unused"], ("run_rollouts",),
+         "--ten-part -1: expected at least 0"),
+        ("bench_execution", ["--episodes", "0", "--out", "unused"], ("run_rollouts",),
+         "--episodes 0: expected at least 1"),
+        ("bench_planning_time", ["--planners", "icp", "--option", "icp.starts=0"],
+         ("ten_part_samples",), "starts=0: expected an integer >= 1"),
+    ],
+)  # fmt: skip
+def test_scripts_refuse_bad_flags_before_any_work(monkeypatch, capsys, module, argv, work, message):
+    assert re.search(message, _refused(monkeypatch, capsys, module, argv, work))
+
+
+@pytest.mark.parametrize("flag", [["--seed", "0"], ["--scenario", "unseen_instance_random_exact"]])
+def test_failure_modes_refuse_a_scenario_or_seed_with_data(monkeypatch, capsys, tmp_path, flag):
+    work = ("load_planner", "limit_threads", "sample_files", "scenario_specs")
+    err = _refused(monkeypatch, capsys, "bench_failure_modes", ["--data", str(tmp_path), *flag],
+                   work)  # fmt: skip
+    assert f"{flag[0]} {flag[1]}: not used with --data" in err
+
+
+def test_training_refuses_bad_flags_before_making_a_cache(monkeypatch, capsys, tmp_path):
+    cache = tmp_path / "cache"
+    err = _refused(monkeypatch, capsys, "bench_training", ["--steps", "0", "--cache", str(cache)],
+                   ())  # fmt: skip
+    assert "--steps 0: expected at least 1" in err and not cache.exists()
+
+
+def test_env_table_reads_substeps_and_timestep_from_the_env(monkeypatch, capsys):
+    bench = _benchmark("bench_env")
+
+    class Env:  # a scene with 0.005 s physics steps, 8 per control step
+        def __init__(self, **kwargs) -> None:
+            self.arm = type("Arm", (), {"substeps": 8})()
+            self.model = type("Model", (), {"opt": type("Opt", (), {"timestep": 0.005})()})()
+
+        def close(self) -> None:
+            pass
+
+    times = {"reset": 1.0, "physics": 0.001, "ik": 0.001, "env": 0.01, "overhead": 1.5,
+             "r240": 0.01, "r480": 0.02}  # fmt: skip
+    monkeypatch.setattr(bench, "GPATAssemblyEnv", Env)
+    monkeypatch.setattr(bench, "measure_episode", lambda env, seed, rng, steps: times)
+    monkeypatch.setattr(sys, "argv", ["bench_env", "--episodes", "1"])
+    bench.main()
+    table = capsys.readouterr().out
+    assert "| env steps/s (`ee`, 8 substeps) | 100 |" in table
+    assert "| physics real-time factor | 5.0x |" in table  # 0.005 s simulated in 1 ms

@@ -244,3 +244,111 @@ def test_the_threads_option_bounds_every_native_thread_pool():
 def test_bad_thread_counts_are_refused(threads):
     with pytest.raises(ValueError, match=f"threads={threads!r}: expected an integer >= 1"):
         load_planner("gpat", threads=threads)
+
+
+def test_icp_leaves_the_parts_it_never_registers_unused(rng):
+    """The target is one part of three: once it is registered nothing is left to explain, the
+    greedy loop stops, and the other two are neither used nor given a pose."""
+    big = rng.uniform(-0.5, 0.5, size=(200, 3)) * [1.0, 0.5, 0.25]
+    small = rng.uniform(-0.1, 0.1, size=(2, 200, 3))
+    parts = np.concatenate([small[:1], big[None], small[1:]])  # part 1 is the largest: first
+    target = big + [0.3, -0.2, 0.1]
+    planner = load_planner("icp", **FAST["icp"], explained_radius=1.5)  # all of it explained
+    plan = planner.plan(target, parts)
+    assert plan.used.tolist() == [False, True, False]
+    assert set(plan.labels.tolist()) == {1}
+    for k in (0, 2):  # the identity at the target's centroid
+        np.testing.assert_allclose(plan.poses[k][:3, :3], np.eye(3))
+        np.testing.assert_allclose(plan.poses[k][:3, 3], target.mean(axis=0))
+
+
+def test_opt_evaluates_whole_generations_up_to_max_evals(chair_sample):
+    plan = load_planner("opt", max_evals=30).plan(chair_sample.target_points,
+                                                 chair_sample.part_points)  # fmt: skip
+    popsize = 4 + int(3 * np.log(6 * chair_sample.num_parts))  # CMA-ES's default population
+    assert 30 <= plan.info["evals"] < 30 + popsize and plan.info["evals"] % popsize == 0
+
+
+def test_opt_spreads_more_parts_than_target_samples(rng):
+    target, parts = rng.normal(size=(50, 3)), rng.normal(size=(3, 20, 3))
+    plan = load_planner("opt", max_evals=10, target_samples=2).plan(target, parts)
+    assert plan.poses.shape == (3, 4, 4) and np.all(np.isfinite(plan.poses))
+
+
+@pytest.mark.parametrize(
+    ("fields", "message"),
+    [
+        ({"planners": "icp"}, r"planners='icp': expected a tuple of planner names, e\.g\."),
+        ({"planners": ("icp", "opt", "icp")}, r"planners=\('icp', 'opt', 'icp'\) names icp more"),
+        ({"scenarios": SCENARIOS[0]}, r"scenarios='unseen_instance_canonical_exact': expected a"),
+        ({"scenarios": ("unseen",)}, r"unknown scenario 'unseen'; expected 'all' or some of"),
+        ({"scenarios": SCENARIOS[:1] * 2}, r"names unseen_instance_canonical_exact more than once"),
+        ({"scenarios": ()}, r"scenarios=\(\): expected at least one scenario name"),
+        ({"seed": -1}, r"seed=-1: expected an integer >= 0 \(the first instance index\)"),
+        ({"execute": "gpat_env.rollout"}, r"execute='gpat_env\.rollout': expected 'module:fun"),
+        ({"execute": ":execute_sample"}, r"execute=':execute_sample': expected 'module:function'"),
+        ({"execute_options": {"robot": "panda"}}, r"execute_options=\{'robot': 'panda'\} without"),
+    ],
+)  # fmt: skip
+def test_benchmark_config_refuses_bad_fields(fields, message):
+    with pytest.raises(ValueError, match=message):
+        BenchmarkConfig(**{"planners": ("icp",), **fields})
+
+
+def test_parse_scenarios_refuses_a_scenario_given_twice():
+    from planner.benchmark import parse_scenarios
+
+    assert parse_scenarios("all") == SCENARIOS
+    assert parse_scenarios(f"{SCENARIOS[1]}, {SCENARIOS[0]}") == (SCENARIOS[1], SCENARIOS[0])
+    with pytest.raises(ValueError, match="more than once"):
+        parse_scenarios(f"{SCENARIOS[0]},{SCENARIOS[0]}")
+
+
+def test_a_failed_benchmark_writes_nothing(tmp_path):
+    out = tmp_path / "out"
+    missing = BenchmarkConfig(planners=("oracle",), data_dir=str(tmp_path / "none"))
+    with pytest.raises(FileNotFoundError, match="is not a directory"):
+        run_benchmark(missing, out, progress=False)
+    no_function = BenchmarkConfig(planners=("oracle",), execute="gpat_env.rollout:nothing")
+    with pytest.raises(ValueError, match="'gpat_env.rollout' has no function 'nothing'"):
+        run_benchmark(no_function, out, progress=False)
+    no_module = BenchmarkConfig(planners=("oracle",), execute="no_such_module:run")
+    with pytest.raises(ValueError, match="cannot import 'no_such_module'"):
+        run_benchmark(no_module, out, progress=False)
+    with pytest.raises(ValueError, match="workers=0: expected an integer >= 1"):
+        run_benchmark(BenchmarkConfig(planners=("oracle",)), out, workers=0, progress=False)
+    assert not out.exists()
+
+
+def test_a_benchmark_directory_without_records_is_reused(tmp_path):
+    """settings.json of other samples beside an empty samples.jsonl (a run that failed before
+    its first record) holds no results: a run for other samples takes the directory over."""
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "settings.json").write_text('{"num": 7}')
+    (out / "samples.jsonl").write_text("")
+    config = BenchmarkConfig(planners=("oracle",), scenarios=SCENARIOS[:1], num=1)
+    results = run_benchmark(config, out, progress=False)
+    assert results["planners"]["oracle"]["scenarios"][SCENARIOS[0]]["n"] == 1
+    assert json.loads((out / "settings.json").read_text())["num"] == 1
+    assert len((out / "samples.jsonl").read_text().splitlines()) == 1
+
+
+def test_a_benchmark_resumes_past_a_record_cut_short(tmp_path, capsys):
+    out = tmp_path / "out"
+    config = BenchmarkConfig(planners=("oracle",), scenarios=SCENARIOS[:1], num=2)
+    run_benchmark(config, out, progress=False)
+    records = out / "samples.jsonl"
+    first, second = records.read_text().splitlines()
+    records.write_text(first + "\n" + second[: len(second) // 2])  # a killed write
+    results = run_benchmark(config, out, progress=False)
+    assert "line 2 is a record cut short" in capsys.readouterr().err
+    lines = records.read_text().splitlines()
+    assert len(lines) == 2 and lines[0] == first
+    assert [json.loads(line)["index"] for line in lines] == [0, 1]  # index 1 planned again
+    assert results["planners"]["oracle"]["scenarios"][SCENARIOS[0]]["n"] == 2
+    # a bad line before the last is not a cut-short write: refused, the file left as it was
+    records.write_text("{not json\n" + lines[1] + "\n")
+    with pytest.raises(ValueError, match=r"samples\.jsonl line 1 is not a JSON record"):
+        run_benchmark(config, out, progress=False)
+    assert records.read_text() == "{not json\n" + lines[1] + "\n"
