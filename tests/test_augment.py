@@ -10,9 +10,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial import cKDTree
 
-from gpat_env.dataset import SampleSpec, make_sample
+from gpat_env.dataset import SampleSpec, make_sample, sample_files
 from gpat_env.geometry import make_pose
 from gpat_env.prepare import Scenario
+from gpat_env.sample import load_sample
 from planner.gpat.augment import (
     AXIS_ROTATIONS,
     Augmentation,
@@ -28,7 +29,7 @@ from planner.gpat.augment import (
     standing_on,
     stretched,
 )
-from planner.gpat.data import Item, TrainingSet, prefix
+from planner.gpat.data import Item, TrainingSet, build_cache, prefix, stored_points
 
 
 @pytest.fixture(scope="module")
@@ -119,6 +120,16 @@ def test_merge_by_a_known_transform(chair: Item, lamp: Item) -> None:
     first, second = out.target[out.labels < n], out.target[out.labels >= n]
     gap = second.mean(0) - first.mean(0)
     assert gap[0] > 4 * base.mean() and abs(gap[2]) < gap[0] / 5
+
+
+def test_merge_keeps_unlabelled_points_unlabelled(chair: Item, lamp: Item) -> None:
+    partner = replace(
+        chair, labels=np.where(np.arange(len(chair.labels)) % 7 == 0, -1, chair.labels)
+    )
+    out = merged(lamp, partner, np.eye(3), 1.0, np.array([5.0, 0, 0]))
+    second = out.target[:, 0] > out.target[:, 0].mean()  # the partner: 5 apart along x
+    assert (out.labels[second] == -1).sum() > 0 and (out.labels[~second] == -1).sum() == 0
+    assert set(out.labels[second]) - {-1} <= set(range(len(lamp.parts), len(out.parts)))
 
 
 @settings(max_examples=8, deadline=None)
@@ -425,3 +436,18 @@ def test_detailed_draws_add_small_parts(chair: Item) -> None:
     batch = data.draw(4, np.random.default_rng(0))
     counts = batch.part_mask.sum(dim=1)
     assert batch.target.shape == (4, 1024, 3) and ((counts > 16) & (counts <= 20)).all()
+
+
+def test_the_cache_holds_the_points_an_augmented_model_reads(tmp_path):
+    """A model that reads more than the default 5000 target points gets a cache of that many;
+    a cache of fewer than the model and its augmentation's reserve read is refused."""
+    exact, _ = build_cache(tmp_path / "cache", 1, target_points=6000)
+    assert len(load_sample(sample_files(exact)[0]).target_points) == 6000
+    augmentation = Augmentation(subset=0.5)
+    assert stored_points(2000, augmentation) == 6000 and stored_points(2000, Augmentation()) == 2000
+    folders = (tmp_path / "cache" / "exact", tmp_path / "cache" / "nonexact")
+    assert (
+        len(TrainingSet.load(folders, 2000, 64, augmentation=augmentation).exact[0].target) == 6000
+    )
+    with pytest.raises(ValueError, match=r"6000 target points, fewer than the 7500 this model"):
+        TrainingSet.load(folders, 2500, 64, augmentation=augmentation)

@@ -231,6 +231,9 @@ def test_part_balanced_loss_weighs_every_part_alike():
         ("lr", 0.0, "lr=0.0: expected a finite value > 0"),
         ("nonexact_fraction", 1.5, r"nonexact_fraction=1.5: expected \[0, 1\]"),
         ("merge", 1.5, r"augmentation merge=1.5: expected a value in \[0, 1\]"),
+        ("seed", -1, "seed=-1: expected an integer >= 0"),
+        ("preset", "huge", "unknown preset 'huge'; expected one of paper, small"),
+        ("model", "cnn", "unknown model kind 'cnn'"),
     ],
 )
 def test_training_options_are_checked(option, value, message):
@@ -238,6 +241,22 @@ def test_training_options_are_checked(option, value, message):
 
     with pytest.raises(ValueError, match=message):
         TrainConfig(**{option: value})
+
+
+@pytest.mark.parametrize(
+    ("option", "value", "message"),
+    [
+        ("heads", 0, "heads=0: expected an integer >= 1"),
+        ("pool_neighbours", 0, "pool_neighbours=0: expected an integer >= 1"),
+        ("pointnet_widths", (), r"pointnet_widths=\(\): expected widths >= 1"),
+        ("k_schedule", (0, 500), r"k_schedule=\(0, 500\): expected one k >= 1 per layer"),
+        ("dropout", 1.0, r"dropout=1.0: expected \[0, 1\)"),
+        ("hidden", 130, r"hidden \(130\) must be divisible by heads \(4\)"),
+    ],
+)
+def test_model_sizes_are_checked(option, value, message):
+    with pytest.raises(ValueError, match=message):
+        GPATConfig(**{option: value})
 
 
 def test_bad_training_options_are_refused_before_any_work(tmp_path, capsys):
@@ -366,6 +385,25 @@ def test_training_follows_the_schedule_and_refuses_unknown_ones(tmp_path):
     longer = TrainConfig(**{**options.__dict__, "steps": 4})
     with pytest.raises(ValueError, match="decays its learning rate over 2 steps"):
         train(longer, tmp_path / "run", resume=True, progress=False)
+
+
+def test_a_resumed_run_is_the_uninterrupted_run(tmp_path):
+    """Stopped after 2 steps and resumed to 4: the same weights and the same logged history
+    (losses averaged over the same window) as 4 steps in one go."""
+    from planner.gpat.train import TrainConfig, train
+
+    options = TrainConfig(steps=4, batch_size=2, cache_instances=2, val_every=100, val_samples=2,
+                          ckpt_every=1, workers=1, lr=1e-3, merge=0.5, subset=0.5,
+                          cache_dir=str(tmp_path / "cache"))  # fmt: skip
+    whole = train(options, tmp_path / "whole", progress=False)
+    train(TrainConfig(**{**options.__dict__, "steps": 2}), tmp_path / "parts", progress=False)
+    resumed = train(options, tmp_path / "parts", resume=True, progress=False)
+    a, b = (read_checkpoint(path, "gpat") for path in (whole, resumed))
+    assert all(torch.equal(a["model"][key], b["model"][key]) for key in a["model"])
+    losses = [[r["loss"] for r in read_checkpoint(run / "last.pt", "gpat")["history"]]
+              for run in (tmp_path / "whole", tmp_path / "parts")]  # fmt: skip
+    # the step-4 record (the stopped run also logged its end, step 2)
+    assert losses[0][-1] == losses[1][-1] and len(losses[1]) == 2
 
 
 def test_torchrun_averages_the_ranks_gradients(tmp_path):

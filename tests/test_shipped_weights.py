@@ -97,3 +97,21 @@ def test_refinement_lowers_the_assembly_chamfer_distance_and_keeps_the_segmentat
         load_planner("gpat", device="cpu", refine_steps=1.5)
     with pytest.raises(ValueError, match="relaxation=0.5: expected a finite number >= 1"):
         load_planner("gpat", device="cpu", refine_relaxation=0.5)
+
+
+@pytest.mark.parametrize("kind", ["gpat", "reg"])
+@pytest.mark.parametrize("views", [1, 3])
+def test_a_plan_moves_with_its_target(kind, views):
+    """Translation equivariance: the model sees the target about its centroid, so the same
+    target moved by ``d`` gets the same labels and every pose moved by ``d``."""
+    planner = load_planner(kind, device="cpu", views=views)
+    sample = make_sample(SampleSpec("chair", "test", 0, Scenario(random_pose=True)))
+    shift = np.array([0.8, -2.5, 1.7])
+    here = planner.plan(sample.target_points, sample.part_points)
+    there = planner.plan(sample.target_points + shift, sample.part_points)
+    moved = here.poses.copy()
+    moved[:, :3, 3] += shift
+    np.testing.assert_allclose(there.poses, moved, atol=1e-5)
+    np.testing.assert_array_equal(there.used, here.used)
+    if kind == "gpat":
+        np.testing.assert_array_equal(there.labels, here.labels)

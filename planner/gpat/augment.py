@@ -83,7 +83,11 @@ class Augmentation:
     scaled by a log-uniform factor in ``[1/merge_scale, merge_scale]``, at most ``max_parts``
     parts in all. ``repeat``: probability of adding a row of 1 to ``repeat_copies`` copies of
     a random part (within ``max_parts``). ``scramble``: probability of a random new layout of
-    the parts (after the merge and the row, before the subset and the stretch).
+    the parts. ``detail``: probability of adding 1 to ``detail_copies`` small parts on the
+    parts' surfaces (within ``max_parts``). ``max_parts``: the most parts an item may reach.
+    ``reserve``: how many times the model's target points an augmented item keeps, so that a
+    part subset still has enough (:func:`planner.gpat.data.stored_points`). :meth:`apply`
+    draws them in this order: merge, repeat, scramble, subset, detail, stretch.
     """
 
     stretch: float = 0.0
@@ -207,7 +211,7 @@ def merged(
     out = replace(
         first,
         target=(target[order] * norm).astype(np.float32),
-        labels=np.concatenate([first.labels, second.labels + len(first.parts)])[order],
+        labels=np.concatenate([first.labels, _shifted(second.labels, len(first.parts))])[order],
         parts=(parts * norm).astype(np.float32),
         gt_poses=all_poses.astype(np.float32),
         equiv=np.concatenate([first.equiv, second.equiv + first.equiv.max() + 1]),
@@ -430,6 +434,11 @@ def detailed(item: Item, piece: P.Piece, poses: np.ndarray, rng: np.random.Gener
         poses,
         np.full(len(poses), item.equiv.max() + 1),
     )
+
+
+def _shifted(labels: np.ndarray, count: int) -> np.ndarray:
+    """Part labels moved past ``count`` other parts; unlabelled points (-1) stay -1."""
+    return np.where(labels >= 0, labels + count, labels)
 
 
 def _recentred(item: Item) -> Item:

@@ -39,10 +39,19 @@ class GPATConfig:
     def __post_init__(self) -> None:
         if self.kind not in MODEL_KINDS:
             raise ValueError(f"unknown model kind {self.kind!r}; expected one of {MODEL_KINDS}")
+        for name in ("hidden", "heads", "num_tokens", "target_input_points", "part_input_points",
+                     "pool_neighbours", "max_parts", "ffn_ratio"):  # fmt: skip
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ValueError(f"{name}={value!r}: expected an integer >= 1")
+        if not self.pointnet_widths or min(self.pointnet_widths) < 1:
+            raise ValueError(f"pointnet_widths={self.pointnet_widths}: expected widths >= 1")
+        if not 0.0 <= self.dropout < 1.0:
+            raise ValueError(f"dropout={self.dropout!r}: expected [0, 1)")
         if self.hidden % self.heads:
             raise ValueError(f"hidden ({self.hidden}) must be divisible by heads ({self.heads})")
-        if not self.k_schedule:
-            raise ValueError("k_schedule needs at least one layer")
+        if not self.k_schedule or min(self.k_schedule) < 1:
+            raise ValueError(f"k_schedule={self.k_schedule}: expected one k >= 1 per layer")
         if self.num_tokens > self.target_input_points:
             raise ValueError(
                 f"num_tokens ({self.num_tokens}) exceeds target_input_points "

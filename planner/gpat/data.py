@@ -25,7 +25,7 @@ import torch
 from gpat_env.categories import TRAIN_CATEGORIES
 from gpat_env.dataset import dataset_specs, generate_dataset, sample_files
 from gpat_env.geometry import random_rotation
-from gpat_env.prepare import Scenario
+from gpat_env.prepare import SampleConfig, Scenario
 from gpat_env.sample import AssemblySample, load_sample
 from planner.gpat.augment import Augmentation
 
@@ -107,18 +107,32 @@ def prefix(item: Item, count: int) -> Item:
     return replace(item, target=item.target[index], labels=item.labels[index])
 
 
-def build_cache(cache_dir: str | Path, num_instances: int, workers: int = 1) -> tuple[Path, Path]:
-    """Generate (or complete) the training cache; returns the exact and non-exact folders."""
+def build_cache(
+    cache_dir: str | Path, num_instances: int, workers: int = 1, target_points: int = 0
+) -> tuple[Path, Path]:
+    """Generate (or complete) the training cache; returns the exact and non-exact folders.
+    Samples hold the default point counts, or ``target_points`` target points where that is
+    more (a model that reads more, with the augmentations' reserve)."""
     root = Path(cache_dir)
+    config = SampleConfig()
+    if target_points > config.target_points:
+        config = replace(config, target_points=target_points)
     folders = []
     for non_exact in (False, True):
         folder = root / ("nonexact" if non_exact else "exact")
         specs = dataset_specs(
-            "train", TRAIN_CATEGORIES, num_instances, 0, Scenario(non_exact=non_exact)
+            "train", TRAIN_CATEGORIES, num_instances, 0, Scenario(non_exact=non_exact), config
         )
         generate_dataset(specs, folder, workers=workers)
         folders.append(folder)
     return folders[0], folders[1]
+
+
+def stored_points(target_points: int, augmentation: Augmentation) -> int:
+    """Target points an item keeps: what the model reads, times the augmentations'
+    :attr:`~planner.gpat.augment.Augmentation.reserve` when any is on (a part subset then
+    still has ``target_points`` distinct points to offer)."""
+    return target_points * (augmentation.reserve if augmentation.active else 1)
 
 
 class TrainingSet:
@@ -151,8 +165,8 @@ class TrainingSet:
         categories: tuple[str, ...] = TRAIN_CATEGORIES,
     ) -> TrainingSet:
         """Items of the cache folders of ``categories`` (the others are skipped); augmented
-        sets keep a longer target prefix to cut."""
-        stored = target_points * (augmentation.reserve if augmentation.active else 1)
+        sets keep a longer target prefix to cut (:func:`stored_points`)."""
+        stored = stored_points(target_points, augmentation)
         lists = []
         for folder in folders:
             items = []
@@ -164,6 +178,12 @@ class TrainingSet:
                     )
                 if sample.category not in categories:
                     continue
+                if len(sample.target_points) < stored:
+                    raise ValueError(
+                        f"{path}: {len(sample.target_points)} target points, fewer than the "
+                        f"{stored} this model and augmentation read: build the cache with "
+                        f"build_cache(..., target_points={stored}) in another directory"
+                    )
                 items.append(Item.from_sample(sample, stored, part_points))
             lists.append(items)
         return TrainingSet(lists[0], lists[1], target_points, nonexact_fraction,

@@ -19,8 +19,9 @@ P points per part, H hidden size, K neighbours.
   k >= T;
   (2) part self-attention with padding mask; (3) point-to-part and (4) part-to-point
   cross-attention; (5) feed-forward on both. Attention is ``F.scaled_dot_product_attention``.
-- Heads: ``gpat`` / ``tf``: logits_{t,i} = <W_T v_t, W_P u_i> / sqrt(H), padded parts masked
-  (the softmax over parts is taken by the loss and at inference). ``reg``: an MLP per part
+- Heads: ``gpat`` / ``tf``: logits_{t,i} = <f_T(v_t), f_P(u_i)> / sqrt(H), with f_T and f_P
+  two-layer MLPs (Linear, GELU, Linear), padded parts masked (the softmax over parts is taken
+  by the loss and at inference). ``reg``: an MLP per part
   regressing a translation and a 6-D rotation (two columns, Gram-Schmidt).
 """
 
@@ -262,12 +263,10 @@ class GPAT(nn.Module):
             self.point_head = nn.Sequential(nn.Linear(h, h), nn.GELU(), nn.Linear(h, h))
             self.part_head = nn.Sequential(nn.Linear(h, h), nn.GELU(), nn.Linear(h, h))
 
-    def random_slots(
-        self, part_mask: torch.Tensor, generator: torch.Generator | None = None
-    ) -> torch.Tensor:
+    def random_slots(self, part_mask: torch.Tensor) -> torch.Tensor:
         """(B, N) distinct instance slots per sample, a random permutation of 0..max_parts-1."""
         b, n = part_mask.shape
-        noise = torch.rand(b, self.config.max_parts, generator=generator, device=part_mask.device)
+        noise = torch.rand(b, self.config.max_parts, device=part_mask.device)
         return noise.argsort(dim=1)[:, :n]
 
     def forward(
@@ -312,7 +311,3 @@ def point_logits(output: GPATOutput, points: torch.Tensor) -> torch.Tensor:
     nearest = torch.cdist(points, output.token_xyz).argmin(dim=-1)  # (B, M)
     index = nearest.unsqueeze(-1).expand(-1, -1, output.logits.shape[-1])
     return output.logits.gather(1, index)
-
-
-def count_parameters(model: nn.Module) -> int:
-    return sum(p.numel() for p in model.parameters())

@@ -1,23 +1,25 @@
 """The learned planners ``gpat``, ``tf`` (segmenting) and ``reg`` (pose regression).
 
 Inference on any target and parts: the target is reordered by farthest point sampling (so its
-prefix is the model's token sample), parts are reduced by FPS to the model's point count,
-instance slots are 0..N-1. Segmenting kinds label the tokens, every part getting at least its
-share of them and none more than ``max_share`` times it (:mod:`planner.gpat.quota`;
-``min_share=0, max_share=inf`` is the plain argmax), label every
-target point as its nearest token and hand the segmentation to the box pose estimator;
-``reg`` returns its regressed poses directly. Each segment places its part by its main body
-only: tokens in islands apart from it (``island_radius``, :mod:`planner.islands`, found on
-the target's FPS prefix of ``PREFIX_POINTS``) and their points are left out of the pose
-estimate (unless that leaves under ``min_points``), not of the returned segmentation.
-Then ``refine_steps`` joint ICP steps (:mod:`planner.refine`) move the placed parts onto the
-prefix points nearest to them, each step kept only when it lowers the assembly's chamfer
-distance to them (``reg``'s regressed poses are returned as they are).
+prefix is the model's token sample) and fed to the model about its centroid, as training
+samples are (so a plan moves with its target: translation equivariance), parts are reduced by
+FPS to the model's point count, instance slots are 0..N-1. Segmenting kinds label the tokens,
+every part getting at least its share of them and none more than ``max_share`` times it
+(:mod:`planner.gpat.quota`; ``min_share=0, max_share=inf`` is the plain argmax), label every
+target point as its nearest token and hand the segmentation to the box pose estimator; ``reg``
+returns its regressed poses directly. Each segment places its part by its main body only:
+tokens in islands apart from it (``island_radius``, :mod:`planner.islands`, found on the
+target's FPS prefix of ``PREFIX_POINTS``) and their points are left out of the pose estimate
+(unless that leaves under ``min_points``), not of the returned segmentation. Then
+``refine_steps`` joint ICP steps (:mod:`planner.refine`) move the placed parts onto the prefix
+points nearest to them, each step kept only when it lowers the assembly's chamfer distance to
+them (``reg``'s regressed poses are returned as they are).
 
 With ``views = K > 1`` the target goes through the model in ``K`` fixed orientations,
 instance-slot sets and farthest point samples at once, each view is placed, and each part takes
 its pose from the view that lets the assembly explain the target best
-(:mod:`planner.gpat.views`); the returned segmentation is that of the best whole view.
+(:mod:`planner.gpat.views`); the returned segmentation is that of the view whose coordinate
+descent reached the lowest chamfer distance (the start view of the chosen poses).
 ``views = 1`` (the default) is the target as given.
 """
 
@@ -176,7 +178,7 @@ class GPATPlanner:
 
     def _segment_view(
         self,
-        parts: np.ndarray,
+        count: int,
         ordered: np.ndarray,
         tokens: tuple[NearestTree, np.ndarray],
         log_probs: np.ndarray,
@@ -191,7 +193,7 @@ class GPATPlanner:
         body = self._main_body_tokens(ordered, token_tree, token_labels)
         placing = np.where(body[nearest], labels, -1)  # the points that place their part
         # a segment whose main body is too small to place its part is used whole
-        body_sizes = np.bincount(placing[placing >= 0], minlength=len(parts))
+        body_sizes = np.bincount(placing[placing >= 0], minlength=count)
         too_small = body_sizes < self.estimator.min_points
         return labels, np.where(too_small[labels], labels, placing)
 
@@ -207,15 +209,15 @@ class GPATPlanner:
         orders = np.stack([_fps_order(target, config.target_input_points, s) for s in starts])
         ordered = orders[0]  # the target as given: its prefix is the sites below
         reduced = np.stack([_fps_order(p, config.part_input_points) for p in parts])
-        if (
-            reduced.shape[1] < config.part_input_points
-        ):  # few points: repeat them, max-pool is unchanged
-            reps = int(np.ceil(config.part_input_points / reduced.shape[1]))
-            reduced = np.tile(reduced, (1, reps, 1))[:, : config.part_input_points]
+        # parts of fewer points repeat them (the part encoder's max-pool is unchanged)
+        reduced = reduced[:, np.arange(config.part_input_points) % reduced.shape[1]]
         rotations = view_rotations(self.views)  # (K, 3, 3)
         slots = view_slots(self.views, len(parts), config.max_parts)
+        # the model sees the target about its centroid, as in training (samples are centred):
+        # the plan moves with the target, and each view turns it about its own centre
+        centre = target.mean(axis=0)
         output = self.model(
-            self._tensor(np.einsum("kij,kmj->kmi", rotations, orders)),
+            self._tensor(np.einsum("kij,kmj->kmi", rotations, orders - centre)),
             self._tensor(reduced).expand(self.views, -1, -1, -1),
             torch.ones(self.views, len(parts), dtype=torch.bool, device=self.device),
             torch.as_tensor(slots, device=self.device),
@@ -229,6 +231,7 @@ class GPATPlanner:
                     for pose, rotation in zip(output.pose.float().cpu(), rotations, strict=True)
                 ]
             )
+            poses[:, :, :3, 3] += centre  # back from the centred frame the model saw
             used = np.ones(poses.shape[:2], dtype=bool)
             choice = np.zeros(len(parts), dtype=np.int64)
             if self.views > 1:
@@ -246,7 +249,9 @@ class GPATPlanner:
         for view_order, view_log_probs in zip(orders, log_probs, strict=True):
             token_tree = NearestTree(view_order[: log_probs.shape[1]])  # unturned tokens
             tokens = (token_tree, token_tree.query(target)[1])
-            segmented.append(self._segment_view(parts, view_order, tokens, view_log_probs, bounds))
+            segmented.append(
+                self._segment_view(len(parts), view_order, tokens, view_log_probs, bounds)
+            )
         labelings, placings = (np.stack(rows) for rows in zip(*segmented, strict=True))
         # every view at once; a segment two views agree on is estimated once
         all_poses, all_used = estimate_poses(target, placings, parts, self.estimator)

@@ -41,7 +41,7 @@ from planner.benchmark import evaluate_plan
 from planner.gpat.augment import Augmentation
 from planner.gpat.checkpoint import read_checkpoint, save_checkpoint
 from planner.gpat.config import GPATConfig, preset
-from planner.gpat.data import Batch, TrainingSet, build_cache
+from planner.gpat.data import Batch, TrainingSet, build_cache, stored_points
 from planner.gpat.loss import check_part_balance, regression_loss, segmentation_loss
 from planner.gpat.model import GPAT, point_logits
 from planner.gpat.planner import GPATPlanner, pick_device
@@ -116,6 +116,8 @@ class TrainConfig:
         for name in ("steps", "batch_size", "cache_instances", "val_every", "val_samples",
                      "ckpt_every", "workers"):  # fmt: skip
             check_count(getattr(self, name), name, 1)
+        check_count(self.seed, "seed", 0)
+        preset(self.preset, self.model)  # a known preset and model kind
         if not (math.isfinite(self.lr) and self.lr > 0):
             raise ValueError(f"lr={self.lr!r}: expected a finite value > 0")
         if not 0.0 <= self.nonexact_fraction <= 1.0:
@@ -234,20 +236,22 @@ def train(
     model = GPAT(config).to(device)
     optimizer = torch.optim.Adam(model.parameters(), lr=options.lr)
     rng = np.random.default_rng([options.seed, rank])
-    step, history = 0, []
+    step, history, window = 0, [], []  # window: the last 50 losses, the bar's and log's mean
     if state is None and options.init is not None:
         load_initial_weights(model, options.init)
     if state is not None:
         model.load_state_dict(state["model"])
         optimizer.load_state_dict(state["optimizer"])
         step, history = int(state["step"]), list(state["history"])
-        if rank == 0:  # exact continuation; other ranks reseed from the step
+        window = list(state.get("loss_window", []))
+        if rank == 0:  # exact continuation; other ranks reseed both generators from the step
             rng.bit_generator.state = json.loads(state["numpy_rng"])
             torch.set_rng_state(state["torch_rng"])
             if device.type == "cuda" and state.get("cuda_rng"):
                 torch.cuda.set_rng_state_all(state["cuda_rng"])
         else:
             rng = np.random.default_rng([options.seed, rank, step])
+            torch.manual_seed(int(rng.integers(2**63)))
     trained = model
     if world > 1:
         trained = torch.nn.parallel.DistributedDataParallel(
@@ -258,7 +262,8 @@ def train(
 
     cache = Path(options.cache_dir) if options.cache_dir else out / "cache"
     if rank == 0:
-        build_cache(cache, options.cache_instances, workers=options.workers)
+        stored = stored_points(config.target_input_points, options.augmentation)
+        build_cache(cache, options.cache_instances, options.workers, stored)
     if world > 1:
         torch.distributed.barrier()
     folders = (cache / "exact", cache / "nonexact")
@@ -278,6 +283,7 @@ def train(
             "optimizer": optimizer.state_dict(),
             "step": step,
             "history": history,
+            "loss_window": window,
             "numpy_rng": json.dumps(rng.bit_generator.state),
             "torch_rng": torch.get_rng_state(),
             "cuda_rng": torch.cuda.get_rng_state_all() if device.type == "cuda" else [],
@@ -286,7 +292,6 @@ def train(
 
     bar = tqdm(total=options.steps, initial=step, desc=f"train {options.model}", unit="step",
                disable=not progress or rank != 0)  # fmt: skip
-    window: list[float] = []
     started, samples_seen = time.perf_counter(), 0
     model.train()
     while step < options.steps:
