@@ -71,16 +71,20 @@ def _dataset_partnet(args: argparse.Namespace) -> int:
     anno_ids = read_split(args.split_file) if args.split_file else args.anno_ids.split(",")
     scenario = Scenario(random_pose=args.random_pose, non_exact=args.non_exact)
     args.out.mkdir(parents=True, exist_ok=True)
-    entries = []
-    samples = source.samples(anno_ids, scenario, seed=args.seed)
+    entries: list[dict] = []
+    skipped: list[str] = []
+    samples = source.samples(anno_ids, scenario, seed=args.seed, skipped=skipped)
     for j, sample in enumerate(tqdm(samples, total=len(anno_ids), desc="partnet", unit="obj")):
         name = f"{j:06d}_{sample.variant.replace('/', '_')}_{scenario.name}.npz"
         sample.save(args.out / name)
         entries.append({"file": name, "category": sample.category, "split": "partnet",
                         "instance": j, "scenario": scenario.name, "variant": sample.variant,
                         "num_parts": sample.num_parts})  # fmt: skip
-    (args.out / "index.json").write_text(json.dumps({"format_version": 1, "samples": entries}))
+    index = {"format_version": 1, "samples": entries, "skipped": skipped}
+    (args.out / "index.json").write_text(json.dumps(index))
     print(f"wrote {len(entries)} samples of {len(anno_ids)} objects to {args.out}")
+    for reason in skipped:
+        print(f"skipped {reason}")
     return 0
 
 
@@ -116,6 +120,7 @@ def _demo(args: argparse.Namespace) -> int:
         num_parts=args.num_parts, non_exact=False, random_pose=False, staging="assembly",
         seed=args.seed, video=args.video, option=[], out=args.out,
     )  # fmt: skip
+    (args.out / "episodes.jsonl").unlink(missing_ok=True)  # a demo replaces its outputs
     record = run_rollouts(rollout)[0]
     import gymnasium as gym
 
@@ -207,6 +212,10 @@ def _bench(args: argparse.Namespace) -> int:
         execute_options={"robot": args.robot} if args.execute else {},
     )
     if args.execute:
+        from robots.catalog import available_robots
+
+        if args.robot not in available_robots():
+            raise ValueError(f"--robot {args.robot!r}: expected one of {available_robots()}")
         _headless()
     results = run_benchmark(config, args.out, workers=args.workers)
     print(format_table(results))
@@ -251,8 +260,11 @@ def parse_num_parts(text: str) -> tuple[int, int]:
 def run_rollouts(args: argparse.Namespace) -> list[dict]:
     """Episodes ``seed .. seed + episodes - 1``; each record appended to ``episodes.jsonl`` as it
     finishes, episodes already there skipped (a killed run resumes). A log made with another
-    planner or other planner options is refused before any episode runs."""
+    planner, other planner options or another environment (robot, categories, part counts,
+    scenario, staging) is refused before any episode runs."""
     import json
+
+    from gpat_env.categories import parse_categories
 
     _headless()
     import gymnasium as gym
@@ -265,6 +277,11 @@ def run_rollouts(args: argparse.Namespace) -> list[dict]:
     check_count(args.episodes, "--episodes", 1)
     low, high = parse_num_parts(args.num_parts)
     options = parse_planner_options(args.option, [args.planner]).get(args.planner, {})
+    environment = {
+        "robot": args.robot, "categories": list(parse_categories(args.categories)),
+        "num_parts": [low, high], "non_exact": bool(args.non_exact),
+        "random_pose": bool(args.random_pose), "staging": args.staging,
+    }  # fmt: skip
     log = args.out / "episodes.jsonl"
     done = {}
     if log.exists():
@@ -276,6 +293,11 @@ def run_rollouts(args: argparse.Namespace) -> list[dict]:
                     raise ValueError(
                         f"{log} holds episodes of planner {made_with[0]!r} with options "
                         f"{made_with[1]}, not {args.planner!r} with {options}: use another --out"
+                    )
+                if record.get("environment") != environment:
+                    raise ValueError(
+                        f"{log} holds episodes of the environment {record.get('environment')}, "
+                        f"not {environment}: use another --out"
                     )
                 done[record["seed"]] = record
     planner = load_planner(args.planner, **options)
@@ -294,6 +316,7 @@ def run_rollouts(args: argparse.Namespace) -> list[dict]:
             video = None if args.video == "none" else args.out / f"episode_{seed:04d}.{args.video}"
             record = run_episode(env, planner, seed, video)
             record["planner"], record["planner_options"] = args.planner, options
+            record["environment"] = environment
             done[seed] = record
             sink.write(json.dumps(record) + "\n")
             sink.flush()
@@ -365,7 +388,8 @@ def _add_train(commands: argparse._SubParsersAction) -> None:
     train.add_argument(
         "--categories",
         default="train",
-        help="training categories to train and validate on (default: all)",
+        help="training categories to train and validate on, e.g. chair,lamp (default: "
+        "train, all three of them)",
     )
     train.add_argument("--init", type=Path, help="start from these weights, fresh optimizer")
     train.add_argument("--stretch", type=float, default=0.0,

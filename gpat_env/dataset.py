@@ -72,6 +72,8 @@ def dataset_specs(
     """``num`` specs cycling through ``categories``; instances ``seed, seed + 1, ...`` of each."""
     if num < 1:
         raise ValueError(f"num must be >= 1, got {num}")
+    if not categories:
+        raise ValueError("categories is empty; expected at least one category name")
     if seed < 0:
         raise ValueError(f"seed must be >= 0, got {seed}")
     return [
@@ -90,6 +92,12 @@ def _write(args: tuple[SampleSpec, Path]) -> dict:
             sample = load_sample(path)  # resume: keep files that are already complete
         except SampleFormatError:
             sample = None
+    counts = (spec.config.target_points, spec.config.part_points)
+    if sample is not None and (len(sample.target_points), sample.part_points.shape[1]) != counts:
+        raise ValueError(
+            f"{path} holds {len(sample.target_points)} target and {sample.part_points.shape[1]} "
+            f"part points, not the {counts[0]} and {counts[1]} asked for: use another out_dir"
+        )
     if sample is None:
         sample = make_sample(spec)
         tmp = path.with_name(path.stem + ".part.npz")
@@ -110,6 +118,8 @@ def generate_dataset(
     specs: list[SampleSpec], out_dir: str | Path, workers: int = 1, progress: bool = True
 ) -> Path:
     """Write one file per spec and an ``index.json``; files already complete are kept."""
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ValueError(f"workers={workers!r}: expected an integer >= 1")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     jobs = [(spec, out / spec.file_name(j)) for j, spec in enumerate(specs)]

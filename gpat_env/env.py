@@ -15,9 +15,10 @@ fastens every part that is at rest (speed below ``0.02`` m/s), touches no robot 
 outside the staging area: a weld to the world is switched on at the part's actual pose.
 
 Reward: 0 on every step but the last; at episode end (all parts fastened, or ``max_steps``)
-``reward = pa - cd_weight * cd``, with ``cd`` the shape chamfer distance (normalised units,
-squared distances) and ``pa`` the part accuracy of the parts where they really are, mapped back
-to the observed target frame. ``info`` then carries ``cd``, ``pa``, ``success``, ``is_success``.
+``reward = pa - cd_weight * min(cd, 1)``, with ``cd`` the shape chamfer distance (normalised
+units, squared distances; clipped at 1, so that one part thrown off the table does not outweigh
+the rest) and ``pa`` the part accuracy of the parts where they really are, mapped back to the
+observed target frame. ``info`` then carries ``cd``, ``pa``, ``success``, ``is_success``.
 A physics blow-up (a MuJoCo warning or a non-finite state) truncates the episode with
 ``info["error"]``.
 """
@@ -66,6 +67,7 @@ REST_SPEED = 0.02  # m/s
 GRASP_SURFACE_POINTS = 2048  # surface samples per part for grasp selection
 KIT_LIFT = 0.004  # m: the kitting fixture holds parts this far above the table
 POSE_BOUND = 4.0  # normalised units: bound of goal positions in `plan` and `part` actions
+MAX_REWARD_CD = 1.0  # the chamfer distance counts in the reward up to this (normalised units)
 _BLOWUP_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADQACC,
     mujoco.mjtWarning.mjWARN_BADQVEL,
@@ -309,9 +311,13 @@ class GPATAssemblyEnv(gym.Env):
             raise ValueError(f"{name} must have shape {space.shape}, got {value.shape}")
         if not np.all(np.isfinite(value)):
             raise ValueError(f"{name} must be finite, got {value.tolist()}")
-        if np.any(value < space.low - 1e-6) or np.any(value > space.high + 1e-6):
+        outside = (value < space.low - 1e-6) | (value > space.high + 1e-6)
+        if outside.any():
+            where = tuple(int(i) for i in np.argwhere(outside)[0])
+            index = where[0] if len(where) == 1 else list(where)
             raise ValueError(
-                f"{name} must lie in [{space.low.min()}, {space.high.max()}], got {value.tolist()}"
+                f"{name} must lie in its space's bounds; entry {index} is {value[where]}, "
+                f"outside [{space.low[where]}, {space.high[where]}]"
             )
         return value
 
@@ -503,12 +509,13 @@ class GPATAssemblyEnv(gym.Env):
         """Metrics of the parts where they are: ``cd``, ``pa``, ``success``, ``reward``."""
         sample = self.sample
         poses = self.frame.poses_from_world(self.part_world_poses())
-        if not np.all(np.isfinite(poses)):
-            return {"cd": float("inf"), "pa": 0.0, "success": False, "reward": -1.0}
-        metrics = assembly_metrics(
-            sample.part_points, poses, sample.gt_poses, sample.equiv, sample.target_points
-        )
-        reward = metrics["pa"] - self.config.cd_weight * min(metrics["cd"], 1.0)
+        if np.all(np.isfinite(poses)):
+            metrics = assembly_metrics(
+                sample.part_points, poses, sample.gt_poses, sample.equiv, sample.target_points
+            )
+        else:  # a blown-up state scores as the worst build: nothing accurate, CD at its clip
+            metrics = {"cd": float("inf"), "pa": 0.0, "success": False}
+        reward = metrics["pa"] - self.config.cd_weight * min(metrics["cd"], MAX_REWARD_CD)
         return {
             "cd": float(metrics["cd"]),
             "pa": float(metrics["pa"]),

@@ -4,8 +4,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
 
+import numpy as np
+
 from gpat_env.categories import CATEGORIES, check_split, parse_categories
 from gpat_env.layout import Layout
+
+PHYSICS_TIMESTEP = 0.002  # s: MuJoCo's step (gpat_env/scene.py); control_dt is a multiple of it
 
 CONTROL_MODES = ("ee", "plan", "part")
 CAMERAS = ("front", "overhead", "side", "work")
@@ -70,13 +74,15 @@ class EnvConfig:
         parts = self.num_parts
         if isinstance(parts, int):
             parts = (parts, parts)
-        parts = tuple(int(n) for n in parts)
-        if len(parts) != 2 or not 2 <= parts[0] <= parts[1] <= self.max_parts:
+        whole = all(isinstance(n, int | np.integer) and not isinstance(n, bool) for n in parts)
+        if not whole or len(parts) != 2 or not 2 <= parts[0] <= parts[1] <= self.max_parts:
             raise ValueError(
                 f"num_parts must be an int or (low, high) with 2 <= low <= high <= max_parts "
                 f"({self.max_parts}), got {self.num_parts}"
             )
-        object.__setattr__(self, "num_parts", parts)
+        object.__setattr__(self, "num_parts", tuple(int(n) for n in parts))
+        if not isinstance(self.layout, Layout):
+            raise ValueError(f"layout must be a gpat_env.layout.Layout, got {self.layout!r}")
         positive = (
             "max_parts", "target_points", "part_points", "ghost_points", "control_dt",
             "max_steps", "max_translation", "max_rotation", "width", "height",
@@ -84,6 +90,12 @@ class EnvConfig:
         for name in positive:
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+        steps = self.control_dt / PHYSICS_TIMESTEP
+        if round(steps) < 1 or abs(steps - round(steps)) > 1e-9 * steps:
+            raise ValueError(
+                f"control_dt must be a whole multiple of the physics timestep "
+                f"({PHYSICS_TIMESTEP} s), got {self.control_dt}"
+            )
         for name in ("settle_time", "cd_weight"):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")

@@ -259,8 +259,3 @@ def canonical_frame(mesh: Mesh) -> np.ndarray:
     local = (mesh.vertices - moments.centroid) @ axes
     box_center = 0.5 * (local.min(axis=0) + local.max(axis=0))
     return make_pose(axes, moments.centroid + axes @ box_center)
-
-
-def box_extents(points: np.ndarray) -> np.ndarray:
-    """Axis-aligned extents (3,) of a point set."""
-    return points.max(axis=0) - points.min(axis=0)

@@ -18,6 +18,7 @@ from scipy.spatial import cKDTree
 from gpat_env.geometry import apply_poses
 
 PART_ACCURACY_THRESHOLD = 0.01
+MATCHING_CD_CLIP = 1e6  # part CDs above this are alike to the matching (normalised units)
 
 
 def _check_cloud(name: str, points: np.ndarray) -> np.ndarray:
@@ -97,10 +98,12 @@ def assembly_metrics(
                     forward = np.mean(truth_trees[i].query(predicted[j])[0] ** 2)
                     backward = np.mean(pred_trees[j].query(truth[i])[0] ** 2)
                     cost[r, c] = forward + backward
-        # every inaccurate pair costs the same, more than all accurate pairs together: the
-        # matching maximises the number of accurate parts, then minimises their summed CD
-        worse = len(members) * PART_ACCURACY_THRESHOLD + 1.0
-        ranked = np.where(cost < PART_ACCURACY_THRESHOLD, cost, worse)
+        # an inaccurate pair costs its (clipped) CD plus more than any matching's other pairs
+        # can sum to: the matching maximises the number of accurate parts, then minimises
+        # the summed part CD (an unused prediction's, inf, counts as the clip)
+        clipped = np.minimum(cost, MATCHING_CD_CLIP)
+        worse = len(members) * (MATCHING_CD_CLIP + PART_ACCURACY_THRESHOLD) + 1.0
+        ranked = np.where(cost < PART_ACCURACY_THRESHOLD, cost, worse + clipped)
         rows, cols = linear_sum_assignment(ranked)
         part_cd[members[rows]] = cost[rows, cols]
     accurate = part_cd < PART_ACCURACY_THRESHOLD

@@ -35,10 +35,6 @@ class Primitive(NamedTuple):
     size_index: int  # row of PRIMITIVE_SIZES
 
     @property
-    def size(self) -> np.ndarray:
-        return PRIMITIVE_SIZES[self.size_index]
-
-    @property
     def class_key(self) -> int:
         return PRIMITIVE_KINDS.index(self.kind) * len(PRIMITIVE_SIZES) + self.size_index
 

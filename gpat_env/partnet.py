@@ -35,7 +35,8 @@ from gpat_env.shapes.primitives import Piece
 
 
 class UnusableObject(ValueError):
-    """A PartNet object outside the benchmark's range (fewer than 2 or more than 20 parts)."""
+    """A PartNet object the benchmark cannot use: fewer than 2 or more than 20 parts, or a
+    part without meshes."""
 
 
 _Y_UP_TO_Z_UP = np.array([[1.0, 0, 0], [0, 0, -1.0], [0, 1.0, 0]])
@@ -142,7 +143,7 @@ class PartNetSource:
         parts = []
         for path, stems in groups:
             if not stems:
-                raise ValueError(f"{hierarchy_file}: part {path} has no meshes")
+                raise UnusableObject(f"{hierarchy_file}: part {path} has no meshes")
             meshes = [_read_obj(folder / "objs" / f"{stem}.obj") for stem in stems]
             merged = merge_meshes(meshes)
             parts.append(Part(path.rsplit("/", 1)[-1], Piece(merged, (merged.vertices,))))
@@ -154,16 +155,18 @@ class PartNetSource:
         scenario: Scenario = Scenario(),
         config: SampleConfig = SampleConfig(),
         seed: int = 0,
+        skipped: list[str] | None = None,
     ) -> Iterator[AssemblySample]:
-        """Samples of the given annotations, skipping objects with < 2 or > 20 parts and
-        non-exact samples whose primitive assembly is rejected."""
+        """Samples of the given annotations, skipping objects that are missing, unusable
+        (:class:`UnusableObject`), unreadable or whose (non-exact) primitive assembly is
+        rejected; each skip is appended to ``skipped`` as ``"ANNO_ID: reason"``."""
         for anno_id in anno_ids:
             try:
                 obj = self.load_object(anno_id)
-            except UnusableObject:
+                rng = np.random.default_rng([seed, zlib.crc32(str(anno_id).encode())])
+                sample = prepare_sample(obj, scenario, rng, config)
+            except (UnusableObject, RejectedSample, FileNotFoundError, ValueError) as error:
+                if skipped is not None:  # one bad annotation does not end a dataset's run
+                    skipped.append(f"{anno_id}: {error}")
                 continue
-            rng = np.random.default_rng([seed, zlib.crc32(str(anno_id).encode())])
-            try:
-                yield prepare_sample(obj, scenario, rng, config)
-            except RejectedSample:
-                continue
+            yield sample

@@ -1,7 +1,8 @@
 """Poses as action rows: ``[x, y, z, qw, qx, qy, qz]``, the ``plan`` and ``part`` action format.
 
 A row with a zero quaternion means "no pose" (a part the plan does not use); quaternions are
-normalised when read, so any non-zero one is a valid rotation.
+normalised when read, so any non-zero one with components in [-1, 1] (the env's action
+space) is a valid rotation.
 """
 
 from __future__ import annotations

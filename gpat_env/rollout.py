@@ -38,8 +38,9 @@ def run_episode(env: Any, planner: Any, seed: int, video: Path | None = None) ->
     obs, _ = env.reset(seed=seed)
     sample = base.sample
     n = sample.num_parts
+    observed = len(obs["target_points"])  # the sample's first points (a farthest point prefix)
     kwargs = (
-        {"target_labels": sample.target_labels}
+        {"target_labels": sample.target_labels[:observed]}
         if getattr(planner, "needs_ground_truth", False)
         else {}
     )

@@ -1,10 +1,11 @@
 """The MuJoCo scene, composed in code with :class:`mujoco.MjSpec`.
 
-A floor, a table, lights, cameras (``front``, ``overhead``, ``side``), the robot mounted on the
-table (its names prefixed ``robot/``), the parts of one assembly as free bodies and a visual-only
-ghost of the target cloud. The robot and the table are built once; each new assembly deletes the
-previous parts and ghost from the same spec and recompiles, which avoids re-processing the robot's
-meshes (tens of milliseconds instead of a quarter of a second).
+A floor, a table, lights, cameras (``front``, ``overhead``, ``side``, ``work``), the robot
+mounted on the table (its names prefixed ``robot/``), the parts of one assembly as free bodies
+and a visual-only ghost of the target cloud. Each new assembly is a fresh spec
+(:func:`compose_scene`): MuJoCo caches the robot's processed meshes across specs, so a compile
+costs tens of milliseconds, where deleting elements from a compiled spec and recompiling would
+re-process every mesh (a quarter of a second).
 
 Parts: body ``part{k}`` whose frame is the part's canonical frame, one convex mesh geom per convex
 piece of the generator (MuJoCo collides a mesh as its hull, so a non-convex part is a compound of
@@ -24,6 +25,7 @@ from collections.abc import Sequence
 import mujoco
 import numpy as np
 
+from gpat_env.env_config import PHYSICS_TIMESTEP
 from gpat_env.layout import Layout
 from gpat_env.shapes.primitives import Piece
 from robots.spec import RobotSpec
@@ -70,7 +72,7 @@ def look_at(position: Sequence[float], target: Sequence[float]) -> list[float]:
 def _base_spec(robot: RobotSpec, layout: Layout, shadows: bool, multisample: bool) -> mujoco.MjSpec:
     spec = mujoco.MjSpec()
     spec.modelname = f"gpat_{robot.name}"
-    spec.option.timestep = 0.002
+    spec.option.timestep = PHYSICS_TIMESTEP
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     spec.option.impratio = 10.0

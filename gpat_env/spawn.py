@@ -1,13 +1,13 @@
 """Stable rest poses of parts on the table and non-overlapping placement in the staging area.
 
 A rigid part lying on a plane rests on a facet of its convex hull; the facet is stable when the
-centre of mass projects inside it. Among the stable facets the one with the lowest centre of mass
-is taken (the broadest, flattest way to lie), unless the caller holds the parts in given
-orientations (the env's kitting fixture); then the part is turned by a random yaw and placed
-by rejection sampling: its footprint (the convex polygon of its vertices seen from above) must lie
-inside the staging area (vertices and edge midpoints) and keep ``gap`` from every footprint
-placed before (separating axis test). Larger footprints are placed first. After a bounded
-number of attempts per part the placement fails with :class:`SpawnError`.
+centre of mass projects inside it. Among the stable facets the one with the lowest centre of
+mass is taken (the broadest, flattest way to lie), unless the caller holds the parts in given
+orientations (the env's kitting fixture). Either way each part is then turned by a random yaw
+and placed by rejection sampling: its footprint (the convex polygon of its vertices seen from
+above) must lie inside the staging area (vertices and edge midpoints) and keep ``gap`` from
+every footprint placed before (separating axis test). Larger footprints are placed first. After
+a bounded number of attempts per part the placement fails with :class:`SpawnError`.
 """
 
 from __future__ import annotations

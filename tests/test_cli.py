@@ -47,10 +47,12 @@ def test_bad_arguments_give_clear_errors(tmp_path, capsys):
     with pytest.raises(SystemExit):
         main(["dataset", "frobnicate"])
     for command, message in (
+        ("dataset generate --workers -2", "workers=-2: expected an integer >= 1"),
         ("bench --num 0", "num=0: expected an integer >= 1"),
         ("bench --num 1 --workers 0", "workers=0: expected an integer >= 1"),
         ("bench --planners icp --num 1 --workers 2 --option icp.startz=1",
          "planner 'icp' has no option 'startz'; its options: explained_radius"),
+        ("bench --num 1 --execute --robot ur5", "--robot 'ur5': expected one of ('panda', "),
         ("rollout --episodes 0", "--episodes=0: expected an integer >= 1"),
         ("rollout --num-parts 5", "--num-parts '5': expected LOW,HIGH"),
     ):  # fmt: skip

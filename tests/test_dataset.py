@@ -1,4 +1,5 @@
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -48,3 +49,16 @@ def test_generate_writes_index_and_resumes(tmp_path, small_config):
     assert files[0].stat().st_mtime_ns == stamp
     load_sample(files[1])
     np.testing.assert_array_equal(load_sample(files[0]).target_points, first.target_points)
+
+
+def test_generate_refuses_a_directory_of_other_point_counts(tmp_path, small_config):
+    specs = dataset_specs("test", ("chair",), 1, seed=0, config=small_config)
+    generate_dataset(specs, tmp_path, progress=False)
+    stamp = sample_files(tmp_path)[0].stat().st_mtime_ns
+    denser = replace(small_config, target_points=2 * small_config.target_points)
+    with pytest.raises(ValueError, match=r"target and \d+ part points, not the \d+ and"):
+        generate_dataset(dataset_specs("test", ("chair",), 1, config=denser), tmp_path,
+                         progress=False)  # fmt: skip
+    assert sample_files(tmp_path)[0].stat().st_mtime_ns == stamp  # nothing overwritten
+    with pytest.raises(ValueError, match="categories is empty"):
+        dataset_specs("test", (), 1)

@@ -49,6 +49,20 @@ def test_unknown_options_list_the_valid_ones():
         gpat_env.env.GPATAssemblyEnv(robot="ur5")
 
 
+@pytest.mark.parametrize(
+    ("options", "message"),
+    [
+        ({"num_parts": (3.7, 5.9)}, r"num_parts must be an int or \(low, high\).*got \(3.7, 5.9\)"),
+        ({"num_parts": True}, r"num_parts must be an int or \(low, high\).*got True"),
+        ({"control_dt": 0.005}, r"whole multiple of the physics timestep \(0.002 s\), got 0.005"),
+        ({"layout": {"table_size": 1}}, r"layout must be a gpat_env.layout.Layout, got \{"),
+    ],
+)
+def test_bad_options_are_refused_before_anything_is_built(options, message):
+    with pytest.raises(ValueError, match=message):
+        gpat_env.env.GPATAssemblyEnv(**options)
+
+
 def test_check_env_passes(env):
     check_env(env, skip_render_check=False)
 
@@ -162,7 +176,7 @@ def test_bad_actions_raise_clear_errors(env):
         env.step(np.zeros(7))
     with pytest.raises(ValueError, match="action must be finite"):
         env.step(np.full(8, np.nan))
-    with pytest.raises(ValueError, match=r"action must lie in \[-1.0, 1.0\]"):
+    with pytest.raises(ValueError, match=r"entry 0 is 2.0, outside \[-1.0, 1.0\]"):
         env.step(np.full(8, 2.0))
     assert env.steps == 0  # nothing was simulated
 
@@ -170,8 +184,21 @@ def test_bad_actions_raise_clear_errors(env):
 def test_physics_blow_up_truncates_with_an_error(env):
     env.reset(seed=0)
     env.data.qvel[env._part_dof[0]] = 1e12
-    _, _, terminated, truncated, info = env.step(np.zeros(8, np.float32))
+    _, reward, terminated, truncated, info = env.step(np.zeros(8, np.float32))
     assert truncated and not terminated and "physics blow-up" in info["error"]
+    assert reward == pytest.approx(info["pa"] - env.config.cd_weight * min(info["cd"], 1.0))
+
+
+def test_a_non_finite_state_scores_as_the_worst_build(env):
+    env.reset(seed=0)
+    env.data.xpos[env._part_body[0]] = np.nan
+    final = env.evaluate()
+    assert final == {
+        "cd": float("inf"),
+        "pa": 0.0,
+        "success": False,
+        "reward": -env.config.cd_weight,
+    }
 
 
 def test_async_vector_env_steps():

@@ -141,7 +141,13 @@ def test_rollout_writes_a_playable_video_and_the_episode_json(tmp_path):
     with pytest.raises(ValueError, match="episodes of planner 'oracle' with options {}, not "
                        "'oracle' with {'icp_iterations': 2}: use another --out"):  # fmt: skip
         run_rollouts(Namespace(planner="oracle", option=["oracle.icp_iterations=2"], out=out,
-                               num_parts="3,3", episodes=1))  # fmt: skip
+                               num_parts="3,3", episodes=1, robot="panda", categories="all",
+                               non_exact=False, random_pose=False, staging="assembly"))  # fmt: skip
+    # as is another environment: its episodes would be other episodes under the same seeds
+    with pytest.raises(ValueError, match=r"environment \{'robot': 'panda'.*not \{'robot': 'jaco'"):
+        run_rollouts(Namespace(planner="oracle", option=[], out=out, num_parts="3,3", episodes=1,
+                               robot="jaco", categories="all", non_exact=False,
+                               random_pose=False, staging="assembly"))  # fmt: skip
     assert main(["rollout", "--planner", "icp", "--episodes", "1", "--seed", str(BUILT_SEED),
                  "--num-parts", "3,3", "--video", "none", "--out", str(out)]) == 2  # fmt: skip
     assert len((out / "episodes.jsonl").read_text().splitlines()) == 1

@@ -64,6 +64,18 @@ def test_a_shifted_part_is_counted_wrong():
     assert 2 * 0.14**2 <= m["part_cd"][2] <= 2 * 0.2**2
 
 
+def test_misplaced_equivalent_parts_are_matched_to_their_nearest_truths():
+    """Both legs 1.0 off, each nearer the other's truth: the matching pairs each prediction
+    with the truth it is nearer (part CD about 2 x 0.7^2, not about 2 x 1.3^2)."""
+    parts, gt, equiv, target = _two_legs()  # legs at x = -0.3 and 0.3
+    pred = gt.copy()
+    pred[0, :3, 3], pred[1, :3, 3] = [1.0, 0, 0], [-1.0, 0, 0]
+    m = assembly_metrics(parts, pred, gt, equiv, target)
+    assert m["accurate"].tolist() == [False, False, True]
+    # every nearest distance lies in [0.7 - 0.1, 0.7 + 0.1] (the legs are 0.1 wide), both ways
+    assert np.all((2 * 0.6**2 <= m["part_cd"][:2]) & (m["part_cd"][:2] <= 2 * 0.8**2))
+
+
 def test_unused_parts_are_misplaced():
     parts, gt, equiv, target = _two_legs()
     m = assembly_metrics(parts, gt, gt, equiv, target, used=np.array([True, False, True]))

@@ -70,3 +70,21 @@ def test_errors_name_what_is_missing(partnet_root):
 def test_shipped_vocabularies():
     assert {"leg", "seat_single_surface", "wheel"} <= level3_leaf_names("chair")
     assert "display_screen" in level3_leaf_names("display")
+
+
+def test_bad_annotations_are_skipped_with_their_reasons(partnet_root, small_config):
+    """A part without meshes and a missing folder do not end the run; each is reported."""
+    broken = partnet_root / "data" / "5678"
+    (broken / "objs").mkdir(parents=True)
+    hierarchy = json.loads(
+        (partnet_root / "data" / "1234" / "result_after_merging.json").read_text()
+    )
+    hierarchy[0]["children"][0]["children"][0]["children"][0]["objs"] = []  # the seat's meshes
+    (broken / "result_after_merging.json").write_text(json.dumps(hierarchy))
+    source = PartNetSource.open(partnet_root / "data", "chair")
+    skipped: list[str] = []
+    samples = list(source.samples(["5678", "9999", "1234"], config=small_config, skipped=skipped))
+    assert [s.variant for s in samples] == ["partnet/1234"]
+    assert len(skipped) == 2
+    assert skipped[0].startswith("5678: ") and "has no meshes" in skipped[0]
+    assert skipped[1].startswith("9999: ") and "does not exist" in skipped[1]
