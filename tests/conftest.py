@@ -8,9 +8,15 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering, before anything
 
 import numpy as np
 import pytest
+from hypothesis import settings
 
 from gpat_env.dataset import SampleSpec, make_sample
 from gpat_env.prepare import SampleConfig, Scenario
+
+# the same examples on every run and machine (a failure reproduces); each test's own
+# @settings (max_examples, deadline) still override the profile's defaults
+settings.register_profile("ci", derandomize=True)
+settings.load_profile("ci")
 
 SMALL = SampleConfig(target_points=1000, part_points=200, dense_factor=5, part_dense=600)
 

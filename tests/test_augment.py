@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from dataclasses import replace
 
 import numpy as np
@@ -282,6 +283,7 @@ def test_augmented_draws_have_the_model_sizes(chair: Item) -> None:
 
 
 def test_training_with_augmentation_resumes_and_keeps_its_options(tmp_path):
+    from planner.gpat.checkpoint import read_checkpoint
     from planner.gpat.train import TrainConfig, train
 
     options = TrainConfig(steps=2, batch_size=2, cache_instances=2, val_every=100,
@@ -292,6 +294,12 @@ def test_training_with_augmentation_resumes_and_keeps_its_options(tmp_path):
     longer = TrainConfig(**{**options.__dict__, "steps": 3})
     final = train(longer, tmp_path / "run", resume=True, progress=False)
     assert final.exists()
+    for path in (final, tmp_path / "run" / "last.pt"):  # it went on from step 2 to step 3
+        assert read_checkpoint(path)["step"] == 3
+    # a record at each run's last step (validation every 100 steps): the first's kept
+    history = read_checkpoint(final)["history"]
+    assert [record["step"] for record in history] == [2, 3]
+    assert json.loads((tmp_path / "run" / "history.json").read_text())[-1]["step"] == 3
     changed = TrainConfig(**{**options.__dict__, "steps": 4, "subset": 0.0})
     with pytest.raises(ValueError, match=r"\['subset'\]"):
         train(changed, tmp_path / "run", resume=True, progress=False)

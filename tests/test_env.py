@@ -186,7 +186,10 @@ def test_physics_blow_up_truncates_with_an_error(env):
     env.data.qvel[env._part_dof[0]] = 1e12
     _, reward, terminated, truncated, info = env.step(np.zeros(8, np.float32))
     assert truncated and not terminated and "physics blow-up" in info["error"]
-    assert reward == pytest.approx(info["pa"] - env.config.cd_weight * min(info["cd"], 1.0))
+    # MuJoCo resets the blown-up state (a finite one, the parts off their goals): nothing is
+    # accurate and the shape CD (measured 15.7) is past its clip, the worst reward
+    assert info["pa"] == 0.0 and not info["success"] and info["cd"] > 1.0
+    assert reward == -env.config.cd_weight
 
 
 def test_a_non_finite_state_scores_as_the_worst_build(env):

@@ -15,7 +15,8 @@ from gymnasium.utils.env_checker import check_env
 from gpat_env.cli import main, run_rollouts  # importing gpat_env registers the env
 from gpat_env.env import GPATAssemblyEnv
 from gpat_env.pose_rows import plan_to_action
-from gpat_env.rollout import run_episode
+from gpat_env.rollout import execute_sample, run_episode
+from gpat_env.sample import load_sample
 from gpat_env.scene import TABLE_GEOM
 from planner.registry import load_planner
 
@@ -169,3 +170,12 @@ def test_bench_execute_adds_an_executed_block(tmp_path, small_config):
     assert "executed by the robot" in (out / "results.md").read_text()
     record = json.loads((out / "samples.jsonl").read_text().splitlines()[0])
     assert record["executed_by"] == {"by": "gpat_env.rollout:execute_sample", "robot": "panda"}
+    assert executed["pa"] == record["executed"]["pa"]  # the mean of its one sample
+    # the robot's run is reproducible (measured PA 1.0): the same sample, oracle plan, seed 0
+    sample = load_sample(data / "a.npz")
+    plan = load_planner("oracle").plan(
+        sample.target_points, sample.part_points, target_labels=sample.target_labels
+    )
+    again = execute_sample(sample, plan)
+    assert again["pa"] == record["executed"]["pa"] and again["cd"] == record["executed"]["cd"]
+    assert again["part_failure"] == record["executed"]["part_failure"]

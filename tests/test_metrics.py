@@ -84,15 +84,18 @@ def test_unused_parts_are_misplaced():
 
 
 @pytest.mark.parametrize(
-    ("kwargs", "name"),
+    ("kwargs", "message"),
     [
-        ({"pred_poses": np.full((3, 4, 4), np.nan)}, "pred_poses"),
-        ({"gt_poses": np.zeros((2, 4, 4))}, "gt_poses"),
-        ({"target_points": np.zeros((5, 2))}, "target_points"),
-        ({"equiv": np.array([0.0, 0.0, 1.0])}, "equiv"),
+        ({"pred_poses": np.full((3, 4, 4), np.nan)}, r"^pred_poses contains non-finite values$"),
+        ({"gt_poses": np.zeros((2, 4, 4))},
+         r"^gt_poses must have shape \(3, 4, 4\), got \(2, 4, 4\)$"),
+        ({"target_points": np.zeros((5, 2))},
+         r"^target_points must be a non-empty \(M, 3\) array, got shape \(5, 2\)$"),
+        ({"equiv": np.array([0.0, 0.0, 1.0])},
+         r"^equiv must be an integer array of shape \(3,\), got \(3,\)$"),
     ],
-)
-def test_bad_input_names_the_argument(kwargs, name):
+)  # fmt: skip
+def test_bad_input_names_the_argument(kwargs, message):
     parts, gt, equiv, target = _two_legs()
     args = {
         "part_points": parts,
@@ -102,10 +105,12 @@ def test_bad_input_names_the_argument(kwargs, name):
         "target_points": target,
     }
     args.update(kwargs)
-    with pytest.raises(ValueError, match=name):
+    with pytest.raises(ValueError, match=message):
         assembly_metrics(**args)
-    with pytest.raises(ValueError, match="a "):
+    with pytest.raises(ValueError, match=r"^a contains non-finite values$"):
         chamfer_distance(np.array([[np.inf, 0, 0]]), target)
+    with pytest.raises(ValueError, match=r"^b must be a non-empty \(M, 3\) array, got shape"):
+        chamfer_distance(target, np.zeros((0, 3)))
 
 
 def test_segmentation_accuracy_up_to_equivalence():

@@ -88,3 +88,22 @@ def test_bad_annotations_are_skipped_with_their_reasons(partnet_root, small_conf
     assert len(skipped) == 2
     assert skipped[0].startswith("5678: ") and "has no meshes" in skipped[0]
     assert skipped[1].startswith("9999: ") and "does not exist" in skipped[1]
+
+
+def test_the_dataset_partnet_command_writes_samples_and_reports_skips(partnet_root, tmp_path):
+    """``gpat dataset partnet`` end to end: the stool is written, the missing 9999 skipped."""
+    from gpat_env.cli import main
+    from gpat_env.sample import load_sample
+
+    out = tmp_path / "out"
+    assert main(["dataset", "partnet", "--root", str(partnet_root / "data"), "--category",
+                 "chair", "--anno-ids", "1234,9999", "--out", str(out)]) == 0  # fmt: skip
+    files = sorted(out.glob("*.npz"))
+    assert len(files) == 1
+    sample = load_sample(files[0])
+    assert sample.num_parts == 5 and sample.category == "chair"
+    assert sample.variant == "partnet/1234"
+    index = json.loads((out / "index.json").read_text())
+    assert len(index["samples"]) == 1 and index["samples"][0]["file"] == files[0].name
+    assert index["samples"][0]["num_parts"] == 5
+    assert len(index["skipped"]) == 1 and index["skipped"][0].startswith("9999: ")

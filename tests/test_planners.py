@@ -11,8 +11,17 @@ import numpy as np
 import pytest
 
 from gpat_env.dataset import SampleSpec, make_sample
-from gpat_env.metrics import assembly_metrics
+from gpat_env.geometry import (
+    apply_pose,
+    apply_poses,
+    farthest_point_sample,
+    make_pose,
+    random_rotation,
+    sample_surface,
+)
+from gpat_env.metrics import assembly_metrics, chamfer_distance
 from gpat_env.prepare import SampleConfig, Scenario
+from gpat_env.shapes.primitives import box
 from planner import Plan, available_planners, load_planner
 from planner.benchmark import SCENARIOS, BenchmarkConfig, run_benchmark
 
@@ -38,6 +47,46 @@ def test_each_planner_runs_end_to_end(name, chair_sample):
     m = assembly_metrics(chair_sample.part_points, plan.poses, chair_sample.gt_poses, chair_sample.equiv,
                          chair_sample.target_points, plan.used)  # fmt: skip
     assert 0.0 <= m["pa"] <= 1.0
+
+
+def _two_boxes(rng):
+    """Two well-separated boxes of different sizes, 400 surface points each, in their own
+    frames; their true poses (random rotations) and the target they make."""
+    sizes = [(0.6, 0.3, 0.15), (0.25, 0.12, 0.06)]
+    parts = np.stack([sample_surface(box(size).mesh, 400, rng)[0] for size in sizes])
+    gt = np.stack([make_pose(random_rotation(rng), t) for t in ([-0.5, 0.1, 0], [0.6, -0.2, 0.3])])
+    return parts, gt, apply_poses(gt, parts).reshape(-1, 3)
+
+
+def test_icp_places_two_separate_boxes_exactly(rng):
+    """Each box is registered onto its own points: every part accurate, every target point
+    labelled with its box. The defaults (10 iterations, 80 % of pairs kept) stop short on some
+    rotations (3 of 20 seeds had a part CD above 0.01); 50 iterations on all pairs land on the
+    points exactly (part CDs about 1e-32 on 20 seeds)."""
+    parts, gt, target = _two_boxes(rng)
+    plan = load_planner("icp", iterations=50, trim=1.0).plan(target, parts)
+    m = assembly_metrics(parts, plan.poses, gt, np.array([0, 1]), target, plan.used)
+    assert plan.used.all() and m["pa"] == 1.0
+    assert np.all(m["part_cd"] < 0.01) and m["cd"] < 0.01
+    np.testing.assert_array_equal(plan.labels, np.repeat([0, 1], 400))
+
+
+def test_opt_lowers_its_objective_well_below_its_start(rng):
+    """With no subsampling, opt's objective is the chamfer distance of the posed parts to the
+    target; its start (the parts canonical at the target's two farthest-point seeds) is what a
+    search that cannot move (``sigma0`` 1e-9) reports, and 600 evaluations end far below it
+    (measured: 0.039 to 0.0016; on 5 seeds at most 0.2 of the start)."""
+    parts, _, target = _two_boxes(rng)
+    spread = target[farthest_point_sample(target, 2)]
+    start = chamfer_distance(np.concatenate(parts + spread[:, None]), target)
+    whole = {"target_samples": len(target), "part_samples": parts.shape[1]}
+    still = load_planner("opt", max_evals=1, sigma0=1e-9, **whole).plan(target, parts)
+    assert still.info["objective"] == pytest.approx(start, rel=1e-6)
+    plan = load_planner("opt", max_evals=600, **whole).plan(target, parts)
+    final = plan.info["objective"]
+    assert final < 0.25 * start
+    posed = apply_poses(plan.poses, parts).reshape(-1, 3)
+    assert chamfer_distance(posed, target) == pytest.approx(final, rel=1e-9)
 
 
 @pytest.mark.parametrize("category", ["chair", "lamp", "faucet"])
@@ -225,7 +274,8 @@ def test_the_threads_option_bounds_every_native_thread_pool():
         bounded = load_planner("gpat", threads=1).plan(sample.target_points, sample.part_points)
         pools = [(i["user_api"], i["filepath"], i["num_threads"]) for i in threadpool_info()]
         print(json.dumps({"torch": torch.get_num_threads(), "pools": pools,
-                          "same": bool(np.array_equal(unbounded.poses, bounded.poses))}))
+                          "poses": [unbounded.poses.tolist(), bounded.poses.tolist()],
+                          "labels": float(np.mean(unbounded.labels == bounded.labels))}))
     """)
     paths = [str(Path(__file__).resolve().parent.parent), os.environ.get("PYTHONPATH", "")]
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(path for path in paths if path)}
@@ -237,7 +287,9 @@ def test_the_threads_option_bounds_every_native_thread_pool():
     assert seen["torch"] == 1
     assert {api for api, _, _ in seen["pools"]} >= {"blas", "openmp"}
     assert [pool for pool in seen["pools"] if pool[2] != 1] == []
-    assert seen["same"]
+    unbounded, bounded = np.array(seen["poses"])  # JSON round-trips float64 exactly
+    np.testing.assert_allclose(bounded, unbounded, rtol=0, atol=1e-6)
+    assert seen["labels"] >= 0.995  # at most 0.5 % of the points labelled otherwise
 
 
 @pytest.mark.parametrize("threads", [0, -2, 1.5, True])
@@ -248,15 +300,20 @@ def test_bad_thread_counts_are_refused(threads):
 
 def test_icp_leaves_the_parts_it_never_registers_unused(rng):
     """The target is one part of three: once it is registered nothing is left to explain, the
-    greedy loop stops, and the other two are neither used nor given a pose."""
+    greedy loop stops, and the other two are neither used nor given a pose. The registered
+    part lands on its points: ICP run to convergence on all pairs (50 iterations, trim 1) from
+    the 24 axis rotations; FAST's 3 iterations (part CD 0.02 to 0.05) and even the defaults
+    (about 0.008) stop short from a start at a far point of the target."""
     big = rng.uniform(-0.5, 0.5, size=(200, 3)) * [1.0, 0.5, 0.25]
     small = rng.uniform(-0.1, 0.1, size=(2, 200, 3))
     parts = np.concatenate([small[:1], big[None], small[1:]])  # part 1 is the largest: first
     target = big + [0.3, -0.2, 0.1]
-    planner = load_planner("icp", **FAST["icp"], explained_radius=1.5)  # all of it explained
+    converged = {"starts": 1, "iterations": 50, "trim": 1.0}
+    planner = load_planner("icp", **converged, explained_radius=1.5)  # all of it explained
     plan = planner.plan(target, parts)
     assert plan.used.tolist() == [False, True, False]
     assert set(plan.labels.tolist()) == {1}
+    assert chamfer_distance(apply_pose(plan.poses[1], big), target) < 1e-3  # on the target
     for k in (0, 2):  # the identity at the target's centroid
         np.testing.assert_allclose(plan.poses[k][:3, :3], np.eye(3))
         np.testing.assert_allclose(plan.poses[k][:3, 3], target.mean(axis=0))

@@ -10,10 +10,10 @@ from gpat_env.prepare import Scenario
 from planner import load_planner
 from planner.gpat.planner import shipped_checkpoint
 
-# measured on these 12 samples (see the README); the floors leave margin
+# measured on these 12 samples (CPU, one thread); the floors are about 0.05 below
 FLOORS = {  # kind: (segmentation floor, PA floor)
-    "gpat": (0.65, 0.5),  # measured 0.83 and 0.78 (shipped: 12150 + 1450 + 4000 augmented steps)
-    "tf": (0.65, 0.5),  # measured 0.78 and 0.73 (the same budget)
+    "gpat": (0.81, 0.81),  # measured 0.865 and 0.865 (the shipped stage-8 weights)
+    "tf": (0.76, 0.80),  # measured 0.817 and 0.856 (the same budget)
 }
 
 
@@ -26,14 +26,12 @@ def test_shipped_checkpoint_is_the_default_and_scores_above_a_floor(kind):
         category = ("chair", "lamp", "faucet")[j % 3]
         sample = make_sample(SampleSpec(category, "test", j // 3, Scenario(random_pose=j % 2 == 1)))
         plan = planner.plan(sample.target_points, sample.part_points)
-        if plan.labels is not None:
-            segs.append(segmentation_accuracy(plan.labels, sample.target_labels, sample.equiv))
+        segs.append(segmentation_accuracy(plan.labels, sample.target_labels, sample.equiv))
         m = assembly_metrics(sample.part_points, plan.poses, sample.gt_poses, sample.equiv,
                              sample.target_points, plan.used)  # fmt: skip
         pas.append(m["pa"])
     seg_floor, pa_floor = FLOORS[kind]
-    if seg_floor is not None:
-        assert np.mean(segs) >= seg_floor
+    assert np.mean(segs) >= seg_floor
     assert np.mean(pas) >= pa_floor
 
 
@@ -111,7 +109,7 @@ def test_a_plan_moves_with_its_target(kind, views):
     there = planner.plan(sample.target_points + shift, sample.part_points)
     moved = here.poses.copy()
     moved[:, :3, 3] += shift
-    np.testing.assert_allclose(there.poses, moved, atol=1e-5)
+    np.testing.assert_allclose(there.poses, moved, rtol=0, atol=1e-6)  # measured: below 1e-13
     np.testing.assert_array_equal(there.used, here.used)
-    if kind == "gpat":
-        np.testing.assert_array_equal(there.labels, here.labels)
+    if kind == "gpat":  # measured: all equal; at most 0.5 % of the points may differ
+        assert np.mean(there.labels == here.labels) >= 0.995

@@ -18,9 +18,15 @@ def test_a_box_rests_on_its_broadest_face(rng):
     assert np.ptp(lying, axis=0)[2] == pytest.approx(0.01, abs=1e-9)  # thickness is vertical
 
 
-def test_a_squat_cylinder_rests_on_a_cap():
-    rotation = rest_rotation(cylinder(0.05, 0.02))
-    assert abs(rotation @ np.array([0.0, 0.0, 1.0]))[2] == pytest.approx(1.0, abs=1e-6)
+def test_a_squat_cylinder_rests_on_a_cap(rng):
+    turn = random_rotation(rng)
+    puck = cylinder(0.05, 0.02).transformed(make_pose(turn, np.zeros(3)))
+    axis = turn @ np.array([0.0, 0.0, 1.0])  # the cylinder's axis, turned
+    assert abs(axis[2]) < 0.99  # not vertical: the identity would not lay it on a cap
+    rotation = rest_rotation(puck)
+    assert abs((rotation @ axis)[2]) == pytest.approx(1.0, abs=1e-6)  # the axis is vertical
+    lying = puck.mesh.vertices @ rotation.T
+    assert np.ptp(lying, axis=0)[2] == pytest.approx(0.02, abs=1e-9)  # its height is vertical
 
 
 def test_polygons_apart_known_answers():

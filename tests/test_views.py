@@ -124,7 +124,7 @@ def test_a_part_the_start_view_leaves_unused_comes_from_a_view_that_uses_it():
 def test_more_views_plan_every_part_and_explain_the_target_at_least_as_well(kind):
     """With the refinement off, the combined plan's chamfer distance to the target's FPS
     prefix (the planner's own measure) is at most that of view 1 alone, the plan of
-    ``views=1``; the views' choice is reported."""
+    ``views=1``; every part is used (4, 6 and 7 here) and the views' choice is reported."""
     one = load_planner(kind, device="cpu", refine_steps=0, views=1)
     four = load_planner(kind, device="cpu", refine_steps=0, views=4)
     config = one.model.config
@@ -135,7 +135,7 @@ def test_more_views_plan_every_part_and_explain_the_target_at_least_as_well(kind
         sites = _fps_order(sample.target_points, config.target_input_points)[:PREFIX_POINTS]
         reduced = np.stack([_fps_order(p, config.part_input_points) for p in sample.part_points])
         a, b = (p.plan(sample.target_points, sample.part_points) for p in (one, four))
-        assert b.used.sum() >= a.used.sum() and b.info["views"].shape == (sample.num_parts,)
+        assert b.used.all() and b.info["views"].shape == (sample.num_parts,)  # every part
         cds = [_union_chamfer(sites, reduced, p.poses, p.used) for p in (a, b)]
         assert cds[1] <= cds[0] + 1e-9
         lower += cds[1] < cds[0] - 1e-9
