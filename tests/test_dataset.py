@@ -62,3 +62,70 @@ def test_generate_refuses_a_directory_of_other_point_counts(tmp_path, small_conf
     assert sample_files(tmp_path)[0].stat().st_mtime_ns == stamp  # nothing overwritten
     with pytest.raises(ValueError, match="categories is empty"):
         dataset_specs("test", (), 1)
+
+
+def test_a_rejected_non_exact_object_is_replaced_by_the_next_of_its_split(
+    monkeypatch, small_config
+):
+    import zlib
+
+    from gpat_env import dataset
+    from gpat_env.categories import generate_object
+    from gpat_env.prepare import RejectedSample
+
+    real = dataset.prepare_sample
+    calls = []
+
+    def reject_first(obj, scenario, rng, config, pose_rng):
+        calls.append(obj)
+        if len(calls) == 1:
+            raise RejectedSample("primitive assembly too far from its target")
+        return real(obj, scenario, rng, config, pose_rng)
+
+    scenario = Scenario(random_pose=True, non_exact=True)
+    spec = SampleSpec("lamp", "val", 2, scenario, small_config)
+    monkeypatch.setattr(dataset, "prepare_sample", reject_first)
+    retried = make_sample(spec)
+    assert len(calls) == 2
+    # attempt 1: the object of instance 2 + stride, with that seed's generators
+    seed = split_seed("val", 2 + dataset._RETRY_STRIDE)
+    key = zlib.crc32(b"lamp")
+    direct = real(
+        generate_object("lamp", seed), scenario, np.random.default_rng([seed, key, 1]),
+        small_config, np.random.default_rng([seed, key, 2]),
+    )  # fmt: skip
+    assert retried.num_parts == direct.num_parts
+    np.testing.assert_array_equal(retried.target_points, direct.target_points)
+    np.testing.assert_array_equal(retried.gt_poses, direct.gt_poses)
+    np.testing.assert_array_equal(retried.part_points, direct.part_points)
+    # attempt 0 got the instance's own object, attempt 1 the retried seed's, another object
+    own, other = generate_object("lamp", split_seed("val", 2)), generate_object("lamp", seed)
+    for got, want in ((calls[0], own), (calls[1], other)):
+        assert len(got.parts) == len(want.parts)
+        for a, b in zip(got.parts, want.parts):
+            np.testing.assert_array_equal(a.mesh.vertices, b.mesh.vertices)
+    assert not np.array_equal(
+        np.concatenate([p.mesh.vertices for p in own.parts]),
+        np.concatenate([p.mesh.vertices for p in other.parts]),
+    )
+
+
+def test_every_attempt_rejected_names_the_sample(monkeypatch, small_config):
+    from gpat_env import dataset
+    from gpat_env.prepare import RejectedSample
+
+    calls = []
+
+    def reject(obj, scenario, rng, config, pose_rng):
+        calls.append(obj)
+        raise RejectedSample("primitive assembly too far from its target")
+
+    monkeypatch.setattr(dataset, "prepare_sample", reject)
+    spec = SampleSpec("faucet", "test", 5, Scenario(non_exact=True), small_config)
+    message = (
+        rf"faucet test instance 5: every one of {dataset.MAX_ATTEMPTS} objects was rejected "
+        r"for scenario canonical_nonexact"
+    )
+    with pytest.raises(RuntimeError, match=message):
+        make_sample(spec)
+    assert len(calls) == dataset.MAX_ATTEMPTS == 20

@@ -234,3 +234,93 @@ def test_samples_from_a_directory(tmp_path, small_config):
         env.config.layout.table_top, abs=1e-5
     )  # built upright, on the table
     env.close()
+
+
+def test_ee_fasten_welds_the_resting_part_outside_staging_only(env):
+    from gpat_env.scene import FASTENED_CONTYPE
+    from gpat_env.spawn import rest_rotation
+
+    env.reset(seed=1)
+    n, data, layout = env.sample.num_parts, env.data, env.config.layout
+    # part 0 leaves its fixture and lies on its most stable facet in the assembly area
+    rotation = rest_rotation(env.pieces[0])
+    lowest = (env.pieces[0].mesh.vertices @ rotation.T)[:, 2].min()
+    center = layout.assembly_center(env.robot.reach)
+    data.eq_active[env._fixture[0]] = 0
+    adr, dof = env._part_qpos[0], env._part_dof[0]
+    data.qpos[adr : adr + 3] = [*center, layout.table_top + 0.0005 - lowest]
+    mujoco.mju_mat2Quat(data.qpos[adr + 3 : adr + 7], rotation.ravel())
+    data.qvel[dof : dof + 6] = 0.0
+    mujoco.mj_forward(env.model, data)
+    assert not env.staging.contains(data.xpos[env._part_body, :2])[0]
+    assert env.staging.contains(data.xpos[env._part_body[1:], :2]).all()
+    zero = np.zeros(8, np.float32)
+    for _ in range(3):  # settle the 0.5 mm drop onto the table; fasten stays off
+        env.step(zero)
+    assert not env.placed.any() and not data.eq_active[env._weld].any()
+    assert env.part_speeds()[0] < REST_SPEED
+    np.testing.assert_array_equal(env.fastenable(), np.arange(n) == 0)
+    position, quat = data.xpos[env._part_body[0]].copy(), data.xquat[env._part_body[0]].copy()
+    fasten = zero.copy()
+    fasten[7] = 1.0
+    obs, *_ = env.step(fasten)
+    expected = np.arange(n) == 0
+    np.testing.assert_array_equal(env.placed, expected)
+    np.testing.assert_array_equal(obs["placed"][:n], expected)
+    np.testing.assert_array_equal(data.eq_active[env._weld], expected)  # only its fasten weld
+    np.testing.assert_array_equal(data.eq_active[env._fixture], ~expected)  # others held
+    # welded where it lay when fastened, and no longer colliding with other parts
+    np.testing.assert_array_equal(env.model.eq_data[env._weld[0], 3:6], position)
+    np.testing.assert_array_equal(env.model.eq_data[env._weld[0], 6:10], quat)
+    assert (env.model.geom_contype[env._part_geoms[0]] == FASTENED_CONTYPE).all()
+    assert np.linalg.norm(data.xpos[env._part_body[0]] - position) < 1e-4
+
+
+def _lowest_collision_point(env, k: int) -> float:
+    """World z of part ``k``'s lowest collision-hull vertex."""
+    model, data = env.model, env.data
+    low = np.inf
+    for geom in env._part_geoms[k]:
+        mesh = model.geom_dataid[geom]
+        start = model.mesh_vertadr[mesh]
+        vertices = model.mesh_vert[start : start + model.mesh_vertnum[mesh]]
+        world = vertices @ data.geom_xmat[geom].reshape(3, 3).T + data.geom_xpos[geom]
+        low = min(low, float(world[:, 2].min()))
+    return low
+
+
+def test_stable_staging_lays_parts_apart_at_rest_on_their_stable_facets():
+    from gpat_env.spawn import footprint, polygons_apart, rest_rotation
+
+    env = GPATAssemblyEnv(staging_orientation="stable", **SMALL)
+    top = env.config.layout.table_top
+    for seed in range(3):
+        env.reset(seed=seed)
+        n, data = env.sample.num_parts, env.data
+        poses = env.part_world_poses()
+        for k in range(n):
+            # on the table (contact penetration measured at most 0.36 mm)
+            assert abs(_lowest_collision_point(env, k) - top) < 0.002, (seed, k)
+            # still on the facet spawning chose: the world z axis is the rest pose's, up to yaw
+            up = (poses[k, :3, :3] @ rest_rotation(env.pieces[k]).T)[:, 2]
+            assert up[2] > np.cos(np.deg2rad(3.0)), (seed, k, up)
+            # at rest: the centre below the settle threshold, and no point of the part as fast
+            # as REST_SPEED (small parts chatter on the table at up to ~0.4 rad/s)
+            dof = env._part_dof[k]
+            radius = np.linalg.norm(env.pieces[k].mesh.vertices, axis=1).max()
+            assert np.linalg.norm(data.qvel[dof : dof + 3]) < 0.1 * REST_SPEED, (seed, k)
+            assert np.linalg.norm(data.qvel[dof + 3 : dof + 6]) * radius < REST_SPEED, (seed, k)
+        parts = set(env._part_body.tolist())
+        bodies = env.model.geom_bodyid
+        for contact in data.contact[: data.ncon]:
+            pair = {int(bodies[contact.geom1]), int(bodies[contact.geom2])}
+            assert not pair <= parts, f"seed {seed}: two parts touch"
+        shapes = [
+            footprint(env.pieces[k].mesh.vertices @ poses[k, :3, :3].T + poses[k, :3, 3])
+            for k in range(n)
+        ]
+        for i in range(n):
+            for j in range(i):  # spawned 15 mm apart; settling moves a part ~1 mm
+                assert polygons_apart(shapes[i], shapes[j], 0.01), (seed, i, j)
+        assert env.staging.contains(data.xpos[env._part_body, :2]).all()
+    env.close()
