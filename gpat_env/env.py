@@ -148,11 +148,11 @@ class GPATAssemblyEnv(gym.Env):
         self.data: mujoco.MjData | None = None
         self._renderer: mujoco.Renderer | None = None
         self._viewer = None
-        low, high = cfg.layout.table_size
+        size_x, size_y = cfg.layout.table_size
         top = cfg.layout.table_top
         self._workspace = (  # the site may go no lower than puts the fingertips on the table
-            np.array([-0.5 * low, -0.5 * high, top + self.robot.tip_offset - 0.002]),
-            np.array([0.5 * low, 0.5 * high, top + 0.6]),
+            np.array([-0.5 * size_x, -0.5 * size_y, top + self.robot.tip_offset - 0.002]),
+            np.array([0.5 * size_x, 0.5 * size_y, top + 0.6]),
         )
 
     # ------------------------------------------------------------------ episode

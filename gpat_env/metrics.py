@@ -67,7 +67,7 @@ def assembly_metrics(
     "accurate": (N,) bool array}`` (``pa`` is the mean of ``accurate``, ``success`` its all).
     """
     part_points = np.asarray(part_points, dtype=np.float64)
-    if part_points.ndim != 3 or part_points.shape[2] != 3 or part_points.shape[:2].count(0):
+    if part_points.ndim != 3 or part_points.shape[2] != 3 or 0 in part_points.shape[:2]:
         raise ValueError(
             f"part_points must be a non-empty (N, P, 3) array, got {part_points.shape}"
         )

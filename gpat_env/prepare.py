@@ -119,10 +119,10 @@ def prepare_sample(
         part.piece.transformed(invert_pose(f)) for part, f in zip(obj.parts, frames, strict=True)
     ]
     extents = np.array([np.ptp(p.mesh.vertices, axis=0) for p in local])
-    scale = 1.0 / float(extents.max())
-    frames = [make_pose(f[:3, :3], f[:3, 3] * scale) for f in frames]
-    local = [Piece(p.mesh.scaled(scale), tuple(h * scale for h in p.hulls)) for p in local]
-    extents = extents * scale
+    to_units = 1.0 / float(extents.max())  # normalised units per object unit (1 / scale)
+    frames = [make_pose(f[:3, :3], f[:3, 3] * to_units) for f in frames]
+    local = [Piece(p.mesh.scaled(to_units), tuple(h * to_units for h in p.hulls)) for p in local]
+    extents = extents * to_units
 
     world = merge_meshes([p.mesh.transformed(f) for p, f in zip(local, frames, strict=True)])
     if scenario.non_exact:
@@ -183,7 +183,7 @@ def prepare_sample(
         part_labels=tuple(obj.labels),
         category=obj.category,
         variant=obj.variant,
-        scale=1.0 / scale,
+        scale=1.0 / to_units,
         random_pose=scenario.random_pose,
         non_exact=scenario.non_exact,
         meshes=meshes,
