@@ -19,12 +19,7 @@ from scipy.spatial import cKDTree
 
 from gpat_env.geometry import apply_pose, axis_rotations, farthest_point_sample, make_pose
 from planner.icp import icp
-from planner.plan import Plan, check_count, check_inputs
-
-
-def _real(value: object) -> bool:
-    """Whether ``value`` is a real number (a Python or numpy one, not a bool)."""
-    return not isinstance(value, bool) and isinstance(value, int | float | np.number)
+from planner.plan import Plan, check_count, check_inputs, is_real
 
 
 class ICPPlanner:
@@ -47,9 +42,9 @@ class ICPPlanner:
         iterations = check_count(iterations, "iterations", 0)
         # the rigid fit of a part's samples needs 3 of them (icp keeps at least 3 pairs)
         part_samples = check_count(part_samples, "part_samples", 3)
-        if not (_real(trim) and 0 < trim <= 1):
+        if not (is_real(trim) and 0 < trim <= 1):
             raise ValueError(f"trim={trim!r}: expected the kept fraction of pairs, in (0, 1]")
-        if not (_real(explained_radius) and 0 < explained_radius < np.inf):
+        if not (is_real(explained_radius) and 0 < explained_radius < np.inf):
             raise ValueError(f"explained_radius={explained_radius!r}: expected a finite value > 0")
         self.rotations = axis_rotations()[:rotations]
         self.starts, self.iterations, self.trim = starts, iterations, trim

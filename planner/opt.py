@@ -21,7 +21,7 @@ from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
 from gpat_env.geometry import farthest_point_sample, make_pose
-from planner.plan import Plan, check_count, check_inputs
+from planner.plan import Plan, check_count, check_inputs, is_real
 
 
 def _subsample(points: np.ndarray, count: int, rng: np.random.Generator) -> np.ndarray:
@@ -36,11 +36,6 @@ def _poses(x: np.ndarray, center: np.ndarray) -> np.ndarray:
     return np.stack(
         [make_pose(r, center + t) for r, t in zip(rotations, params[:, :3], strict=True)]
     )
-
-
-def _real(value: object) -> bool:
-    """Whether ``value`` is a real number (a Python or numpy one, not a bool)."""
-    return not isinstance(value, bool) and isinstance(value, int | float | np.number)
 
 
 class OptPlanner:
@@ -60,11 +55,11 @@ class OptPlanner:
         target_samples = check_count(target_samples, "target_samples", 1)
         part_samples = check_count(part_samples, "part_samples", 1)
         seed = check_count(seed, "seed", 0)
-        if time_budget_s is not None and not (_real(time_budget_s) and time_budget_s > 0):
+        if time_budget_s is not None and not (is_real(time_budget_s) and time_budget_s > 0):
             raise ValueError(
                 f"time_budget_s={time_budget_s!r}: expected seconds > 0, or None for no limit"
             )
-        if not (_real(sigma0) and 0 < sigma0 < np.inf):
+        if not (is_real(sigma0) and 0 < sigma0 < np.inf):
             raise ValueError(f"sigma0={sigma0!r}: expected a finite step size > 0")
         self.max_evals, self.time_budget_s, self.sigma0 = max_evals, time_budget_s, sigma0
         self.target_samples, self.part_samples, self.seed = target_samples, part_samples, seed

@@ -72,6 +72,11 @@ def check_inputs(
     return target, parts
 
 
+def is_real(value: object) -> bool:
+    """Whether ``value`` is a real number (a Python or numpy one, not a bool)."""
+    return not isinstance(value, bool) and isinstance(value, int | float | np.number)
+
+
 def check_count(value: int, name: str, minimum: int, hint: str = "") -> int:
     """``value`` as an int if it is an integer (numpy's too, not a bool) >= ``minimum``; a
     ValueError naming it, with ``hint`` after what was expected, otherwise."""

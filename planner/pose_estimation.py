@@ -36,7 +36,7 @@ import numpy as np
 
 from gpat_env.geometry import degenerate_pairs, make_pose, principal_axes
 from planner.icp import icp
-from planner.plan import check_count
+from planner.plan import check_count, is_real
 
 EXTENT_RTOL = 0.15
 _SIGNS = np.array(list(itertools.product((1, -1), repeat=3)), dtype=float)  # (8, 3)
@@ -56,8 +56,7 @@ class PoseEstimatorConfig:
         check_count(self.score_points, "score_points", 1)
         check_count(self.icp_iterations, "icp_iterations", 0)
         rtol = self.extent_rtol
-        real = not isinstance(rtol, bool) and isinstance(rtol, int | float | np.number)
-        if not (real and 0 <= rtol <= 1):
+        if not (is_real(rtol) and 0 <= rtol <= 1):
             raise ValueError(f"extent_rtol={rtol!r}: expected a relative tolerance in [0, 1]")
 
 

@@ -38,7 +38,7 @@ from scipy.spatial.transform import Rotation
 from gpat_env.geometry import apply_poses
 from planner.icp import rigid_fits
 from planner.nearest import NearestTree
-from planner.plan import check_count
+from planner.plan import check_count, is_real
 
 MIN_PAIRS = 3  # distinct part points a rigid fit needs
 COLLINEAR_RTOL = 1e-6  # second singular value of the sites below this x the first: a line
@@ -62,8 +62,7 @@ def check_steps(steps: int, name: str = "steps") -> int:
 def check_relaxation(relaxation: float) -> float:
     """``relaxation`` if it is a finite number >= 1 (1: plain ICP steps); a ValueError
     otherwise."""
-    number = not isinstance(relaxation, bool) and isinstance(relaxation, int | float | np.number)
-    if not (number and np.isfinite(relaxation) and relaxation >= 1):
+    if not (is_real(relaxation) and np.isfinite(relaxation) and relaxation >= 1):
         raise ValueError(f"relaxation={relaxation!r}: expected a finite number >= 1 (1: plain ICP)")
     return float(relaxation)
 
