@@ -3,7 +3,7 @@
     python benchmarks/bench_validation.py --model gpat [--checkpoint PATH] [--samples 96] \
         [--shares 0,0.25,0.5,0.75] [--max-shares inf] [--icp-iterations 0] \
         [--island-radii 2] [--refine-steps 0] [--relaxations 2] [--views 1] \
-        [--categories chair,lamp,faucet]
+        [--categories chair,lamp,faucet] [--against OTHER_CHECKPOINT]
 
 The same fixed val-split samples the trainer validates on (``validation_items``: the three
 training categories, all four pose / exactness scenarios; ``--categories`` some of them, e.g.
@@ -15,7 +15,10 @@ with the given ICP refinement of the box poses, and each island radius (``island
 (``refine_relaxation``; 1: plain ICP steps), and each number of views (``views``,
 ``planner/gpat/views.py``). Prints mean segmentation accuracy, PA and SR
 and the median planning time. This is where inference options and checkpoints are chosen:
-the test scenarios of ``gpat bench`` are never used for it.
+the test scenarios of ``gpat bench`` are never used for it. ``--against`` plans the same
+samples with a second checkpoint (the same settings) and adds its PA and SR and the paired
+differences, ``--checkpoint``'s minus ``--against``'s, with their 95 % bootstrap intervals
+(:mod:`planner.paired`).
 """
 
 from __future__ import annotations
@@ -38,6 +41,7 @@ from planner.gpat.planner import (
 from planner.gpat.quota import check_max_share, check_min_share
 from planner.gpat.train import check_training_categories, validation_items
 from planner.gpat.views import check_views
+from planner.paired import paired_difference
 from planner.refine import DEFAULT_RELAXATION, check_relaxation, check_steps
 from planner.threads import limit_threads
 
@@ -76,6 +80,7 @@ def main() -> None:
     parser.add_argument("--views", default=str(DEFAULT_VIEWS))
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--categories", default="train", help="training categories to validate on")
+    parser.add_argument("--against", help="a second checkpoint, compared sample by sample")
     args = parser.parse_args()
     # every flag checked before a sample is made
     for flag, value, least in (("--samples", args.samples, 1), ("--threads", args.threads, 1),
@@ -92,16 +97,21 @@ def main() -> None:
         categories = check_training_categories(parse_categories(args.categories))
     except ValueError as error:
         parser.error(f"--categories {args.categories}: {error}")
-    if args.checkpoint is not None and not Path(args.checkpoint).is_file():
-        parser.error(f"--checkpoint {args.checkpoint}: no such file")
+    for flag, path in (("--checkpoint", args.checkpoint), ("--against", args.against)):
+        if path is not None and not Path(path).is_file():
+            parser.error(f"{flag} {path}: no such file")
     limit_threads(args.threads)
     samples = validation_items(args.samples, categories)
-    print(f"{args.model} ({args.checkpoint or 'shipped'}), {len(samples)} validation samples\n")
-    print(
+    print(f"{args.model} ({args.checkpoint or 'shipped'}), {len(samples)} validation samples"
+          + (f", against {args.against}" if args.against else "") + "\n")  # fmt: skip
+    header = (
         "| islands | refine | relaxation | views | min_share | max_share | segmentation % | PA % "
-        "| SR % | median ms |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    header += "| SR % | median ms |"
+    if args.against:
+        header += " against: PA % | SR % | PA difference (95 % CI) | SR difference (95 % CI) |"
+    print(header)
+    print("|" + "---|" * (header.count("|") - 1))
     settings = [
         (radius, refine, relax, views, cap, share)
         for radius in radii
@@ -112,24 +122,35 @@ def main() -> None:
         for share in shares
     ]
     for radius, refine, relax, views, cap, share in settings:
-        planner = GPATPlanner(
-            kind=args.model,
-            checkpoint=args.checkpoint,
-            min_share=share,
-            max_share=cap,
-            icp_iterations=args.icp_iterations,
-            island_radius=radius,
-            refine_steps=refine,
-            refine_relaxation=relax,
-            views=views,
+        scores = []
+        for checkpoint in (args.checkpoint, args.against)[: 2 if args.against else 1]:
+            planner = GPATPlanner(
+                kind=args.model,
+                checkpoint=checkpoint,
+                min_share=share,
+                max_share=cap,
+                icp_iterations=args.icp_iterations,
+                island_radius=radius,
+                refine_steps=refine,
+                refine_relaxation=relax,
+                views=views,
+            )
+            records = [evaluate_plan(planner, sample)[0] for sample in samples]
+            scores.append({k: np.array([float(r[k]) for r in records])
+                           for k in ("seg_acc", "pa", "success", "plan_ms")})  # fmt: skip
+        first = scores[0]
+        row = (
+            f"| {radius:g} | {refine} | {relax:g} | {views} | {share:g} | {cap:g} "
+            f"| {100 * first['seg_acc'].mean():.1f} | {100 * first['pa'].mean():.2f} "
+            f"| {100 * first['success'].mean():.1f} | {np.median(first['plan_ms']):.0f} |"
         )
-        records = [evaluate_plan(planner, sample)[0] for sample in samples]
-        seg, pa, sr = (100 * np.mean([r[k] for r in records]) for k in ("seg_acc", "pa", "success"))
-        ms = np.median([r["plan_ms"] for r in records])
-        print(
-            f"| {radius:g} | {refine} | {relax:g} | {views} | {share:g} | {cap:g} | {seg:.1f} "
-            f"| {pa:.2f} | {sr:.1f} | {ms:.0f} |"
-        )
+        if args.against:
+            other = scores[1]
+            row += f" {100 * other['pa'].mean():.2f} | {100 * other['success'].mean():.1f} |"
+            for key in ("pa", "success"):
+                d = paired_difference(other[key], first[key])
+                row += f" {100 * d.mean:+.2f} ({100 * d.low:+.2f} to {100 * d.high:+.2f}) |"
+        print(row)
 
 
 if __name__ == "__main__":

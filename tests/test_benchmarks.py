@@ -259,3 +259,30 @@ def test_env_table_reads_substeps_and_timestep_from_the_env(monkeypatch, capsys)
     table = capsys.readouterr().out
     assert "| env steps/s (`ee`, 8 substeps) | 100 |" in table
     assert "| physics real-time factor | 5.0x |" in table  # 0.005 s simulated in 1 ms
+
+
+def test_validation_against_a_second_checkpoint_gives_paired_differences(tmp_path):
+    """The shipped gpat against itself differs by exactly 0 on every sample; against a
+    checkpoint of other weights the PA difference is the difference of the two PA columns."""
+    import torch
+
+    from planner.gpat.checkpoint import load_model, save_checkpoint
+    from planner.gpat.planner import shipped_checkpoint
+
+    shipped = str(shipped_checkpoint("gpat"))
+    flags = ["--samples", "4", "--shares", "0.5", "--max-shares", "6", "--refine-steps", "0"]
+    done = _run("bench_validation.py", *flags, "--against", shipped)
+    assert done.returncode == 0, done.stderr
+    row = done.stdout.strip().splitlines()[-1].split("|")[1:-1]
+    assert row[7] == row[10] and row[8] == row[11]  # PA and SR of the two
+    assert row[12].strip() == row[13].strip() == "+0.00 (+0.00 to +0.00)"
+    model = load_model(shipped, "gpat", torch.device("cpu"))
+    with torch.no_grad():
+        model.point_head[-1].weight.mul_(-1.0)  # other weights: segments turned upside down
+    save_checkpoint(tmp_path / "other.pt", model)
+    done = _run("bench_validation.py", *flags, "--against", str(tmp_path / "other.pt"))
+    assert done.returncode == 0, done.stderr
+    row = done.stdout.strip().splitlines()[-1].split("|")[1:-1]
+    mean, low, high = map(float, re.findall(r"[+-]\d+\.\d+", row[12]))
+    assert mean == pytest.approx(float(row[7]) - float(row[10]), abs=0.011)
+    assert low <= mean <= high and mean > 0  # the shipped weights beat the broken ones
