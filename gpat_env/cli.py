@@ -294,9 +294,14 @@ def run_rollouts(args: argparse.Namespace) -> list[dict]:
                         f"{log} holds episodes of planner {made_with[0]!r} with options "
                         f"{made_with[1]}, not {args.planner!r} with {options}: use another --out"
                     )
-                if record.get("environment") != environment:
+                if "environment" not in record:
                     raise ValueError(
-                        f"{log} holds episodes of the environment {record.get('environment')}, "
+                        f"{log} was written before rollout logs recorded their environment, so "
+                        f"its episodes cannot be checked against this one: use another --out"
+                    )
+                if record["environment"] != environment:
+                    raise ValueError(
+                        f"{log} holds episodes of the environment {record['environment']}, "
                         f"not {environment}: use another --out"
                     )
                 done[record["seed"]] = record

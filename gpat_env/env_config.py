@@ -74,7 +74,12 @@ class EnvConfig:
         parts = self.num_parts
         if isinstance(parts, int):
             parts = (parts, parts)
-        whole = all(isinstance(n, int | np.integer) and not isinstance(n, bool) for n in parts)
+        whole = all(
+            isinstance(n, int | float | np.number)
+            and not isinstance(n, bool)
+            and float(n).is_integer()
+            for n in parts
+        )  # whole numbers: 3 or 3.0, not 3.7
         if not whole or len(parts) != 2 or not 2 <= parts[0] <= parts[1] <= self.max_parts:
             raise ValueError(
                 f"num_parts must be an int or (low, high) with 2 <= low <= high <= max_parts "

@@ -104,7 +104,12 @@ def _collect_parts(
 
 
 def _read_obj(path: Path) -> Mesh:
-    mesh = trimesh.load(path, force="mesh", process=False)
+    if not path.is_file():
+        raise FileNotFoundError(f"{path} does not exist")
+    try:
+        mesh = trimesh.load(path, force="mesh", process=False)
+    except ValueError as error:
+        raise UnusableObject(f"{path}: unreadable mesh ({error})") from error
     return Mesh(
         np.asarray(mesh.vertices, dtype=float) @ _Y_UP_TO_Z_UP.T,
         np.asarray(mesh.faces, dtype=np.int64),
@@ -158,14 +163,15 @@ class PartNetSource:
         skipped: list[str] | None = None,
     ) -> Iterator[AssemblySample]:
         """Samples of the given annotations, skipping objects that are missing, unusable
-        (:class:`UnusableObject`), unreadable or whose (non-exact) primitive assembly is
-        rejected; each skip is appended to ``skipped`` as ``"ANNO_ID: reason"``."""
+        (:class:`UnusableObject`: part counts, a part without meshes, an unreadable mesh) or
+        whose (non-exact) primitive assembly is rejected; each skip is appended to ``skipped``
+        as ``"ANNO_ID: reason"``. Any other error is raised."""
         for anno_id in anno_ids:
             try:
                 obj = self.load_object(anno_id)
                 rng = np.random.default_rng([seed, zlib.crc32(str(anno_id).encode())])
                 sample = prepare_sample(obj, scenario, rng, config)
-            except (UnusableObject, RejectedSample, FileNotFoundError, ValueError) as error:
+            except (UnusableObject, RejectedSample, FileNotFoundError) as error:
                 if skipped is not None:  # one bad annotation does not end a dataset's run
                     skipped.append(f"{anno_id}: {error}")
                 continue

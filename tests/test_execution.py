@@ -179,3 +179,15 @@ def test_bench_execute_adds_an_executed_block(tmp_path, small_config):
     again = execute_sample(sample, plan)
     assert again["pa"] == record["executed"]["pa"] and again["cd"] == record["executed"]["cd"]
     assert again["part_failure"] == record["executed"]["part_failure"]
+
+
+def test_a_rollout_log_without_its_environment_is_refused(tmp_path):
+    """A log written before logs recorded their environment cannot be checked: refused with
+    what to do, before any episode."""
+    (tmp_path / "episodes.jsonl").write_text(
+        json.dumps({"planner": "oracle", "planner_options": {}, "seed": 0}) + "\n"
+    )
+    with pytest.raises(ValueError, match="before rollout logs recorded their environment"):
+        run_rollouts(Namespace(planner="oracle", option=[], out=tmp_path, num_parts="3,3",
+                               episodes=1, robot="panda", categories="all", non_exact=False,
+                               random_pose=False, staging="assembly"))  # fmt: skip

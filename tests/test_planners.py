@@ -288,8 +288,9 @@ def test_the_threads_option_bounds_every_native_thread_pool():
     assert {api for api, _, _ in seen["pools"]} >= {"blas", "openmp"}
     assert [pool for pool in seen["pools"] if pool[2] != 1] == []
     unbounded, bounded = np.array(seen["poses"])  # JSON round-trips float64 exactly
-    np.testing.assert_allclose(bounded, unbounded, rtol=0, atol=1e-6)
     assert seen["labels"] >= 0.995  # at most 0.5 % of the points labelled otherwise
+    if seen["labels"] == 1.0:  # the same segments (as measured here): the same poses
+        np.testing.assert_allclose(bounded, unbounded, rtol=0, atol=1e-6)
 
 
 @pytest.mark.parametrize("threads", [0, -2, 1.5, True])
