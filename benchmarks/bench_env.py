@@ -19,7 +19,7 @@ import mujoco
 import numpy as np
 
 from gpat_env.env import GPATAssemblyEnv
-from robots.catalog import available_robots
+from robots.catalog import get_robot
 
 
 def _median_time(fn, repeats: int) -> float:
@@ -91,8 +91,10 @@ def main() -> None:
     for flag, value in (("--episodes", args.episodes), ("--steps", args.steps)):
         if value < 1:
             parser.error(f"{flag} {value}: expected at least 1")
-    if args.robot not in available_robots():
-        parser.error(f"--robot {args.robot}: expected one of {', '.join(available_robots())}")
+    try:
+        get_robot(args.robot)
+    except ValueError as error:
+        parser.error(f"--robot: {error}")
 
     keys = ("reset", "physics", "ik", "env", "overhead", "r240", "r480")
     rows: dict[str, list[float]] = {k: [] for k in keys}

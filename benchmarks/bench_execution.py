@@ -21,7 +21,7 @@ from collections import Counter
 from pathlib import Path
 
 from gpat_env.cli import parse_planner_options, run_rollouts
-from robots.catalog import available_robots
+from robots.catalog import get_robot
 
 
 def _episodes(planner: str, episodes: int, parts: str, args: argparse.Namespace, out: Path):
@@ -56,8 +56,10 @@ def main() -> None:
                                ("--seed", args.seed, 0)):  # fmt: skip
         if value < least:
             parser.error(f"{flag} {value}: expected at least {least}")
-    if args.robot not in available_robots():
-        parser.error(f"--robot {args.robot}: expected one of {', '.join(available_robots())}")
+    try:
+        get_robot(args.robot)
+    except ValueError as error:
+        parser.error(f"--robot: {error}")
     try:
         parse_planner_options(args.option, args.planners.split(","))
     except ValueError as error:

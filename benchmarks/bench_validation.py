@@ -41,6 +41,7 @@ from planner.gpat.planner import (
 from planner.gpat.quota import check_max_share, check_min_share
 from planner.gpat.train import check_training_categories, validation_items
 from planner.gpat.views import check_views
+from planner.islands import check_island_radius
 from planner.paired import paired_difference
 from planner.refine import DEFAULT_RELAXATION, check_relaxation, check_steps
 from planner.threads import limit_threads
@@ -58,12 +59,6 @@ def _numbers(
         except ValueError as error:
             parser.error(f"{flag} {text}: {item.strip()!r} is not a valid value ({error})")
     return values
-
-
-def _at_least_zero(value: float) -> float:
-    if not value >= 0:
-        raise ValueError(f"{value}: expected a value >= 0 (0 keeps islands)")
-    return value
 
 
 def main() -> None:
@@ -87,7 +82,7 @@ def main() -> None:
                                ("--icp-iterations", args.icp_iterations, 0)):  # fmt: skip
         if value < least:
             parser.error(f"{flag} {value}: expected at least {least}")
-    radii = _numbers(parser, "--island-radii", args.island_radii, float, _at_least_zero)
+    radii = _numbers(parser, "--island-radii", args.island_radii, float, check_island_radius)
     refines = _numbers(parser, "--refine-steps", args.refine_steps, int, check_steps)
     relaxations = _numbers(parser, "--relaxations", args.relaxations, float, check_relaxation)
     view_counts = _numbers(parser, "--views", args.views, int, check_views)

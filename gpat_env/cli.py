@@ -212,10 +212,9 @@ def _bench(args: argparse.Namespace) -> int:
         execute_options={"robot": args.robot} if args.execute else {},
     )
     if args.execute:
-        from robots.catalog import available_robots
+        from robots.catalog import get_robot
 
-        if args.robot not in available_robots():
-            raise ValueError(f"--robot {args.robot!r}: expected one of {available_robots()}")
+        get_robot(args.robot)  # an unknown name: an error listing the robots here
         _headless()
     results = run_benchmark(config, args.out, workers=args.workers)
     print(format_table(results))

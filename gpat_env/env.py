@@ -218,7 +218,6 @@ class GPATAssemblyEnv(gym.Env):
             self.robot, layout, self.pieces, self.spawn, ghost,
             shadows=cfg.shadows, multisample=cfg.multisample,
         )  # fmt: skip
-        self.model.opt.timestep = min(self.model.opt.timestep, cfg.control_dt)
         self.data = mujoco.MjData(self.model)
         self._index_model()
         self._close_renderer()

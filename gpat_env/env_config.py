@@ -54,10 +54,10 @@ class EnvConfig:
     layout: Layout = field(default_factory=Layout)
 
     def __post_init__(self) -> None:
-        from robots.catalog import available_robots
+        from robots.arm import substeps
+        from robots.catalog import get_robot
 
-        if self.robot not in available_robots():
-            raise ValueError(f"unknown robot {self.robot!r}; expected one of {available_robots()}")
+        get_robot(self.robot)  # an unknown name: an error listing the robots here
         if self.control_mode not in CONTROL_MODES:
             raise ValueError(
                 f"unknown control_mode {self.control_mode!r}; expected one of {CONTROL_MODES}"
@@ -95,12 +95,7 @@ class EnvConfig:
         for name in positive:
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
-        steps = self.control_dt / PHYSICS_TIMESTEP
-        if round(steps) < 1 or abs(steps - round(steps)) > 1e-9 * steps:
-            raise ValueError(
-                f"control_dt must be a whole multiple of the physics timestep "
-                f"({PHYSICS_TIMESTEP} s), got {self.control_dt}"
-            )
+        substeps(self.control_dt, PHYSICS_TIMESTEP)  # checked before a scene is built
         for name in ("settle_time", "cd_weight"):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")

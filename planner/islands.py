@@ -19,6 +19,13 @@ from scipy.spatial import cKDTree
 from planner.nearest import neighbour_gaps
 
 
+def check_island_radius(radius: float) -> float:
+    """``radius`` as a float if it is >= 0 (0 keeps every island); a ValueError otherwise."""
+    if not radius >= 0:
+        raise ValueError(f"island_radius={radius}: expected >= 0 (0 keeps islands)")
+    return float(radius)
+
+
 def main_bodies(points: np.ndarray, labels: np.ndarray, radius: float) -> np.ndarray:
     """(M,) bool: whether each point lies in the largest connected piece of its label.
 

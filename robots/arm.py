@@ -44,6 +44,18 @@ def _slerp(a: np.ndarray, b: np.ndarray, t: float) -> np.ndarray:
     return out.reshape(3, 3)
 
 
+def substeps(control_dt: float, timestep: float) -> int:
+    """Physics steps per control step: ``control_dt / timestep``, which must be a whole number
+    of at least 1 (to 1e-9 relative); a ValueError naming both otherwise."""
+    ratio = control_dt / timestep
+    if not (round(ratio) >= 1 and abs(ratio - round(ratio)) <= 1e-9 * round(ratio)):
+        raise ValueError(
+            f"control_dt {control_dt} s must be a whole multiple of the physics timestep "
+            f"{timestep} s (got {ratio:.6g} timesteps)"
+        )
+    return round(ratio)
+
+
 class Arm:
     """One robot acting in one simulation, ``control_dt`` (a whole multiple of the model's
     timestep) per control step."""
@@ -58,17 +70,11 @@ class Arm:
         control_dt: float,
         spare: IKController | None = None,
     ) -> None:
-        ratio = control_dt / model.opt.timestep
-        if not (round(ratio) >= 1 and abs(ratio - round(ratio)) <= 1e-9 * round(ratio)):
-            raise ValueError(
-                f"control_dt {control_dt} s must be a whole multiple of the model timestep "
-                f"{model.opt.timestep} s (got {ratio:.6g} timesteps)"
-            )
+        self.substeps = substeps(control_dt, model.opt.timestep)  # physics steps per control step
         self.robot, self.model, self.data = robot, model, data
         self.controller = controller
         self.spare = spare
         self.control_dt = control_dt
-        self.substeps = round(ratio)  # physics steps per control step
         joints = [prefix + j for j in robot.arm_joints + robot.gripper_joints]
         self.qpos = np.array([model.jnt_qposadr[model.joint(j).id] for j in joints])
         self.qvel = np.array([model.jnt_dofadr[model.joint(j).id] for j in joints])

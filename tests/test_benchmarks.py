@@ -192,7 +192,7 @@ def _refused(monkeypatch, capsys, module: str, argv: list[str], work: tuple[str,
     [
         ("bench_env", ["--episodes", "0"], ("GPATAssemblyEnv",), "--episodes 0: expected at"),
         ("bench_env", ["--steps", "-1"], ("GPATAssemblyEnv",), "--steps -1: expected at least 1"),
-        ("bench_env", ["--robot", "ur5"], ("GPATAssemblyEnv",), "--robot ur5: expected one of"),
+        ("bench_env", ["--robot", "ur5"], ("GPATAssemblyEnv",), "--robot: unknown robot 'ur5'; expected one of"),
         ("bench_generation", ["--num", "0"], ("make_sample",), "--num 0: expected at least 1"),
         ("bench_training", ["--preset", "huge"], ("build_cache",), "invalid choice: 'huge'"),
         ("bench_training", ["--steps", "0"], ("build_cache",), "--steps 0: expected at least 1"),

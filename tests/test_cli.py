@@ -52,7 +52,7 @@ def test_bad_arguments_give_clear_errors(tmp_path, capsys):
         ("bench --num 1 --workers 0", "workers=0: expected an integer >= 1"),
         ("bench --planners icp --num 1 --workers 2 --option icp.startz=1",
          "planner 'icp' has no option 'startz'; its options: explained_radius"),
-        ("bench --num 1 --execute --robot ur5", "--robot 'ur5': expected one of ('panda', "),
+        ("bench --num 1 --execute --robot ur5", "unknown robot 'ur5'; expected one of ['panda', "),
         ("rollout --episodes 0", "--episodes=0: expected an integer >= 1"),
         ("rollout --num-parts 5", "--num-parts '5': expected LOW,HIGH"),
     ):  # fmt: skip

@@ -54,7 +54,10 @@ def test_unknown_options_list_the_valid_ones():
     [
         ({"num_parts": (3.7, 5.9)}, r"num_parts must be an int or \(low, high\).*got \(3.7, 5.9\)"),
         ({"num_parts": True}, r"num_parts must be an int or \(low, high\).*got True"),
-        ({"control_dt": 0.005}, r"whole multiple of the physics timestep \(0.002 s\), got 0.005"),
+        (
+            {"control_dt": 0.005},
+            r"control_dt 0.005 s must be a whole multiple of the physics timestep 0.002 s",
+        ),
         ({"layout": {"table_size": 1}}, r"layout must be a gpat_env.layout.Layout, got \{"),
     ],
 )

@@ -73,7 +73,7 @@ def test_a_control_step_must_be_whole_physics_steps(panda_scene, control_dt):
     assert panda_scene[0].opt.timestep == 0.002
     with pytest.raises(
         ValueError,
-        match=rf"control_dt {control_dt} s must be a whole multiple of the model timestep 0.002 s",
+        match=rf"control_dt {control_dt} s must be a whole multiple of the physics timestep 0.002 s",
     ):
         _arm(panda_scene, control_dt)
 

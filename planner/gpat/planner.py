@@ -52,7 +52,7 @@ from planner.gpat.views import (
     view_slots,
     view_starts,
 )
-from planner.islands import main_bodies
+from planner.islands import check_island_radius, main_bodies
 from planner.nearest import NearestTree
 from planner.plan import Plan, check_inputs
 from planner.pose_estimation import PoseEstimatorConfig, estimate_poses
@@ -151,9 +151,7 @@ class GPATPlanner:
         self.estimator = PoseEstimatorConfig(icp_iterations=icp_iterations)
         self.min_share = check_min_share(min_share)
         self.max_share = check_max_share(float(max_share))
-        if not island_radius >= 0:
-            raise ValueError(f"island_radius={island_radius}: expected >= 0 (0 keeps islands)")
-        self.island_radius = float(island_radius)
+        self.island_radius = check_island_radius(island_radius)
         self.refine_steps = check_steps(refine_steps, "refine_steps")
         self.refine_relaxation = check_relaxation(refine_relaxation)
         self.views = check_views(views)
