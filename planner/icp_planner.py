@@ -7,6 +7,9 @@ point-to-point ICP to the target points not yet explained, from every combinatio
 with the lowest trimmed error wins; target points within ``explained_radius`` of the posed
 part are then marked explained. Once fewer than 3 target points are left unexplained the
 remaining parts are not registered: they are unused, posed at the target's centroid.
+``explained_radius`` and ICP's convergence tolerance are in the planner's unit
+(:mod:`planner.scale`): an input in other units is planned on its way there, unless
+``rescale=False``.
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ from scipy.spatial import cKDTree
 from gpat_env.geometry import apply_pose, axis_rotations, farthest_point_sample, make_pose
 from planner.icp import icp
 from planner.plan import Plan, check_count, check_inputs, is_real
+from planner.scale import check_rescale, in_input_units, planner_unit
 
 
 class ICPPlanner:
@@ -34,6 +38,7 @@ class ICPPlanner:
         trim: float = 0.8,
         part_samples: int = 128,
         explained_radius: float = 0.03,
+        rescale: bool = True,
     ) -> None:
         rotations = check_count(rotations, "rotations", 1)
         if rotations > 24:
@@ -49,10 +54,13 @@ class ICPPlanner:
         self.rotations = axis_rotations()[:rotations]
         self.starts, self.iterations, self.trim = starts, iterations, trim
         self.part_samples, self.explained_radius = part_samples, explained_radius
+        self.rescale = check_rescale(rescale)
 
     def plan(self, target_points: np.ndarray, part_points: np.ndarray) -> Plan:
         start = time.perf_counter()
         target, parts = check_inputs(target_points, part_points)
+        unit = planner_unit(parts) if self.rescale else 1.0  # planner/scale.py
+        target, parts = target / unit, parts / unit
         n = len(parts)
         poses = np.tile(make_pose(np.eye(3), target.mean(axis=0)), (n, 1, 1))
         used = np.zeros(n, dtype=bool)  # a part is used once it is registered
@@ -81,4 +89,4 @@ class ICPPlanner:
             labels[free[near]] = k
             used[k] = True
         ms = (time.perf_counter() - start) * 1000
-        return Plan(poses, used, labels, {"plan_ms": ms})
+        return in_input_units(Plan(poses, used, labels, {"plan_ms": ms}), unit)

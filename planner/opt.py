@@ -8,7 +8,9 @@ part canonical, the parts spread over the target by farthest point sampling, wit
 candidates) and starts no new one once ``max_evals`` objective evaluations are done or
 ``time_budget_s`` seconds have passed, whichever comes first: the last generation can take it
 up to one population size minus one past ``max_evals`` (``info["evals"]`` is the count).
-CMA-ES's own stopping criteria can end it sooner.
+CMA-ES's own stopping criteria can end it sooner. ``sigma0`` and CMA-ES's tolerances are in
+the planner's unit (:mod:`planner.scale`): an input in other units is planned on its way
+there, unless ``rescale=False``.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from scipy.spatial.transform import Rotation
 
 from gpat_env.geometry import farthest_point_sample, make_pose
 from planner.plan import Plan, check_count, check_inputs, is_real
+from planner.scale import check_rescale, in_input_units, planner_unit
 
 
 def _subsample(points: np.ndarray, count: int, rng: np.random.Generator) -> np.ndarray:
@@ -50,6 +53,7 @@ class OptPlanner:
         target_samples: int = 512,
         part_samples: int = 64,
         seed: int = 0,
+        rescale: bool = True,
     ) -> None:
         max_evals = check_count(max_evals, "max_evals", 1)
         target_samples = check_count(target_samples, "target_samples", 1)
@@ -63,10 +67,13 @@ class OptPlanner:
             raise ValueError(f"sigma0={sigma0!r}: expected a finite step size > 0")
         self.max_evals, self.time_budget_s, self.sigma0 = max_evals, time_budget_s, sigma0
         self.target_samples, self.part_samples, self.seed = target_samples, part_samples, seed
+        self.rescale = check_rescale(rescale)
 
     def plan(self, target_points: np.ndarray, part_points: np.ndarray) -> Plan:
         start = time.perf_counter()
         target, parts = check_inputs(target_points, part_points)
+        unit = planner_unit(parts) if self.rescale else 1.0  # planner/scale.py
+        target, parts = target / unit, parts / unit
         rng = np.random.default_rng(self.seed)
         target_sub = _subsample(target, self.target_samples, rng)
         parts_sub = np.stack([_subsample(p, self.part_samples, rng) for p in parts])
@@ -106,5 +113,7 @@ class OptPlanner:
         best = strategy.result.xbest if strategy.result.xbest is not None else x0
         poses = _poses(np.asarray(best), center)
         ms = (time.perf_counter() - start) * 1000
-        info = {"plan_ms": ms, "evals": evals, "objective": float(strategy.result.fbest)}
-        return Plan(poses, np.ones(len(parts), dtype=bool), None, info)
+        # the objective in the input's units (a squared distance)
+        objective = float(strategy.result.fbest) * unit**2
+        info = {"plan_ms": ms, "evals": evals, "objective": objective}
+        return in_input_units(Plan(poses, np.ones(len(parts), dtype=bool), None, info), unit)

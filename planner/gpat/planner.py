@@ -21,6 +21,10 @@ its pose from the view that lets the assembly explain the target best
 (:mod:`planner.gpat.views`); the returned segmentation is that of the view whose coordinate
 descent reached the lowest chamfer distance (the start view of the chosen poses).
 ``views = 1`` (the default) is the target as given.
+
+Inputs in other units than the training samples' are planned in the planner's unit
+(:mod:`planner.scale`: an input whose largest part extent lies outside the training range is
+scaled onto it, its plan scaled back), unless ``rescale=False``.
 """
 
 from __future__ import annotations
@@ -57,6 +61,7 @@ from planner.nearest import NearestTree
 from planner.plan import Plan, check_inputs
 from planner.pose_estimation import PoseEstimatorConfig, estimate_poses
 from planner.refine import DEFAULT_RELAXATION, check_relaxation, check_steps, refine_poses
+from planner.scale import check_rescale, in_input_units, planner_unit
 from planner.threads import limit_threads
 
 WEIGHTS = Path(__file__).resolve().parent.parent / "weights"
@@ -120,6 +125,7 @@ class GPATPlanner:
         refine_steps: int = DEFAULT_REFINE_STEPS,
         views: int = DEFAULT_VIEWS,
         refine_relaxation: float = DEFAULT_RELAXATION,
+        rescale: bool = True,
     ) -> None:
         path = shipped_checkpoint(kind) if checkpoint is None else Path(checkpoint)
         self.device = pick_device(device)
@@ -133,6 +139,7 @@ class GPATPlanner:
             refine_steps=refine_steps,
             views=views,
             refine_relaxation=refine_relaxation,
+            rescale=rescale,
         )
         if threads is not None:  # torch's threads and the native libraries' (planner/threads.py)
             limit_threads(threads)
@@ -146,6 +153,7 @@ class GPATPlanner:
         refine_steps: int = DEFAULT_REFINE_STEPS,
         views: int = DEFAULT_VIEWS,
         refine_relaxation: float = DEFAULT_RELAXATION,
+        rescale: bool = True,
     ) -> None:
         """Inference options, checked here so that bad values fail before any planning."""
         self.estimator = PoseEstimatorConfig(icp_iterations=icp_iterations)
@@ -155,6 +163,7 @@ class GPATPlanner:
         self.refine_steps = check_steps(refine_steps, "refine_steps")
         self.refine_relaxation = check_relaxation(refine_relaxation)
         self.views = check_views(views)
+        self.rescale = check_rescale(rescale)
 
     @classmethod
     def from_model(cls, model: GPAT, device: torch.device | str = "cpu") -> GPATPlanner:
@@ -202,6 +211,8 @@ class GPATPlanner:
     def plan(self, target_points: np.ndarray, part_points: np.ndarray) -> Plan:
         start = time.perf_counter()
         target, parts = check_inputs(target_points, part_points)
+        unit = planner_unit(parts) if self.rescale else 1.0  # planner/scale.py
+        target, parts = target / unit, parts / unit
         config = self.model.config
         starts = view_starts(self.views, len(target))  # planner/gpat/views.py
         orders = np.stack([_fps_order(target, config.target_input_points, s) for s in starts])
@@ -236,7 +247,8 @@ class GPATPlanner:
                 choice, _, _ = combine_views(sites, reduced, poses, used)
                 info["views"] = choice
             info["plan_ms"] = (time.perf_counter() - start) * 1000
-            return Plan(poses[choice, np.arange(len(parts))], used[0], None, info)
+            plan = Plan(poses[choice, np.arange(len(parts))], used[0], None, info)
+            return in_input_units(plan, unit)
         log_probs = torch.log_softmax(output.logits.float(), dim=-1).cpu().numpy()  # (K, T, N)
         areas = part_areas(reduced)
         bounds = (
@@ -267,7 +279,7 @@ class GPATPlanner:
             )
             poses, info["refine_steps"] = refined.poses, refined.steps
         info["plan_ms"] = (time.perf_counter() - start) * 1000
-        return Plan(poses, used, labels, info)
+        return in_input_units(Plan(poses, used, labels, info), unit)
 
 
 def _regressed_poses(pose: torch.Tensor, rotation: np.ndarray) -> np.ndarray:
