@@ -4,9 +4,9 @@
 
 First the reference extent ``r`` of :mod:`planner.scale` (the largest extent of a part along
 its principal axes) over the training samples (those of a trainer's ``--cache`` directory, or
-``--train-instances`` instances of each training category generated, exact and non-exact) and
-over the benchmark's samples (``gpat bench --num BENCH_NUM --seed 0``), against
-``planner.scale.REFERENCE_RANGE``. Then each planner on the fixed validation samples
+``--train-instances`` training instances generated, the categories in turn, each exact and
+non-exact, as a trainer's cache) and over the benchmark's samples (``gpat bench --num
+BENCH_NUM --seed 0``), against ``planner.scale.REFERENCE_RANGE``. Then each planner on the fixed validation samples
 (training categories) with target and parts scaled by each factor (the plan's translations
 scaled back, so the metrics are those of the sample as made), with ``rescale`` on (the
 default) and off: segmentation accuracy, PA and SR.

@@ -218,6 +218,18 @@ def _refused(monkeypatch, capsys, module: str, argv: list[str], work: tuple[str,
          "--episodes 0: expected at least 1"),
         ("bench_planning_time", ["--planners", "icp", "--option", "icp.starts=0"],
          ("ten_part_samples",), "starts=0: expected an integer >= 1"),
+        ("bench_scale", ["--scales", "1,-2"], ("validation_items", "make_sample"),
+         "--scales 1,-2: expected finite factors > 0"),
+        ("bench_scale", ["--scales", "1,x"], ("validation_items", "make_sample"),
+         "--scales 1,x: expected comma-separated numbers"),
+        ("bench_scale", ["--planners", "icp,nope"], ("validation_items", "make_sample"),
+         "--planners icp,nope: nope: unknown planner 'nope'"),
+        ("bench_scale", ["--planners", "oracle"], ("validation_items", "make_sample"),
+         "the oracle is scale-equivariant"),
+        ("bench_scale", ["--samples", "0"], ("validation_items", "make_sample"),
+         "--samples 0: expected at least 1"),
+        ("bench_scale", ["--cache", "/nonexistent"], ("validation_items", "make_sample"),
+         "--cache /nonexistent: no exact/ folder"),
     ],
 )  # fmt: skip
 def test_scripts_refuse_bad_flags_before_any_work(monkeypatch, capsys, module, argv, work, message):
@@ -286,3 +298,14 @@ def test_validation_against_a_second_checkpoint_gives_paired_differences(tmp_pat
     mean, low, high = map(float, re.findall(r"[+-]\d+\.\d+", row[12]))
     assert mean == pytest.approx(float(row[7]) - float(row[10]), abs=0.011)
     assert low <= mean <= high and mean > 0  # the shipped weights beat the broken ones
+
+
+def test_scale_table_gives_the_reference_and_plans_on_scaled_inputs():
+    done = _run("bench_scale.py", "--train-instances", "3", "--bench-num", "0", "--planners",
+                "gpat", "--scales", "1,1000", "--samples", "2")  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert re.search(r"\| training \| 6 \| ", done.stdout)  # 3 instances, exact and non-exact
+    rows = dict(re.findall(r"\| gpat \| (\S+ \| \S+) \| [\d.]+ \| ([\d.]+) \|", done.stdout))
+    assert set(rows) == {"1 | on", "1 | off", "1000 | on", "1000 | off"}
+    assert rows["1 | on"] == rows["1 | off"]  # inside the training range nothing changes
+    assert float(rows["1000 | on"]) > float(rows["1000 | off"])
