@@ -34,10 +34,11 @@ REFERENCE_RANGE = (0.875, 1.41)  # r of the training samples (0.878-1.408), roun
 
 def reference_extent(parts: np.ndarray) -> float:
     """The largest extent of any of ``parts`` (N, P, 3) along its own principal axes."""
-    centred = parts - parts.mean(axis=1, keepdims=True)
-    _, axes = np.linalg.eigh(np.einsum("npi,npj->nij", centred, centred))
-    extents = np.ptp(np.einsum("npi,nik->npk", centred, axes), axis=1)  # (N, 3)
-    return float(extents.max())
+    points = np.ascontiguousarray(np.swapaxes(parts, 1, 2), dtype=float)  # (N, 3, P)
+    points -= points.mean(axis=2, keepdims=True)  # reductions along contiguous memory: fast
+    _, axes = np.linalg.eigh(points @ np.swapaxes(points, 1, 2))
+    along = np.swapaxes(axes, 1, 2) @ points  # (N, 3, P): coordinates on the principal axes
+    return float((along.max(axis=2) - along.min(axis=2)).max())
 
 
 def planner_unit(parts: np.ndarray) -> float:
