@@ -1,6 +1,6 @@
 """Inputs in other units: the reference extent of the data, and planners on scaled inputs.
     python benchmarks/bench_scale.py [--cache runs/cache3000 | --train-instances 200] \
-        [--bench-num 100] [--planners gpat,tf] [--scales 0.001,0.5,1,2,1000] [--samples 48]
+        [--bench-num 100] [--planners gpat,tf | ""] [--scales 0.001,0.5,1,2,1000] [--samples 48]
 
 First the reference extent ``r`` of :mod:`planner.scale` (the largest extent of a part along
 its principal axes) over the training samples (those of a trainer's ``--cache`` directory, or
@@ -84,8 +84,6 @@ def main() -> None:
     if not all(np.isfinite(s) and s > 0 for s in scales):
         parser.error(f"--scales {args.scales}: expected finite factors > 0")
     names = [n.strip() for n in args.planners.split(",") if n.strip()]
-    if "oracle" in names:
-        parser.error("--planners: the oracle is scale-equivariant by construction; not measured")
     planners = {}
     for name in names:
         try:
@@ -96,8 +94,8 @@ def main() -> None:
 
     low, high = REFERENCE_RANGE
     print(f"reference extent r (REFERENCE_RANGE {low:g}-{high:g})\n")
-    print("| samples | count | min r | 1 % | median | 99 % | max r |")
-    print("|---|---|---|---|---|---|---|")
+    print("| samples | count | min r | 1 % | median | 99 % | max r | outside the range |")
+    print("|---|---|---|---|---|---|---|---|")
     groups = [("training", _training_references(args.cache, args.train_instances))]
     for scenario in SCENARIOS if args.bench_num else ():
         specs = scenario_specs(scenario, args.bench_num, 0)
@@ -106,8 +104,12 @@ def main() -> None:
         )
     for group, references in groups:
         q = np.percentile(references, [0, 1, 50, 99, 100])
-        print(f"| {group} | {len(references)} | " + " | ".join(f"{v:.3f}" for v in q) + " |")
+        outside = int(np.count_nonzero((references < low) | (references > high)))
+        print(f"| {group} | {len(references)} | " + " | ".join(f"{v:.3f}" for v in q)
+              + f" | {outside} |")  # fmt: skip
 
+    if not planners:  # --planners "": the reference table only
+        return
     samples = validation_items(args.samples)
     print(f"\n{len(samples)} validation samples, target and parts scaled\n")
     print("| planner | scale | rescale | segmentation % | PA % | SR % |")

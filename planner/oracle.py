@@ -2,7 +2,8 @@
 
 It measures the ceiling of pose estimation: whatever it gets wrong, no segmentation model can
 get right with the same estimator. It is the only planner that sees ground truth, and it says
-so: ``needs_ground_truth = True`` and ``plan`` requires ``target_labels``.
+so: ``needs_ground_truth = True`` and ``plan`` requires ``target_labels``. Its ICP steps'
+tolerance is in the planner's unit (:mod:`planner.scale`), like every planner's.
 """
 
 from __future__ import annotations
@@ -13,16 +14,18 @@ import numpy as np
 
 from planner.plan import Plan, check_inputs
 from planner.pose_estimation import PoseEstimatorConfig, estimate_poses
+from planner.scale import check_rescale, in_input_units, planner_unit
 
 
 class OraclePlanner:
     name = "oracle"
     needs_ground_truth = True
 
-    def __init__(self, icp_iterations: int = 0) -> None:
+    def __init__(self, icp_iterations: int = 0, rescale: bool = True) -> None:
         """``icp_iterations`` ICP steps after each box pose (an integer >= 0, checked by
-        :class:`PoseEstimatorConfig`)."""
+        :class:`PoseEstimatorConfig`); ``rescale=False`` plans in the input's units."""
         self.config = PoseEstimatorConfig(icp_iterations=icp_iterations)
+        self.rescale = check_rescale(rescale)
 
     def plan(
         self, target_points: np.ndarray, part_points: np.ndarray, *, target_labels: np.ndarray
@@ -35,6 +38,7 @@ class OraclePlanner:
                 f"target_labels must be integers of shape ({len(target)},), got "
                 f"{labels.dtype} {labels.shape}"
             )
-        poses, used = estimate_poses(target, labels, parts, self.config)
+        unit = planner_unit(parts) if self.rescale else 1.0  # planner/scale.py
+        poses, used = estimate_poses(target / unit, labels, parts / unit, self.config)
         ms = (time.perf_counter() - start) * 1000
-        return Plan(poses, used, labels.astype(np.int64), {"plan_ms": ms})
+        return in_input_units(Plan(poses, used, labels.astype(np.int64), {"plan_ms": ms}), unit)

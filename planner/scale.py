@@ -2,23 +2,26 @@
 
 Samples are normalised so that the largest box extent over their parts is 1
 (:mod:`gpat_env.prepare`); the learned planners were trained in those units and the baselines'
-distances (``icp``'s ``explained_radius``, ``opt``'s ``sigma0``) are set in them. A planner
-measures the same reference on its input, rotation-invariantly: the largest extent of any part
-cloud along its own principal axes,
+distances (``icp``'s ``explained_radius``, ``opt``'s ``sigma0``, ICP's and CMA-ES's tolerances)
+are set in them. Part clouds come in their canonical frames (a plan's poses map each part's
+frame to the target's), so a planner measures the same reference on its input as the
+generator: the largest extent of any part cloud along its frame's axes,
 
-    r = max_i max_k ptp(P_i v_ik),   v_ik the eigenvectors of the covariance of P_i.
+    r = max_i max_k ptp(P_i[:, k]).
 
 Over the 6000 training samples of the shipped weights' cache (3000 instances of the training
-categories, exact and non-exact) r lies in 0.878-1.408: about 1 for exact parts, the library's
-sizes for primitives (``python benchmarks/bench_scale.py`` measures it, and the 800 benchmark
-samples, within it). An input whose r lies in :data:`REFERENCE_RANGE` is planned as given; any
-other is scaled by ``1 / u`` onto the nearest end of the range, with the unit
+categories, exact and non-exact) r lies in 0.878-1.000: up to 1 for exact parts (their surface
+points lie in their boxes), 0.878-0.900 for the library's primitives (``python
+benchmarks/bench_scale.py`` measures it, and the 800 benchmark samples, within it). An input
+whose r lies in :data:`REFERENCE_RANGE` is planned as given; any other is scaled by ``1 / u``
+onto the nearest end of the range, with the unit
 
     u = r / clip(r, low, high)     (input units per planner unit, 1 inside the range),
 
 and the plan's translations are scaled back by ``u``. A plan of an assembly in millimetres is
-then the plan of the same assembly at r = 1.41, in millimetres; scaling an input outside the
-range scales its plan and changes nothing else, and an input inside it is untouched.
+then the plan of the same assembly with its largest part extent 1, in millimetres; scaling an
+input outside the range scales its plan and changes nothing else, and an input inside it is
+untouched.
 """
 
 from __future__ import annotations
@@ -29,16 +32,13 @@ import numpy as np
 
 from planner.plan import Plan
 
-REFERENCE_RANGE = (0.875, 1.41)  # r of the training samples (0.878-1.408), rounded outwards
+REFERENCE_RANGE = (0.875, 1.0)  # r of the training samples (0.878-1.000), rounded outwards
 
 
 def reference_extent(parts: np.ndarray) -> float:
-    """The largest extent of any of ``parts`` (N, P, 3) along its own principal axes."""
-    points = np.ascontiguousarray(np.swapaxes(parts, 1, 2), dtype=float)  # (N, 3, P)
-    points -= points.mean(axis=2, keepdims=True)  # reductions along contiguous memory: fast
-    _, axes = np.linalg.eigh(points @ np.swapaxes(points, 1, 2))
-    along = np.swapaxes(axes, 1, 2) @ points  # (N, 3, P): coordinates on the principal axes
-    return float((along.max(axis=2) - along.min(axis=2)).max())
+    """The largest extent of any of ``parts`` (N, P, 3) along its frame's axes."""
+    points = np.ascontiguousarray(np.swapaxes(parts, 1, 2))  # (N, 3, P): 25x faster reductions
+    return float((points.max(axis=2) - points.min(axis=2)).max())
 
 
 def planner_unit(parts: np.ndarray) -> float:
@@ -60,6 +60,7 @@ def check_rescale(rescale: bool) -> bool:
     """A planner's ``rescale`` option: True or False, a ValueError naming it otherwise."""
     if not isinstance(rescale, bool | np.bool_):
         raise ValueError(
-            f"rescale={rescale!r}: expected True (plan in the planner's unit) or False"
+            f"rescale={rescale!r}: expected True (an input outside the training range is "
+            "scaled onto it) or False (planned as given); true or false in --option"
         )
     return bool(rescale)

@@ -17,19 +17,20 @@ from planner.scale import REFERENCE_RANGE, in_input_units, planner_unit, referen
 
 
 def _box_surface(extents: np.ndarray) -> np.ndarray:
-    """A grid on a box's surface, about its centre: symmetric under each axis' reflection,
-    so its principal axes are the box's axes exactly."""
+    """A grid on the surface of a box about the origin, its axes the frame's."""
     grid = np.array(np.meshgrid(*[np.linspace(-0.5, 0.5, 7)] * 3)).reshape(3, -1).T
     return grid[np.abs(grid).max(axis=1) == 0.5] * extents
 
 
 @settings(max_examples=30, deadline=None)
 @given(st.integers(0, 2**32 - 1))
-def test_reference_extent_is_the_largest_box_side_however_the_parts_are_turned(seed):
+def test_reference_extent_is_the_largest_box_side_wherever_the_parts_are(seed):
+    """The generator's measure: parts come in their frames, each anywhere in it, square or
+    cubic ones too (whose principal axes would be arbitrary)."""
     rng = np.random.default_rng(seed)
-    sides = [np.array([0.9, 0.3, 0.1]), np.array([0.2, 0.5, 0.35])]
-    parts = np.stack([_box_surface(s) @ random_rotation(rng).T + rng.normal(size=3) for s in sides])
-    assert reference_extent(parts) == pytest.approx(0.9, rel=1e-9)
+    sides = [np.array([0.9, 0.9, 0.05]), np.array([0.6, 0.6, 0.6]), np.array([0.2, 0.5, 0.3])]
+    parts = np.stack([_box_surface(s) + rng.normal(size=3) for s in sides])
+    assert reference_extent(parts) == pytest.approx(0.9, rel=1e-12)
 
 
 @pytest.mark.parametrize(
@@ -69,6 +70,7 @@ PLANNERS = {
     "reg": {"device": "cpu", "threads": 1},
     "icp": {"rotations": 4, "starts": 2},
     "opt": {"max_evals": 200},
+    "oracle": {"icp_iterations": 5},  # ICP's tolerance is a squared distance
 }
 
 
@@ -77,15 +79,19 @@ def test_an_input_outside_the_range_scaled_scales_its_plan_exactly(name, lamp):
     """x 1024 and x 4096 are both outside the range (powers of two: exact in floating
     point), so the planner sees the same input twice and returns the same plan, 4x."""
     planner = load_planner(name, **PLANNERS[name])
-    small = planner.plan(lamp.target_points * 1024, lamp.part_points * 1024)
-    large = planner.plan(lamp.target_points * 4096, lamp.part_points * 4096)
+    labels = {"target_labels": lamp.target_labels} if name == "oracle" else {}
+    small = planner.plan(lamp.target_points * 1024, lamp.part_points * 1024, **labels)
+    large = planner.plan(lamp.target_points * 4096, lamp.part_points * 4096, **labels)
     assert large.info["unit"] == 4 * small.info["unit"]
-    assert small.info["unit"] == pytest.approx(1024 * reference_extent(lamp.part_points) / 1.41)
+    unit = 1024 * reference_extent(lamp.part_points) / REFERENCE_RANGE[1]
+    assert small.info["unit"] == pytest.approx(unit, rel=1e-12)
     np.testing.assert_array_equal(large.poses[:, :3, :3], small.poses[:, :3, :3])
     np.testing.assert_array_equal(large.poses[:, :3, 3], 4 * small.poses[:, :3, 3])
     np.testing.assert_array_equal(large.used, small.used)
     if small.labels is not None:
         np.testing.assert_array_equal(large.labels, small.labels)
+    if name == "opt":  # its chamfer objective, in the input's units, is a squared distance
+        assert large.info["objective"] == 16 * small.info["objective"]
 
 
 @pytest.mark.parametrize("name", ["gpat", "icp"])
@@ -119,14 +125,14 @@ def test_gpat_plans_an_assembly_in_millimetres_as_well_as_in_sample_units():
                                        sample.target_points, plan.used)  # fmt: skip
             scores[key].append(metrics["pa"])
     means = {key: float(np.mean(values)) for key, values in scores.items()}
-    # measured: 0.842 in sample units, 0.830 in millimetres, 0.113 in millimetres as given
+    # measured: 0.842 in sample units, 0.842 in millimetres, 0.113 in millimetres as given
     assert means["millimetres"] >= means["sample units"] - 0.1
     assert means["millimetres"] >= 0.7
     assert means["millimetres as given"] <= 0.3
 
 
-@pytest.mark.parametrize("name", ["gpat", "icp", "opt"])
-@pytest.mark.parametrize("value", [1, "yes", None])
+@pytest.mark.parametrize("name", ["gpat", "icp", "opt", "oracle"])
+@pytest.mark.parametrize("value", [1, "yes", None, "False"])
 def test_rescale_must_be_a_bool(name, value):
     with pytest.raises(ValueError, match=rf"rescale={value!r}: expected True .* or False"):
         load_planner(name, rescale=value)
