@@ -23,7 +23,7 @@ from scipy.spatial import cKDTree
 from gpat_env.geometry import apply_pose, axis_rotations, farthest_point_sample, make_pose
 from planner.icp import icp
 from planner.plan import Plan, check_count, check_inputs, is_real
-from planner.scale import check_rescale, in_input_units, planner_unit
+from planner.scale import check_rescale, in_input_units, to_planner_units
 
 
 class ICPPlanner:
@@ -59,8 +59,7 @@ class ICPPlanner:
     def plan(self, target_points: np.ndarray, part_points: np.ndarray) -> Plan:
         start = time.perf_counter()
         target, parts = check_inputs(target_points, part_points)
-        unit = planner_unit(parts) if self.rescale else 1.0  # planner/scale.py
-        target, parts = target / unit, parts / unit
+        unit, target, parts = to_planner_units(target, parts, self.rescale)  # planner/scale.py
         n = len(parts)
         poses = np.tile(make_pose(np.eye(3), target.mean(axis=0)), (n, 1, 1))
         used = np.zeros(n, dtype=bool)  # a part is used once it is registered

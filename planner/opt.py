@@ -24,7 +24,7 @@ from scipy.spatial.transform import Rotation
 
 from gpat_env.geometry import farthest_point_sample, make_pose
 from planner.plan import Plan, check_count, check_inputs, is_real
-from planner.scale import check_rescale, in_input_units, planner_unit
+from planner.scale import check_rescale, in_input_units, to_planner_units
 
 
 def _subsample(points: np.ndarray, count: int, rng: np.random.Generator) -> np.ndarray:
@@ -72,8 +72,7 @@ class OptPlanner:
     def plan(self, target_points: np.ndarray, part_points: np.ndarray) -> Plan:
         start = time.perf_counter()
         target, parts = check_inputs(target_points, part_points)
-        unit = planner_unit(parts) if self.rescale else 1.0  # planner/scale.py
-        target, parts = target / unit, parts / unit
+        unit, target, parts = to_planner_units(target, parts, self.rescale)  # planner/scale.py
         rng = np.random.default_rng(self.seed)
         target_sub = _subsample(target, self.target_samples, rng)
         parts_sub = np.stack([_subsample(p, self.part_samples, rng) for p in parts])

@@ -48,6 +48,15 @@ def planner_unit(parts: np.ndarray) -> float:
     return reference / min(max(reference, low), high)
 
 
+def to_planner_units(
+    target: np.ndarray, parts: np.ndarray, rescale: bool = True
+) -> tuple[float, np.ndarray, np.ndarray]:
+    """The unit ``u`` of an input (1 when not ``rescale``) and its target (M, 3) and parts
+    (N, P, 3) in planner units (divided by ``u``)."""
+    unit = planner_unit(parts) if rescale else 1.0
+    return unit, target / unit, parts / unit
+
+
 def in_input_units(plan: Plan, unit: float) -> Plan:
     """A plan made in planner units as a plan in the input's units (translations x ``unit``),
     with the unit in its info."""

@@ -61,7 +61,7 @@ from planner.nearest import NearestTree
 from planner.plan import Plan, check_inputs
 from planner.pose_estimation import PoseEstimatorConfig, estimate_poses
 from planner.refine import DEFAULT_RELAXATION, check_relaxation, check_steps, refine_poses
-from planner.scale import check_rescale, in_input_units, planner_unit
+from planner.scale import check_rescale, in_input_units, to_planner_units
 from planner.threads import limit_threads
 
 WEIGHTS = Path(__file__).resolve().parent.parent / "weights"
@@ -211,8 +211,7 @@ class GPATPlanner:
     def plan(self, target_points: np.ndarray, part_points: np.ndarray) -> Plan:
         start = time.perf_counter()
         target, parts = check_inputs(target_points, part_points)
-        unit = planner_unit(parts) if self.rescale else 1.0  # planner/scale.py
-        target, parts = target / unit, parts / unit
+        unit, target, parts = to_planner_units(target, parts, self.rescale)  # planner/scale.py
         config = self.model.config
         starts = view_starts(self.views, len(target))  # planner/gpat/views.py
         orders = np.stack([_fps_order(target, config.target_input_points, s) for s in starts])
