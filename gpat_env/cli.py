@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
 from gpat_env.categories import TRAIN_CATEGORIES, parse_categories
 
@@ -121,20 +122,12 @@ def _demo(args: argparse.Namespace) -> int:
         seed=args.seed, video=args.video, option=[], out=args.out,
     )  # fmt: skip
     (args.out / "episodes.jsonl").unlink(missing_ok=True)  # a demo replaces its outputs
-    record = run_rollouts(rollout)[0]
-    import gymnasium as gym
 
-    env = gym.make("GPATAssembly-v0", categories=args.categories, robot=args.robot,
-                   num_parts=tuple(int(v) for v in args.num_parts.split(",")))  # fmt: skip
-    env.reset(seed=args.seed)
-    sample = env.unwrapped.sample
-    env.close()
-    from planner.benchmark import evaluate_plan
-    from planner.registry import load_planner
+    def keep(sample: Any, plan: Any) -> None:  # the plan the robot builds, as it is made
+        sample.save(args.out / "sample.npz")
+        draw_plan(sample, plan.poses, plan.labels, args.out / "plan.png", f"{args.planner} plan")
 
-    _, plan = evaluate_plan(load_planner(args.planner), sample)
-    sample.save(args.out / "sample.npz")
-    draw_plan(sample, plan.poses, plan.labels, args.out / "plan.png", f"{args.planner} plan")
+    record = run_rollouts(rollout, on_plan=keep)[0]
     planned, executed = record["planned"], record["executed"]
     placed = sum(1 for f in record["part_failure"] if not f)
     print(f"{record['category']} with {record['num_parts']} parts, planner {args.planner}, "
@@ -256,11 +249,14 @@ def parse_num_parts(text: str) -> tuple[int, int]:
     return low, high
 
 
-def run_rollouts(args: argparse.Namespace) -> list[dict]:
+def run_rollouts(
+    args: argparse.Namespace, on_plan: Callable[[Any, Any], None] | None = None
+) -> list[dict]:
     """Episodes ``seed .. seed + episodes - 1``; each record appended to ``episodes.jsonl`` as it
     finishes, episodes already there skipped (a killed run resumes). A log made with another
     planner, other planner options or another environment (robot, categories, part counts,
-    scenario, staging) is refused before any episode runs."""
+    scenario, staging) is refused before any episode runs. ``on_plan(sample, plan)``: called
+    with each episode's plan before it is executed."""
     import json
 
     from gpat_env.categories import parse_categories
@@ -318,7 +314,7 @@ def run_rollouts(args: argparse.Namespace) -> list[dict]:
             if seed in done:
                 continue
             video = None if args.video == "none" else args.out / f"episode_{seed:04d}.{args.video}"
-            record = run_episode(env, planner, seed, video)
+            record = run_episode(env, planner, seed, video, on_plan)
             record["planner"], record["planner_options"] = args.planner, options
             record["environment"] = environment
             done[seed] = record

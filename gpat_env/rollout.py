@@ -3,12 +3,14 @@
 :func:`run_episode` resets the env, plans from the observation (a planner that declares
 ``needs_ground_truth``, the oracle, is also given the sample's target labels), executes the plan,
 and returns one JSON-ready record with the planned and executed metrics, per-part outcomes and
-times; with ``video`` it also writes the episode as an mp4 (or gif) with the ghost target in view.
+times; with ``video`` it also writes the episode as an mp4 (or gif) with the ghost target in view;
+``on_plan(sample, plan)`` sees the plan that is executed, before it is (the demo draws it).
 """
 
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -30,7 +32,13 @@ def _write_video(frames: list[np.ndarray], path: Path) -> Path:
     return path
 
 
-def run_episode(env: Any, planner: Any, seed: int, video: Path | None = None) -> dict[str, Any]:
+def run_episode(
+    env: Any,
+    planner: Any,
+    seed: int,
+    video: Path | None = None,
+    on_plan: Callable[[Any, Any], None] | None = None,
+) -> dict[str, Any]:
     """One planned and executed episode; see the module docstring."""
     base = env.unwrapped
     if base.config.control_mode != "plan":
@@ -47,6 +55,8 @@ def run_episode(env: Any, planner: Any, seed: int, video: Path | None = None) ->
     start = time.perf_counter()
     plan = planner.plan(obs["target_points"], obs["part_points"][:n], **kwargs)
     plan_ms = 1000 * (time.perf_counter() - start)
+    if on_plan is not None:
+        on_plan(sample, plan)
     action = plan_to_action(plan.poses, plan.used, base.config.max_parts)
     if video is not None:
         base.frames = [base.render()]

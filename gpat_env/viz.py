@@ -70,7 +70,8 @@ def draw_plan(
     out: str | Path,
     title: str,
 ) -> Path:
-    """Target (true segmentation), predicted segmentation, and the posed parts, side by side."""
+    """Target (true segmentation), predicted segmentation, and the posed parts, side by side.
+    ``labels`` may be those of the target's first points only (a plan of an observed prefix)."""
     n = sample.num_parts
     colors = part_colors(n)
     fig = plt.figure(figsize=(15, 5))
@@ -81,7 +82,13 @@ def draw_plan(
         _scatter(ax, sample.target_points, np.tile(_UNLABELLED, (len(sample.target_points), 1)),
                  "no segmentation (planner makes none)")  # fmt: skip
     else:
-        _scatter(ax, sample.target_points, _label_colors(labels, n), "predicted segmentation")
+        if len(labels) > len(sample.target_points):
+            raise ValueError(
+                f"{len(labels)} labels for a target of {len(sample.target_points)} points: "
+                f"expected at most one per point"
+            )
+        observed = sample.target_points[: len(labels)]
+        _scatter(ax, observed, _label_colors(labels, n), "predicted segmentation")
     ax = fig.add_subplot(1, 3, 3, projection="3d")
     posed = [apply_pose(poses[k], _thin(sample.part_points[k], 300)) for k in range(n)]
     part_cols = np.concatenate([np.repeat(colors[k][None], len(p), 0) for k, p in enumerate(posed)])

@@ -32,6 +32,8 @@ from robots.ordering import TABLE, assembly_order, placing_sequence
 from robots.pick_place import PRESHAPE_MARGIN, Outcome, pick_and_place, pose_error
 
 TABLE_PENETRATION = 0.01  # m a goal may dip into the table before it is refused
+MOVED_POSITION = 0.002  # m a staged part may drift before its grasps are found anew
+MOVED_ANGLE = 0.02  # rad it may turn (1.1 degrees: 1 mm at 5 cm from its origin)
 
 
 @dataclass(frozen=True)
@@ -53,6 +55,14 @@ def surface_distance(points: np.ndarray, pose: np.ndarray, goal: np.ndarray) -> 
     here = points @ pose[:3, :3].T + pose[:3, 3]
     there = points @ goal[:3, :3].T + goal[:3, 3]
     return 0.5 * float(cKDTree(there).query(here)[0].mean() + cKDTree(here).query(there)[0].mean())
+
+
+def moved_since(pose: np.ndarray, staged: np.ndarray) -> bool:
+    """Whether a part now at ``pose`` has moved from ``staged`` (both (4, 4)) by more than
+    :data:`MOVED_POSITION` or turned by more than :data:`MOVED_ANGLE`: its grasps, fixed in
+    its frame at ``staged``, are then stale (a part turned in place keeps its origin)."""
+    position, angle = pose_error(pose, staged)
+    return position > MOVED_POSITION or angle > MOVED_ANGLE
 
 
 def execute_assembly(
@@ -124,7 +134,7 @@ def execute_assembly(
     for k in order:
         job = jobs[k]
         options, reason, pick_pose = found[k]
-        if pose_error(part_pose(k), pick_pose)[0] > 0.002:  # it moved since: grasp it anew
+        if moved_since(part_pose(k), pick_pose):  # its grasps are stale: find them anew
             options, reason, _ = options_of(k)
         if not options:
             outcomes[k].reason, outcomes[k].phase = reason, "grasp"

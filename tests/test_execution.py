@@ -14,6 +14,7 @@ from gymnasium.utils.env_checker import check_env
 
 from gpat_env.cli import main, run_rollouts  # importing gpat_env registers the env
 from gpat_env.env import GPATAssemblyEnv
+from gpat_env.metrics import assembly_metrics
 from gpat_env.pose_rows import plan_to_action
 from gpat_env.rollout import execute_sample, run_episode
 from gpat_env.sample import load_sample
@@ -131,9 +132,18 @@ def test_rollout_writes_a_playable_video_and_the_episode_json(tmp_path):
     assert len(frames) > 10 and frames[0].shape == (360, 480, 3)
     # the JSON holds what the env reported for that episode: replay it
     env = gym.make("GPATAssembly-v0", control_mode="plan", num_parts=(3, 3))
-    replay = run_episode(env, load_planner("oracle"), BUILT_SEED)
+    seen = []
+    replay = run_episode(env, load_planner("oracle"), BUILT_SEED, on_plan=lambda *a: seen.append(a))
     for key in ("planned", "executed", "part_failure", "num_parts", "category"):
         assert replay[key] == record[key], key
+    # on_plan saw the episode's sample and the very plan that was executed (its goals went
+    # through the action's float32 rows)
+    ((sample, plan),) = seen
+    assert sample is env.unwrapped.sample
+    measured = assembly_metrics(sample.part_points, plan.poses, sample.gt_poses, sample.equiv,
+                                sample.target_points, plan.used)  # fmt: skip
+    assert measured["cd"] == pytest.approx(record["planned"]["cd"], rel=1e-6)
+    assert measured["pa"] == record["planned"]["pa"]
     # a second run resumes: nothing new to do, same file
     assert main(["rollout", "--planner", "oracle", "--episodes", "1", "--seed", str(BUILT_SEED),
                  "--num-parts", "3,3", "--video", "none", "--out", str(out)]) == 0  # fmt: skip

@@ -14,7 +14,7 @@ from robots.arm import Arm
 from robots.catalog import PANDA
 from robots.clearance import ClearanceProbe
 from robots.controller import IKController
-from robots.executor import PartJob, execute_assembly
+from robots.executor import MOVED_ANGLE, MOVED_POSITION, PartJob, execute_assembly, moved_since
 from robots.grasp import Grasp
 from robots.ordering import assembly_order
 from robots.pick_place import pick_and_place
@@ -235,6 +235,29 @@ def test_transport_goes_through_joint_space_when_that_path_is_clear():
 
 
 # ------------------------------------------------------------------ outcomes
+
+
+def _turned(angle: float, shift: float = 0.0) -> np.ndarray:
+    """A staged pose turned by ``angle`` about its own vertical axis, then shifted along x."""
+    c, s = np.cos(angle), np.sin(angle)
+    pose = np.eye(4)
+    pose[:3, :3] = [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]
+    pose[:3, 3] = [0.4 + shift, -0.2, 0.05]
+    return pose
+
+
+@pytest.mark.parametrize(
+    ("angle", "shift", "moved"),
+    [
+        (0.0, 0.0, False),
+        (0.5 * MOVED_ANGLE, 0.5 * MOVED_POSITION, False),
+        (2.0 * MOVED_ANGLE, 0.0, True),  # turned in place: the origin stays, the grasps go stale
+        (0.0, 2.0 * MOVED_POSITION, True),
+        (np.pi / 2, 0.0, True),
+    ],
+)
+def test_a_staged_part_has_moved_when_it_shifts_or_turns(angle, shift, moved):
+    assert moved_since(_turned(angle, shift), _turned(0.0)) is moved
 
 
 @pytest.mark.parametrize("with_points", [True, False])
