@@ -4,11 +4,15 @@
 
 Builds a small cache of real training samples, then times full training steps (forward, loss
 with equivalence matching, backward, Adam) after two warm-up steps. Uses CUDA when present.
+Then times drawing a batch in one process, plain and with the augmentations of the shipped
+weights' recipe: where a draw takes longer than a step, the trainer keeps the model busy only
+with about draw / step ``--loader-workers`` (``gpat train``) drawing ahead.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import tempfile
 import time
 from pathlib import Path
@@ -16,10 +20,24 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from planner.gpat.augment import Augmentation
 from planner.gpat.config import PRESETS, preset
-from planner.gpat.data import TrainingSet, build_cache
+from planner.gpat.data import TrainingSet, build_cache, stored_points
 from planner.gpat.model import GPAT
 from planner.gpat.train import pick_device, training_loss
+
+# the shipped weights' last stage (planner/weights/README.md)
+RECIPE = Augmentation(stretch=0.5, subset=0.3, merge=0.3, repeat=0.15, scramble=0.2, detail=0.4)
+
+
+def draw_ms(data: TrainingSet, batch_size: int, draws: int) -> float:
+    """Median milliseconds of one batch drawn in this process."""
+    rng, times = np.random.default_rng(0), []
+    for _ in range(draws):
+        start = time.perf_counter()
+        data.draw(batch_size, rng)
+        times.append(time.perf_counter() - start)
+    return 1000 * float(np.median(times))
 
 
 def main() -> None:
@@ -36,11 +54,13 @@ def main() -> None:
         parser.error(f"--cache {args.cache}: a file; expected a cache directory")
     device = pick_device()
     cache = args.cache or Path(tempfile.mkdtemp()) / "cache"
-    folders = build_cache(cache, 24, workers=2)
+    largest = max(preset(args.preset, kind).target_input_points for kind in ("gpat", "tf", "reg"))
+    folders = build_cache(cache, 24, workers=2, target_points=stored_points(largest, RECIPE))
     print(f"device: {device}, torch threads: {torch.get_num_threads()}, preset {args.preset}, "
           f"batch {args.batch_size}")  # fmt: skip
     print("| model | parameters | samples/s | ms/step |")
     print("|---|---|---|---|")
+    fastest = math.inf
     for kind in ("gpat", "tf", "reg"):
         config = preset(args.preset, kind)
         data = TrainingSet.load(folders, config.target_input_points, config.part_input_points)
@@ -66,6 +86,15 @@ def main() -> None:
         print(
             f"| {kind} | {params / 1e6:.2f} M | {args.batch_size / per_step:.1f} | {per_step * 1000:.0f} |"
         )
+        fastest = min(fastest, per_step)
+    config = preset(args.preset)
+    sizes = (config.target_input_points, config.part_input_points)
+    plain = draw_ms(TrainingSet.load(folders, *sizes), args.batch_size, 2 * args.steps)
+    recipe = draw_ms(TrainingSet.load(folders, *sizes, augmentation=RECIPE), args.batch_size,
+                     2 * args.steps)  # fmt: skip
+    print(f"\ndrawing a batch of {args.batch_size} in one process: {plain:.0f} ms plain, "
+          f"{recipe:.0f} ms with the shipped recipe's augmentations; to keep the fastest model "
+          f"busy with them: --loader-workers {math.ceil(recipe / (1000 * fastest))}")  # fmt: skip
 
 
 if __name__ == "__main__":

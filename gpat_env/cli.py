@@ -384,6 +384,9 @@ def _add_train(commands: argparse._SubParsersAction) -> None:
     train.add_argument("--ckpt-every", type=int, default=100)
     train.add_argument("--seed", type=int, default=0)
     train.add_argument("--workers", type=int, default=2, help="processes generating the cache")
+    train.add_argument("--loader-workers", type=int, default=0,
+                       help="processes drawing augmented batches ahead of the steps (the "
+                            "same batches for any number; 0: the trainer draws them)")  # fmt: skip
     train.add_argument("--resume", action="store_true", help="continue OUT/last.pt exactly")
     train.add_argument(
         "--categories",
@@ -420,7 +423,7 @@ def _train(args: argparse.Namespace) -> int:
         lr=args.lr, cache_instances=args.cache_instances,
         cache_dir=None if args.cache_dir is None else str(args.cache_dir),
         val_every=args.val_every, val_samples=args.val_samples, ckpt_every=args.ckpt_every,
-        seed=args.seed, workers=args.workers,
+        seed=args.seed, workers=args.workers, loader_workers=args.loader_workers,
         init=None if args.init is None else str(args.init),
         stretch=args.stretch, subset=args.subset, merge=args.merge, repeat=args.repeat,
         scramble=args.scramble, detail=args.detail, lr_schedule=args.lr_schedule,

@@ -9,7 +9,7 @@ import torch
 
 from planner.gpat.checkpoint import CheckpointError, load_model, read_checkpoint, save_checkpoint
 from planner.gpat.config import GPATConfig, preset
-from planner.gpat.data import Item, collate
+from planner.gpat.data import Batch, BatchStream, Item, TrainingSet, collate
 from planner.gpat.loss import match_labels, regression_loss, segmentation_loss
 from planner.gpat.model import (
     GPAT,
@@ -387,9 +387,25 @@ def test_training_follows_the_schedule_and_refuses_unknown_ones(tmp_path):
         train(longer, tmp_path / "run", resume=True, progress=False)
 
 
+def test_a_steps_batch_follows_from_the_step_in_any_process(chair_sample, random_chair_sample):
+    items = [Item.from_sample(s, 512, 64) for s in (chair_sample, random_chair_sample)]
+    stream = BatchStream(TrainingSet(items, items, 512), batch_size=3, seed=5)
+    fields = tuple(Batch.__dataclass_fields__)
+
+    def same(a, b) -> bool:
+        return all(torch.equal(getattr(a, f), getattr(b, f)) for f in fields)
+
+    assert same(stream[7], stream[7]) and not same(stream[7], stream[8])
+    assert not same(stream[7], BatchStream(stream.data, 3, seed=5, rank=1)[7])  # ranks differ
+    here = [stream[step] for step in range(4, 8)]
+    ahead = list(stream.batches(range(4, 8), workers=2))  # drawn by two loader processes
+    assert len(ahead) == 4 and all(same(a, b) for a, b in zip(here, ahead, strict=True))
+
+
 def test_a_resumed_run_is_the_uninterrupted_run(tmp_path):
-    """Stopped after 2 steps and resumed to 4: the same weights and the same logged history
-    (losses averaged over the same window) as 4 steps in one go."""
+    """Stopped after 2 steps and resumed to 4 (drawing its batches in a loader process): the
+    same weights and the same logged history (losses averaged over the same window) as 4
+    steps in one go."""
     from planner.gpat.train import TrainConfig, train
 
     options = TrainConfig(steps=4, batch_size=2, cache_instances=2, val_every=100, val_samples=2,
@@ -397,7 +413,9 @@ def test_a_resumed_run_is_the_uninterrupted_run(tmp_path):
                           cache_dir=str(tmp_path / "cache"))  # fmt: skip
     whole = train(options, tmp_path / "whole", progress=False)
     train(TrainConfig(**{**options.__dict__, "steps": 2}), tmp_path / "parts", progress=False)
-    resumed = train(options, tmp_path / "parts", resume=True, progress=False)
+    # resumed with its batches drawn by a loader process: they follow from the step alone
+    drawn_ahead = TrainConfig(**{**options.__dict__, "loader_workers": 1})
+    resumed = train(drawn_ahead, tmp_path / "parts", resume=True, progress=False)
     a, b = (read_checkpoint(path, "gpat") for path in (whole, resumed))
     assert all(torch.equal(a["model"][key], b["model"][key]) for key in a["model"])
     losses = [[r["loss"] for r in read_checkpoint(run / "last.pt", "gpat")["history"]]
@@ -438,7 +456,7 @@ def test_torchrun_averages_the_ranks_gradients(tmp_path):
         torch.manual_seed(3 + rank)
         model = GPAT(config)
         model.load_state_dict(start)
-        batch = data.draw(2, np.random.default_rng([3, rank]))
+        batch = data.draw(2, np.random.default_rng([3, rank, 0]))  # step 0's (BatchStream)
         training_loss(model, config, batch).backward()
         grads.append([p.grad.clone() for p in model.parameters()])
     for param, *rank_grads in zip(model.parameters(), *grads, strict=True):
@@ -454,8 +472,9 @@ def test_torchrun_averages_the_ranks_gradients(tmp_path):
 
 
 def test_the_command_lines_part_balance_reaches_the_trainers_loss(tmp_path):
-    """``gpat train --part-balance 1``: its one step is the step on the part-balanced loss (by
-    hand, as the trainer seeds and draws), not the one on the plain loss; it is recorded."""
+    """``gpat train --part-balance 1`` (a loader process drawing the batch): its one step is the
+    step on the part-balanced loss (by hand, as the trainer seeds and draws), not the one on the
+    plain loss; it is recorded."""
     from gpat_env.cli import main
     from planner.gpat.data import TrainingSet
     from planner.gpat.train import training_loss
@@ -464,7 +483,8 @@ def test_the_command_lines_part_balance_reaches_the_trainers_loss(tmp_path):
     assert main(["train", "--model", "gpat", "--preset", "small", "--steps", "1",
                  "--batch-size", "2", "--lr", "1e-3", "--seed", "3", "--cache-instances", "2",
                  "--cache-dir", str(cache), "--val-every", "100", "--val-samples", "2",
-                 "--workers", "1", "--part-balance", "1", "--out", str(tmp_path / "run")]) == 0  # fmt: skip
+                 "--workers", "1", "--loader-workers", "1", "--part-balance", "1",
+                 "--out", str(tmp_path / "run")]) == 0  # fmt: skip
     saved = read_checkpoint(tmp_path / "run" / "model.pt", "gpat")
     assert saved["train_config"]["part_balance"] == 1.0
     config = preset("small", "gpat")
@@ -474,7 +494,7 @@ def test_the_command_lines_part_balance_reaches_the_trainers_loss(tmp_path):
     for balance in (0.0, 1.0):
         torch.manual_seed(3)
         model = GPAT(config)
-        batch = data.draw(2, np.random.default_rng([3, 0]))
+        batch = data.draw(2, np.random.default_rng([3, 0, 0]))  # step 0's, as a loader draws it
         training_loss(model, config, batch, balance).backward()
         torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
         torch.optim.Adam(model.parameters(), lr=1e-3).step()

@@ -12,10 +12,16 @@ held-out categories never reach the trainer.
 
 Targets are stored FPS-ordered, so the first ``k`` points of a target are a farthest point
 sample of it; parts likewise. A model that reads fewer points takes prefixes.
+
+Each step's batch is drawn from a generator seeded by (seed, rank, step) alone
+(:class:`BatchStream`), so any process can draw any step's batch: ``loader_workers``
+processes draw them ahead of the training loop (a GPU's steps are shorter than a draw),
+the batches are the same for any number of them, and a resumed run draws on from its step.
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -204,3 +210,30 @@ class TrainingSet:
                 item = rotated(item, random_rotation(rng).astype(np.float32))
             items.append(item)
         return collate(items)
+
+
+class BatchStream(torch.utils.data.Dataset):
+    """The batch of every training step: step ``s`` of rank ``r`` is
+    ``data.draw(batch_size, default_rng([seed, r, s]))``, a function of the step alone."""
+
+    def __init__(self, data: TrainingSet, batch_size: int, seed: int, rank: int = 0) -> None:
+        self.data, self.batch_size, self.seed, self.rank = data, batch_size, seed, rank
+
+    def __getitem__(self, step: int) -> Batch:
+        rng = np.random.default_rng([self.seed, self.rank, step])
+        return self.data.draw(self.batch_size, rng)
+
+    def batches(self, steps: range, workers: int = 0) -> Iterator[Batch]:
+        """The batches of ``steps`` in order, drawn ahead by ``workers`` processes (0: here,
+        each when asked for)."""
+        if workers == 0:
+            return (self[step] for step in steps)
+        loader = torch.utils.data.DataLoader(  # its own generator: the trainer's torch
+            self,  # random state (the instance slots) is left as it was
+            batch_size=None,
+            sampler=steps,
+            num_workers=workers,
+            prefetch_factor=4,
+            generator=torch.Generator(),
+        )
+        return iter(loader)

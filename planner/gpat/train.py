@@ -6,12 +6,14 @@
   of the training categories only (the cache still holds all of them, so that runs share
   it), validating on those: a category left out is then a validation of generalization to
   an unseen category that never touches the held-out test categories.
+- Each step's batch follows from (seed, rank, step) (:class:`planner.gpat.data.BatchStream`);
+  ``loader_workers`` processes draw them ahead of the steps, the same batches for any number.
 - Adam, at a constant learning rate or on a cosine decay to 0 over the run (``lr_at``);
   device chosen automatically (CUDA when present, bf16 autocast there).
 - Every ``val_every`` steps: segmentation accuracy, PA and SR on a fixed validation set (the
   val split of the training categories, all four pose/exactness scenarios), through the same
   planner path as inference (segmentation, then the box pose estimator).
-- Every ``ckpt_every`` steps: ``last.pt`` with model, optimizer, step, RNG states and history
+- Every ``ckpt_every`` steps: ``last.pt`` with model, optimizer, step, torch RNG states and history
   (``--resume`` continues from it exactly, losing at most one interval) and ``model.pt`` with
   the weights alone (what ships). ``--init`` starts from given weights with a fresh optimizer
   (weights without the local shape branch grow it when the run has it).
@@ -41,7 +43,7 @@ from planner.benchmark import evaluate_plan
 from planner.gpat.augment import Augmentation
 from planner.gpat.checkpoint import read_checkpoint, save_checkpoint
 from planner.gpat.config import GPATConfig, preset
-from planner.gpat.data import Batch, TrainingSet, build_cache, stored_points
+from planner.gpat.data import Batch, BatchStream, TrainingSet, build_cache, stored_points
 from planner.gpat.loss import check_part_balance, regression_loss, segmentation_loss
 from planner.gpat.model import GPAT, point_logits
 from planner.gpat.planner import GPATPlanner, pick_device
@@ -98,7 +100,8 @@ class TrainConfig:
     val_samples: int = 48
     ckpt_every: int = 100
     seed: int = 0
-    workers: int = 2
+    workers: int = 2  # processes generating the cache
+    loader_workers: int = 0  # processes drawing augmented batches ahead (0: the trainer itself)
     init: str | None = None  # start from these weights (a fresh optimizer)
     stretch: float = 0.0  # probability of a stretch augmentation (planner.gpat.augment)
     subset: float = 0.0  # probability of a part-subset augmentation
@@ -117,6 +120,7 @@ class TrainConfig:
                      "ckpt_every", "workers"):  # fmt: skip
             check_count(getattr(self, name), name, 1)
         check_count(self.seed, "seed", 0)
+        check_count(self.loader_workers, "loader_workers", 0)
         preset(self.preset, self.model)  # a known preset and model kind
         if not (math.isfinite(self.lr) and self.lr > 0):
             raise ValueError(f"lr={self.lr!r}: expected a finite value > 0")
@@ -218,8 +222,11 @@ def train(
         state = read_checkpoint(last, options.model)
         saved = state["train_config"]
         defaults = asdict(TrainConfig())  # options added later read as their defaults
+        free = ("steps", "loader_workers")  # neither changes the batches of a step
         changed = sorted(
-            k for k, v in asdict(options).items() if k != "steps" and saved.get(k, defaults[k]) != v
+            k
+            for k, v in asdict(options).items()
+            if k not in free and saved.get(k, defaults[k]) != v
         )
         if changed:
             raise ValueError(
@@ -235,7 +242,6 @@ def train(
     torch.manual_seed(options.seed + rank)
     model = GPAT(config).to(device)
     optimizer = torch.optim.Adam(model.parameters(), lr=options.lr)
-    rng = np.random.default_rng([options.seed, rank])
     step, history, window = 0, [], []  # window: the last 50 losses, the bar's and log's mean
     if state is None and options.init is not None:
         load_initial_weights(model, options.init)
@@ -244,14 +250,13 @@ def train(
         optimizer.load_state_dict(state["optimizer"])
         step, history = int(state["step"]), list(state["history"])
         window = list(state.get("loss_window", []))
-        if rank == 0:  # exact continuation; other ranks reseed both generators from the step
-            rng.bit_generator.state = json.loads(state["numpy_rng"])
-            torch.set_rng_state(state["torch_rng"])
+        if rank == 0:  # exact continuation (the batches follow from the step); other ranks
+            torch.set_rng_state(state["torch_rng"])  # reseed torch from it
             if device.type == "cuda" and state.get("cuda_rng"):
                 torch.cuda.set_rng_state_all(state["cuda_rng"])
         else:
-            rng = np.random.default_rng([options.seed, rank, step])
-            torch.manual_seed(int(rng.integers(2**63)))
+            reseed = np.random.default_rng([options.seed, rank, step, 1])
+            torch.manual_seed(int(reseed.integers(2**63)))
     trained = model
     if world > 1:
         trained = torch.nn.parallel.DistributedDataParallel(
@@ -284,7 +289,6 @@ def train(
             "step": step,
             "history": history,
             "loss_window": window,
-            "numpy_rng": json.dumps(rng.bit_generator.state),
             "torch_rng": torch.get_rng_state(),
             "cuda_rng": torch.cuda.get_rng_state_all() if device.type == "cuda" else [],
             "train_config": asdict(options),
@@ -294,8 +298,9 @@ def train(
                disable=not progress or rank != 0)  # fmt: skip
     started, samples_seen = time.perf_counter(), 0
     model.train()
-    while step < options.steps:
-        batch = data.draw(options.batch_size, rng).to(device)
+    stream = BatchStream(data, options.batch_size, options.seed, rank)
+    for batch in stream.batches(range(step, options.steps), options.loader_workers):
+        batch = batch.to(device)
         with autocast:
             loss = training_loss(trained, config, batch, options.part_balance)
         optimizer.zero_grad(set_to_none=True)
