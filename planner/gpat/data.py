@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from torch.utils.data import DataLoader, Dataset
 
 from gpat_env.categories import TRAIN_CATEGORIES
 from gpat_env.dataset import dataset_specs, generate_dataset, sample_files
@@ -212,7 +213,7 @@ class TrainingSet:
         return collate(items)
 
 
-class BatchStream(torch.utils.data.Dataset):
+class BatchStream(Dataset):
     """The batch of every training step: step ``s`` of rank ``r`` is
     ``data.draw(batch_size, default_rng([seed, r, s]))``, a function of the step alone."""
 
@@ -228,7 +229,7 @@ class BatchStream(torch.utils.data.Dataset):
         each when asked for)."""
         if workers == 0:
             return (self[step] for step in steps)
-        loader = torch.utils.data.DataLoader(  # its own generator: the trainer's torch
+        loader = DataLoader(  # its own generator: the trainer's torch
             self,  # random state (the instance slots) is left as it was
             batch_size=None,
             sampler=steps,
