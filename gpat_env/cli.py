@@ -256,7 +256,7 @@ def run_rollouts(
     finishes, episodes already there skipped (a killed run resumes). A log made with another
     planner, other planner options or another environment (robot, categories, part counts,
     scenario, staging) is refused before any episode runs. ``on_plan(sample, plan)``: called
-    with each episode's plan before it is executed."""
+    with the plan of each episode run (not of those skipped) before it is executed."""
     import json
 
     from gpat_env.categories import parse_categories

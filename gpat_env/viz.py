@@ -72,6 +72,11 @@ def draw_plan(
 ) -> Path:
     """Target (true segmentation), predicted segmentation, and the posed parts, side by side.
     ``labels`` may be those of the target's first points only (a plan of an observed prefix)."""
+    if labels is not None and len(labels) > len(sample.target_points):
+        raise ValueError(
+            f"{len(labels)} labels for a target of {len(sample.target_points)} points: "
+            f"expected at most one per point"
+        )
     n = sample.num_parts
     colors = part_colors(n)
     fig = plt.figure(figsize=(15, 5))
@@ -82,11 +87,6 @@ def draw_plan(
         _scatter(ax, sample.target_points, np.tile(_UNLABELLED, (len(sample.target_points), 1)),
                  "no segmentation (planner makes none)")  # fmt: skip
     else:
-        if len(labels) > len(sample.target_points):
-            raise ValueError(
-                f"{len(labels)} labels for a target of {len(sample.target_points)} points: "
-                f"expected at most one per point"
-            )
         observed = sample.target_points[: len(labels)]
         _scatter(ax, observed, _label_colors(labels, n), "predicted segmentation")
     ax = fig.add_subplot(1, 3, 3, projection="3d")

@@ -385,6 +385,12 @@ def test_training_follows_the_schedule_and_refuses_unknown_ones(tmp_path):
     longer = TrainConfig(**{**options.__dict__, "steps": 4})
     with pytest.raises(ValueError, match="decays its learning rate over 2 steps"):
         train(longer, tmp_path / "run", resume=True, progress=False)
+    # a last.pt of the trainer before batches followed from the step cannot go on exactly
+    last = tmp_path / "run" / "last.pt"
+    torch.save({**torch.load(last, weights_only=True), "numpy_rng": "{}"}, last)
+    with pytest.raises(ValueError, match=r"last.pt was written before each step's batch "
+                       r"followed from the step alone.*--init .*model.pt"):  # fmt: skip
+        train(options, tmp_path / "run", resume=True, progress=False)
 
 
 def test_a_steps_batch_follows_from_the_step_in_any_process(chair_sample, random_chair_sample):
@@ -395,7 +401,8 @@ def test_a_steps_batch_follows_from_the_step_in_any_process(chair_sample, random
     def same(a, b) -> bool:
         return all(torch.equal(getattr(a, f), getattr(b, f)) for f in fields)
 
-    assert same(stream[7], stream[7]) and not same(stream[7], stream[8])
+    by_definition = stream.data.draw(3, np.random.default_rng([5, 0, 7]))
+    assert same(stream[7], by_definition) and not same(stream[7], stream[8])
     assert not same(stream[7], BatchStream(stream.data, 3, seed=5, rank=1)[7])  # ranks differ
     here = [stream[step] for step in range(4, 8)]
     ahead = list(stream.batches(range(4, 8), workers=2))  # drawn by two loader processes

@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from threadpoolctl import threadpool_limits
 from torch.utils.data import DataLoader, Dataset
 
 from gpat_env.categories import TRAIN_CATEGORIES
@@ -226,8 +227,9 @@ class BatchStream(Dataset):
 
     def batches(self, steps: range, workers: int = 0) -> Iterator[Batch]:
         """The batches of ``steps`` in order, drawn ahead by ``workers`` processes (0: here,
-        each when asked for)."""
-        if workers == 0:
+        each when asked for), one thread each. Forked workers share the training set; where
+        processes are spawned instead (macOS, Windows) each receives a copy of it."""
+        if workers == 0 or not steps:
             return (self[step] for step in steps)
         loader = DataLoader(  # its own generator: the trainer's torch
             self,  # random state (the instance slots) is left as it was
@@ -236,5 +238,11 @@ class BatchStream(Dataset):
             num_workers=workers,
             prefetch_factor=4,
             generator=torch.Generator(),
+            worker_init_fn=_one_thread,
         )
         return iter(loader)
+
+
+def _one_thread(worker: int) -> None:
+    """A loader process's BLAS and OpenMP runtimes bounded to one thread (torch's already is)."""
+    threadpool_limits(limits=1)

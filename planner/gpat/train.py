@@ -220,6 +220,12 @@ def train(
         if not last.exists():
             raise FileNotFoundError(f"--resume: no checkpoint at {last}")
         state = read_checkpoint(last, options.model)
+        if "numpy_rng" in state:  # its batches came from one generator, not from the step
+            raise ValueError(
+                f"--resume: {last} was written before each step's batch followed from the step "
+                f"alone, so this trainer cannot continue it exactly; start a new run with "
+                f"--init {out / 'model.pt'}"
+            )
         saved = state["train_config"]
         defaults = asdict(TrainConfig())  # options added later read as their defaults
         free = ("steps", "loader_workers")  # neither changes the batches of a step
