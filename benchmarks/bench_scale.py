@@ -3,7 +3,7 @@
         [--bench-num 100] [--planners gpat,tf | ""] [--scales 0.001,0.5,1,2,1000] [--samples 48]
 
 First the reference extent ``r`` of :mod:`planner.scale` (the largest extent of a part along
-its principal axes) over the training samples (those of a trainer's ``--cache`` directory, or
+its frame's axes) over the training samples (those of a trainer's ``--cache`` directory, or
 ``--train-instances`` training instances generated, the categories in turn, each exact and
 non-exact, as a trainer's cache) and over the benchmark's samples (``gpat bench --num
 BENCH_NUM --seed 0``), against ``planner.scale.REFERENCE_RANGE``. Then each planner on the fixed validation samples

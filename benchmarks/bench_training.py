@@ -54,8 +54,10 @@ def main() -> None:
         parser.error(f"--cache {args.cache}: a file; expected a cache directory")
     device = pick_device()
     cache = args.cache or Path(tempfile.mkdtemp()) / "cache"
-    largest = max(preset(args.preset, kind).target_input_points for kind in ("gpat", "tf", "reg"))
-    folders = build_cache(cache, 24, workers=2, target_points=stored_points(largest, RECIPE))
+    config = preset(args.preset)  # the point counts of every kind of the preset
+    sizes = (config.target_input_points, config.part_input_points)
+    folders = build_cache(cache, 24, workers=2, target_points=stored_points(sizes[0], RECIPE))
+    data = TrainingSet.load(folders, *sizes)  # loaded once: every kind reads the same points
     print(f"device: {device}, torch threads: {torch.get_num_threads()}, preset {args.preset}, "
           f"batch {args.batch_size}")  # fmt: skip
     print("| model | parameters | samples/s | ms/step |")
@@ -63,7 +65,6 @@ def main() -> None:
     fastest = math.inf
     for kind in ("gpat", "tf", "reg"):
         config = preset(args.preset, kind)
-        data = TrainingSet.load(folders, config.target_input_points, config.part_input_points)
         model = GPAT(config).to(device).train()
         optimizer = torch.optim.Adam(model.parameters(), lr=1e-4)
         rng = np.random.default_rng(0)
@@ -87,9 +88,7 @@ def main() -> None:
             f"| {kind} | {params / 1e6:.2f} M | {args.batch_size / per_step:.1f} | {per_step * 1000:.0f} |"
         )
         fastest = min(fastest, per_step)
-    config = preset(args.preset)
-    sizes = (config.target_input_points, config.part_input_points)
-    plain = draw_ms(TrainingSet.load(folders, *sizes), args.batch_size, 2 * args.steps)
+    plain = draw_ms(data, args.batch_size, 2 * args.steps)
     recipe = draw_ms(TrainingSet.load(folders, *sizes, augmentation=RECIPE), args.batch_size,
                      2 * args.steps)  # fmt: skip
     print(f"\ndrawing a batch of {args.batch_size} in one process: {plain:.0f} ms plain, "

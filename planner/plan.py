@@ -53,7 +53,8 @@ def _nondegenerate(name: str, clouds: np.ndarray) -> None:
 def check_inputs(
     target_points: np.ndarray, part_points: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Validate planner inputs; returns float64 copies. Raises ValueError naming the problem."""
+    """Validate planner inputs; returns them as float64 arrays (the inputs themselves when they
+    are already: planners do not write into them). Raises ValueError naming the problem."""
     target = np.asarray(target_points, dtype=np.float64)
     parts = np.asarray(part_points, dtype=np.float64)
     if target.ndim != 2 or target.shape[1] != 3 or len(target) < 3:

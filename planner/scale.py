@@ -54,6 +54,8 @@ def to_planner_units(
     """The unit ``u`` of an input (1 when not ``rescale``) and its target (M, 3) and parts
     (N, P, 3) in planner units (divided by ``u``)."""
     unit = planner_unit(parts) if rescale else 1.0
+    if unit == 1.0:  # inside the range (or not rescaled): the input itself, no copies
+        return unit, target, parts
     return unit, target / unit, parts / unit
 
 
