@@ -3,10 +3,17 @@
 - Chamfer distance ``CD(A, B) = mean_a min_b |a - b|^2 + mean_b min_a |a - b|^2``.
 - Shape CD: target cloud vs the union of the predicted-posed parts.
 - Part CD of part i: CD between its ground-truth-posed and predicted-posed copies, after
-  matching predicted to ground-truth parts within each equivalence class (Hungarian algorithm,
-  maximising the number of accurate parts first, then minimising the summed part CD).
+  matching predicted to ground-truth parts within each equivalence class (Hungarian algorithm).
 - PA: fraction of parts with part CD < 0.01. SR: 1 when PA == 1.
 All distances are in normalised units (the sample's).
+
+Two matchings (:data:`MATCHINGS`), chosen by ``matching``:
+- ``"paper"`` (the default): the assignment of least summed part CD, ``min_sigma sum_i
+  CD(truth_i, pred_sigma(i))``, as the paper's evaluation and its released code compute it;
+  accuracy is counted afterwards.
+- ``"accurate_first"``: an assignment with the most accurate parts, and of those the least
+  summed part CD. Its PA is never below the paper's (it maximises the count the paper's
+  assignment is one candidate for); a variant, named as such wherever it is used.
 """
 
 from __future__ import annotations
@@ -19,6 +26,33 @@ from gpat_env.geometry import apply_poses
 
 PART_ACCURACY_THRESHOLD = 0.01
 MATCHING_CD_CLIP = 1e6  # part CDs above this are alike to the matching (normalised units)
+MATCHINGS = ("paper", "accurate_first")
+
+
+def check_matching(matching: str) -> str:
+    """``matching`` if it is one of :data:`MATCHINGS`; a ValueError naming it otherwise."""
+    if not isinstance(matching, str) or matching not in MATCHINGS:
+        raise ValueError(f"matching={matching!r}: expected one of {', '.join(MATCHINGS)}")
+    return matching
+
+
+def match_parts(cost: np.ndarray, matching: str = "paper") -> tuple[np.ndarray, np.ndarray]:
+    """Rows (ground truth) and columns (predictions) of the chosen one-to-one assignment of a
+    square part-CD matrix ``cost`` (``inf`` for an unused prediction, alike to the clip).
+
+    ``"paper"`` minimises the summed CD, clipped at :data:`MATCHING_CD_CLIP`;
+    ``"accurate_first"`` ranks every inaccurate pair above any sum of accurate ones, so the
+    count of accurate pairs is maximised first and the summed (clipped) CD second.
+    """
+    check_matching(matching)
+    cost = np.asarray(cost, dtype=np.float64)
+    if cost.ndim != 2 or cost.shape[0] != cost.shape[1] or np.isnan(cost).any():
+        raise ValueError(f"cost must be a square matrix without NaN, got shape {cost.shape}")
+    clipped = np.minimum(cost, MATCHING_CD_CLIP)
+    if matching == "accurate_first":
+        worse = len(cost) * (MATCHING_CD_CLIP + PART_ACCURACY_THRESHOLD) + 1.0
+        clipped = np.where(cost < PART_ACCURACY_THRESHOLD, cost, worse + clipped)
+    return linear_sum_assignment(clipped)
 
 
 def _check_cloud(name: str, points: np.ndarray) -> np.ndarray:
@@ -57,15 +91,18 @@ def assembly_metrics(
     equiv: np.ndarray,
     target_points: np.ndarray,
     used: np.ndarray | None = None,
+    matching: str = "paper",
 ) -> dict:
     """Shape CD, part accuracy, success and per-part CD of a predicted assembly.
 
     ``part_points`` (N, P, 3) canonical part clouds, ``pred_poses`` and ``gt_poses`` (N, 4, 4),
     ``equiv`` (N,) class ids, ``target_points`` (M, 3), ``used`` (N,) bool (default all used).
     Unused parts are left out of the predicted union and count as misplaced (part CD = inf).
+    ``matching``: how predictions are assigned to ground-truth parts (see the module).
     Returns ``{"cd": float, "pa": float, "success": bool, "part_cd": (N,) array,
     "accurate": (N,) bool array}`` (``pa`` is the mean of ``accurate``, ``success`` its all).
     """
+    check_matching(matching)
     part_points = np.asarray(part_points, dtype=np.float64)
     if part_points.ndim != 3 or part_points.shape[2] != 3 or 0 in part_points.shape[:2]:
         raise ValueError(
@@ -98,13 +135,7 @@ def assembly_metrics(
                     forward = np.mean(truth_trees[i].query(predicted[j])[0] ** 2)
                     backward = np.mean(pred_trees[j].query(truth[i])[0] ** 2)
                     cost[r, c] = forward + backward
-        # an inaccurate pair costs its (clipped) CD plus more than any matching's other pairs
-        # can sum to: the matching maximises the number of accurate parts, then minimises
-        # the summed part CD (an unused prediction's, inf, counts as the clip)
-        clipped = np.minimum(cost, MATCHING_CD_CLIP)
-        worse = len(members) * (MATCHING_CD_CLIP + PART_ACCURACY_THRESHOLD) + 1.0
-        ranked = np.where(cost < PART_ACCURACY_THRESHOLD, cost, worse + clipped)
-        rows, cols = linear_sum_assignment(ranked)
+        rows, cols = match_parts(cost, matching)
         part_cd[members[rows]] = cost[rows, cols]
     accurate = part_cd < PART_ACCURACY_THRESHOLD
     if used.any():

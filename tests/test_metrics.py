@@ -4,7 +4,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from gpat_env.geometry import make_pose
-from gpat_env.metrics import assembly_metrics, chamfer_distance, segmentation_accuracy
+from gpat_env.metrics import (
+    MATCHINGS,
+    assembly_metrics,
+    chamfer_distance,
+    match_parts,
+    segmentation_accuracy,
+)
 
 
 def test_chamfer_by_hand():
@@ -83,6 +89,62 @@ def test_unused_parts_are_misplaced():
     assert m["accurate"].tolist() == [True, False, True] and not m["success"]
 
 
+def _points_on_a_line(truth_x, pred_x):
+    """Two equivalent one-point parts: a part CD is 2 d^2 for a distance d between them."""
+    parts = np.zeros((2, 1, 3))
+    gt = np.stack([make_pose(np.eye(3), [x, 0, 0]) for x in truth_x])
+    pred = np.stack([make_pose(np.eye(3), [x, 0, 0]) for x in pred_x])
+    return parts, pred, gt, np.array([0, 0]), gt[:, :3, 3]
+
+
+def test_the_paper_matches_by_summed_part_cd_alone():
+    """Truths at x = 0 and 0.2, predictions at 0.06 and -0.1. Pairing each with its own
+    truth gives CDs 2 (0.06)^2 = 0.0072 (accurate) and 2 (0.3)^2 = 0.18, summing 0.1872;
+    crossing them gives 2 (0.1)^2 = 0.02 and 2 (0.14)^2 = 0.0392, summing 0.0592 with none
+    accurate. The paper's matching takes the least sum, PA 0; the variant keeps the accurate
+    pair, PA 0.5."""
+    case = _points_on_a_line([0.0, 0.2], [0.06, -0.1])
+    paper = assembly_metrics(*case)  # the default
+    np.testing.assert_allclose(paper["part_cd"], [0.02, 0.0392])
+    assert paper["pa"] == 0.0 and not paper["success"]
+    variant = assembly_metrics(*case, matching="accurate_first")
+    np.testing.assert_allclose(variant["part_cd"], [0.0072, 0.18])
+    assert variant["pa"] == 0.5
+    assert paper["cd"] == variant["cd"]  # the shape CD does not depend on the matching
+
+
+def test_match_parts_on_hand_built_costs():
+    # rows are truths, columns predictions; the diagonal has 2 accurate pairs summing 0.018,
+    # the anti-diagonal 1 accurate pair summing 0.017
+    cost = np.array([[0.009, 0.012], [0.005, 0.009]])
+    assert match_parts(cost)[1].tolist() == [1, 0]
+    assert match_parts(cost, "accurate_first")[1].tolist() == [0, 1]
+    # an unused prediction (inf) is alike to the clip for both
+    unused = np.array([[0.002, np.inf], [0.003, np.inf]])
+    for matching in MATCHINGS:
+        rows, cols = match_parts(unused, matching)
+        assert np.isfinite(unused[rows, cols]).sum() == 1
+    with pytest.raises(ValueError, match=r"^matching='hungarian': expected one of paper, acc"):
+        match_parts(cost, "hungarian")
+    with pytest.raises(ValueError, match=r"^cost must be a square matrix without NaN, got sh"):
+        match_parts(np.zeros((2, 3)))
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 10_000))
+def test_the_variant_never_counts_fewer_accurate_parts(seed):
+    """Random predictions of two legs: the variant's PA is at least the paper's, and the
+    paper's summed part CD is at most the variant's (each optimises its own criterion)."""
+    parts, gt, equiv, target = _two_legs()
+    rng = np.random.default_rng(seed)
+    pred = gt.copy()
+    pred[:, :3, 3] += rng.normal(scale=0.15, size=(3, 3))
+    paper = assembly_metrics(parts, pred, gt, equiv, target)
+    variant = assembly_metrics(parts, pred, gt, equiv, target, matching="accurate_first")
+    assert variant["pa"] >= paper["pa"]
+    assert paper["part_cd"].sum() <= variant["part_cd"].sum() + 1e-12
+
+
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
@@ -93,6 +155,7 @@ def test_unused_parts_are_misplaced():
          r"^target_points must be a non-empty \(M, 3\) array, got shape \(5, 2\)$"),
         ({"equiv": np.array([0.0, 0.0, 1.0])},
          r"^equiv must be an integer array of shape \(3,\), got \(3,\)$"),
+        ({"matching": "max"}, r"^matching='max': expected one of paper, accurate_first$"),
     ],
 )  # fmt: skip
 def test_bad_input_names_the_argument(kwargs, message):
