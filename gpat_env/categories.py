@@ -1,7 +1,12 @@
 """Categories, splits and the deterministic mapping from (category, seed) to an object.
 
 Training categories are the paper's (chair, lamp, faucet). Held-out categories are never seen
-in training: table and display (the paper's) plus bed and storage_furniture.
+in training: table and display (the paper's) plus bed and storage_furniture. Together they are
+the benchmark's seven. The extra categories are other man-made objects and mechanisms (fans,
+carts, gearboxes, aircraft, wind machines, tools, vehicles, cranes), for training only: a
+``general`` run trains on them and the training categories, never on the held-out four, and the
+benchmark never evaluates them. The composed category (``assemblage``: random compositions of
+primitives, :mod:`gpat_env.shapes.assemblage`) is training-only too.
 
 Splits are disjoint by construction: instance ``i`` of split ``s`` is generated from the seed
 ``3 * i + offset[s]`` (train 0, val 1, test 2), so no seed, and hence no object, is in two
@@ -21,7 +26,24 @@ from gpat_env.shapes.part import ShapeObject
 
 TRAIN_CATEGORIES: tuple[str, ...] = ("chair", "lamp", "faucet")
 HELD_OUT_CATEGORIES: tuple[str, ...] = ("table", "display", "bed", "storage_furniture")
-CATEGORIES: tuple[str, ...] = TRAIN_CATEGORIES + HELD_OUT_CATEGORIES
+EXTRA_CATEGORIES: tuple[str, ...] = (
+    "fan", "cart", "gearbox", "drone", "wind_turbine", "hand_tool", "vehicle", "crane",
+)  # fmt: skip
+COMPOSED_CATEGORIES: tuple[str, ...] = ("assemblage",)  # random compositions, no semantics
+BENCHMARK_CATEGORIES: tuple[str, ...] = TRAIN_CATEGORIES + HELD_OUT_CATEGORIES
+GENERAL_CATEGORIES: tuple[str, ...] = TRAIN_CATEGORIES + EXTRA_CATEGORIES
+TRAINABLE_CATEGORIES: tuple[str, ...] = GENERAL_CATEGORIES + COMPOSED_CATEGORIES  # not held out
+CATEGORIES: tuple[str, ...] = BENCHMARK_CATEGORIES + EXTRA_CATEGORIES + COMPOSED_CATEGORIES
+GROUPS: dict[str, tuple[str, ...]] = {
+    "train": TRAIN_CATEGORIES,
+    "held_out": HELD_OUT_CATEGORIES,
+    "extra": EXTRA_CATEGORIES,
+    "composed": COMPOSED_CATEGORIES,
+    "benchmark": BENCHMARK_CATEGORIES,
+    "general": GENERAL_CATEGORIES,
+    "trainable": TRAINABLE_CATEGORIES,
+    "all": CATEGORIES,
+}
 SPLITS: tuple[str, ...] = ("train", "val", "test")
 _SPLIT_OFFSET = {"train": 0, "val": 1, "test": 2}
 
@@ -29,21 +51,36 @@ _SPLIT_OFFSET = {"train": 0, "val": 1, "test": 2}
 def check_category(category: str) -> str:
     """Return ``category`` or raise a ValueError listing the valid ones."""
     if category not in CATEGORIES:
-        raise ValueError(f"unknown category {category!r}; expected one of {', '.join(CATEGORIES)}")
+        raise ValueError(
+            f"unknown category {category!r}; expected one of {', '.join(CATEGORIES)} (or a "
+            f"group: {', '.join(GROUPS)})"
+        )
     return category
 
 
+def part_vocabulary(category: str) -> frozenset[str]:
+    """The labels a category's parts may carry: PartNet's level-3 leaves for the benchmark's
+    categories, the generator module's ``LABELS`` for the others."""
+    module = importlib.import_module(f"gpat_env.shapes.{check_category(category)}")
+    if hasattr(module, "LABELS"):
+        return frozenset(module.LABELS)
+    from gpat_env.partnet import level3_leaf_names
+
+    return level3_leaf_names(category)
+
+
 def parse_categories(text: str | list[str] | tuple[str, ...]) -> tuple[str, ...]:
-    """Categories from a comma-separated string or a list; 'train', 'held_out' and 'all' expand."""
+    """Categories from a comma-separated string or a list; the names of :data:`GROUPS`
+    expand."""
     names = text.split(",") if isinstance(text, str) else list(text)
-    groups = {"train": TRAIN_CATEGORIES, "held_out": HELD_OUT_CATEGORIES, "all": CATEGORIES}
     out: list[str] = []
     for name in (n.strip() for n in names):
-        for category in groups.get(name, (name,)):
+        for category in GROUPS.get(name, (name,)):
             if check_category(category) not in out:
                 out.append(category)
     if not out:
-        raise ValueError(f"no categories given; expected some of {', '.join(CATEGORIES)}")
+        raise ValueError(f"no categories given; expected some of {', '.join(CATEGORIES)} or "
+                         f"of the groups {', '.join(GROUPS)}")  # fmt: skip
     return tuple(out)
 
 

@@ -3,7 +3,19 @@
 import numpy as np
 import pytest
 
-from gpat_env.categories import CATEGORIES, HELD_OUT_CATEGORIES, TRAIN_CATEGORIES, generate_object
+from gpat_env.categories import (
+    BENCHMARK_CATEGORIES,
+    CATEGORIES,
+    COMPOSED_CATEGORIES,
+    EXTRA_CATEGORIES,
+    GENERAL_CATEGORIES,
+    HELD_OUT_CATEGORIES,
+    TRAIN_CATEGORIES,
+    TRAINABLE_CATEGORIES,
+    generate_object,
+    parse_categories,
+    part_vocabulary,
+)
 from gpat_env.partnet import level3_leaf_names
 
 SEEDS = range(40)
@@ -11,7 +23,7 @@ SEEDS = range(40)
 
 @pytest.mark.parametrize("category", CATEGORIES)
 def test_objects_are_valid_and_varied(category):
-    leaves = level3_leaf_names(category)
+    leaves = part_vocabulary(category)
     variants, counts = set(), []
     for seed in SEEDS:
         obj = generate_object(category, seed)
@@ -20,7 +32,7 @@ def test_objects_are_valid_and_varied(category):
         counts.append(len(obj.parts))
         variants.add(obj.variant.split("/")[0])
         for part in obj.parts:
-            assert part.label in leaves, f"{category}: {part.label} is no level-3 leaf"
+            assert part.label in leaves, f"{category}: {part.label} is not in its vocabulary"
             assert part.mesh.area() > 0 and np.all(np.isfinite(part.mesh.vertices))
             assert part.piece.hulls and all(len(h) >= 4 for h in part.piece.hulls)
         low = min(p.mesh.vertices[:, 2].min() for p in obj.parts)
@@ -47,6 +59,16 @@ def test_category_lists_are_fixed():
     assert TRAIN_CATEGORIES == ("chair", "lamp", "faucet")
     assert {"table", "display"} <= set(HELD_OUT_CATEGORIES) and len(HELD_OUT_CATEGORIES) >= 4
     assert not set(TRAIN_CATEGORIES) & set(HELD_OUT_CATEGORIES)
+    # the extra categories train a general model; the benchmark's seven stay as they were
+    assert len(EXTRA_CATEGORIES) >= 8 and not set(EXTRA_CATEGORIES) & set(BENCHMARK_CATEGORIES)
+    assert BENCHMARK_CATEGORIES == TRAIN_CATEGORIES + HELD_OUT_CATEGORIES
+    assert not set(GENERAL_CATEGORIES) & set(HELD_OUT_CATEGORIES)
+    assert set(CATEGORIES) == set(BENCHMARK_CATEGORIES) | set(TRAINABLE_CATEGORIES)
+    assert set(TRAINABLE_CATEGORIES) == set(GENERAL_CATEGORIES) | set(COMPOSED_CATEGORIES)
+    assert parse_categories("general") == GENERAL_CATEGORIES
+    assert parse_categories("extra,chair") == (*EXTRA_CATEGORIES, "chair")
+    # PartNet's vocabulary where PartNet has the category
+    assert part_vocabulary("chair") == level3_leaf_names("chair")
 
 
 def test_geometry_is_richer_than_boxes():
@@ -56,3 +78,19 @@ def test_geometry_is_richer_than_boxes():
             len(p.mesh.vertices) > 8 for s in range(10) for p in generate_object(category, s).parts
         )
         assert rich > 0, category
+
+
+def test_assemblage_copies_share_label_and_size():
+    """Mirrored, radial and row copies are equal solids: the same label and sorted box sizes,
+    so that the sample's equivalence puts them in one class."""
+    from gpat_env.dataset import SampleSpec, make_sample
+
+    for seed in range(6):
+        obj = generate_object("assemblage", seed)
+        if "single" in obj.variant.split("/")[0]:
+            continue
+        sizes = [tuple(np.round(np.sort(np.ptp(p.mesh.vertices, axis=0)), 6)) for p in obj.parts]
+        repeated = [(p.label, s) for p, s in zip(obj.parts, sizes) if sizes.count(s) > 1]
+        assert repeated, obj.variant
+        sample = make_sample(SampleSpec("assemblage", "train", seed))
+        assert len(set(sample.equiv.tolist())) < sample.num_parts
