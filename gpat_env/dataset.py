@@ -21,6 +21,7 @@ from tqdm import tqdm
 from gpat_env.categories import check_split, generate_object, split_seed
 from gpat_env.prepare import RejectedSample, SampleConfig, Scenario, prepare_sample
 from gpat_env.sample import AssemblySample, SampleFormatError, load_sample
+from gpat_env.scan import ScanConfig
 
 MAX_ATTEMPTS = 20
 _RETRY_STRIDE = 1_000_003
@@ -35,10 +36,13 @@ class SampleSpec:
     instance: int
     scenario: Scenario = Scenario()
     config: SampleConfig = SampleConfig()
+    scan: ScanConfig | None = None  # a scanned target (gpat_env.scan) instead of a complete one
 
     def file_name(self, position: int) -> str:
+        kind = "" if self.scan is None else "_scan"
         return (
-            f"{position:06d}_{self.category}_{self.split}{self.instance}_{self.scenario.name}.npz"
+            f"{position:06d}_{self.category}_{self.split}{self.instance}_{self.scenario.name}"
+            f"{kind}.npz"
         )
 
 
@@ -51,8 +55,10 @@ def make_sample(spec: SampleSpec) -> AssemblySample:
         obj = generate_object(spec.category, seed)
         rng = np.random.default_rng([seed, category_key, int(spec.scenario.non_exact)])
         pose_rng = np.random.default_rng([seed, category_key, 2])
+        scan_rng = np.random.default_rng([seed, category_key, 3])  # the scan's sensor noise
         try:
-            return prepare_sample(obj, spec.scenario, rng, spec.config, pose_rng)
+            return prepare_sample(obj, spec.scenario, rng, spec.config, pose_rng, spec.scan,
+                                  scan_rng)  # fmt: skip
         except RejectedSample:
             continue
     raise RuntimeError(
@@ -68,8 +74,10 @@ def dataset_specs(
     seed: int = 0,
     scenario: Scenario = Scenario(),
     config: SampleConfig = SampleConfig(),
+    scan: ScanConfig | None = None,
 ) -> list[SampleSpec]:
-    """``num`` specs cycling through ``categories``; instances ``seed, seed + 1, ...`` of each."""
+    """``num`` specs cycling through ``categories``; instances ``seed, seed + 1, ...`` of each
+    (scanned targets with ``scan``)."""
     if num < 1:
         raise ValueError(f"num must be >= 1, got {num}")
     if not categories:
@@ -78,7 +86,12 @@ def dataset_specs(
         raise ValueError(f"seed must be >= 0, got {seed}")
     return [
         SampleSpec(
-            categories[j % len(categories)], split, seed + j // len(categories), scenario, config
+            categories[j % len(categories)],
+            split,
+            seed + j // len(categories),
+            scenario,
+            config,
+            scan,
         )
         for j in range(num)
     ]
@@ -98,6 +111,14 @@ def _write(args: tuple[SampleSpec, Path]) -> dict:
             f"{path} holds {len(sample.target_points)} target and {sample.part_points.shape[1]} "
             f"part points, not the {counts[0]} and {counts[1]} asked for: use another out_dir"
         )
+    wanted = (None, None) if spec.scan is None else ("scan", spec.scan.to_dict())
+    if sample is not None and (sample.target_kind, sample.scan_config) != (
+        wanted[0] or "complete", wanted[1]
+    ):
+        raise ValueError(
+            f"{path} holds a {sample.target_kind} target made otherwise than asked "
+            f"({sample.scan_config} against {wanted[1]}): use another out_dir"
+        )
     if sample is None:
         sample = make_sample(spec)
         tmp = path.with_name(path.stem + ".part.npz")
@@ -109,6 +130,7 @@ def _write(args: tuple[SampleSpec, Path]) -> dict:
         "split": spec.split,
         "instance": spec.instance,
         "scenario": spec.scenario.name,
+        "target": sample.target_kind,
         "variant": sample.variant,
         "num_parts": sample.num_parts,
     }
@@ -148,7 +170,15 @@ def sample_files(data_dir: str | Path) -> list[Path]:
         raise FileNotFoundError(f"{data_dir} is not a directory")
     index = data_dir / "index.json"
     if index.exists():
-        return [data_dir / e["file"] for e in json.loads(index.read_text())["samples"]]
+        try:
+            entries = json.loads(index.read_text())["samples"]
+            return [data_dir / entry["file"] for entry in entries]
+        except (json.JSONDecodeError, KeyError, TypeError) as error:
+            raise ValueError(
+                f"{index} is not a sample index ({type(error).__name__}: {error}); expected "
+                f'{{"samples": [{{"file": ...}}, ...]}} as gpat dataset generate writes it, or '
+                f"delete it to read every .npz of the directory"
+            ) from error
     files = sorted(p for p in data_dir.glob("*.npz") if not p.name.endswith(".part.npz"))
     if not files:
         raise FileNotFoundError(f"{data_dir} holds no .npz sample files")

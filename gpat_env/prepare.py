@@ -38,6 +38,7 @@ from gpat_env.geometry import (
 )
 from gpat_env.nonexact import primitive_frame, replace_part
 from gpat_env.sample import AssemblySample
+from gpat_env.scan import ScanConfig, scan_meshes
 from gpat_env.shapes.part import ShapeObject
 from gpat_env.shapes.primitives import Piece
 
@@ -108,11 +109,16 @@ def prepare_sample(
     rng: np.random.Generator,
     config: SampleConfig = SampleConfig(),
     pose_rng: np.random.Generator | None = None,
+    scan: ScanConfig | None = None,
+    scan_rng: np.random.Generator | None = None,
 ) -> AssemblySample:
     """Build the assembly sample of ``obj`` under ``scenario``; see the module docstring.
 
     ``rng`` drives the point sampling; ``pose_rng`` (default ``rng``) draws the target rotation,
     so that with separate generators a random-pose sample is its canonical twin, rotated.
+    With ``scan`` the target is a scan of the exact object (:mod:`gpat_env.scan`, its sensor
+    noise from ``scan_rng``, default ``rng``) in the complete sample's frame: the same parts,
+    ground truth and frame as the complete twin, the complete target kept beside it.
     """
     frames = [canonical_frame(part.mesh) for part in obj.parts]
     local = [
@@ -124,6 +130,7 @@ def prepare_sample(
     local = [Piece(p.mesh.scaled(to_units), tuple(h * to_units for h in p.hulls)) for p in local]
     extents = extents * to_units
 
+    exact_frames = list(frames)  # the exact parts' (the scan sees them, not primitives)
     world = merge_meshes([p.mesh.transformed(f) for p, f in zip(local, frames, strict=True)])
     if scenario.non_exact:
         parts, keys, check = [], [], []
@@ -174,6 +181,17 @@ def prepare_sample(
         )
         for p in parts
     )
+    scanned = {}
+    if scan is not None:  # the exact parts where the target is, seen by the scanner
+        placed = [
+            p.mesh.transformed(rotation @ make_pose(f[:3, :3], f[:3, 3] - center))
+            for p, f in zip(local, exact_frames, strict=True)
+        ]
+        complete = target
+        target, labels = scan_meshes(placed, rotation[:3, :3], scan, config.target_points,
+                                     scan_rng or rng)  # fmt: skip
+        scanned = {"target_kind": "scan", "scan_config": scan.to_dict(),
+                   "complete_points": complete.astype(np.float32)}  # fmt: skip
     return AssemblySample(
         target_points=target.astype(np.float32),
         target_labels=labels.astype(np.int64),
@@ -188,4 +206,5 @@ def prepare_sample(
         non_exact=scenario.non_exact,
         meshes=meshes,
         target_rotation=rotation[:3, :3].astype(np.float32),
+        **scanned,
     )

@@ -19,6 +19,12 @@ key                     shape, dtype    meaning
 ``non_exact``           () bool         parts replaced by primitives
 ``target_rotation``     (3, 3) f32      upright object frame -> target frame (optional; identity
                                         for canonical targets)
+``target_kind``         () str          how the target was made: ``complete`` (a surface
+                                        sample; the default) or ``scan`` (:mod:`gpat_env.scan`)
+``scan_config``         () str          the scan's :class:`~gpat_env.scan.ScanConfig` as JSON
+                                        (scans only)
+``complete_points``     (K, 3) f32      the complete target, for pictures and the env's ghost
+                                        (scans only)
 ``mesh_vertices``       (V, 3) float32  part meshes in canonical frames, concatenated (optional)
 ``mesh_faces``          (F, 3) int64    faces, indices local to each part's vertices
 ``mesh_vertex_counts``  (N,) int64      vertices per part
@@ -33,6 +39,7 @@ All lengths are in normalised units: the largest extent of the largest part's bo
 
 from __future__ import annotations
 
+import json
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -83,6 +90,9 @@ class AssemblySample:
     non_exact: bool = False
     meshes: tuple[Piece, ...] | None = field(default=None)
     target_rotation: np.ndarray | None = None
+    target_kind: str = "complete"  # or "scan"
+    scan_config: dict | None = None  # a scan's ScanConfig, as a dict
+    complete_points: np.ndarray | None = None  # a scan's complete target (K, 3)
 
     def __post_init__(self) -> None:
         validate_arrays(self.__dict__, where="AssemblySample")
@@ -92,21 +102,23 @@ class AssemblySample:
                 f"AssemblySample: part_labels has {len(self.part_labels)} entries, expected {n}"
             )
         if self.target_rotation is not None:
-            rotation = np.asarray(self.target_rotation, dtype=float)
-            if rotation.shape != (3, 3) or not np.allclose(
-                rotation @ rotation.T, np.eye(3), atol=1e-4
-            ):
-                raise SampleFormatError(
-                    f"AssemblySample: target_rotation must be a (3, 3) rotation, got {rotation}"
-                )
+            check_rotation(self.target_rotation, "AssemblySample")
         if self.meshes is not None and len(self.meshes) != n:
             raise SampleFormatError(
                 f"AssemblySample: meshes has {len(self.meshes)} entries, expected {n}"
             )
+        check_target_kind(self.target_kind, self.scan_config, self.complete_points,
+                          "AssemblySample")  # fmt: skip
 
     @property
     def num_parts(self) -> int:
         return len(self.part_points)
+
+    @property
+    def shape_points(self) -> np.ndarray:
+        """The cloud the shape CD compares an assembly with: the complete target, also for
+        a scan (which shows a robot a part of it, not what it must build)."""
+        return self.target_points if self.complete_points is None else self.complete_points
 
     def upright_rotation(self) -> np.ndarray:
         """(3, 3) rotation from the upright object frame to the target frame.
@@ -148,6 +160,10 @@ class AssemblySample:
             arrays["target_rotation"] = np.asarray(self.target_rotation, dtype=np.float32)
         if self.meshes is not None:
             arrays.update(_pack_meshes(self.meshes))
+        arrays["target_kind"] = np.array(self.target_kind)
+        if self.target_kind == "scan":
+            arrays["scan_config"] = np.array(json.dumps(self.scan_config, sort_keys=True))
+            arrays["complete_points"] = np.asarray(self.complete_points, dtype=np.float32)
         np.savez_compressed(path, **arrays)
         return path if path.suffix == ".npz" else path.with_name(path.name + ".npz")
 
@@ -165,6 +181,11 @@ def validate_arrays(arrays: dict, where: str) -> None:
             )
     m = len(arrays["target_points"])
     n, p = arrays["part_points"].shape[:2]
+    if n < 1 or p < 1 or m < 1:
+        raise SampleFormatError(
+            f"{where}: a sample needs at least 1 part of 1 point and 1 target point, got "
+            f"'part_points' {arrays['part_points'].shape} and 'target_points' {(m, 3)}"
+        )
     expected = {
         "target_points": (m, 3),
         "target_labels": (m,),
@@ -186,6 +207,65 @@ def validate_arrays(arrays: dict, where: str) -> None:
     for key in ("target_points", "part_points", "gt_poses"):
         if not np.all(np.isfinite(arrays[key])):
             raise SampleFormatError(f"{where}: '{key}' contains non-finite values")
+    equiv = arrays["equiv"]
+    if equiv.min() < 0:
+        raise SampleFormatError(f"{where}: 'equiv' must be class ids >= 0, got {equiv.min()}")
+    check_rigid(arrays["gt_poses"], "gt_poses", where)
+
+
+TARGET_KINDS = ("complete", "scan")
+
+
+def check_target_kind(
+    kind: str, scan_config: dict | None, complete_points: np.ndarray | None, where: str
+) -> None:
+    """A target ``kind`` of :data:`TARGET_KINDS`, with a scan's config and complete target
+    (and neither for a complete target); a SampleFormatError naming ``where`` otherwise."""
+    if kind not in TARGET_KINDS:
+        raise SampleFormatError(
+            f"{where}: 'target_kind' is {kind!r}, expected one of {', '.join(TARGET_KINDS)}"
+        )
+    scan = kind == "scan"
+    if scan != (scan_config is not None) or scan != (complete_points is not None):
+        raise SampleFormatError(
+            f"{where}: a {kind} target {'needs' if scan else 'has no'} 'scan_config' and "
+            f"'complete_points'"
+        )
+    if scan:
+        points = np.asarray(complete_points)
+        if points.ndim != 2 or points.shape[1] != 3 or not np.all(np.isfinite(points)):
+            raise SampleFormatError(
+                f"{where}: 'complete_points' must be a finite (K, 3) array, got {points.shape}"
+            )
+
+
+def check_rotation(rotation: np.ndarray, where: str) -> None:
+    """``rotation`` a (3, 3) rotation (orthonormal, determinant +1); a SampleFormatError
+    naming the file and the key 'target_rotation' otherwise."""
+    rotation = np.asarray(rotation, dtype=float)
+    if rotation.shape != (3, 3) or not np.all(np.isfinite(rotation)):
+        raise SampleFormatError(f"{where}: 'target_rotation' must be a finite (3, 3) rotation, "
+                                f"got shape {rotation.shape}")  # fmt: skip
+    pose = np.eye(4)
+    pose[:3, :3] = rotation
+    check_rigid(pose, "target_rotation", where)
+
+
+def check_rigid(poses: np.ndarray, key: str, where: str) -> None:
+    """Every (4, 4) pose of ``poses`` (.., 4, 4) rigid: an orthonormal rotation of determinant
+    +1 (to float32's 1e-4) and a last row of 0 0 0 1; a SampleFormatError naming the first
+    that is not, with the file and key."""
+    poses = np.asarray(poses, dtype=np.float64).reshape(-1, 4, 4)
+    rotations = poses[:, :3, :3]
+    gram = np.abs(rotations @ np.swapaxes(rotations, 1, 2) - np.eye(3)).max(axis=(1, 2))
+    bad = (gram > 1e-4) | (np.linalg.det(rotations) < 0)
+    bad |= np.abs(poses[:, 3] - [0.0, 0.0, 0.0, 1.0]).max(axis=1) > 1e-6
+    if bad.any():
+        k = int(np.flatnonzero(bad)[0])
+        raise SampleFormatError(
+            f"{where}: '{key}'[{k}] is not a rigid pose (an orthonormal rotation of "
+            f"determinant 1 and a last row 0 0 0 1), got {poses[k].round(4).tolist()}"
+        )
 
 
 def _pack_meshes(meshes: tuple[Piece, ...]) -> dict[str, np.ndarray]:
@@ -203,6 +283,14 @@ def _pack_meshes(meshes: tuple[Piece, ...]) -> dict[str, np.ndarray]:
 
 def _unpack_meshes(arrays: dict[str, np.ndarray], n: int, where: str) -> tuple[Piece, ...]:
     counts = {k: arrays[k] for k in _MESH_KEYS if k.endswith("counts")}
+    for key in ("mesh_faces", *counts):
+        if not np.issubdtype(arrays[key].dtype, np.integer):
+            raise SampleFormatError(f"{where}: '{key}' must be integers, got {arrays[key].dtype}")
+        if arrays[key].size and arrays[key].min() < 0:
+            raise SampleFormatError(f"{where}: '{key}' must be >= 0, got {arrays[key].min()}")
+    for key in ("mesh_vertices", "hull_vertices"):
+        if not np.all(np.isfinite(arrays[key])):
+            raise SampleFormatError(f"{where}: '{key}' contains non-finite values")
     for key, value in counts.items():
         expected = int(counts["hull_counts"].sum()) if key == "hull_vertex_counts" else n
         if value.shape != (expected,):
@@ -225,7 +313,7 @@ def _unpack_meshes(arrays: dict[str, np.ndarray], n: int, where: str) -> tuple[P
     hull_groups = np.split(np.arange(len(hulls)), np.cumsum(counts["hull_counts"])[:-1])
     pieces = []
     for k in range(n):
-        if faces[k].size and (faces[k].min() < 0 or faces[k].max() >= len(vertices[k])):
+        if faces[k].size and faces[k].max() >= len(vertices[k]):
             raise SampleFormatError(f"{where}: 'mesh_faces' of part {k} index missing vertices")
         pieces.append(Piece(Mesh(vertices[k], faces[k]), tuple(hulls[i] for i in hull_groups[k])))
     return tuple(pieces)
@@ -252,6 +340,8 @@ def load_sample(path: str | Path) -> AssemblySample:
             f"{where}: 'format_version' is {version}, expected {FORMAT_VERSION}"
         )
     validate_arrays(arrays, where)
+    if "target_rotation" in arrays:
+        check_rotation(arrays["target_rotation"], where)
     for key in ("part_labels", "category"):
         if key not in arrays:
             raise SampleFormatError(f"{where}: missing key '{key}'")
@@ -281,4 +371,19 @@ def load_sample(path: str | Path) -> AssemblySample:
         non_exact=bool(arrays.get("non_exact", False)),
         meshes=meshes,
         target_rotation=arrays.get("target_rotation"),
+        **_target_kind(arrays, where),
     )
+
+
+def _target_kind(arrays: dict[str, np.ndarray], where: str) -> dict:
+    """The target-kind fields of a file's arrays (files from before them are complete)."""
+    kind = str(arrays.get("target_kind", "complete"))
+    scan_config = None
+    if "scan_config" in arrays:
+        try:
+            scan_config = json.loads(str(arrays["scan_config"]))
+        except json.JSONDecodeError as error:
+            raise SampleFormatError(f"{where}: 'scan_config' is not JSON ({error})") from error
+    complete = arrays.get("complete_points")
+    check_target_kind(kind, scan_config, complete, where)
+    return {"target_kind": kind, "scan_config": scan_config, "complete_points": complete}

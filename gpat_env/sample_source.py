@@ -53,7 +53,9 @@ class SampleSource:
         if not low <= count <= high:
             return _PartCount(count)
         scenario = Scenario(random_pose=self.config.random_pose, non_exact=self.config.non_exact)
-        spec = SampleSpec(category, self.config.split, instance, scenario, self.sample_config)
+        scan = self.config.scan if self.config.target == "scan" else None
+        spec = SampleSpec(category, self.config.split, instance, scenario, self.sample_config,
+                          scan)  # fmt: skip
         return make_sample(spec)
 
 

@@ -1,6 +1,7 @@
 """The MuJoCo scene, composed in code with :class:`mujoco.MjSpec`.
 
-A floor, a table, lights, cameras (``front``, ``overhead``, ``side``, ``work``), the robot
+A floor, a table, lights, cameras (``front``, ``overhead``, ``side``, ``work``, and
+``assembly`` close on the assembly area), the robot
 mounted on the table (its names prefixed ``robot/``), the parts of one assembly as free bodies
 and a visual-only ghost of the target cloud. Each new assembly is a fresh spec
 (:func:`compose_scene`): MuJoCo caches the robot's processed meshes across specs, so a compile
@@ -112,6 +113,10 @@ def _base_spec(robot: RobotSpec, layout: Layout, shadows: bool, multisample: boo
         "overhead": ([0.05, 0.0, top + 1.4], [0.05, 0.0, top]),
         "side": ([0.2, 1.3, top + 0.55], look),
     }
+    # "assembly": close on the assembly area, where the parts go into place (the demo's second
+    # view); from the robot's far side, above, so that the arm does not hide the build
+    centre = np.array([*layout.assembly_center(robot.reach), top + 0.08])
+    cameras["assembly"] = (list(centre + [0.04, 0.26, 0.2]), list(centre))
     for name, (position, target) in cameras.items():
         world.add_camera(name=name, pos=position, xyaxes=look_at(position, target), fovy=50.0)
 

@@ -45,17 +45,30 @@ def _thin(points: np.ndarray, count: int) -> np.ndarray:
 
 
 def draw_sample(sample: AssemblySample, out: str | Path, title: str | None = None) -> Path:
-    """Target coloured by part label beside every part in its canonical frame."""
+    """Target coloured by part label beside every part in its canonical frame; a scanned
+    target beside the complete one it was scanned from (grey)."""
     n = sample.num_parts
     colors = part_colors(n)
     cols = int(np.ceil(np.sqrt(n)))
     rows = int(np.ceil(n / cols))
-    fig = plt.figure(figsize=(5 + 2.2 * cols, max(4.5, 2.2 * rows)))
-    grid = fig.add_gridspec(rows, 2 * cols, width_ratios=[cols * 1.2] + [1] * (2 * cols - 1))
-    ax = fig.add_subplot(grid[:, :cols], projection="3d")
-    _scatter(ax, sample.target_points, _label_colors(sample.target_labels, n), "target", 0.8)
+    scan = sample.target_kind == "scan"
+    left = 2 * cols if scan else cols  # columns of the grid the targets take
+    fig = plt.figure(figsize=(5 * (1 + scan) + 2.2 * cols, max(4.5, 2.2 * rows)))
+    grid = fig.add_gridspec(rows, left + cols, width_ratios=[1.2] * left + [1] * cols)
+    if scan:
+        complete = np.asarray(sample.complete_points)
+        ax = fig.add_subplot(grid[:, :cols], projection="3d")
+        _scatter(ax, complete, np.full((len(complete), 4), [0.6, 0.6, 0.6, 1.0]),
+                 "complete target", 0.8)  # fmt: skip
+        ax = fig.add_subplot(grid[:, cols:left], projection="3d")
+        views = (sample.scan_config or {}).get("views", "?")
+        _scatter(ax, sample.target_points, _label_colors(sample.target_labels, n),
+                 f"scan ({views} views)", 0.8)  # fmt: skip
+    else:
+        ax = fig.add_subplot(grid[:, :cols], projection="3d")
+        _scatter(ax, sample.target_points, _label_colors(sample.target_labels, n), "target", 0.8)
     for k in range(n):
-        sub = fig.add_subplot(grid[k // cols, cols + k % cols], projection="3d")
+        sub = fig.add_subplot(grid[k // cols, left + k % cols], projection="3d")
         points = _thin(sample.part_points[k], 400)
         _scatter(sub, points, np.repeat(colors[k][None], len(points), 0),
                  f"{k}: {sample.part_labels[k][:16]} (c{sample.equiv[k]})", 1.5)  # fmt: skip

@@ -76,11 +76,11 @@ def test_a_rejected_non_exact_object_is_replaced_by_the_next_of_its_split(
     real = dataset.prepare_sample
     calls = []
 
-    def reject_first(obj, scenario, rng, config, pose_rng):
+    def reject_first(obj, scenario, rng, config, pose_rng, scan, scan_rng):
         calls.append(obj)
         if len(calls) == 1:
             raise RejectedSample("primitive assembly too far from its target")
-        return real(obj, scenario, rng, config, pose_rng)
+        return real(obj, scenario, rng, config, pose_rng, scan, scan_rng)
 
     scenario = Scenario(random_pose=True, non_exact=True)
     spec = SampleSpec("lamp", "val", 2, scenario, small_config)
@@ -116,7 +116,7 @@ def test_every_attempt_rejected_names_the_sample(monkeypatch, small_config):
 
     calls = []
 
-    def reject(obj, scenario, rng, config, pose_rng):
+    def reject(obj, scenario, rng, config, pose_rng, scan, scan_rng):
         calls.append(obj)
         raise RejectedSample("primitive assembly too far from its target")
 

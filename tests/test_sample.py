@@ -81,3 +81,45 @@ def test_construction_validates(chair_sample):
             part_labels=chair_sample.part_labels,
             category="chair",
         )
+
+
+def _bad_poses(kind, poses):
+    poses = poses.copy()
+    if kind == "sheared":
+        poses[0, 0, 1] += 0.1
+    elif kind == "mirrored":
+        poses[0, :3, 0] *= -1
+    else:  # a projective last row
+        poses[0, 3, 0] = 0.5
+    return poses
+
+
+@pytest.mark.parametrize("kind", ["sheared", "mirrored", "last row"])
+def test_a_pose_that_is_not_rigid_is_refused_naming_file_and_key(chair_sample, tmp_path, kind):
+    src = chair_sample.save(tmp_path / "s.npz")
+    bad = _rewrite(src, tmp_path / "bad.npz", gt_poses=_bad_poses(kind, chair_sample.gt_poses))
+    with pytest.raises(SampleFormatError, match=r"bad\.npz: 'gt_poses'\[0\] is not a rigid pose"):
+        load_sample(bad)
+
+
+def test_meshes_rotations_and_part_counts_are_validated_at_load(chair_sample, tmp_path):
+    src = chair_sample.save(tmp_path / "s.npz")
+    with np.load(src) as data:
+        faces, vertices = data["mesh_faces"], data["mesh_vertices"]
+    cases = {
+        "faces": ({"mesh_faces": faces.astype(np.float32)}, r"'mesh_faces' must be integers"),
+        "negative": ({"mesh_faces": -faces}, r"'mesh_faces' must be >= 0"),
+        "nan": ({"mesh_vertices": np.where(vertices == vertices[0], np.nan, vertices)},
+                r"'mesh_vertices' contains non-finite values"),
+        "rotation": ({"target_rotation": np.diag([1.0, 1.0, -1.0]).astype(np.float32)},
+                     r"case\.npz: 'target_rotation'\[0\] is not a rigid pose"),
+        "empty": ({"part_points": np.zeros((0, 10, 3), np.float32),
+                   "gt_poses": np.zeros((0, 4, 4), np.float32), "equiv": np.zeros(0, np.int64),
+                   "target_labels": np.full(len(chair_sample.target_points), -1)},
+                  r"a sample needs at least 1 part"),
+        "equiv": ({"equiv": np.full(chair_sample.num_parts, -2)}, r"'equiv' must be class ids"),
+    }  # fmt: skip
+    for replace, message in cases.values():
+        case = _rewrite(src, tmp_path / "case.npz", **replace)
+        with pytest.raises(SampleFormatError, match=message):
+            load_sample(case)
