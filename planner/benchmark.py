@@ -14,19 +14,22 @@ holding records for other samples (scenarios, number, seed, data) is refused; on
 records is taken over. Every option is checked before anything is written. Results are
 deterministic for a given seed whatever the worker count: a job depends only on its sample.
 
-With ``execute`` (a ``"module:function"`` called as ``function(sample, plan, **execute_options)``,
-returning a dict with ``cd``, ``pa``, ``success``), each plan is also carried out, e.g. by the
-robot in ``GPATAssembly-v0`` (``gpat bench --execute``); records then get an ``executed`` block and
-the results an ``executed`` block next to each planning block. This module imports no simulator:
-the executor is resolved by name at run time.
+Plans are scored with ``matching`` (:data:`gpat_env.metrics.MATCHINGS`; the paper's by default),
+a setting of the samples' directory: records scored another way are refused, never mixed.
+
+With ``execute`` (a ``"module:function"`` called as ``function(sample, plan, matching=...,
+**execute_options)``, returning a dict with ``cd``, ``pa``, ``success``), each plan is also
+carried out, e.g. by the robot in ``GPATAssembly-v0`` (``gpat bench --execute``); records then
+get an ``executed`` block and the results an ``executed`` block next to each planning block.
+This module imports no simulator: the executor is resolved by name at run time.
 """
 
 from __future__ import annotations
 
+import hashlib
 import importlib
 import json
 import multiprocessing
-import sys
 import time
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
@@ -39,9 +42,11 @@ from tqdm import tqdm
 
 from gpat_env.categories import HELD_OUT_CATEGORIES, TRAIN_CATEGORIES
 from gpat_env.dataset import SampleSpec, dataset_specs, make_sample, sample_files
-from gpat_env.metrics import assembly_metrics, segmentation_accuracy
+from gpat_env.metrics import assembly_metrics, check_matching, segmentation_accuracy
 from gpat_env.prepare import Scenario
+from gpat_env.records import keep_records, read_records
 from gpat_env.sample import AssemblySample, load_sample
+from gpat_env.scan import ScanConfig
 from planner.plan import Plan, check_count
 from planner.registry import check_planner_options, load_planner
 
@@ -52,6 +57,7 @@ SCENARIOS: tuple[str, ...] = tuple(
     for parts in ("exact", "nonexact")
 )
 DATA_SCENARIO = "data"
+PAPER_PAIR = ("table", "display")  # the paper's own unseen categories, of the held-out four
 
 
 def parse_scenarios(text: str) -> tuple[str, ...]:
@@ -83,13 +89,17 @@ def check_scenarios(names: tuple[str, ...]) -> tuple[str, ...]:
     return tuple(names)
 
 
-def scenario_specs(scenario: str, num: int, seed: int) -> list[SampleSpec]:
-    """The samples of a benchmark scenario."""
+def scenario_specs(
+    scenario: str, num: int, seed: int, scan: ScanConfig | None = None
+) -> list[SampleSpec]:
+    """The samples of a benchmark scenario (their targets scanned with ``scan``: the same
+    objects, parts and ground truth as the complete targets')."""
     group, pose, parts = scenario.rsplit("_", 2)
     categories = TRAIN_CATEGORIES if group == "unseen_instance" else HELD_OUT_CATEGORIES
     return dataset_specs(
-        "test", categories, num, seed, Scenario(pose == "random", parts == "nonexact")
-    )
+        "test", categories, num, seed, Scenario(pose == "random", parts == "nonexact"),
+        scan=scan,
+    )  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -102,14 +112,34 @@ class BenchmarkConfig:
     planner_options: dict[str, dict[str, Any]] = field(default_factory=dict)
     execute: str | None = None
     execute_options: dict[str, Any] = field(default_factory=dict)
+    matching: str = "paper"  # gpat_env.metrics.MATCHINGS
+    scan: ScanConfig | None = None  # scanned targets of the scenarios' samples (gpat_env.scan)
 
     def __post_init__(self) -> None:
         """Every option checked here, before a sample is made or a file written (the planner
         names and options by :func:`run_benchmark`, which imports the planners)."""
         _check_names(self.planners, "planners", "planner names")
+        check_matching(self.matching)
+        if "matching" in self.execute_options:
+            raise ValueError(
+                f"execute_options={self.execute_options!r}: the executor scores with the "
+                f"benchmark's matching; set BenchmarkConfig.matching instead"
+            )
         check_scenarios(self.scenarios)
         check_count(self.num, "num", 1)
         check_count(self.seed, "seed", 0, " (the first instance index)")
+        if self.scan is not None and not isinstance(self.scan, ScanConfig):
+            raise ValueError(f"scan={self.scan!r}: expected a gpat_env.scan.ScanConfig or None")
+        if self.scan is not None and self.data_dir is not None:
+            raise ValueError(
+                f"scan with data_dir={self.data_dir!r}: a data directory's targets are as its "
+                f"files hold them (gpat dataset generate --target scan writes scanned ones)"
+            )
+        if self.data_dir is not None and tuple(self.scenarios) != SCENARIOS:
+            raise ValueError(
+                f"scenarios={tuple(self.scenarios)!r} with data_dir={self.data_dir!r}: a data "
+                f"directory is one scenario of its own ('data'); drop the scenarios"
+            )
         if self.execute is not None:
             module, sep, function = (
                 self.execute.partition(":") if isinstance(self.execute, str) else ("", "", "")
@@ -135,6 +165,27 @@ class _Job:
     planner_options: dict[str, dict[str, Any]]
     execute: str | None = None
     execute_options: dict[str, Any] = field(default_factory=dict)
+    matching: str = "paper"
+    sample_id: str | None = None  # a file's content hash; None for a generated sample
+
+
+def sample_file_id(path: str | Path) -> str:
+    """The content hash of a sample file (SHA-256, 16 hex digits): a record made for it
+    serves only while the file holds the same bytes."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
+
+
+def weights_identity(name: str, options: dict[str, Any]) -> str | None:
+    """The file name and content hash of the weights planner ``name`` plans with under
+    ``options`` (None for a planner without weights)."""
+    info = getattr(_planner(name, options), "weights_info", None)
+    if info is None or info.get("checkpoint") is None:
+        return None
+    from planner.gpat.planner import WEIGHTS  # where the shipped files are
+
+    path = Path(info["checkpoint"])
+    path = path if path.is_file() else WEIGHTS / path
+    return f"{path.name}:{sample_file_id(path)}"
 
 
 def _executor(spec: str) -> Any:
@@ -160,8 +211,11 @@ def _planner(name: str, options: dict[str, Any]) -> Any:
     return _PLANNERS[key]
 
 
-def evaluate_plan(planner: Any, sample: AssemblySample) -> tuple[dict[str, Any], Plan]:
-    """Run one planner on one sample: the metrics of its plan and planning time, and the plan."""
+def evaluate_plan(
+    planner: Any, sample: AssemblySample, matching: str = "paper"
+) -> tuple[dict[str, Any], Plan]:
+    """Run one planner on one sample: the metrics of its plan (scored with ``matching``) and
+    planning time, and the plan."""
     kwargs = (
         {"target_labels": sample.target_labels}
         if getattr(planner, "needs_ground_truth", False)
@@ -171,7 +225,7 @@ def evaluate_plan(planner: Any, sample: AssemblySample) -> tuple[dict[str, Any],
     plan = planner.plan(sample.target_points, sample.part_points, **kwargs)
     plan_ms = (time.perf_counter() - start) * 1000
     metrics = assembly_metrics(sample.part_points, plan.poses, sample.gt_poses, sample.equiv,
-                               sample.target_points, plan.used)  # fmt: skip
+                               sample.shape_points, plan.used, matching)  # fmt: skip
     seg = None
     if plan.labels is not None:
         seg = segmentation_accuracy(plan.labels, sample.target_labels, sample.equiv)
@@ -186,12 +240,16 @@ def _run_job(job: _Job) -> list[dict[str, Any]]:
     records = []
     for name in job.planners:
         planner = _planner(name, job.planner_options.get(name, {}))
-        record, plan = evaluate_plan(planner, sample)
+        record, plan = evaluate_plan(planner, sample, job.matching)
         if job.execute is not None:
-            record["executed"] = _executor(job.execute)(sample, plan, **job.execute_options)
+            execute = _executor(job.execute)
+            record["executed"] = execute(sample, plan, matching=job.matching,
+                                         **job.execute_options)  # fmt: skip
         record.update(
             planner=name, scenario=job.scenario, index=job.index, category=sample.category
         )
+        if job.sample_id is not None:
+            record["sample"] = job.sample_id
         records.append(record)
     return records
 
@@ -207,13 +265,21 @@ def _jobs(config: BenchmarkConfig) -> list[_Job]:
                 f"{missing[0]}"
             )
         for j, path in enumerate(files):
+            parts = load_sample(path).num_parts  # validated whole before any planning
+            if parts < 2:
+                raise ValueError(
+                    f"{path}: {parts} part; the benchmark needs at least 2 (with one, every "
+                    f"segmentation is right)"
+                )
             jobs.append(_Job(DATA_SCENARIO, j, str(path), config.planners, config.planner_options,
-                             config.execute, config.execute_options))  # fmt: skip
+                             config.execute, config.execute_options,
+                             config.matching, sample_file_id(path)))  # fmt: skip
         return jobs
     for scenario in config.scenarios:
-        for j, spec in enumerate(scenario_specs(scenario, config.num, config.seed)):
+        for j, spec in enumerate(scenario_specs(scenario, config.num, config.seed, config.scan)):
             jobs.append(_Job(scenario, j, spec, config.planners, config.planner_options,
-                             config.execute, config.execute_options))  # fmt: skip
+                             config.execute, config.execute_options,
+                             config.matching))  # fmt: skip
     return jobs
 
 
@@ -234,6 +300,14 @@ def aggregate(records: list[dict[str, Any]], planners: tuple[str, ...]) -> dict[
                 "plan_ms_median": float(np.median([r["plan_ms"] for r in rows])),
                 "n": len(rows),
             }
+            pair = [r for r in rows if r["category"] in PAPER_PAIR]
+            if scenario.startswith("unseen_category") and pair:
+                scenarios[scenario]["paper_pair"] = {
+                    "cd": float(np.mean([r["cd"] for r in pair])),
+                    "pa": float(np.mean([r["pa"] for r in pair])),
+                    "sr": float(np.mean([r["success"] for r in pair])),
+                    "n": len(pair),
+                }
             executed = [r["executed"] for r in rows if "executed" in r]
             if executed:
                 scenarios[scenario]["executed"] = {
@@ -297,7 +371,10 @@ def format_table(results: dict[str, Any]) -> str:
     scenarios = list(dict.fromkeys(s for p in planners.values() for s in p["scenarios"]))
     head = "| planner | " + " | ".join(_short(s) for s in scenarios) + " |"
     rule = "|---|" + "---|" * len(scenarios)
-    lines = ["CD x1000 / PA % / SR %", "", head, rule]
+    scan = results.get("config", {}).get("scan")
+    targets = (f"targets: scans ({scan['views']} views, depth noise {scan['noise']:g} R)"
+               if scan else "targets: complete")  # fmt: skip
+    lines = [targets, "", "CD x1000 / PA % / SR %", "", head, rule]
     lines += _rows(planners, scenarios, lambda b, s: _metrics_cell(b["scenarios"].get(s)))
 
     def timing(block: dict[str, Any], s: str) -> str | None:
@@ -306,6 +383,18 @@ def format_table(results: dict[str, Any]) -> str:
 
     lines += ["", "segmentation accuracy % / median planning ms", "", head, rule]
     lines += _rows(planners, scenarios, timing)
+    paired = [s for s in scenarios if any("paper_pair" in p["scenarios"].get(s, {})
+                                          for p in planners.values())]  # fmt: skip
+    if paired:
+        lines += ["", f"unseen categories, the paper's pair ({', '.join(PAPER_PAIR)}) alone: "
+                  "CD x1000 / PA % / SR %", "",
+                  "| planner | " + " | ".join(_short(s) for s in paired) + " |",
+                  "|---|" + "---|" * len(paired)]  # fmt: skip
+
+        def pair(block: dict[str, Any], s: str) -> str | None:
+            return _metrics_cell(block["scenarios"].get(s, {}).get("paper_pair"))
+
+        lines += _rows(planners, paired, pair)
     cells = {c: r for p in planners.values() for c, r in p.get("categories", {}).items()}
     if cells:
 
@@ -319,6 +408,11 @@ def format_table(results: dict[str, Any]) -> str:
         lines += ["", "per category, all scenarios: PA % / SR % / segmentation %", "",
                   f"| planner | {names} |", "|---|" + "---|" * len(cells)]  # fmt: skip
         lines += _rows(planners, list(cells), category)
+    weights = {n: p["weights"] for n, p in planners.items() if p.get("weights")}
+    if weights:
+        lines += ["", "weights: " + "; ".join(
+            f"{n} {w['checkpoint']} (trained on {', '.join(w['trained_on'] or ['?'])})"
+            for n, w in weights.items())]  # fmt: skip
     if any("executed" in r for p in planners.values() for r in p["scenarios"].values()):
         lines += ["", "executed by the robot: CD x1000 / PA % / SR %", "", head, rule]
         lines += _rows(
@@ -327,30 +421,6 @@ def format_table(results: dict[str, Any]) -> str:
             lambda b, s: _metrics_cell(b["scenarios"].get(s, {}).get("executed")),
         )
     return "\n".join(lines)
-
-
-def _read_records(path: Path, text: str) -> tuple[list[dict[str, Any]], str]:
-    """The records of ``samples.jsonl`` (its ``text``) and the text to keep. An unparsable
-    last line, a write cut short when a run was killed, is dropped with a warning (its sample
-    runs again); an unparsable line before it is a ValueError naming its line number."""
-    lines = text.splitlines(keepends=True)
-    last = max(n for n, line in enumerate(lines) if line.strip())
-    records = []
-    for n, line in enumerate(lines):
-        if not line.strip():
-            continue
-        try:
-            records.append(json.loads(line))
-        except json.JSONDecodeError as error:
-            if n < last:
-                raise ValueError(
-                    f"{path} line {n + 1} is not a JSON record ({error}); expected one record "
-                    f"per line: mend or delete the line"
-                ) from error
-            print(f"warning: {path} line {n + 1} is a record cut short (an interrupted run); "
-                  f"dropped, its sample runs again", file=sys.stderr)  # fmt: skip
-            return records, "".join(lines[:n])
-    return records, text if text.endswith("\n") else text + "\n"
 
 
 def run_benchmark(
@@ -369,18 +439,29 @@ def run_benchmark(
     if out.exists() and not out.is_dir():
         raise ValueError(f"out_dir={str(out)!r} is a file; expected a directory")
     # records are keyed by planner, its options and the sample; the samples must match to reuse
+    # what the samples and their scoring depend on (complete targets, the default, recorded
+    # as before scans existed, so that such directories stay valid)
     settings = json.dumps(
         {
             k: v
             for k, v in asdict(config).items()
             if k not in ("planners", "planner_options", "execute", "execute_options")
+            and not (k == "scan" and v is None)
         },
         sort_keys=True,
     )
     settings_file, records_file = out / "settings.json", out / "samples.jsonl"
 
+    weights = {name: weights_identity(name, config.planner_options.get(name, {}))
+               for name in config.planners}  # fmt: skip
+
     def options_of(planner: str) -> str:
-        return json.dumps(config.planner_options.get(planner, {}), sort_keys=True)
+        """A record's key of its planner's options, and of its weights where it has some:
+        a record made with other weights (another default) is not reused."""
+        options = dict(config.planner_options.get(planner, {}))
+        if weights[planner] is not None:
+            options["weights_file"] = weights[planner]
+        return json.dumps(options, sort_keys=True)
 
     def complete(record: dict[str, Any] | None) -> bool:
         """A record serves this run: present, and executed the same way when executing."""
@@ -389,33 +470,40 @@ def run_benchmark(
         wanted = {"by": config.execute, **config.execute_options} if config.execute else None
         return wanted is None or record.get("executed_by") == wanted
 
-    def key(planner: str, options: str, scenario: str, index: int) -> tuple[str, str, str, int]:
-        return planner, options, scenario, index
+    Key = tuple[str, str, str, int, str | None]
 
-    done: dict[tuple[str, str, str, int], dict[str, Any]] = {}
+    def key(planner: str, options: str, scenario: str, index: int, sample: str | None) -> Key:
+        return planner, options, scenario, index, sample
+
+    def key_of(r: dict[str, Any]) -> Key:
+        return key(r["planner"], r["options"], r["scenario"], r["index"], r.get("sample"))
+
+    done: dict[Key, dict[str, Any]] = {}
     text = records_file.read_text() if records_file.exists() else ""
-    kept = text  # the records file as it is to be kept (a truncated last record dropped)
     if text.strip():  # results to protect: only for the same samples
         if not settings_file.exists() or settings_file.read_text() != settings:
             held = settings_file.read_text() if settings_file.exists() else "no settings.json"
             raise ValueError(
-                f"{out} holds results for other samples ({held}); use another --out or delete it"
+                f"{out} holds results for other samples or another matching ({held}); use "
+                f"another --out or delete it"
             )
-        records, kept = _read_records(records_file, text)
-        for r in records:
-            done[key(r["planner"], r["options"], r["scenario"], r["index"])] = r
+    records, kept = read_records(records_file)  # a record cut short by a kill dropped
+    for r in records:
+        done[key_of(r)] = r
     out.mkdir(parents=True, exist_ok=True)
     if not text.strip():  # new, or no results yet: these samples' directory from now on
         settings_file.write_text(settings)
         records_file.write_text("")
-    elif kept != text:
-        records_file.write_text(kept)
+    else:
+        keep_records(records_file, kept)
     jobs = []
     for job in all_jobs:  # run only the planners a job has no record of yet
         missing = tuple(
             p
             for p in job.planners
-            if not complete(done.get(key(p, options_of(p), job.scenario, job.index)))
+            if not complete(
+                done.get(key(p, options_of(p), job.scenario, job.index, job.sample_id))
+            )
         )
         if missing:
             jobs.append(replace(job, planners=missing))
@@ -427,7 +515,7 @@ def run_benchmark(
                 r["options"] = options_of(r["planner"])
                 if config.execute:
                     r["executed_by"] = {"by": config.execute, **config.execute_options}
-                done[key(r["planner"], r["options"], r["scenario"], r["index"])] = r
+                done[key_of(r)] = r
                 sink.write(json.dumps(r) + "\n")
             sink.flush()
             bar.update()
@@ -443,12 +531,46 @@ def run_benchmark(
         else:
             for job in jobs:
                 keep(_run_job(job))
-    rank = {name: k for k, name in enumerate((*SCENARIOS, DATA_SCENARIO))}
-    ordered = sorted(done.values(), key=lambda r: (rank[r["scenario"]], r["index"], r["planner"]))
-    ordered = [r for r in ordered if r["planner"] in config.planners
-               and r["options"] == options_of(r["planner"])]  # fmt: skip
+    # the results of this run's samples only: a record of a file since changed or removed,
+    # of another planner or options, stays in the log and out of the table
+    current = [key(p, options_of(p), job.scenario, job.index, job.sample_id)
+               for job in all_jobs for p in config.planners]  # fmt: skip
+    ordered = [done[k] for k in current if k in done]
     results = aggregate(ordered, config.planners)
+    for name in config.planners:  # which weights a learned planner planned with
+        info = getattr(_planner(name, config.planner_options.get(name, {})), "weights_info", None)
+        if info is not None:
+            results["planners"][name]["weights"] = info
     results["config"] = asdict(config)
     (out / "results.json").write_text(json.dumps(results, indent=1))
     (out / "results.md").write_text(format_table(results) + "\n")
     return results
+
+
+_MATCHING_NAMES = {"paper": "paper's", "accurate_first": "accurate_first"}
+
+
+def results_document(directories: list[Path], title: str = "Results") -> str:
+    """Markdown of the benchmark results in ``directories`` (each holding the
+    ``results.json`` of a run): per run, its settings and the command's tables, as
+    :func:`format_table` writes them. ``gpat results`` writes ``docs/results.md`` with it,
+    so that no table of results is typed by hand."""
+    parts = [f"# {title}", "",
+             "Written by `gpat results` from the benchmark's `results.json` files; rerun it "
+             "after a benchmark rather than editing this file.", ""]  # fmt: skip
+    for directory in directories:
+        path = Path(directory) / "results.json"
+        if not path.is_file():
+            raise FileNotFoundError(f"{path}: no results.json (run gpat bench --out {directory})")
+        results = json.loads(path.read_text())
+        config = results.get("config", {})
+        options = {k: v for k, v in config.get("planner_options", {}).items() if v}
+        matching = _MATCHING_NAMES[config.get("matching", "accurate_first")]
+        settings = [f"planners {', '.join(results['planners'])}",
+                    f"{config.get('num')} samples per scenario from seed {config.get('seed')}",
+                    f"the {matching} matching"]  # fmt: skip
+        if options:
+            settings.append(f"options {json.dumps(options, sort_keys=True)}")
+        parts += [f"## {Path(directory).name}", "", "; ".join(settings) + ".", "",
+                  format_table(results), ""]  # fmt: skip
+    return "\n".join(parts)

@@ -23,7 +23,7 @@ from scipy.spatial import cKDTree
 from gpat_env.geometry import apply_pose, axis_rotations, farthest_point_sample, make_pose
 from planner.icp import icp
 from planner.plan import Plan, check_count, check_inputs, is_real
-from planner.scale import check_rescale, in_input_units, to_planner_units
+from planner.scale import check_rescale, in_input_frame, to_planner_frame
 
 
 class ICPPlanner:
@@ -59,7 +59,7 @@ class ICPPlanner:
     def plan(self, target_points: np.ndarray, part_points: np.ndarray) -> Plan:
         start = time.perf_counter()
         target, parts = check_inputs(target_points, part_points)
-        unit, target, parts = to_planner_units(target, parts, self.rescale)  # planner/scale.py
+        frame, target, parts = to_planner_frame(target, parts, self.rescale)  # planner/scale.py
         n = len(parts)
         poses = np.tile(make_pose(np.eye(3), target.mean(axis=0)), (n, 1, 1))
         used = np.zeros(n, dtype=bool)  # a part is used once it is registered
@@ -88,4 +88,4 @@ class ICPPlanner:
             labels[free[near]] = k
             used[k] = True
         ms = (time.perf_counter() - start) * 1000
-        return in_input_units(Plan(poses, used, labels, {"plan_ms": ms}), unit)
+        return in_input_frame(Plan(poses, used, labels, {"plan_ms": ms}), frame)

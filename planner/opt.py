@@ -24,7 +24,7 @@ from scipy.spatial.transform import Rotation
 
 from gpat_env.geometry import farthest_point_sample, make_pose
 from planner.plan import Plan, check_count, check_inputs, is_real
-from planner.scale import check_rescale, in_input_units, to_planner_units
+from planner.scale import check_rescale, in_input_frame, to_planner_frame
 
 
 def _subsample(points: np.ndarray, count: int, rng: np.random.Generator) -> np.ndarray:
@@ -72,7 +72,7 @@ class OptPlanner:
     def plan(self, target_points: np.ndarray, part_points: np.ndarray) -> Plan:
         start = time.perf_counter()
         target, parts = check_inputs(target_points, part_points)
-        unit, target, parts = to_planner_units(target, parts, self.rescale)  # planner/scale.py
+        frame, target, parts = to_planner_frame(target, parts, self.rescale)  # planner/scale.py
         rng = np.random.default_rng(self.seed)
         target_sub = _subsample(target, self.target_samples, rng)
         parts_sub = np.stack([_subsample(p, self.part_samples, rng) for p in parts])
@@ -113,6 +113,6 @@ class OptPlanner:
         poses = _poses(np.asarray(best), center)
         ms = (time.perf_counter() - start) * 1000
         # the objective in the input's units (a squared distance)
-        objective = float(strategy.result.fbest) * unit**2
+        objective = float(strategy.result.fbest) * frame.unit**2
         info = {"plan_ms": ms, "evals": evals, "objective": objective}
-        return in_input_units(Plan(poses, np.ones(len(parts), dtype=bool), None, info), unit)
+        return in_input_frame(Plan(poses, np.ones(len(parts), dtype=bool), None, info), frame)

@@ -14,7 +14,7 @@ import numpy as np
 
 from planner.plan import Plan, check_inputs
 from planner.pose_estimation import PoseEstimatorConfig, estimate_poses
-from planner.scale import check_rescale, in_input_units, to_planner_units
+from planner.scale import check_rescale, in_input_frame, to_planner_frame
 
 
 class OraclePlanner:
@@ -38,7 +38,7 @@ class OraclePlanner:
                 f"target_labels must be integers of shape ({len(target)},), got "
                 f"{labels.dtype} {labels.shape}"
             )
-        unit, target, parts = to_planner_units(target, parts, self.rescale)  # planner/scale.py
+        frame, target, parts = to_planner_frame(target, parts, self.rescale)  # planner/scale.py
         poses, used = estimate_poses(target, labels, parts, self.config)
         ms = (time.perf_counter() - start) * 1000
-        return in_input_units(Plan(poses, used, labels.astype(np.int64), {"plan_ms": ms}), unit)
+        return in_input_frame(Plan(poses, used, labels.astype(np.int64), {"plan_ms": ms}), frame)

@@ -1,4 +1,5 @@
-"""The length unit the planners are made for, and inputs in other units brought onto it.
+"""The length unit and origin the planners are made for, and inputs in other units or
+places brought onto them.
 
 Samples are normalised so that the largest box extent over their parts is 1
 (:mod:`gpat_env.prepare`); the learned planners were trained in those units and the baselines'
@@ -22,17 +23,38 @@ and the plan's translations are scaled back by ``u``. A plan of an assembly in m
 then the plan of the same assembly with its largest part extent 1, in millimetres; scaling an
 input outside the range scales its plan and changes nothing else, and an input inside it is
 untouched.
+
+Samples are also centred (the target's centroid at the origin), and a planner's float32
+stages (the model, the chamfer scores) lose precision far from it: a target 10^4 units away
+keeps about three digits. So the target's centroid ``o`` is moved to the origin first, in
+float64, and added back to the plan's translations,
+
+    x_planner = (x - o) / u,        t = u t_planner + o,
+
+which makes every planner's plan of a translated input the translated plan. A target
+centred within :data:`ORIGIN_TOLERANCE` (every sample: their centroids are below 1e-8) is
+planned where it is, bit for bit as before.
 """
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from planner.plan import Plan
 
 REFERENCE_RANGE = (0.875, 1.0)  # r of the training samples (0.878-1.000), rounded outwards
+ORIGIN_TOLERANCE = 1e-6  # planner units: a target centred this closely is not moved
+
+
+@dataclass(frozen=True)
+class InputFrame:
+    """Where an input lies against the planners' frame: ``unit`` ``u`` (input units per
+    planner unit) and ``origin`` ``o`` (input units), ``x_planner = (x - o) / u``."""
+
+    unit: float
+    origin: np.ndarray
 
 
 def reference_extent(parts: np.ndarray) -> float:
@@ -48,23 +70,29 @@ def planner_unit(parts: np.ndarray) -> float:
     return reference / min(max(reference, low), high)
 
 
-def to_planner_units(
+def to_planner_frame(
     target: np.ndarray, parts: np.ndarray, rescale: bool = True
-) -> tuple[float, np.ndarray, np.ndarray]:
-    """The unit ``u`` of an input (1 when not ``rescale``) and its target (M, 3) and parts
-    (N, P, 3) in planner units (divided by ``u``)."""
+) -> tuple[InputFrame, np.ndarray, np.ndarray]:
+    """The frame of an input (float64 target (M, 3) and parts (N, P, 3)): its unit (1 when
+    not ``rescale``) and origin, and the target and parts in the planners' frame. Parts lie
+    in their own canonical frames, so they are scaled only."""
     unit = planner_unit(parts) if rescale else 1.0
-    if unit == 1.0:  # inside the range (or not rescaled): the input itself, no copies
-        return unit, target, parts
-    return unit, target / unit, parts / unit
+    origin = target.mean(axis=0)
+    if np.abs(origin).max() <= ORIGIN_TOLERANCE * unit:
+        origin = np.zeros(3)
+    frame = InputFrame(unit, origin)
+    if unit == 1.0 and not origin.any():  # as the planners want it: the input itself
+        return frame, target, parts
+    return frame, (target - origin) / unit, parts / unit
 
 
-def in_input_units(plan: Plan, unit: float) -> Plan:
-    """A plan made in planner units as a plan in the input's units (translations x ``unit``),
-    with the unit in its info."""
+def in_input_frame(plan: Plan, frame: InputFrame) -> Plan:
+    """A plan made in the planners' frame as a plan of the input (translations ``u t + o``),
+    with the unit and origin in its info."""
     poses = plan.poses.copy()
-    poses[:, :3, 3] *= unit
-    return replace(plan, poses=poses, info={**plan.info, "unit": unit})
+    poses[:, :3, 3] = poses[:, :3, 3] * frame.unit + frame.origin
+    info = {**plan.info, "unit": frame.unit, "origin": frame.origin.tolist()}
+    return replace(plan, poses=poses, info=info)
 
 
 def check_rescale(rescale: bool) -> bool:

@@ -29,6 +29,7 @@ from planner.gpat.augment import (
     scrambled_at_random,
     standing_on,
     stretched,
+    with_target_points,
 )
 from planner.gpat.data import Item, TrainingSet, build_cache, prefix, stored_points
 
@@ -459,3 +460,24 @@ def test_the_cache_holds_the_points_an_augmented_model_reads(tmp_path):
     )
     with pytest.raises(ValueError, match=r"6000 target points, fewer than the 7500 this model"):
         TrainingSet.load(folders, 2500, 64, augmentation=augmentation)
+
+
+def test_a_subset_of_parts_without_target_points_gets_one_that_has_some(chair: Item) -> None:
+    """A part can have no target points (inside another, or too small for the target's FPS:
+    the random compositions make both); a merge or subset that drew only such parts used to
+    end the run. The draw keeps its parts when one has points, else swaps one in."""
+    hidden = replace(chair, labels=np.where(chair.labels == 0, -1, chair.labels))
+    rng = np.random.default_rng(0)
+    np.testing.assert_array_equal(with_target_points(hidden, np.array([0, 2]), rng), [0, 2])
+    swapped = with_target_points(hidden, np.array([0]), rng)
+    assert len(swapped) == 1 and swapped[0] != 0
+    kept = part_subset(hidden, swapped)
+    assert len(kept.parts) == 1 and (kept.labels == 0).all()
+    with pytest.raises(ValueError, match=r"part subset \[0\]: the kept parts have no target"):
+        part_subset(hidden, np.array([0]))
+    # the augmentation's merge of a partner whose parts mostly lack points runs through
+    partner = replace(chair, labels=np.where(chair.labels >= 1, -1, chair.labels))
+    augmentation = Augmentation(merge=1.0, max_parts=len(chair.parts) + 1)
+    for seed in range(20):
+        merged_item = augmentation.merged_with(chair, partner, np.random.default_rng(seed))
+        assert (merged_item.labels >= 0).any()

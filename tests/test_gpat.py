@@ -577,7 +577,31 @@ def test_training_on_some_categories_loads_and_validates_those_only(tmp_path, mo
 def test_training_categories_must_be_distinct_training_ones(categories):
     from planner.gpat.train import TrainConfig, validation_items
 
-    with pytest.raises(ValueError, match=r"expected distinct training categories"):
+    with pytest.raises(ValueError, match=r"expected distinct trainable categories"):
         TrainConfig(categories=categories)
-    with pytest.raises(ValueError, match=r"expected distinct training categories"):
+    with pytest.raises(ValueError, match=r"expected distinct trainable categories"):
         validation_items(2, categories)
+
+
+def test_a_general_run_trains_on_the_extra_categories_in_a_cache_of_its_own(tmp_path):
+    """``categories=general``: every category but the held-out four, in its own folder of a
+    shared cache directory (a paper-protocol cache beside it stays as it is); validated on
+    them all; a held-out category is refused by the cache and the loader."""
+    from gpat_env.categories import EXTRA_CATEGORIES, GENERAL_CATEGORIES, parse_categories
+    from planner.gpat.data import build_cache
+    from planner.gpat.train import TrainConfig, train
+
+    options = TrainConfig(steps=1, batch_size=2, cache_instances=len(GENERAL_CATEGORIES),
+                          val_every=1, val_samples=len(GENERAL_CATEGORIES), workers=1,
+                          categories=parse_categories("general"),
+                          cache_dir=str(tmp_path / "cache"))  # fmt: skip
+    train(options, tmp_path / "run", progress=False)
+    cached = {p.name.split("_", 1)[1].rsplit("_train", 1)[0]
+              for p in (tmp_path / "cache" / "general" / "exact").glob("*.npz")}  # fmt: skip
+    assert cached == set(GENERAL_CATEGORIES) and set(EXTRA_CATEGORIES) <= cached
+    assert not (tmp_path / "cache" / "exact").exists()
+    state = read_checkpoint(tmp_path / "run" / "last.pt", "gpat")
+    assert tuple(state["train_config"]["categories"]) == GENERAL_CATEGORIES
+    assert 0 <= state["history"][-1]["pa"] <= 1
+    with pytest.raises(ValueError, match=r"categories \['table'\] are held out from training"):
+        build_cache(tmp_path / "bad", 1, categories=("chair", "table"))

@@ -9,6 +9,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from gpat_env.dataset import SampleSpec, make_sample
 from gpat_env.geometry import (
@@ -175,8 +177,9 @@ def test_benchmark_json_schema_and_determinism(tmp_path):
     assert set(doc["planners"]) == {"oracle", "icp"}
     for block in doc["planners"].values():
         assert set(block["scenarios"]) == set(config.scenarios)
-        for cell in block["scenarios"].values():
-            assert set(cell) == {"cd", "pa", "sr", "seg_acc", "plan_ms_median", "n"}
+        for scenario, cell in block["scenarios"].items():
+            pair = {"paper_pair"} if scenario.startswith("unseen_category") else set()
+            assert set(cell) == {"cd", "pa", "sr", "seg_acc", "plan_ms_median", "n", *pair}
             assert (
                 cell["n"] == 2 and 0 <= cell["pa"] <= 1 and 0 <= cell["sr"] <= 1 and cell["cd"] >= 0
             )
@@ -192,6 +195,11 @@ def test_benchmark_json_schema_and_determinism(tmp_path):
             assert cell["n"] == len(mine)
             assert cell["pa"] == pytest.approx(np.mean([r["pa"] for r in mine]))
     assert "per category" in (tmp_path / "a" / "results.md").read_text()
+    # the paper's pair alone: UC's samples here are a table and a display, so all of them
+    for block in doc["planners"].values():
+        cell = block["scenarios"][SCENARIOS[-1]]
+        assert cell["paper_pair"] == {k: cell[k] for k in ("cd", "pa", "sr", "n")}
+    assert "the paper's pair (table, display) alone" in (tmp_path / "a" / "results.md").read_text()
     parallel = run_benchmark(config, tmp_path / "b", workers=2, progress=False)
     for name in ("oracle", "icp"):
         for s in config.scenarios:
@@ -410,3 +418,98 @@ def test_a_benchmark_resumes_past_a_record_cut_short(tmp_path, capsys):
     with pytest.raises(ValueError, match=r"samples\.jsonl line 1 is not a JSON record"):
         run_benchmark(config, out, progress=False)
     assert records.read_text() == "{not json\n" + lines[1] + "\n"
+
+
+def test_learned_planners_say_which_weights_plan(tmp_path, chair_sample):
+    """Every table of a learned planner names its weights and their training categories; the
+    paper-protocol weights load by name; a checkpoint and a name together are refused."""
+    from planner.gpat.planner import shipped_checkpoint
+
+    gpat = load_planner("gpat", weights="paper", threads=1)
+    assert gpat.weights_info == {"weights": "paper", "checkpoint": "gpat_small.pt",
+                                 "trained_on": ["chair", "lamp", "faucet"]}  # fmt: skip
+    general = load_planner("gpat", threads=1).weights_info  # the default: general weights
+    assert general["weights"] == "general" and general["checkpoint"] == "gpat_general_small.pt"
+    assert {"fan", "crane", "chair"} <= set(general["trained_on"])
+    assert not {"table", "display", "bed", "storage_furniture"} & set(general["trained_on"])
+    assert load_planner("tf", threads=1).weights_info["weights"] == "paper"
+    own = load_planner("gpat", checkpoint=str(shipped_checkpoint("gpat")), threads=1)
+    assert own.weights_info["weights"] == "file" and own.weights_info["trained_on"]
+    with pytest.raises(ValueError, match=r"weights='nope': expected one of paper, general"):
+        load_planner("gpat", weights="nope")
+    with pytest.raises(ValueError, match="give a checkpoint file or the name of shipped weights"):
+        load_planner("gpat", checkpoint="x.pt", weights="general")
+    config = BenchmarkConfig(planners=("gpat", "oracle"), scenarios=SCENARIOS[:1], num=1,
+                             planner_options={"gpat": {"threads": 1, "weights": "paper"}})  # fmt: skip
+    doc = run_benchmark(config, tmp_path, progress=False)
+    assert doc["planners"]["gpat"]["weights"]["checkpoint"] == "gpat_small.pt"
+    assert "weights" not in doc["planners"]["oracle"]
+    assert "weights: gpat gpat_small.pt (trained on chair, lamp, faucet)" in (
+        tmp_path / "results.md"
+    ).read_text()
+    # records are keyed by the weights' file and hash: other weights are planned anew
+    records = [json.loads(line) for line in (tmp_path / "samples.jsonl").open()]
+    assert "gpat_small.pt:" in next(r["options"] for r in records if r["planner"] == "gpat")
+    other = replace(config, planner_options={"gpat": {"threads": 1}})  # the general default
+    doc = run_benchmark(other, tmp_path, progress=False)
+    assert doc["planners"]["gpat"]["weights"]["checkpoint"] == "gpat_general_small.pt"
+    assert len((tmp_path / "samples.jsonl").read_text().splitlines()) == 3
+
+
+def test_a_data_directory_whose_files_changed_is_planned_anew(tmp_path):
+    """Records are tied to their file's content: regenerated files are planned again and the
+    results hold the current files only (a removed file leaves the count)."""
+    from gpat_env.dataset import dataset_specs, generate_dataset
+
+    data, out = tmp_path / "data", tmp_path / "out"
+    small = SampleConfig(target_points=600, part_points=100, part_dense=400)
+    displays = dataset_specs("test", ("display",), 2, 0, Scenario(), small)
+    generate_dataset(displays, data, workers=1)
+    config = BenchmarkConfig(planners=("oracle",), data_dir=str(data))
+    first = run_benchmark(config, out, progress=False)
+    assert set(first["planners"]["oracle"]["categories"]) == {"display"}
+    for path in data.iterdir():
+        path.unlink()
+    tables = dataset_specs("test", ("table",), 2, 0, Scenario(non_exact=True), small)
+    generate_dataset(tables, data, workers=1)
+    second = run_benchmark(config, out, progress=False)
+    assert set(second["planners"]["oracle"]["categories"]) == {"table"}
+    records = [json.loads(line) for line in (out / "samples.jsonl").read_text().splitlines()]
+    assert len(records) == 4 and len({r["sample"] for r in records}) == 4
+    index = json.loads((data / "index.json").read_text())
+    index["samples"] = index["samples"][:1]
+    (data / "index.json").write_text(json.dumps(index))
+    third = run_benchmark(config, out, progress=False)
+    assert third["planners"]["oracle"]["scenarios"]["data"]["n"] == 1
+    assert len((out / "samples.jsonl").read_text().splitlines()) == 4  # nothing planned
+
+
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(
+    st.sampled_from(["target", "parts"]),
+    st.one_of(
+        st.tuples(st.integers(0, 4), st.integers(0, 5)),  # 2-D shapes
+        st.tuples(st.integers(0, 3), st.integers(0, 5), st.integers(0, 4)),  # 3-D shapes
+    ),
+    st.sampled_from([np.float64, np.float32, np.int64]),
+    st.sampled_from([None, np.nan, np.inf, -np.inf]),
+)
+def test_planner_inputs_of_any_shape_dtype_or_value_are_refused_or_planned(which, shape, dtype,
+                                                                           poison):  # fmt: skip
+    """Any shape, dtype or non-finite entry of either input: a ValueError naming the input,
+    or (for a valid one) a plan of one pose per part; never another exception."""
+    from planner.plan import check_inputs
+
+    rng = np.random.default_rng(0)
+    good = {"target": rng.normal(size=(50, 3)), "parts": rng.normal(size=(2, 30, 3))}
+    value = rng.normal(size=shape) * 3
+    if poison is not None and value.size:
+        value.flat[0] = poison
+    good[which] = value.astype(dtype) if poison is None or dtype != np.int64 else value
+    try:
+        target, parts = check_inputs(good["target"], good["parts"])
+    except ValueError as error:
+        assert ("target_points" if which == "target" else "part_points") in str(error)
+        return
+    plan = load_planner("icp", rotations=1, starts=1, iterations=2).plan(target, parts)
+    assert plan.poses.shape == (len(parts), 4, 4) and np.all(np.isfinite(plan.poses))

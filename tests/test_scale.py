@@ -13,7 +13,14 @@ from gpat_env.metrics import assembly_metrics
 from gpat_env.prepare import Scenario
 from planner import load_planner
 from planner.plan import Plan
-from planner.scale import REFERENCE_RANGE, in_input_units, planner_unit, reference_extent
+from planner.scale import (
+    REFERENCE_RANGE,
+    InputFrame,
+    in_input_frame,
+    planner_unit,
+    reference_extent,
+    to_planner_frame,
+)
 
 
 def _box_surface(extents: np.ndarray) -> np.ndarray:
@@ -48,15 +55,25 @@ def test_planner_unit_is_one_inside_the_training_range_and_the_way_onto_it_outsi
     assert planner_unit(parts) == pytest.approx(unit, rel=1e-9)
 
 
-def test_in_input_units_scales_translations_only():
+def test_in_input_frame_scales_and_moves_translations_only():
     pose = make_pose(random_rotation(np.random.default_rng(1)), np.array([1.0, -2.0, 0.5]))
     plan = Plan(pose[None], np.array([True]), np.array([0, 0, -1]), {"plan_ms": 3.0})
-    scaled = in_input_units(plan, 4.0)
+    scaled = in_input_frame(plan, InputFrame(4.0, np.array([10.0, 0.0, -1.0])))
     np.testing.assert_array_equal(scaled.poses[0, :3, :3], pose[:3, :3])
-    np.testing.assert_array_equal(scaled.poses[0, :3, 3], [4.0, -8.0, 2.0])
+    np.testing.assert_array_equal(scaled.poses[0, :3, 3], [14.0, -8.0, 1.0])
     np.testing.assert_array_equal(plan.poses[0], pose)  # the plan given is left as it was
-    assert scaled.info == {"plan_ms": 3.0, "unit": 4.0}
+    assert scaled.info == {"plan_ms": 3.0, "unit": 4.0, "origin": [10.0, 0.0, -1.0]}
     assert scaled.labels is plan.labels
+
+
+def test_a_centred_input_is_not_moved_and_another_is_centred_in_float64(lamp):
+    target, parts = (lamp.target_points.astype(np.float64), lamp.part_points.astype(np.float64))
+    frame, same_target, same_parts = to_planner_frame(target, parts)
+    assert same_target is target and same_parts is parts and not frame.origin.any()
+    shift = np.array([1e6, -1e6, 1e6])
+    frame, moved, _ = to_planner_frame(target + shift, parts)
+    np.testing.assert_allclose(frame.origin, shift + target.mean(axis=0), rtol=1e-14)
+    np.testing.assert_allclose(moved, target - target.mean(axis=0), rtol=0, atol=1e-8)
 
 
 @pytest.fixture(scope="module")
@@ -136,3 +153,21 @@ def test_gpat_plans_an_assembly_in_millimetres_as_well_as_in_sample_units():
 def test_rescale_must_be_a_bool(name, value):
     with pytest.raises(ValueError, match=rf"rescale={value!r}: expected True .* or False"):
         load_planner(name, rescale=value)
+
+
+@pytest.mark.parametrize("name", sorted(PLANNERS))
+@pytest.mark.parametrize("shift", [(1e3, -1e3, 1e3), (1e6, -1e6, 1e6), (-37.5, 2.25, 0.125)])
+def test_a_translated_input_is_planned_as_the_translated_plan(name, shift, lamp):
+    """The same sample moved by ``shift`` (float64): the same rotations, segmentation and
+    used parts, translations moved by ``shift`` (to float tolerance), for every planner."""
+    planner = load_planner(name, **PLANNERS[name])
+    labels = {"target_labels": lamp.target_labels} if name == "oracle" else {}
+    target = lamp.target_points.astype(np.float64)
+    here = planner.plan(target, lamp.part_points, **labels)
+    there = planner.plan(target + np.array(shift), lamp.part_points, **labels)
+    np.testing.assert_array_equal(there.used, here.used)
+    np.testing.assert_allclose(there.poses[:, :3, :3], here.poses[:, :3, :3], atol=1e-6)
+    np.testing.assert_allclose(there.poses[:, :3, 3] - np.array(shift), here.poses[:, :3, 3],
+                               atol=1e-6)  # fmt: skip
+    if here.labels is not None:
+        np.testing.assert_array_equal(there.labels, here.labels)

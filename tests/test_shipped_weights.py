@@ -12,16 +12,17 @@ from planner.gpat.planner import shipped_checkpoint
 
 # measured on these 12 samples (CPU, one thread); the floors are about 0.09 below, more than
 # one sample's share (1/12), so that a label flipped by another CPU's rounding cannot fail them
-FLOORS = {  # kind: (segmentation floor, PA floor)
-    "gpat": (0.77, 0.77),  # measured 0.865 and 0.865 (the shipped stage-8 weights)
-    "tf": (0.72, 0.76),  # measured 0.817 and 0.856 (the same budget)
+FLOORS = {  # (kind, weights): (segmentation floor, PA floor)
+    ("gpat", "default"): (0.76, 0.76),  # the general weights: measured 0.851 and 0.849
+    ("gpat", "paper"): (0.77, 0.77),  # measured 0.865 and 0.858 (the stage-8 weights)
+    ("tf", "default"): (0.72, 0.76),  # measured 0.817 and 0.856 (the same budget)
 }
 
 
-@pytest.mark.parametrize("kind", sorted(FLOORS))
-def test_shipped_checkpoint_is_the_default_and_scores_above_a_floor(kind):
-    assert shipped_checkpoint(kind).stat().st_size < 10 * 2**20
-    planner = load_planner(kind, device="cpu", threads=1)
+@pytest.mark.parametrize(("kind", "weights"), sorted(FLOORS))
+def test_shipped_checkpoint_is_the_default_and_scores_above_a_floor(kind, weights):
+    assert shipped_checkpoint(kind, weights).stat().st_size < 10 * 2**20
+    planner = load_planner(kind, device="cpu", threads=1, weights=weights)
     segs, pas = [], []
     for j in range(12):
         category = ("chair", "lamp", "faucet")[j % 3]
@@ -31,7 +32,7 @@ def test_shipped_checkpoint_is_the_default_and_scores_above_a_floor(kind):
         m = assembly_metrics(sample.part_points, plan.poses, sample.gt_poses, sample.equiv,
                              sample.target_points, plan.used)  # fmt: skip
         pas.append(m["pa"])
-    seg_floor, pa_floor = FLOORS[kind]
+    seg_floor, pa_floor = FLOORS[kind, weights]
     assert np.mean(segs) >= seg_floor
     assert np.mean(pas) >= pa_floor
 

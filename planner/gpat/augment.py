@@ -144,7 +144,8 @@ class Augmentation:
         if self.subset > 0 and len(item.parts) > 2 and rng.random() < self.subset:
             least = max(2, int(np.ceil(self.subset_keep * len(item.parts))))
             count = int(rng.integers(least, len(item.parts) + 1))
-            item = part_subset(item, np.sort(rng.choice(len(item.parts), count, replace=False)))
+            keep = np.sort(rng.choice(len(item.parts), count, replace=False))
+            item = part_subset(item, with_target_points(item, keep, rng))
         room = self.max_parts - len(item.parts)
         if self.detail > 0 and room > 0 and rng.random() < self.detail:
             item = detailed_at_random(item, rng, min(room, self.detail_copies))
@@ -159,7 +160,8 @@ class Augmentation:
         if room < 1:
             raise ValueError(f"merge: {len(item.parts)} parts leave no room under {self.max_parts}")
         if len(partner.parts) > room:
-            partner = part_subset(partner, np.sort(rng.choice(len(partner.parts), room, False)))
+            keep = np.sort(rng.choice(len(partner.parts), room, False))
+            partner = part_subset(partner, with_target_points(partner, keep, rng))
         rotation = random_rotation(rng)
         scale = float(np.exp(rng.uniform(-1.0, 1.0) * np.log(self.merge_scale)))
         turned = (partner.target @ rotation.T) * scale
@@ -467,6 +469,19 @@ def stretched(item: Item, factors: np.ndarray) -> Item:
         gt_poses=poses.astype(np.float32),
     )
     return _recentred(out)
+
+
+def with_target_points(item: Item, keep: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """``keep`` (sorted part indices) if one of its parts has target points; else with its
+    first index swapped for a random part that has some. A part can have none: one inside
+    another, or too small for the target's farthest point sample (the random compositions
+    make both), and a subset of such parts alone has no target."""
+    seen = np.unique(item.labels[item.labels >= 0])
+    if np.isin(keep, seen).any() or len(seen) == 0:
+        return keep
+    keep = keep.copy()
+    keep[0] = int(rng.choice(seen[~np.isin(seen, keep)]))
+    return np.sort(keep)
 
 
 def part_subset(item: Item, keep: np.ndarray) -> Item:

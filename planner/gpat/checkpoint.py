@@ -62,14 +62,41 @@ def read_checkpoint(path: str | Path, kind: str | None = None) -> dict[str, Any]
     return payload
 
 
+def model_of(payload: dict[str, Any], where: str | Path = "checkpoint") -> GPAT:
+    """The model of a checkpoint's ``payload`` (:func:`read_checkpoint` of the file
+    ``where``), in train mode on the CPU; a CheckpointError naming the file for a config this
+    code cannot build, weights of other names or shapes, or non-finite weights."""
+    try:
+        model = GPAT(GPATConfig.from_dict(payload["config"]))
+    except (KeyError, TypeError, ValueError) as error:
+        raise CheckpointError(f"{where}: its model config cannot be built ({error})") from error
+    weights = payload.get("model")
+    if not isinstance(weights, dict):
+        raise CheckpointError(f"{where}: no weights (its 'model' is {type(weights).__name__})")
+    expected, given = set(model.state_dict()), set(weights)
+    if expected != given:
+        raise CheckpointError(
+            f"{where}: weights do not fit its config: missing {sorted(expected - given)[:5]}, "
+            f"unknown {sorted(given - expected)[:5]}"
+        )
+    odd = [k for k, v in weights.items() if not isinstance(v, torch.Tensor)]
+    if odd:
+        raise CheckpointError(f"{where}: weights that are not tensors: {odd[:5]}")
+    broken = [k for k, v in weights.items() if v.is_floating_point() and not v.isfinite().all()]
+    if broken:
+        raise CheckpointError(f"{where}: non-finite weights in {broken[:5]}")
+    try:
+        model.load_state_dict(weights)
+    except RuntimeError as error:  # shapes that do not fit
+        raise CheckpointError(f"{where}: weights do not fit its config ({error})") from error
+    return model
+
+
 def load_model(
     path: str | Path, kind: str | None = None, device: str | torch.device = "cpu"
 ) -> GPAT:
     """The model of a checkpoint, in eval mode on ``device``."""
-    payload = read_checkpoint(path, kind)
-    model = GPAT(GPATConfig.from_dict(payload["config"]))
-    model.load_state_dict(payload["model"])
-    return model.to(device).eval()
+    return model_of(read_checkpoint(path, kind), path).to(device).eval()
 
 
 def export_weights(source: str | Path, destination: str | Path, half: bool = True) -> Path:

@@ -30,7 +30,7 @@ import torch
 from threadpoolctl import threadpool_limits
 from torch.utils.data import DataLoader, Dataset
 
-from gpat_env.categories import TRAIN_CATEGORIES
+from gpat_env.categories import HELD_OUT_CATEGORIES, TRAIN_CATEGORIES
 from gpat_env.dataset import dataset_specs, generate_dataset, sample_files
 from gpat_env.geometry import random_rotation
 from gpat_env.prepare import SampleConfig, Scenario
@@ -116,11 +116,19 @@ def prefix(item: Item, count: int) -> Item:
 
 
 def build_cache(
-    cache_dir: str | Path, num_instances: int, workers: int = 1, target_points: int = 0
+    cache_dir: str | Path,
+    num_instances: int,
+    workers: int = 1,
+    target_points: int = 0,
+    categories: tuple[str, ...] = TRAIN_CATEGORIES,
 ) -> tuple[Path, Path]:
-    """Generate (or complete) the training cache; returns the exact and non-exact folders.
-    Samples hold the default point counts, or ``target_points`` target points where that is
-    more (a model that reads more, with the augmentations' reserve)."""
+    """Generate (or complete) the training cache of ``num_instances`` instances of
+    ``categories`` (taking turns); returns the exact and non-exact folders. Samples hold the
+    default point counts, or ``target_points`` target points where that is more (a model that
+    reads more, with the augmentations' reserve)."""
+    held_out = sorted(set(categories) & set(HELD_OUT_CATEGORIES))
+    if held_out:
+        raise ValueError(f"categories {held_out} are held out from training")
     root = Path(cache_dir)
     config = SampleConfig()
     if target_points > config.target_points:
@@ -129,7 +137,7 @@ def build_cache(
     for non_exact in (False, True):
         folder = root / ("nonexact" if non_exact else "exact")
         specs = dataset_specs(
-            "train", TRAIN_CATEGORIES, num_instances, 0, Scenario(non_exact=non_exact), config
+            "train", categories, num_instances, 0, Scenario(non_exact=non_exact), config
         )
         generate_dataset(specs, folder, workers=workers)
         folders.append(folder)
@@ -180,7 +188,7 @@ class TrainingSet:
             items = []
             for path in sample_files(folder):
                 sample = load_sample(path)
-                if sample.category not in TRAIN_CATEGORIES:
+                if sample.category in HELD_OUT_CATEGORIES:
                     raise ValueError(
                         f"{path}: category {sample.category} is held out from training"
                     )

@@ -24,6 +24,7 @@ import torch.nn.functional as F
 from scipy.optimize import linear_sum_assignment
 
 from planner.gpat.model import rotation_from_6d
+from planner.gpat.train_config import check_part_balance
 
 
 def match_labels(log_probs: np.ndarray, labels: np.ndarray, equiv: np.ndarray) -> np.ndarray:
@@ -46,13 +47,6 @@ def match_labels(log_probs: np.ndarray, labels: np.ndarray, equiv: np.ndarray) -
         for r, c in zip(rows, cols, strict=True):
             out[labels == members[r]] = members[c]
     return out
-
-
-def check_part_balance(part_balance: float) -> float:
-    """``part_balance`` if it lies in [0, 1]; a ValueError naming it otherwise."""
-    if not 0.0 <= part_balance <= 1.0:
-        raise ValueError(f"part_balance={part_balance!r}: expected a number in [0, 1]")
-    return float(part_balance)
 
 
 def part_weights(labels: torch.Tensor, parts: int, part_balance: float) -> torch.Tensor:

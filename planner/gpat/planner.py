@@ -38,48 +38,61 @@ from typing import Any
 import numpy as np
 import torch
 
+from gpat_env.categories import TRAIN_CATEGORIES
 from gpat_env.geometry import farthest_point_sample, make_pose
-from planner.gpat.checkpoint import load_model
+from planner.gpat.checkpoint import model_of, read_checkpoint
+from planner.gpat.inference import (
+    DEFAULT_ISLAND_RADIUS,
+    DEFAULT_MAX_SHARE,
+    DEFAULT_MIN_SHARE,
+    DEFAULT_REFINE_STEPS,
+    DEFAULT_VIEWS,
+    GPATInference,
+)
 from planner.gpat.model import GPAT, rotation_from_6d
 from planner.gpat.quota import (
-    check_max_share,
-    check_min_share,
     maximum_tokens,
     minimum_tokens,
     part_areas,
     quota_labels,
 )
 from planner.gpat.views import (
-    check_views,
     combine_views,
     view_rotations,
     view_slots,
     view_starts,
 )
-from planner.islands import check_island_radius, main_bodies
+from planner.islands import main_bodies
 from planner.nearest import NearestTree
 from planner.plan import Plan, check_inputs
-from planner.pose_estimation import PoseEstimatorConfig, estimate_poses
-from planner.refine import DEFAULT_RELAXATION, check_relaxation, check_steps, refine_poses
-from planner.scale import check_rescale, in_input_units, to_planner_units
+from planner.pose_estimation import estimate_poses
+from planner.refine import DEFAULT_RELAXATION, refine_poses
+from planner.scale import in_input_frame, to_planner_frame
 from planner.threads import limit_threads
 
 WEIGHTS = Path(__file__).resolve().parent.parent / "weights"
-DEFAULT_MIN_SHARE = 0.5  # tokens reserved per part, as a share of its area's (quota.py)
-DEFAULT_MAX_SHARE = 6.0  # most tokens per part, as a multiple of its area's share
-DEFAULT_ISLAND_RADIUS = 2.0  # points linked within this many point spacings (islands.py)
-DEFAULT_REFINE_STEPS = 6  # joint ICP steps of the placed parts on the prefix (refine.py)
-DEFAULT_VIEWS = 1  # views (orientation, slots, FPS seed) planned at once, combined (views.py)
 PREFIX_POINTS = 1024  # target points (an FPS prefix) for the islands and the refinement
 
 
-def shipped_checkpoint(kind: str) -> Path:
-    """The checkpoint shipped in the package for a model kind (``small`` preset)."""
-    path = WEIGHTS / f"{kind}_small.pt"
+# shipped weights by name: "paper" trained on the paper's three categories (its protocol),
+# "general" on every category but the benchmark's held-out four (planner/weights/README.md)
+WEIGHT_FILES = {"paper": "{kind}_small.pt", "general": "{kind}_general_small.pt"}
+DEFAULT_WEIGHTS = "default"  # each kind's own: the general weights where they ship
+KIND_DEFAULTS = {"gpat": "general", "tf": "paper", "reg": "paper"}
+
+
+def shipped_checkpoint(kind: str, weights: str = DEFAULT_WEIGHTS) -> Path:
+    """The checkpoint shipped in the package for a model kind (``small`` preset) and the
+    named ``weights`` (:data:`WEIGHT_FILES`; ``default``: :data:`KIND_DEFAULTS`)."""
+    if weights == DEFAULT_WEIGHTS:
+        weights = KIND_DEFAULTS.get(kind, "paper")
+    if weights not in WEIGHT_FILES:
+        raise ValueError(f"weights={weights!r}: expected one of {', '.join(WEIGHT_FILES)}")
+    path = WEIGHTS / WEIGHT_FILES[weights].format(kind=kind)
     if not path.exists():
         raise FileNotFoundError(
-            f"no shipped checkpoint for '{kind}' at {path}; train one with "
-            f"`gpat train --model {kind} --preset small --out DIR`"
+            f"no shipped '{weights}' checkpoint for '{kind}' at {path}; train one with "
+            f"`gpat train --model {kind} --preset small --name NAME`"
         )
     return path
 
@@ -116,6 +129,7 @@ class GPATPlanner:
         self,
         kind: str = "gpat",
         checkpoint: str | Path | None = None,
+        weights: str = DEFAULT_WEIGHTS,
         device: str = "auto",
         icp_iterations: int = 0,
         threads: int | None = None,
@@ -127,11 +141,24 @@ class GPATPlanner:
         refine_relaxation: float = DEFAULT_RELAXATION,
         rescale: bool = True,
     ) -> None:
-        path = shipped_checkpoint(kind) if checkpoint is None else Path(checkpoint)
+        if checkpoint is not None and weights != DEFAULT_WEIGHTS:
+            raise ValueError(
+                f"checkpoint={str(checkpoint)!r} and weights={weights!r}: give a checkpoint "
+                f"file or the name of shipped weights, not both"
+            )
+        path = shipped_checkpoint(kind, weights) if checkpoint is None else Path(checkpoint)
         self.device = pick_device(device)
-        self.model = load_model(path, kind, self.device)
+        payload = read_checkpoint(path, kind)
+        self.model = model_of(payload, path).to(self.device).eval()
         self.name = kind
-        self._set_options(
+        trained_on = (payload.get("train_config") or {}).get("categories", TRAIN_CATEGORIES)
+        named = KIND_DEFAULTS.get(kind, "paper") if weights == DEFAULT_WEIGHTS else weights
+        self.weights_info = {  # which weights plan, for every table that shows their plans
+            "weights": named if checkpoint is None else "file",
+            "checkpoint": path.name if checkpoint is None else str(path),
+            "trained_on": list(trained_on),
+        }
+        self.inference = GPATInference(
             icp_iterations=icp_iterations,
             min_share=min_share,
             max_share=max_share,
@@ -144,33 +171,18 @@ class GPATPlanner:
         if threads is not None:  # torch's threads and the native libraries' (planner/threads.py)
             limit_threads(threads)
 
-    def _set_options(
-        self,
-        icp_iterations: int = 0,
-        min_share: float = DEFAULT_MIN_SHARE,
-        max_share: float = DEFAULT_MAX_SHARE,
-        island_radius: float = DEFAULT_ISLAND_RADIUS,
-        refine_steps: int = DEFAULT_REFINE_STEPS,
-        views: int = DEFAULT_VIEWS,
-        refine_relaxation: float = DEFAULT_RELAXATION,
-        rescale: bool = True,
-    ) -> None:
-        """Inference options, checked here so that bad values fail before any planning."""
-        self.estimator = PoseEstimatorConfig(icp_iterations=icp_iterations)
-        self.min_share = check_min_share(min_share)
-        self.max_share = check_max_share(float(max_share))
-        self.island_radius = check_island_radius(island_radius)
-        self.refine_steps = check_steps(refine_steps, "refine_steps")
-        self.refine_relaxation = check_relaxation(refine_relaxation)
-        self.views = check_views(views)
-        self.rescale = check_rescale(rescale)
-
     @classmethod
-    def from_model(cls, model: GPAT, device: torch.device | str = "cpu") -> GPATPlanner:
-        """A planner of an in-memory model with the default inference options."""
+    def from_model(
+        cls,
+        model: GPAT,
+        device: torch.device | str = "cpu",
+        inference: GPATInference | None = None,
+    ) -> GPATPlanner:
+        """A planner of an in-memory model (the default inference options unless given)."""
         planner = cls.__new__(cls)
         planner.model, planner.device, planner.name = model, torch.device(device), model.config.kind
-        planner._set_options()
+        planner.inference = GPATInference() if inference is None else inference
+        planner.weights_info = {"weights": "in memory", "checkpoint": None, "trained_on": None}
         return planner
 
     def _main_body_tokens(
@@ -181,7 +193,7 @@ class GPATPlanner:
         count = len(token_labels)
         sample = ordered[: max(PREFIX_POINTS, count)]
         sample_labels = token_labels[token_tree.query(sample)[1]]
-        return main_bodies(sample, sample_labels, self.island_radius)[:count]
+        return main_bodies(sample, sample_labels, self.inference.island_radius)[:count]
 
     def _segment_view(
         self,
@@ -201,7 +213,7 @@ class GPATPlanner:
         placing = np.where(body[nearest], labels, -1)  # the points that place their part
         # a segment whose main body is too small to place its part is used whole
         body_sizes = np.bincount(placing[placing >= 0], minlength=count)
-        too_small = body_sizes < self.estimator.min_points
+        too_small = body_sizes < self.inference.estimator.min_points
         return labels, np.where(too_small[labels], labels, placing)
 
     def _tensor(self, array: np.ndarray) -> torch.Tensor:
@@ -211,23 +223,24 @@ class GPATPlanner:
     def plan(self, target_points: np.ndarray, part_points: np.ndarray) -> Plan:
         start = time.perf_counter()
         target, parts = check_inputs(target_points, part_points)
-        unit, target, parts = to_planner_units(target, parts, self.rescale)  # planner/scale.py
+        options = self.inference
+        frame, target, parts = to_planner_frame(target, parts, options.rescale)  # planner/scale.py
         config = self.model.config
-        starts = view_starts(self.views, len(target))  # planner/gpat/views.py
+        starts = view_starts(self.inference.views, len(target))  # planner/gpat/views.py
         orders = np.stack([_fps_order(target, config.target_input_points, s) for s in starts])
         ordered = orders[0]  # the target as given: its prefix is the sites below
         reduced = np.stack([_fps_order(p, config.part_input_points) for p in parts])
         # parts of fewer points repeat them (the part encoder's max-pool is unchanged)
         reduced = reduced[:, np.arange(config.part_input_points) % reduced.shape[1]]
-        rotations = view_rotations(self.views)  # (K, 3, 3)
-        slots = view_slots(self.views, len(parts), config.max_parts)
+        rotations = view_rotations(self.inference.views)  # (K, 3, 3)
+        slots = view_slots(self.inference.views, len(parts), config.max_parts)
         # the model sees the target about its centroid, as in training (samples are centred):
         # the plan moves with the target, and each view turns it about its own centre
         centre = target.mean(axis=0)
         output = self.model(
             self._tensor(np.einsum("kij,kmj->kmi", rotations, orders - centre)),
-            self._tensor(reduced).expand(self.views, -1, -1, -1),
-            torch.ones(self.views, len(parts), dtype=torch.bool, device=self.device),
+            self._tensor(reduced).expand(self.inference.views, -1, -1, -1),
+            torch.ones(self.inference.views, len(parts), dtype=torch.bool, device=self.device),
             torch.as_tensor(slots, device=self.device),
         )
         sites = ordered[:PREFIX_POINTS]  # for the views' choice and the refinement
@@ -242,17 +255,17 @@ class GPATPlanner:
             poses[:, :, :3, 3] += centre  # back from the centred frame the model saw
             used = np.ones(poses.shape[:2], dtype=bool)
             choice = np.zeros(len(parts), dtype=np.int64)
-            if self.views > 1:
+            if self.inference.views > 1:
                 choice, _, _ = combine_views(sites, reduced, poses, used)
                 info["views"] = choice
             info["plan_ms"] = (time.perf_counter() - start) * 1000
             plan = Plan(poses[choice, np.arange(len(parts))], used[0], None, info)
-            return in_input_units(plan, unit)
+            return in_input_frame(plan, frame)
         log_probs = torch.log_softmax(output.logits.float(), dim=-1).cpu().numpy()  # (K, T, N)
         areas = part_areas(reduced)
         bounds = (
-            minimum_tokens(areas, log_probs.shape[1], self.min_share),
-            maximum_tokens(areas, log_probs.shape[1], self.max_share),
+            minimum_tokens(areas, log_probs.shape[1], self.inference.min_share),
+            maximum_tokens(areas, log_probs.shape[1], self.inference.max_share),
         )
         segmented = []
         for view_order, view_log_probs in zip(orders, log_probs, strict=True):
@@ -263,22 +276,22 @@ class GPATPlanner:
             )
         labelings, placings = (np.stack(rows) for rows in zip(*segmented, strict=True))
         # every view at once; a segment two views agree on is estimated once
-        all_poses, all_used = estimate_poses(target, placings, parts, self.estimator)
+        all_poses, all_used = estimate_poses(target, placings, parts, self.inference.estimator)
         poses, used, labels = all_poses[0], all_used[0], labelings[0]
-        if self.views > 1:  # each part's pose from the view that explains the target best
+        if self.inference.views > 1:  # each part's pose from the view that explains the target best
             choice, first, _ = combine_views(sites, reduced, all_poses, all_used)
             poses = all_poses[choice, np.arange(len(parts))]
             used = all_used[choice, np.arange(len(parts))]
             labels = labelings[first]
             info["views"] = choice
         info["refine_steps"] = 0
-        if self.refine_steps:  # joint ICP steps on the target's FPS prefix (planner/refine.py)
+        if options.refine_steps:  # joint ICP steps on the target's FPS prefix (planner/refine.py)
             refined = refine_poses(
-                sites, reduced, poses, used, self.refine_steps, self.refine_relaxation
+                sites, reduced, poses, used, options.refine_steps, options.refine_relaxation
             )
             poses, info["refine_steps"] = refined.poses, refined.steps
         info["plan_ms"] = (time.perf_counter() - start) * 1000
-        return in_input_units(Plan(poses, used, labels, info), unit)
+        return in_input_frame(Plan(poses, used, labels, info), frame)
 
 
 def _regressed_poses(pose: torch.Tensor, rotation: np.ndarray) -> np.ndarray:

@@ -13,10 +13,12 @@
 - Every ``val_every`` steps: segmentation accuracy, PA and SR on a fixed validation set (the
   val split of the training categories, all four pose/exactness scenarios), through the same
   planner path as inference (segmentation, then the box pose estimator).
-- Every ``ckpt_every`` steps: ``last.pt`` with model, optimizer, step, torch RNG states and history
-  (``--resume`` continues from it exactly, losing at most one interval) and ``model.pt`` with
-  the weights alone (what ships). ``--init`` starts from given weights with a fresh optimizer
-  (weights without the local shape branch grow it when the run has it).
+- Every ``ckpt_every`` steps, and whenever ``ckpt_minutes`` of wall time have passed since the
+  last checkpoint: ``last.pt`` with model, optimizer, step, torch RNG states and history
+  (``--resume`` continues from it exactly, losing at most one interval), ``model.pt`` with the
+  weights alone (what ships) and ``status.json`` (:mod:`planner.gpat.runs`, what ``gpat runs``
+  lists). ``--init`` starts from given weights with a fresh optimizer (weights without the
+  local shape branch grow it when the run has it).
 - Multi-GPU: launch with ``torchrun --nproc_per_node K -m gpat_env.cli train ...``; each rank
   draws its own batches, gradients are averaged by DistributedDataParallel, rank 0 writes.
 """
@@ -24,10 +26,9 @@
 from __future__ import annotations
 
 import json
-import math
 import os
 import time
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Any
 
@@ -40,23 +41,20 @@ from gpat_env.dataset import SampleSpec, make_sample
 from gpat_env.prepare import Scenario
 from gpat_env.sample import AssemblySample
 from planner.benchmark import evaluate_plan
-from planner.gpat.augment import Augmentation
 from planner.gpat.checkpoint import read_checkpoint, save_checkpoint
 from planner.gpat.config import GPATConfig, preset
 from planner.gpat.data import Batch, BatchStream, TrainingSet, build_cache, stored_points
-from planner.gpat.loss import check_part_balance, regression_loss, segmentation_loss
+from planner.gpat.loss import regression_loss, segmentation_loss
 from planner.gpat.model import GPAT, point_logits
 from planner.gpat.planner import GPATPlanner, pick_device
-from planner.plan import check_count
-
-LR_SCHEDULES = ("constant", "cosine")
-
-
-def check_lr_schedule(schedule: str) -> str:
-    """``schedule`` if it is one of :data:`LR_SCHEDULES`; a ValueError naming it otherwise."""
-    if schedule not in LR_SCHEDULES:
-        raise ValueError(f"lr_schedule={schedule!r}: expected one of {', '.join(LR_SCHEDULES)}")
-    return schedule
+from planner.gpat.runs import write_status
+from planner.gpat.train_config import (
+    RESUME_FREE,
+    TrainConfig,
+    cache_categories,
+    check_lr_schedule,
+    check_training_categories,
+)
 
 
 def lr_at(base: float, step: int, steps: int, schedule: str) -> float:
@@ -69,74 +67,6 @@ def lr_at(base: float, step: int, steps: int, schedule: str) -> float:
     if check_lr_schedule(schedule) == "constant":
         return base
     return base * 0.5 * (1.0 + float(np.cos(np.pi * min(step, steps) / steps)))
-
-
-def check_training_categories(categories: tuple[str, ...] | list[str]) -> tuple[str, ...]:
-    """``categories`` as a tuple if it is a non-empty set of training categories (no repeats);
-    a ValueError naming the offending value otherwise."""
-    names = (categories,) if isinstance(categories, str) else tuple(categories)
-    unknown = [name for name in names if name not in TRAIN_CATEGORIES]
-    if not names or unknown or len(set(names)) != len(names):
-        raise ValueError(
-            f"categories={names!r}: expected distinct training categories, some of "
-            f"{', '.join(TRAIN_CATEGORIES)} (the held-out ones never reach the trainer)"
-        )
-    return names
-
-
-@dataclass(frozen=True)
-class TrainConfig:
-    """Options of a training run (recorded in its checkpoints)."""
-
-    model: str = "gpat"
-    preset: str = "small"
-    steps: int = 3000
-    batch_size: int = 8
-    lr: float = 4e-4
-    nonexact_fraction: float = 0.7
-    cache_instances: int = 2000
-    cache_dir: str | None = None
-    val_every: int = 250
-    val_samples: int = 48
-    ckpt_every: int = 100
-    seed: int = 0
-    workers: int = 2  # processes generating the cache
-    loader_workers: int = 0  # processes drawing augmented batches ahead (0: the trainer itself)
-    init: str | None = None  # start from these weights (a fresh optimizer)
-    stretch: float = 0.0  # probability of a stretch augmentation (planner.gpat.augment)
-    subset: float = 0.0  # probability of a part-subset augmentation
-    merge: float = 0.0  # probability of merging two training items into one
-    repeat: float = 0.0  # probability of adding a row of copies of one part
-    scramble: float = 0.0  # probability of a random new layout of the parts
-    detail: float = 0.0  # probability of adding small parts on the parts' surfaces
-    part_balance: float = 0.0  # a point's loss weight: its part's point count ** -part_balance
-    local_shape: bool = False  # add the local shape branch to the preset (GPATConfig)
-    lr_schedule: str = "constant"  # or "cosine": lr_at() from lr down to 0 at `steps`
-    categories: tuple[str, ...] = TRAIN_CATEGORIES  # trained and validated on (a subset)
-
-    def __post_init__(self) -> None:
-        """Every option checked here, before a cache is built or a step is taken."""
-        for name in ("steps", "batch_size", "cache_instances", "val_every", "val_samples",
-                     "ckpt_every", "workers"):  # fmt: skip
-            check_count(getattr(self, name), name, 1)
-        check_count(self.seed, "seed", 0)
-        check_count(self.loader_workers, "loader_workers", 0)
-        preset(self.preset, self.model)  # a known preset and model kind
-        if not (math.isfinite(self.lr) and self.lr > 0):
-            raise ValueError(f"lr={self.lr!r}: expected a finite value > 0")
-        if not 0.0 <= self.nonexact_fraction <= 1.0:
-            raise ValueError(f"nonexact_fraction={self.nonexact_fraction!r}: expected [0, 1]")
-        _ = self.augmentation  # its own checks: each probability in [0, 1]
-        check_lr_schedule(self.lr_schedule)
-        check_part_balance(self.part_balance)
-        object.__setattr__(self, "categories", check_training_categories(self.categories))
-
-    @property
-    def augmentation(self) -> Augmentation:
-        return Augmentation(
-            stretch=self.stretch, subset=self.subset, merge=self.merge, repeat=self.repeat,
-            scramble=self.scramble, detail=self.detail,
-        )  # fmt: skip
 
 
 def training_loss(
@@ -228,11 +158,10 @@ def train(
             )
         saved = state["train_config"]
         defaults = asdict(TrainConfig())  # options added later read as their defaults
-        free = ("steps", "loader_workers")  # neither changes the batches of a step
         changed = sorted(
             k
             for k, v in asdict(options).items()
-            if k not in free and saved.get(k, defaults[k]) != v
+            if k not in RESUME_FREE and saved.get(k, defaults[k]) != v
         )
         if changed:
             raise ValueError(
@@ -272,9 +201,12 @@ def train(
         )
 
     cache = Path(options.cache_dir) if options.cache_dir else out / "cache"
+    group, pool = cache_categories(options.categories)
+    if group != "train":  # a wider cache has a folder of its own in a shared directory
+        cache = cache / group
     if rank == 0:
         stored = stored_points(config.target_input_points, options.augmentation)
-        build_cache(cache, options.cache_instances, options.workers, stored)
+        build_cache(cache, options.cache_instances, options.workers, stored, pool)
     if world > 1:
         torch.distributed.barrier()
     folders = (cache / "exact", cache / "nonexact")
@@ -303,6 +235,7 @@ def train(
     bar = tqdm(total=options.steps, initial=step, desc=f"train {options.model}", unit="step",
                disable=not progress or rank != 0)  # fmt: skip
     started, samples_seen = time.perf_counter(), 0
+    checkpointed = started  # the wall time of the last checkpoint
     model.train()
     stream = BatchStream(data, options.batch_size, options.seed, rank)
     for batch in stream.batches(range(step, options.steps), options.loader_workers):
@@ -334,14 +267,18 @@ def train(
             model.train()
             bar.write(json.dumps(record))
             history.append(record)
-        if step % options.ckpt_every == 0 or step == options.steps:
+        due = time.perf_counter() - checkpointed >= 60 * options.ckpt_minutes
+        if due or step % options.ckpt_every == 0 or step == options.steps:
             save_checkpoint(last, model, **training_state())
             save_checkpoint(out / "model.pt", model, step=step, train_config=asdict(options))
+            write_status(out, options.model, step, options.steps, history)
+            checkpointed = time.perf_counter()
     bar.close()
     final = out / "model.pt"
     if rank == 0:
         save_checkpoint(final, model, step=step, history=history, train_config=asdict(options))
         (out / "history.json").write_text(json.dumps(history, indent=1))
+        write_status(out, options.model, step, options.steps, history)
     if world > 1:
         torch.distributed.destroy_process_group()
     return final
