@@ -20,19 +20,20 @@ import statistics
 from collections import Counter
 from pathlib import Path
 
-from gpat_env.cli import parse_planner_options, run_rollouts
+from gpat_env.cli import parse_num_parts, parse_planner_options
+from gpat_env.rollout import RolloutConfig, run_rollouts
 from robots.catalog import get_robot
 
 
 def _episodes(planner: str, episodes: int, parts: str, args: argparse.Namespace, out: Path):
-    return run_rollouts(
-        argparse.Namespace(
-            planner=planner, episodes=episodes, robot=args.robot, categories="all",
-            num_parts=parts, non_exact=False, random_pose=False, staging=args.staging,
-            seed=args.seed, video="none", out=out,
-            option=[item for item in args.option if item.startswith(f"{planner}.")],
-        )
+    options = parse_planner_options(
+        [item for item in args.option if item.startswith(f"{planner}.")], [planner]
+    ).get(planner, {})
+    config = RolloutConfig(
+        planner=planner, planner_options=options, episodes=episodes, seed=args.seed,
+        robot=args.robot, num_parts=parse_num_parts(parts), staging=args.staging, video="none",
     )  # fmt: skip
+    return run_rollouts(config, out)
 
 
 def _reason(text: str) -> str:

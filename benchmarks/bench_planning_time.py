@@ -18,7 +18,7 @@ import time
 import numpy as np
 from tqdm import tqdm
 
-from gpat_env.categories import CATEGORIES
+from gpat_env.categories import BENCHMARK_CATEGORIES
 from gpat_env.cli import parse_planner_options
 from gpat_env.dataset import SampleSpec, make_sample
 from gpat_env.sample import AssemblySample
@@ -31,7 +31,7 @@ def ten_part_samples(count: int) -> list[AssemblySample]:
     """The first ``count`` test samples with exactly 10 parts, the categories taking turns."""
     samples, instance = [], 0
     while len(samples) < count:
-        for category in CATEGORIES:
+        for category in BENCHMARK_CATEGORIES:
             sample = make_sample(SampleSpec(category, "test", instance))
             if sample.num_parts == 10 and len(samples) < count:
                 samples.append(sample)

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from gpat_env.categories import TRAIN_CATEGORIES, parse_categories
+from gpat_env.metrics import MATCHINGS
 
 
 def _add_dataset(commands: argparse._SubParsersAction) -> None:
@@ -17,14 +18,16 @@ def _add_dataset(commands: argparse._SubParsersAction) -> None:
     gen = sub.add_parser("generate", help="write K procedural samples and an index.json")
     gen.add_argument("--split", default="train", help="train, val or test")
     gen.add_argument("--categories", default=",".join(TRAIN_CATEGORIES),
-                     help="comma-separated categories, or train / held_out / all")  # fmt: skip
+                     help="comma-separated categories, or a group: train, held_out, extra, "
+                          "composed, benchmark, general, trainable, all")  # fmt: skip
     gen.add_argument("--num", type=int, default=10, help="number of samples")
     gen.add_argument("--seed", type=int, default=0, help="first instance index of each category")
     gen.add_argument("--random-pose", action="store_true", help="rotate targets on SO(3)")
     gen.add_argument("--non-exact", action="store_true", help="replace parts by primitives")
     gen.add_argument("--workers", type=int, default=1, help="parallel processes")
+    add_target_flags(gen)
     gen.add_argument("--out", type=Path, required=True, help="output directory")
-    gen.set_defaults(run=_dataset_generate)
+    gen.set_defaults(run=_dataset_generate, writes="directory")
     partnet = sub.add_parser("partnet", help="write samples from a PartNet v0 checkout")
     partnet.add_argument("--root", type=Path, required=True, help="PartNet data/ directory")
     partnet.add_argument("--category", required=True, help="e.g. chair, storage_furniture")
@@ -36,11 +39,39 @@ def _add_dataset(commands: argparse._SubParsersAction) -> None:
     partnet.add_argument("--non-exact", action="store_true")
     partnet.add_argument("--seed", type=int, default=0)
     partnet.add_argument("--out", type=Path, required=True)
-    partnet.set_defaults(run=_dataset_partnet)
+    partnet.set_defaults(run=_dataset_partnet, writes="directory")
     show = sub.add_parser("show", help="draw a sample: target by part label beside the parts")
     show.add_argument("file", type=Path)
     show.add_argument("--out", type=Path, required=True, help="PNG to write")
-    show.set_defaults(run=_dataset_show)
+    show.set_defaults(run=_dataset_show, writes="file")
+
+
+def add_target_flags(parser: argparse.ArgumentParser) -> None:
+    """``--target complete|scan`` and the scan's flags (gpat_env/scan.py)."""
+    parser.add_argument("--target", default="complete", choices=("complete", "scan"),
+                        help="complete surface samples, or scans by depth cameras")
+    parser.add_argument("--scan-views", type=int, help="cameras of a scan (default 3)")
+    parser.add_argument("--scan-noise", type=float,
+                        help="depth noise at the cameras' distance, in bounding radii "
+                             "(default 0.003)")  # fmt: skip
+    parser.add_argument("--scan-elevation", type=float,
+                        help="the cameras' elevation above the horizon, degrees (default 30)")
+
+
+def scan_of(args: argparse.Namespace) -> Any:
+    """The :class:`~gpat_env.scan.ScanConfig` of the target flags (None for complete
+    targets); scan flags without ``--target scan`` are refused."""
+    from gpat_env.scan import ScanConfig
+
+    flags = {"views": args.scan_views, "noise": args.scan_noise,
+             "elevation": args.scan_elevation}  # fmt: skip
+    given = {k: v for k, v in flags.items() if v is not None}
+    if args.target != "scan":
+        if given:
+            named = ", ".join(f"--scan-{k}" for k in given)
+            raise ValueError(f"{named} without --target scan would do nothing")
+        return None
+    return ScanConfig(**given)
 
 
 def _dataset_generate(args: argparse.Namespace) -> int:
@@ -54,7 +85,10 @@ def _dataset_generate(args: argparse.Namespace) -> int:
         args.num,
         args.seed,
         Scenario(random_pose=args.random_pose, non_exact=args.non_exact),
+        scan=scan_of(args),
     )
+    if args.target == "scan":
+        _headless()
     index = generate_dataset(specs, args.out, workers=args.workers)
     print(f"wrote {len(specs)} samples and {index}")
     return 0
@@ -108,18 +142,20 @@ def _add_demo(commands: argparse._SubParsersAction) -> None:
     demo.add_argument("--robot", default="panda")
     demo.add_argument("--seed", type=int, default=0)
     demo.add_argument("--video", default="mp4", choices=["mp4", "gif", "none"])
-    demo.set_defaults(run=_demo)
+    demo.set_defaults(run=_demo, writes="directory")
 
 
 def _demo(args: argparse.Namespace) -> int:
     """Plan one procedural assembly with the shipped planner, execute it in GPATAssembly-v0,
     write the video, a picture of the plan and the sample file, and print the metrics."""
+    _headless()  # before anything imports MuJoCo
+    from gpat_env.rollout import RolloutConfig, run_rollouts
     from gpat_env.viz import draw_plan
 
-    rollout = argparse.Namespace(
-        planner=args.planner, episodes=1, robot=args.robot, categories=args.categories,
-        num_parts=args.num_parts, non_exact=False, random_pose=False, staging="assembly",
-        seed=args.seed, video=args.video, option=[], out=args.out,
+    rollout = RolloutConfig(
+        planner=args.planner, episodes=1, seed=args.seed, robot=args.robot,
+        categories=parse_categories(args.categories), num_parts=parse_num_parts(args.num_parts),
+        video=args.video, cameras=("work", "assembly"),  # the overview and the build up close
     )  # fmt: skip
     (args.out / "episodes.jsonl").unlink(missing_ok=True)  # a demo replaces its outputs
 
@@ -127,7 +163,7 @@ def _demo(args: argparse.Namespace) -> int:
         sample.save(args.out / "sample.npz")
         draw_plan(sample, plan.poses, plan.labels, args.out / "plan.png", f"{args.planner} plan")
 
-    record = run_rollouts(rollout, on_plan=keep)[0]
+    record = run_rollouts(rollout, args.out, on_plan=keep)[0]
     planned, executed = record["planned"], record["executed"]
     placed = sum(1 for f in record["part_failure"] if not f)
     print(f"{record['category']} with {record['num_parts']} parts, planner {args.planner}, "
@@ -153,15 +189,21 @@ def _add_bench(commands: argparse._SubParsersAction) -> None:
     source.add_argument("--data", type=Path, help="evaluate this directory of sample files")
     source.add_argument("--num", type=int, default=20, help="samples per scenario")
     bench.add_argument("--seed", type=int, default=0, help="first instance index")
-    bench.add_argument("--scenarios", default="all", help="'all' or comma-separated names")
+    bench.add_argument("--scenarios", help="'all' (the default) or comma-separated names; not "
+                       "with --data")  # fmt: skip
     bench.add_argument("--workers", type=int, default=1, help="parallel processes")
     bench.add_argument("--option", action="append", default=[], metavar="PLANNER.KEY=VALUE",
                        help="planner option, e.g. opt.max_evals=500 (repeatable)")  # fmt: skip
     bench.add_argument("--execute", action="store_true",
                        help="also execute each plan with the robot in GPATAssembly-v0")  # fmt: skip
     bench.add_argument("--robot", default="panda", help="robot for --execute")
+    add_target_flags(bench)
+    bench.add_argument("--matching", default="paper", choices=MATCHINGS,
+                       help="how predicted parts are matched to the truth: the paper's least "
+                            "summed part CD, or the variant that counts accurate parts "
+                            "first")  # fmt: skip
     bench.add_argument("--out", type=Path, required=True, help="output directory")
-    bench.set_defaults(run=_bench)
+    bench.set_defaults(run=_bench, writes="directory")
 
 
 def parse_planner_options(items: list[str], planners: Sequence[str]) -> dict[str, dict]:
@@ -194,16 +236,23 @@ def _bench(args: argparse.Namespace) -> int:
     from planner.benchmark import BenchmarkConfig, format_table, parse_scenarios, run_benchmark
 
     planners = tuple(p.strip() for p in args.planners.split(","))  # checked by run_benchmark
+    if args.data is not None and args.scenarios is not None:
+        raise ValueError(f"--scenarios {args.scenarios} with --data {args.data}: a data "
+                         f"directory is one scenario of its own; drop --scenarios")  # fmt: skip
     config = BenchmarkConfig(
         planners=planners,
-        scenarios=parse_scenarios(args.scenarios),
+        scenarios=parse_scenarios(args.scenarios or "all"),
         num=args.num,
         seed=args.seed,
         data_dir=None if args.data is None else str(args.data),
         planner_options=parse_planner_options(args.option, planners),
         execute="gpat_env.rollout:execute_sample" if args.execute else None,
         execute_options={"robot": args.robot} if args.execute else {},
+        matching=args.matching,
+        scan=scan_of(args),
     )
+    if args.target == "scan":
+        _headless()
     if args.execute:
         from robots.catalog import get_robot
 
@@ -216,11 +265,9 @@ def _bench(args: argparse.Namespace) -> int:
 
 
 def _headless() -> None:
-    """Render off-screen with EGL unless a display or a GL backend is set."""
-    import os
+    from gpat_env.gl import headless
 
-    if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
-        os.environ["MUJOCO_GL"] = "egl"
+    headless()
 
 
 def _add_rollout(commands: argparse._SubParsersAction) -> None:
@@ -228,7 +275,8 @@ def _add_rollout(commands: argparse._SubParsersAction) -> None:
     rollout.add_argument("--planner", default="gpat")
     rollout.add_argument("--episodes", type=int, default=3)
     rollout.add_argument("--robot", default="panda")
-    rollout.add_argument("--categories", default="all", help="'train', 'held_out', 'all' or names")
+    rollout.add_argument("--categories", default="benchmark",
+                         help="names or groups ('benchmark': the seven of the tables)")
     rollout.add_argument("--num-parts", default="2,12", help="LOW,HIGH parts per assembly")
     rollout.add_argument("--non-exact", action="store_true")
     rollout.add_argument("--random-pose", action="store_true")
@@ -236,8 +284,11 @@ def _add_rollout(commands: argparse._SubParsersAction) -> None:
     rollout.add_argument("--seed", type=int, default=0, help="seed of the first episode")
     rollout.add_argument("--video", default="mp4", choices=["mp4", "gif", "none"])
     rollout.add_argument("--option", action="append", default=[], metavar="PLANNER.KEY=VALUE")
+    rollout.add_argument("--matching", default="paper", choices=MATCHINGS,
+                         help="how built parts are matched to the truth (see gpat bench)")
+    add_target_flags(rollout)
     rollout.add_argument("--out", type=Path, required=True, help="output directory")
-    rollout.set_defaults(run=_rollout)
+    rollout.set_defaults(run=_rollout, writes="directory")
 
 
 def parse_num_parts(text: str) -> tuple[int, int]:
@@ -249,85 +300,26 @@ def parse_num_parts(text: str) -> tuple[int, int]:
     return low, high
 
 
-def run_rollouts(
-    args: argparse.Namespace, on_plan: Callable[[Any, Any], None] | None = None
-) -> list[dict]:
-    """Episodes ``seed .. seed + episodes - 1``; each record appended to ``episodes.jsonl`` as it
-    finishes, episodes already there skipped (a killed run resumes). A log made with another
-    planner, other planner options or another environment (robot, categories, part counts,
-    scenario, staging) is refused before any episode runs. ``on_plan(sample, plan)``: called
-    with the plan of each episode run (not of those skipped) before it is executed."""
-    import json
+def rollout_config(args: argparse.Namespace) -> Any:
+    """The :class:`~gpat_env.rollout.RolloutConfig` of ``gpat rollout``'s flags."""
+    _headless()  # before anything imports MuJoCo
+    from gpat_env.rollout import RolloutConfig
 
-    from gpat_env.categories import parse_categories
-
-    _headless()
-    import gymnasium as gym
-    from tqdm import tqdm
-
-    from gpat_env.rollout import run_episode
-    from planner.plan import check_count
-    from planner.registry import load_planner
-
-    check_count(args.episodes, "--episodes", 1)
-    low, high = parse_num_parts(args.num_parts)
-    options = parse_planner_options(args.option, [args.planner]).get(args.planner, {})
-    environment = {
-        "robot": args.robot, "categories": list(parse_categories(args.categories)),
-        "num_parts": [low, high], "non_exact": bool(args.non_exact),
-        "random_pose": bool(args.random_pose), "staging": args.staging,
-    }  # fmt: skip
-    log = args.out / "episodes.jsonl"
-    done = {}
-    if log.exists():
-        for line in log.read_text().splitlines():
-            if line.strip():
-                record = json.loads(line)
-                made_with = (record["planner"], record.get("planner_options", {}))
-                if made_with != (args.planner, options):
-                    raise ValueError(
-                        f"{log} holds episodes of planner {made_with[0]!r} with options "
-                        f"{made_with[1]}, not {args.planner!r} with {options}: use another --out"
-                    )
-                if "environment" not in record:
-                    raise ValueError(
-                        f"{log} was written before rollout logs recorded their environment, so "
-                        f"its episodes cannot be checked against this one: use another --out"
-                    )
-                if record["environment"] != environment:
-                    raise ValueError(
-                        f"{log} holds episodes of the environment {record['environment']}, "
-                        f"not {environment}: use another --out"
-                    )
-                done[record["seed"]] = record
-    planner = load_planner(args.planner, **options)
-    env = gym.make(
-        "GPATAssembly-v0", control_mode="plan", robot=args.robot, categories=args.categories,
-        num_parts=(low, high), non_exact=args.non_exact, random_pose=args.random_pose,
-        staging_orientation=args.staging, render_mode="rgb_array", camera="work", width=480,
-        height=360,
+    return RolloutConfig(
+        planner=args.planner,
+        planner_options=parse_planner_options(args.option, [args.planner]).get(args.planner, {}),
+        episodes=args.episodes, seed=args.seed, robot=args.robot,
+        categories=parse_categories(args.categories), num_parts=parse_num_parts(args.num_parts),
+        non_exact=bool(args.non_exact), random_pose=bool(args.random_pose),
+        staging=args.staging, matching=args.matching, scan=scan_of(args), video=args.video,
     )  # fmt: skip
-    args.out.mkdir(parents=True, exist_ok=True)
-    seeds = range(args.seed, args.seed + args.episodes)
-    with log.open("a") as sink:
-        for seed in tqdm(seeds, desc=f"rollout {args.planner}", unit="episode"):
-            if seed in done:
-                continue
-            video = None if args.video == "none" else args.out / f"episode_{seed:04d}.{args.video}"
-            record = run_episode(env, planner, seed, video, on_plan)
-            record["planner"], record["planner_options"] = args.planner, options
-            record["environment"] = environment
-            done[seed] = record
-            sink.write(json.dumps(record) + "\n")
-            sink.flush()
-    env.close()
-    records = [done[s] for s in seeds]
-    (args.out / "episodes.json").write_text(json.dumps(records, indent=1))
-    return records
 
 
 def _rollout(args: argparse.Namespace) -> int:
-    records = run_rollouts(args)
+    _headless()  # before anything imports MuJoCo
+    from gpat_env.rollout import run_rollouts
+
+    records = run_rollouts(rollout_config(args), args.out)
     print(f"{'seed':>4} {'category':<18} {'parts':>5} {'plan PA %':>9} {'exec PA %':>9} "
           f"{'plan SR':>7} {'exec SR':>7} {'placed':>6} {'s':>5}")  # fmt: skip
     for r in records:
@@ -346,7 +338,7 @@ def _add_show_plan(commands: argparse._SubParsersAction) -> None:
     show.add_argument("--planner", default="gpat", help="planner (default: the shipped GPAT)")
     show.add_argument("--option", action="append", default=[], metavar="PLANNER.KEY=VALUE")
     show.add_argument("--out", type=Path, required=True, help="PNG to write")
-    show.set_defaults(run=_show_plan)
+    show.set_defaults(run=_show_plan, writes="file")
 
 
 def _show_plan(args: argparse.Namespace) -> int:
@@ -367,70 +359,106 @@ def _show_plan(args: argparse.Namespace) -> int:
 
 
 def _add_train(commands: argparse._SubParsersAction) -> None:
-    train = commands.add_parser("train", help="train gpat, tf or reg on the training categories")
-    train.add_argument("--model", default="gpat", choices=("gpat", "tf", "reg"))
-    train.add_argument("--preset", default="small", choices=("small", "paper"))
-    train.add_argument("--out", type=Path, required=True, help="run directory")
-    train.add_argument("--steps", type=int, default=3000)
-    train.add_argument("--batch-size", type=int, default=8)
-    train.add_argument("--lr", type=float, default=4e-4)
-    train.add_argument("--lr-schedule", default="constant",
-                       help="constant, or cosine: from --lr down to 0 at --steps")  # fmt: skip
-    train.add_argument("--cache-instances", type=int, default=2000,
-                       help="training instances cached (each exact and non-exact)")  # fmt: skip
-    train.add_argument("--cache-dir", type=Path, help="shared sample cache (default OUT/cache)")
-    train.add_argument("--val-every", type=int, default=250)
-    train.add_argument("--val-samples", type=int, default=48)
-    train.add_argument("--ckpt-every", type=int, default=100)
-    train.add_argument("--seed", type=int, default=0)
-    train.add_argument("--workers", type=int, default=2, help="processes generating the cache")
-    train.add_argument("--loader-workers", type=int, default=0,
-                       help="processes drawing augmented batches ahead of the steps (the "
-                            "same batches for any number; 0: the trainer draws them)")  # fmt: skip
-    train.add_argument("--resume", action="store_true", help="continue OUT/last.pt exactly")
-    train.add_argument(
-        "--categories",
-        default="train",
-        help="training categories to train and validate on, e.g. chair,lamp (default: "
-        "train, all three of them)",
-    )
-    train.add_argument("--init", type=Path, help="start from these weights, fresh optimizer")
-    train.add_argument("--stretch", type=float, default=0.0,
-                       help="probability of stretching an item along the axes")  # fmt: skip
-    train.add_argument("--subset", type=float, default=0.0,
-                       help="probability of keeping a random subset of the parts")  # fmt: skip
-    train.add_argument("--merge", type=float, default=0.0,
-                       help="probability of merging two training objects into one")  # fmt: skip
-    train.add_argument("--repeat", type=float, default=0.0,
-                       help="probability of adding a row of copies of one part")  # fmt: skip
-    train.add_argument("--scramble", type=float, default=0.0,
-                       help="probability of a random new layout of the parts")  # fmt: skip
-    train.add_argument("--detail", type=float, default=0.0,
-                       help="probability of adding small parts on the parts' surfaces")  # fmt: skip
-    train.add_argument("--part-balance", type=float, default=0.0,
-                       help="loss weight of a point: its part's point count to the power -B "
-                            "(0: every point alike, 1: every part alike)")  # fmt: skip
-    train.add_argument("--local-shape", action="store_true",
-                       help="add the local shape branch (grows an --init model)")  # fmt: skip
-    train.set_defaults(run=_train)
+    from dataclasses import fields
+
+    from planner.gpat.train_config import RESUME_FREE, TrainConfig
+
+    train = commands.add_parser(
+        "train", help="train gpat, tf or reg on the training categories",
+        description="A run named NAME lives in $GPAT_RUNS/NAME (default ~/.cache/gpat/runs/NAME), "
+        "outside the checkout; `gpat runs` lists them.",
+    )  # fmt: skip
+    where = train.add_mutually_exclusive_group(required=True)
+    where.add_argument("--name", help="the run's name: its directory is $GPAT_RUNS/NAME")
+    where.add_argument("--out", type=Path, help="the run's directory, as a path")
+    where.add_argument("--resume", metavar="NAME_OR_PATH",
+                       help="continue this run exactly, with the options it started with (of "
+                            f"the flags below only --{', --'.join(RESUME_FREE).replace('_', '-')} "
+                            "may be given; "
+                            "a path needs a /, as ./run)")  # fmt: skip
+    for option in fields(TrainConfig):  # one flag per option: none can go missing
+        flag = "--" + option.name.replace("_", "-")
+        help_text = option.metadata["help"]
+        if option.type == "bool":
+            train.add_argument(flag, action="store_true", default=None, help=help_text)
+            continue
+        default = option.default
+        shown = ",".join(default) if isinstance(default, tuple) else default
+        train.add_argument(flag, type={"int": int, "float": float}.get(option.type, str),
+                           default=None, choices=option.metadata["choices"],
+                           help=f"{help_text} (default: {shown})")  # fmt: skip
+    train.set_defaults(run=_train, writes="directory")
 
 
 def _train(args: argparse.Namespace) -> int:
-    from planner.gpat.train import TrainConfig, train
+    from dataclasses import fields
 
-    options = TrainConfig(
-        model=args.model, preset=args.preset, steps=args.steps, batch_size=args.batch_size,
-        lr=args.lr, cache_instances=args.cache_instances,
-        cache_dir=None if args.cache_dir is None else str(args.cache_dir),
-        val_every=args.val_every, val_samples=args.val_samples, ckpt_every=args.ckpt_every,
-        seed=args.seed, workers=args.workers, loader_workers=args.loader_workers,
-        init=None if args.init is None else str(args.init),
-        stretch=args.stretch, subset=args.subset, merge=args.merge, repeat=args.repeat,
-        scramble=args.scramble, detail=args.detail, lr_schedule=args.lr_schedule,
-        part_balance=args.part_balance, categories=parse_categories(args.categories),
-        local_shape=args.local_shape,
-    )  # fmt: skip
-    print(f"wrote {train(options, args.out, resume=args.resume)}")
+    from planner.gpat.checkpoint import read_checkpoint
+    from planner.gpat.runs import run_directory
+    from planner.gpat.train import train
+    from planner.gpat.train_config import TrainConfig, resumed_options
+
+    given = {
+        f.name: getattr(args, f.name)
+        for f in fields(TrainConfig)
+        if getattr(args, f.name) is not None
+    }
+    if "categories" in given:
+        given["categories"] = parse_categories(given["categories"])
+    if args.resume is not None:
+        out = run_directory(args.resume)
+        last = out / "last.pt"
+        if not last.exists():
+            raise FileNotFoundError(f"--resume {args.resume}: no checkpoint at {last}")
+        options = resumed_options(last, read_checkpoint(last)["train_config"], **given)
+        print(f"wrote {train(options, out, resume=True)}")
+        return 0
+    options = TrainConfig(**given)  # checked before anything is written
+    out = args.out if args.out is not None else run_directory(args.name)
+    if (out / "last.pt").exists():
+        raise ValueError(f"{out} holds a run already (last.pt): continue it with --resume "
+                         f"{args.name or str(out)}, or start another")  # fmt: skip
+    print(f"wrote {train(options, out)}")
+    return 0
+
+
+def _add_results(commands: argparse._SubParsersAction) -> None:
+    results = commands.add_parser(
+        "results", help="write the tables of benchmark runs (their results.json) as markdown"
+    )
+    results.add_argument("runs", type=Path, nargs="+", help="gpat bench output directories")
+    results.add_argument("--title", default="Results")
+    results.add_argument("--out", type=Path, help="markdown file to write (default: print)")
+    results.set_defaults(run=_results, writes="file")
+
+
+def _results(args: argparse.Namespace) -> int:
+    from planner.benchmark import results_document
+
+    text = results_document(args.runs, args.title)
+    if args.out is None:
+        print(text)
+    else:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(text + "\n")
+        print(f"wrote {args.out}")
+    return 0
+
+
+def _add_runs(commands: argparse._SubParsersAction) -> None:
+    runs = commands.add_parser(
+        "runs", help="list training runs: step, best validation PA, last checkpoint"
+    )
+    runs.add_argument("--root", type=Path, help="where runs live (default $GPAT_RUNS, else "
+                      "~/.cache/gpat/runs)")  # fmt: skip
+    runs.set_defaults(run=_runs)
+
+
+def _runs(args: argparse.Namespace) -> int:
+    from planner.gpat.runs import format_runs, list_runs, runs_root
+
+    root = runs_root() if args.root is None else args.root
+    print(format_runs(list_runs(root), root))
     return 0
 
 
@@ -443,15 +471,39 @@ def build_parser() -> argparse.ArgumentParser:
     _add_rollout(commands)
     _add_show_plan(commands)
     _add_train(commands)
+    _add_runs(commands)
+    _add_results(commands)
     return parser
+
+
+def check_output(path: Path, kind: str) -> None:
+    """``--out``: a ``kind`` ("directory" or "file") this command can write, checked before
+    any work (a planner loaded, an env built) so that a bad one costs nothing; a ValueError
+    naming it otherwise."""
+    import os
+
+    directory = path if kind == "directory" else path.parent
+    if kind == "file" and path.is_dir():
+        raise ValueError(f"--out {path} is a directory; expected a file to write")
+    if kind == "directory" and path.exists() and not path.is_dir():
+        raise ValueError(f"--out {path} is a file; expected a directory")
+    ancestor = directory
+    while not ancestor.exists() and ancestor != ancestor.parent:
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise ValueError(f"--out {path}: {ancestor} is a file, so {directory} cannot be made")
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        raise ValueError(f"--out {path}: {ancestor} is not writable")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
+        if getattr(args, "out", None) is not None:
+            check_output(args.out, args.writes)
         return args.run(args)
-    except (ValueError, FileNotFoundError) as error:
+    except (ValueError, OSError) as error:  # a user's mistake: one line, no traceback
         print(f"gpat {args.command}: error: {error}", file=sys.stderr)
         return 2
 

@@ -144,6 +144,7 @@ class GPATAssemblyEnv(gym.Env):
             )
         self.frames: list[np.ndarray] | None = None
         self.record_every = 5
+        self.record_cameras: tuple[str, ...] = ()  # recorded side by side (default: camera)
         self.model: mujoco.MjModel | None = None
         self.data: mujoco.MjData | None = None
         self._renderer: mujoco.Renderer | None = None
@@ -163,6 +164,11 @@ class GPATAssemblyEnv(gym.Env):
         sample = options.pop("sample", None)
         if options:
             raise ValueError(f"unknown reset option(s) {sorted(options)}; valid: ['sample']")
+        if sample is not None and not isinstance(sample, AssemblySample):
+            raise ValueError(
+                f"reset option sample={sample!r}: expected a gpat_env.sample.AssemblySample "
+                f"(load_sample(path) reads one from a file)"
+            )
         if sample is None:
             sample = self.source.draw(self.np_random)
         self._load(sample)
@@ -213,7 +219,8 @@ class GPATAssemblyEnv(gym.Env):
             self.pieces, self.staging, layout.table_top, self.np_random,
             lift=KIT_LIFT if kitted else 0.001, rotations=rotations,
         )  # fmt: skip
-        ghost = self.frame.points_to_world(sample.target_points[: cfg.ghost_points])
+        shown = sample.target_points if sample.complete_points is None else sample.complete_points
+        ghost = self.frame.points_to_world(shown[: cfg.ghost_points])  # a scan's complete twin
         self.model = compose_scene(
             self.robot, layout, self.pieces, self.spawn, ghost,
             shadows=cfg.shadows, multisample=cfg.multisample,
@@ -295,7 +302,12 @@ class GPATAssemblyEnv(gym.Env):
                 raise ValueError(
                     f"action must be a dict with keys 'part' and 'pose', got {action!r}"
                 )
-            part = int(np.asarray(action["part"]))
+            index = np.asarray(action["part"])
+            if index.shape != () or not np.issubdtype(index.dtype, np.integer):
+                raise ValueError(
+                    f"action['part'] must be a whole number (an int), got {action['part']!r}"
+                )
+            part = int(index)
             if not 0 <= part < self.config.max_parts:
                 raise ValueError(
                     f"action['part'] must be in [0, {self.config.max_parts}), got {part}"
@@ -509,9 +521,8 @@ class GPATAssemblyEnv(gym.Env):
         sample = self.sample
         poses = self.frame.poses_from_world(self.part_world_poses())
         if np.all(np.isfinite(poses)):
-            metrics = assembly_metrics(
-                sample.part_points, poses, sample.gt_poses, sample.equiv, sample.target_points
-            )
+            metrics = assembly_metrics(sample.part_points, poses, sample.gt_poses, sample.equiv,
+                                       sample.shape_points, matching=self.config.matching)
         else:  # a blown-up state scores as the worst build: nothing accurate, CD at its clip
             metrics = {"cd": float("inf"), "pa": 0.0, "success": False}
         reward = metrics["pa"] - self.config.cd_weight * min(metrics["cd"], MAX_REWARD_CD)
@@ -573,9 +584,8 @@ class GPATAssemblyEnv(gym.Env):
         sample = self.sample
         used = np.array([g is not None for g in self.goals])
         poses = np.stack([np.eye(4) if g is None else g for g in self.goals])
-        metrics = assembly_metrics(
-            sample.part_points, poses, sample.gt_poses, sample.equiv, sample.target_points, used
-        )
+        metrics = assembly_metrics(sample.part_points, poses, sample.gt_poses, sample.equiv,
+                                   sample.shape_points, used, self.config.matching)
         return {
             "plan_cd": float(metrics["cd"]),
             "plan_pa": float(metrics["pa"]),
@@ -607,14 +617,27 @@ class GPATAssemblyEnv(gym.Env):
                 self._renderer = mujoco.Renderer(
                     self.model, self.config.height, self.config.width, max_geom=20_000
                 )
-            self._renderer.update_scene(self.data, camera=self.config.camera)
-            return self._renderer.render()
+            cameras = self.record_cameras or (self.config.camera,)
+            views = []
+            for camera in cameras:  # side by side: an overview and a close view, say
+                self._renderer.update_scene(self.data, camera=camera)
+                views.append(self._renderer.render())
+            return views[0] if len(views) == 1 else np.concatenate(views, axis=1)
         if self._viewer is None:
             from mujoco import viewer
 
             self._viewer = viewer.launch_passive(self.model, self.data)
         self._viewer.sync()
         return None
+
+    def record_views(self, cameras: tuple[str, ...]) -> None:
+        """Render ``cameras`` side by side in each frame (``()``: the config's camera)."""
+        from gpat_env.env_config import CAMERAS
+
+        unknown = [c for c in cameras if c not in CAMERAS]
+        if unknown:
+            raise ValueError(f"cameras {unknown}: expected some of {', '.join(CAMERAS)}")
+        self.record_cameras = tuple(cameras)
 
     def _record(self) -> None:
         """Called after every control step: keep a frame every ``record_every`` steps."""

@@ -53,7 +53,7 @@ def test_bad_arguments_give_clear_errors(tmp_path, capsys):
         ("bench --planners icp --num 1 --workers 2 --option icp.startz=1",
          "planner 'icp' has no option 'startz'; its options: explained_radius"),
         ("bench --num 1 --execute --robot ur5", "unknown robot 'ur5'; expected one of ['panda', "),
-        ("rollout --episodes 0", "--episodes=0: expected an integer >= 1"),
+        ("rollout --episodes 0", "episodes=0: expected an integer >= 1"),
         ("rollout --num-parts 5", "--num-parts '5': expected LOW,HIGH"),
     ):  # fmt: skip
         assert main([*command.split(), "--out", str(tmp_path / "out")]) == 2
@@ -103,3 +103,80 @@ def test_an_option_for_a_planner_not_run_is_refused(tmp_path, capsys):
     assert main(["show-plan", str(sample), "--planner", "oracle", "--option", "icp.starts=1",
                  "--out", str(tmp_path / "plan.png")]) == 2  # fmt: skip
     assert "--option for icp" in capsys.readouterr().err
+
+
+def test_options_that_would_do_nothing_are_refused(tmp_path, capsys):
+    from planner.benchmark import BenchmarkConfig
+
+    assert main(["bench", "--data", str(tmp_path), "--scenarios", "all", "--out",
+                 str(tmp_path / "out")]) == 2  # fmt: skip
+    assert "--scenarios all with --data" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
+    with pytest.raises(ValueError, match=r"scenarios=\('unseen_instance_canonical_exact',\) with"):
+        BenchmarkConfig(planners=("oracle",), data_dir="d",
+                        scenarios=("unseen_instance_canonical_exact",))  # fmt: skip
+
+
+def test_a_users_mistake_is_one_line_and_exit_code_2(tmp_path, capsys):
+    """Bad outputs, checkpoints and indexes: a named one-line error before any work, never a
+    traceback, and nothing written."""
+    import torch
+
+    from planner.gpat.planner import shipped_checkpoint
+
+    a_file = tmp_path / "afile"
+    a_file.write_text("x")
+    for argv, message in [
+        (["bench", "--planners", "oracle", "--num", "1", "--out", str(a_file / "sub")],
+         "afile is a file, so"),
+        (["rollout", "--planner", "oracle", "--out", str(a_file)], "is a file; expected a dir"),
+        (["dataset", "generate", "--num", "1", "--out", str(a_file)], "is a file; expected"),
+        (["dataset", "show", str(a_file), "--out", str(tmp_path)], "is a directory; expected a"),
+    ]:  # fmt: skip
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert message in err and "Traceback" not in err and err.count("\n") == 1
+    payload = torch.load(shipped_checkpoint("gpat"), weights_only=True)
+    broken = {
+        "missing": {**payload, "model": dict(list(payload["model"].items())[1:])},
+        "unknown": {**payload, "model": {**payload["model"], "extra.weight": torch.zeros(2)}},
+        "nan": {**payload, "model": {k: v.float() * float("nan") if v.is_floating_point() else v
+                                     for k, v in payload["model"].items()}},
+        "config": {**payload, "config": {**payload["config"], "hidden": "wide"}},
+    }  # fmt: skip
+    messages = {"missing": "weights do not fit its config: missing", "unknown": "unknown [",
+                "nan": "non-finite weights", "config": "its model config cannot be built"}  # fmt: skip
+    sample = tmp_path / "s.npz"
+    assert main(["dataset", "generate", "--num", "1", "--categories", "chair",
+                 "--out", str(tmp_path / "d")]) == 0  # fmt: skip
+    sample = next((tmp_path / "d").glob("*.npz"))
+    capsys.readouterr()
+    for name, content in broken.items():
+        path = tmp_path / f"{name}.pt"
+        torch.save(content, path)
+        assert main(["show-plan", str(sample), "--planner", "gpat", "--option",
+                     f"gpat.checkpoint={path}", "--out", str(tmp_path / "p.png")]) == 2  # fmt: skip
+        err = capsys.readouterr().err
+        assert messages[name] in err and f"{name}.pt" in err and "Traceback" not in err, err
+    (tmp_path / "d" / "index.json").write_text('{"samples": [{"name": 1}]}')
+    assert main(["bench", "--planners", "oracle", "--data", str(tmp_path / "d"), "--out",
+                 str(tmp_path / "b")]) == 2  # fmt: skip
+    assert "index.json is not a sample index (KeyError" in capsys.readouterr().err
+    assert not (tmp_path / "b").exists()
+
+
+def test_results_are_written_from_the_benchmarks_json(tmp_path, capsys):
+    """gpat results: each run's settings and tables, as the benchmark wrote them; a
+    directory without results.json is named."""
+    out = tmp_path / "bench"
+    assert main(["bench", "--planners", "oracle", "--num", "1", "--scenarios",
+                 "unseen_instance_canonical_exact", "--out", str(out)]) == 0  # fmt: skip
+    capsys.readouterr()
+    page = tmp_path / "docs" / "results.md"
+    assert main(["results", str(out), "--title", "Our results", "--out", str(page)]) == 0
+    text = page.read_text()
+    assert text.startswith("# Our results") and "## bench" in text
+    assert "planners oracle; 1 samples per scenario from seed 0; the paper's matching." in text
+    assert (out / "results.md").read_text().strip() in text
+    assert main(["results", str(tmp_path)]) == 2
+    assert "results.json: no results.json" in capsys.readouterr().err

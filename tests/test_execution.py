@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-from argparse import Namespace
 
 import gymnasium as gym
 import imageio.v2 as imageio
@@ -12,11 +11,11 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-from gpat_env.cli import main, run_rollouts  # importing gpat_env registers the env
+from gpat_env.cli import main  # importing gpat_env registers the env
 from gpat_env.env import GPATAssemblyEnv
 from gpat_env.metrics import assembly_metrics
 from gpat_env.pose_rows import plan_to_action
-from gpat_env.rollout import execute_sample, run_episode
+from gpat_env.rollout import RolloutConfig, execute_sample, run_episode, run_rollouts
 from gpat_env.sample import load_sample
 from gpat_env.scene import TABLE_GEOM
 from planner.registry import load_planner
@@ -151,17 +150,27 @@ def test_rollout_writes_a_playable_video_and_the_episode_json(tmp_path):
     # other options (or another planner) into the same log are refused before any episode
     with pytest.raises(ValueError, match="episodes of planner 'oracle' with options {}, not "
                        "'oracle' with {'icp_iterations': 2}: use another --out"):  # fmt: skip
-        run_rollouts(Namespace(planner="oracle", option=["oracle.icp_iterations=2"], out=out,
-                               num_parts="3,3", episodes=1, robot="panda", categories="all",
-                               non_exact=False, random_pose=False, staging="assembly"))  # fmt: skip
+        run_rollouts(RolloutConfig(planner="oracle", planner_options={"icp_iterations": 2},
+                                   num_parts=(3, 3), episodes=1), out)  # fmt: skip
     # as is another environment: its episodes would be other episodes under the same seeds
     with pytest.raises(ValueError, match=r"environment \{'robot': 'panda'.*not \{'robot': 'jaco'"):
-        run_rollouts(Namespace(planner="oracle", option=[], out=out, num_parts="3,3", episodes=1,
-                               robot="jaco", categories="all", non_exact=False,
-                               random_pose=False, staging="assembly"))  # fmt: skip
+        run_rollouts(RolloutConfig(planner="oracle", num_parts=(3, 3), episodes=1,
+                                   robot="jaco"), out)  # fmt: skip
     assert main(["rollout", "--planner", "icp", "--episodes", "1", "--seed", str(BUILT_SEED),
                  "--num-parts", "3,3", "--video", "none", "--out", str(out)]) == 2  # fmt: skip
     assert len((out / "episodes.jsonl").read_text().splitlines()) == 1
+    # a last line cut short by a kill is dropped with a warning, as gpat bench does
+    log = out / "episodes.jsonl"
+    whole = log.read_text()
+    log.write_text(whole + '{"seed": 9, "planner": "ora')
+    again = ["rollout", "--planner", "oracle", "--episodes", "1", "--seed", str(BUILT_SEED),
+             "--num-parts", "3,3", "--video", "none", "--out", str(out)]  # fmt: skip
+    assert main(again) == 0
+    assert log.read_text() == whole
+    # an unreadable line before the last is an error naming the file and the line
+    log.write_text("not json\n" + whole)
+    assert main(again) == 2
+    log.write_text(whole)
 
 
 def test_bench_execute_adds_an_executed_block(tmp_path, small_config):
@@ -198,6 +207,17 @@ def test_a_rollout_log_without_its_environment_is_refused(tmp_path):
         json.dumps({"planner": "oracle", "planner_options": {}, "seed": 0}) + "\n"
     )
     with pytest.raises(ValueError, match="before rollout logs recorded their environment"):
-        run_rollouts(Namespace(planner="oracle", option=[], out=tmp_path, num_parts="3,3",
-                               episodes=1, robot="panda", categories="all", non_exact=False,
-                               random_pose=False, staging="assembly"))  # fmt: skip
+        run_rollouts(RolloutConfig(planner="oracle", num_parts=(3, 3), episodes=1), tmp_path)
+
+
+def test_a_video_of_two_views_shows_them_side_by_side(tmp_path):
+    """The demo's video: the overview and the close view of the assembly area, side by side
+    in every frame; an unknown camera is refused before any episode."""
+    config = RolloutConfig(planner="oracle", episodes=1, seed=BUILT_SEED, num_parts=(3, 3),
+                           cameras=("work", "assembly"))  # fmt: skip
+    (record,) = run_rollouts(config, tmp_path)
+    frames = imageio.mimread(record["video"], memtest=False)
+    assert frames[0].shape == (360, 960, 3)
+    assert not np.array_equal(frames[-1][:, :480], frames[-1][:, 480:])  # two different views
+    with pytest.raises(ValueError, match=r"cameras=\('work', 'closeup'\): expected some of"):
+        RolloutConfig(cameras=("work", "closeup"))

@@ -93,3 +93,23 @@ def test_min_points_below_three_places_smaller_segments(rng):
     assert used.tolist() == [True, False]  # 2 points, fewer than the default 3
     poses, used = estimate_poses(target, labels, parts, PoseEstimatorConfig(min_points=2))
     assert used.tolist() == [True, True] and np.all(np.isfinite(poses))
+
+
+@pytest.mark.parametrize(
+    ("fields", "message"),
+    [
+        ({"views": 0}, r"views"),
+        ({"refine_steps": -1}, r"refine_steps=-1"),
+        ({"rescale": "no"}, r"rescale='no'"),
+        ({"icp_iterations": 1.5}, r"icp_iterations=1\.5"),
+        ({"min_share": -1.0}, r"min_share"),
+    ],
+)
+def test_gpat_inference_options_are_one_checked_value(fields, message):
+    """GPAT's inference options in one dataclass: checked when made, the planner's own."""
+    from planner.gpat.inference import GPATInference
+
+    with pytest.raises(ValueError, match=message):
+        GPATInference(**fields)
+    planner = load_planner("gpat", views=2, refine_steps=1, threads=1)
+    assert planner.inference == GPATInference(views=2, refine_steps=1)
