@@ -26,6 +26,7 @@ work on scans as on complete targets. The same meshes, config and seed give the 
 from __future__ import annotations
 
 from collections.abc import Sequence
+import os
 from dataclasses import dataclass, fields
 
 import numpy as np
@@ -208,7 +209,14 @@ def _gl_context() -> None:
     import mujoco
 
     if "context" not in _GL:
-        _GL["context"] = mujoco.GLContext(64, 64)  # its own buffer is unused: offscreen
+        try:
+            _GL["context"] = mujoco.GLContext(64, 64)  # its own buffer is unused: offscreen
+        except Exception as error:
+            raise RuntimeError(
+                f"a scan renders with OpenGL and MuJoCo could not make a context "
+                f"(MUJOCO_GL={os.environ.get('MUJOCO_GL')!r}: {error}); set MUJOCO_GL=egl or "
+                f"osmesa before MuJoCo is first imported"
+            ) from error
     _GL["context"].make_current()
 
 

@@ -46,6 +46,14 @@ those priors while keeping every ground truth exact:
   is ``(R, x + u h n)``, ``u`` in ``[0.1, 0.5]``. Its target points are surface samples of
   the posed part (256, more than its share of the target), then FPS keeps the target's
   size; the copies form one equivalence class.
+- ``partially_seen``: the target as a depth scan sees it (issue 34): only the points visible
+  from 1 to ``partial_views`` viewpoints (:mod:`gpat_env.visibility`, hidden point removal),
+  placed as the scanner's cameras are (:func:`gpat_env.scan.camera_positions`: around and
+  above the object, evenly spaced in azimuth from a random start, at an elevation drawn in
+  ``[10, 60]`` degrees, 3 bounding radii from its centre), with Gaussian noise of
+  ``partial_noise`` bounding radii on every kept point, recentred. Every part stays, seen or
+  not, as on a scan; the ground truth is unchanged. Drawn last: the camera sees the object
+  that the other augmentations made.
 
 All apply before the random rotation, on items that hold a longer target prefix than the
 model reads (:attr:`Augmentation.reserve`), so that a subset still has enough points.
@@ -66,7 +74,9 @@ from gpat_env.geometry import (
     rotation_about,
     sample_surface,
 )
+from gpat_env.scan import ScanConfig, camera_positions
 from gpat_env.shapes import primitives as P
+from gpat_env.visibility import visible_from_any
 
 if TYPE_CHECKING:
     from planner.gpat.data import Item
@@ -84,10 +94,12 @@ class Augmentation:
     parts in all. ``repeat``: probability of adding a row of 1 to ``repeat_copies`` copies of
     a random part (within ``max_parts``). ``scramble``: probability of a random new layout of
     the parts. ``detail``: probability of adding 1 to ``detail_copies`` small parts on the
-    parts' surfaces (within ``max_parts``). ``max_parts``: the most parts an item may reach.
+    parts' surfaces (within ``max_parts``). ``partial``: probability of keeping only what 1 to
+    ``partial_views`` viewpoints see, with ``partial_noise`` bounding radii of noise.
+    ``max_parts``: the most parts an item may reach.
     ``reserve``: how many times the model's target points an augmented item keeps, so that a
     part subset still has enough (:func:`planner.gpat.data.stored_points`). :meth:`apply`
-    draws them in this order: merge, repeat, scramble, subset, detail, stretch.
+    draws them in this order: merge, repeat, scramble, subset, detail, stretch, partial.
     """
 
     stretch: float = 0.0
@@ -101,11 +113,16 @@ class Augmentation:
     scramble: float = 0.0
     detail: float = 0.0
     detail_copies: int = 4
+    partial: float = 0.0
+    partial_views: int = 3
+    partial_noise: float = 0.003
     max_parts: int = 20
     reserve: int = 3
 
     def __post_init__(self) -> None:
-        for name in ("stretch", "subset", "subset_keep", "merge", "repeat", "scramble", "detail"):
+        names = ("stretch", "subset", "subset_keep", "merge", "repeat", "scramble", "detail",
+                 "partial")  # fmt: skip
+        for name in names:
             value = getattr(self, name)
             if not 0.0 <= value <= 1.0:
                 raise ValueError(f"augmentation {name}={value}: expected a value in [0, 1]")
@@ -121,10 +138,15 @@ class Augmentation:
             raise ValueError(f"repeat_copies={self.repeat_copies}: expected >= 1")
         if self.detail_copies < 1:
             raise ValueError(f"detail_copies={self.detail_copies}: expected >= 1")
+        if self.partial_views < 1:
+            raise ValueError(f"partial_views={self.partial_views}: expected >= 1")
+        if not (np.isfinite(self.partial_noise) and self.partial_noise >= 0):
+            raise ValueError(f"partial_noise={self.partial_noise}: expected a finite value >= 0")
 
     @property
     def active(self) -> bool:
-        chances = (self.stretch, self.subset, self.merge, self.repeat, self.scramble, self.detail)
+        chances = (self.stretch, self.subset, self.merge, self.repeat, self.scramble, self.detail,
+                   self.partial)  # fmt: skip
         return any(p > 0 for p in chances)
 
     def wants_partner(self, item: Item, rng: np.random.Generator) -> bool:
@@ -152,7 +174,18 @@ class Augmentation:
         if self.stretch > 0 and rng.random() < self.stretch:
             bound = np.log1p(self.stretch_range)
             item = stretched(item, np.exp(rng.uniform(-bound, bound, size=3)))
+        if self.partial > 0 and rng.random() < self.partial:
+            item = self.seen_at_random(item, rng)
         return item
+
+    def seen_at_random(self, item: Item, rng: np.random.Generator) -> Item:
+        """``item`` as 1 to ``partial_views`` scanner-like viewpoints see it (see module)."""
+        views = int(rng.integers(1, self.partial_views + 1))
+        cameras = ScanConfig(views=views, elevation=float(rng.uniform(10.0, 60.0)),
+                             azimuth=float(rng.uniform(0.0, 360.0)))  # fmt: skip
+        centre, radius = bounding_sphere(item.target)
+        viewpoints = camera_positions(centre, radius, np.eye(3), cameras)
+        return partially_seen(item, viewpoints, self.partial_noise * radius, rng)
 
     def merged_with(self, item: Item, partner: Item, rng: np.random.Generator) -> Item:
         """``item`` and ``partner`` as one assembly, placed at random (see module)."""
@@ -482,6 +515,24 @@ def with_target_points(item: Item, keep: np.ndarray, rng: np.random.Generator) -
     keep = keep.copy()
     keep[0] = int(rng.choice(seen[~np.isin(seen, keep)]))
     return np.sort(keep)
+
+
+def bounding_sphere(points: np.ndarray) -> tuple[np.ndarray, float]:
+    """Centre of the points' box and the radius about it that holds them all (the scanner's
+    measure of an object)."""
+    centre = (points.min(axis=0) + points.max(axis=0)) / 2
+    return centre, float(np.linalg.norm(points - centre, axis=1).max())
+
+
+def partially_seen(
+    item: Item, viewpoints: np.ndarray, noise: float, rng: np.random.Generator
+) -> Item:
+    """The item with only the target points visible from ``viewpoints`` (K, 3), each moved by
+    Gaussian noise of standard deviation ``noise``, recentred; parts and poses unchanged."""
+    seen = visible_from_any(item.target, viewpoints)
+    target = item.target[seen] + rng.normal(0.0, noise, size=(int(seen.sum()), 3))
+    out = replace(item, target=target.astype(np.float32), labels=item.labels[seen])
+    return _recentred(out)
 
 
 def part_subset(item: Item, keep: np.ndarray) -> Item:

@@ -93,6 +93,9 @@ class TrainConfig:
     repeat: float = _option(0.0, "probability of adding a row of copies of one part")
     scramble: float = _option(0.0, "probability of a random new layout of the parts")
     detail: float = _option(0.0, "probability of adding small parts on the parts' surfaces")
+    partial: float = _option(
+        0.0, "probability of keeping only the target points 1 to 3 scanner-like views see"
+    )
     part_balance: float = _option(
         0.0,
         "loss weight of a point: its part's point count to the "
@@ -135,7 +138,7 @@ class TrainConfig:
     def augmentation(self) -> Augmentation:
         return Augmentation(
             stretch=self.stretch, subset=self.subset, merge=self.merge, repeat=self.repeat,
-            scramble=self.scramble, detail=self.detail,
+            scramble=self.scramble, detail=self.detail, partial=self.partial,
         )  # fmt: skip
 
 
