@@ -18,7 +18,7 @@ import time
 import mujoco
 import numpy as np
 
-from gpat_env.env import GPATAssemblyEnv
+from gpat_env.sim.env import GPATAssemblyEnv
 from robots.catalog import get_robot
 
 

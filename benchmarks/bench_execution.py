@@ -21,7 +21,7 @@ from collections import Counter
 from pathlib import Path
 
 from gpat_env.cli import parse_num_parts, parse_planner_options
-from gpat_env.rollout import RolloutConfig, run_rollouts
+from gpat_env.evaluation.rollout import RolloutConfig, run_rollouts
 from robots.catalog import get_robot
 
 

@@ -36,10 +36,10 @@ from scipy.optimize import linear_sum_assignment
 from tqdm import tqdm
 
 from gpat_env.cli import parse_planner_options
-from gpat_env.dataset import make_sample, sample_files
-from gpat_env.metrics import assembly_metrics, segmentation_accuracy
-from gpat_env.sample import AssemblySample, load_sample
-from planner.benchmark import SCENARIOS, scenario_specs
+from gpat_env.data.dataset import make_sample, sample_files
+from gpat_env.data.metrics import assembly_metrics, segmentation_accuracy
+from gpat_env.data.sample import AssemblySample, load_sample
+from gpat_env.evaluation.benchmark import SCENARIOS, scenario_specs
 from planner.plan import Planner
 from planner.pose_estimation import PoseEstimatorConfig, estimate_poses
 from planner.registry import load_planner

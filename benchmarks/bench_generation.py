@@ -14,9 +14,9 @@ import time
 
 import numpy as np
 
-from gpat_env.categories import CATEGORIES
-from gpat_env.dataset import SampleSpec, make_sample
-from gpat_env.prepare import Scenario
+from gpat_env.data.categories import CATEGORIES
+from gpat_env.data.dataset import SampleSpec, make_sample
+from gpat_env.data.prepare import Scenario
 
 SCENARIOS = [Scenario(p, e) for p in (False, True) for e in (False, True)]
 

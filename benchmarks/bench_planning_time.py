@@ -18,10 +18,10 @@ import time
 import numpy as np
 from tqdm import tqdm
 
-from gpat_env.categories import BENCHMARK_CATEGORIES
 from gpat_env.cli import parse_planner_options
-from gpat_env.dataset import SampleSpec, make_sample
-from gpat_env.sample import AssemblySample
+from gpat_env.data.categories import BENCHMARK_CATEGORIES
+from gpat_env.data.dataset import SampleSpec, make_sample
+from gpat_env.data.sample import AssemblySample
 from planner.plan import Planner
 from planner.registry import load_planner
 from planner.threads import limit_threads

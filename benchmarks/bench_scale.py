@@ -20,15 +20,16 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from gpat_env.categories import TRAIN_CATEGORIES
-from gpat_env.dataset import dataset_specs, make_sample, sample_files
-from gpat_env.prepare import Scenario
-from gpat_env.sample import load_sample
-from planner.benchmark import SCENARIOS, evaluate_plan, scenario_specs
+from gpat_env.data.categories import TRAIN_CATEGORIES
+from gpat_env.data.dataset import dataset_specs, make_sample, sample_files
+from gpat_env.data.prepare import Scenario
+from gpat_env.data.sample import load_sample
+from gpat_env.evaluation.benchmark import SCENARIOS, scenario_specs
 from planner.gpat.train import validation_items
 from planner.plan import Plan
 from planner.registry import load_planner
 from planner.scale import REFERENCE_RANGE, reference_extent
+from planner.scoring import evaluate_plan
 from planner.threads import limit_threads
 
 

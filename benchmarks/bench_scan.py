@@ -5,7 +5,7 @@
 
 Runs the planning benchmark twice on the same samples (``gpat bench --num NUM --seed 0``),
 into ``DIR/complete`` and ``DIR/scan`` (resumable, as ``gpat bench``), the second with every
-target scanned (:mod:`gpat_env.scan`, ``--views`` cameras, depth noise ``--noise`` bounding
+target scanned (:mod:`gpat_env.data.scan`, ``--views`` cameras, depth noise ``--noise`` bounding
 radii), and prints per planner and scenario the PA on complete and on scanned targets and
 their ratio. Then the scan time per target on this machine: the median and 95th percentile
 over ``--timing`` samples (one scan before them apart: a process's first makes its GL
@@ -21,10 +21,10 @@ from pathlib import Path
 
 import numpy as np
 
-from gpat_env.dataset import SampleSpec, make_sample
-from gpat_env.geometry import Mesh, apply_pose
-from gpat_env.scan import ScanConfig, scan_meshes
-from planner.benchmark import SCENARIOS, BenchmarkConfig, run_benchmark, scenario_specs
+from gpat_env.data.dataset import SampleSpec, make_sample
+from gpat_env.data.geometry import Mesh, apply_pose
+from gpat_env.data.scan import ScanConfig, scan_meshes
+from gpat_env.evaluation.benchmark import SCENARIOS, BenchmarkConfig, run_benchmark, scenario_specs
 from planner.plan import check_count
 
 

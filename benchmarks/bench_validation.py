@@ -30,8 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from gpat_env.categories import parse_categories
-from planner.benchmark import evaluate_plan
+from gpat_env.data.categories import parse_categories
 from planner.gpat.planner import (
     DEFAULT_ISLAND_RADIUS,
     DEFAULT_REFINE_STEPS,
@@ -44,6 +43,7 @@ from planner.gpat.views import check_views
 from planner.islands import check_island_radius
 from planner.paired import paired_difference
 from planner.refine import DEFAULT_RELAXATION, check_relaxation, check_steps
+from planner.scoring import evaluate_plan
 from planner.threads import limit_threads
 
 

@@ -3,13 +3,13 @@
 Importing this package registers ``GPATAssembly-v0`` with Gymnasium and loads neither MuJoCo,
 torch nor matplotlib; the environment's modules are imported by ``gym.make``. Without a
 display, MuJoCo renders off-screen with EGL unless ``MUJOCO_GL`` names another backend
-(:func:`gpat_env.gl.headless`: the scanner and the env's pictures work in a plain script).
+(:func:`gpat_env.data.gl.headless`: the scanner and the env's pictures work in a plain script).
 """
 
 from gymnasium.envs.registration import register, registry
 
-from gpat_env.env_config import MAX_EPISODE_STEPS
-from gpat_env.gl import headless
+from gpat_env.data.gl import headless
+from gpat_env.sim.env_config import MAX_EPISODE_STEPS
 
 headless()  # before anything imports MuJoCo; a set MUJOCO_GL or DISPLAY is left alone
 
@@ -18,6 +18,6 @@ ENV_ID = "GPATAssembly-v0"
 if ENV_ID not in registry:
     register(
         id=ENV_ID,
-        entry_point="gpat_env.env:GPATAssemblyEnv",
+        entry_point="gpat_env.sim.env:GPATAssemblyEnv",
         max_episode_steps=MAX_EPISODE_STEPS,
     )

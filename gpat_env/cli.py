@@ -8,8 +8,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from gpat_env.categories import TRAIN_CATEGORIES, parse_categories
-from gpat_env.metrics import MATCHINGS
+from gpat_env.data.categories import TRAIN_CATEGORIES, parse_categories
+from gpat_env.data.metrics import MATCHINGS
 
 
 def _add_dataset(commands: argparse._SubParsersAction) -> None:
@@ -47,7 +47,7 @@ def _add_dataset(commands: argparse._SubParsersAction) -> None:
 
 
 def add_target_flags(parser: argparse.ArgumentParser) -> None:
-    """``--target complete|scan`` and the scan's flags (gpat_env/scan.py)."""
+    """``--target complete|scan`` and the scan's flags (gpat_env/data/scan.py)."""
     parser.add_argument("--target", default="complete", choices=("complete", "scan"),
                         help="complete surface samples, or scans by depth cameras")
     parser.add_argument("--scan-views", type=int, help="cameras of a scan (default 3)")
@@ -59,9 +59,9 @@ def add_target_flags(parser: argparse.ArgumentParser) -> None:
 
 
 def scan_of(args: argparse.Namespace) -> Any:
-    """The :class:`~gpat_env.scan.ScanConfig` of the target flags (None for complete
+    """The :class:`~gpat_env.data.scan.ScanConfig` of the target flags (None for complete
     targets); scan flags without ``--target scan`` are refused."""
-    from gpat_env.scan import ScanConfig
+    from gpat_env.data.scan import ScanConfig
 
     flags = {"views": args.scan_views, "noise": args.scan_noise,
              "elevation": args.scan_elevation}  # fmt: skip
@@ -75,9 +75,9 @@ def scan_of(args: argparse.Namespace) -> Any:
 
 
 def _dataset_generate(args: argparse.Namespace) -> int:
-    from gpat_env.categories import check_split
-    from gpat_env.dataset import dataset_specs, generate_dataset
-    from gpat_env.prepare import Scenario
+    from gpat_env.data.categories import check_split
+    from gpat_env.data.dataset import dataset_specs, generate_dataset
+    from gpat_env.data.prepare import Scenario
 
     specs = dataset_specs(
         check_split(args.split),
@@ -99,8 +99,8 @@ def _dataset_partnet(args: argparse.Namespace) -> int:
 
     from tqdm import tqdm
 
-    from gpat_env.partnet import PartNetSource, read_split
-    from gpat_env.prepare import Scenario
+    from gpat_env.data.partnet import PartNetSource, read_split
+    from gpat_env.data.prepare import Scenario
 
     source = PartNetSource.open(args.root, args.category, args.stats)
     anno_ids = read_split(args.split_file) if args.split_file else args.anno_ids.split(",")
@@ -124,8 +124,8 @@ def _dataset_partnet(args: argparse.Namespace) -> int:
 
 
 def _dataset_show(args: argparse.Namespace) -> int:
-    from gpat_env.sample import load_sample
-    from gpat_env.viz import draw_sample
+    from gpat_env.data.sample import load_sample
+    from gpat_env.data.viz import draw_sample
 
     print(f"wrote {draw_sample(load_sample(args.file), args.out)}")
     return 0
@@ -149,8 +149,8 @@ def _demo(args: argparse.Namespace) -> int:
     """Plan one procedural assembly with the shipped planner, execute it in GPATAssembly-v0,
     write the video, a picture of the plan and the sample file, and print the metrics."""
     _headless()  # before anything imports MuJoCo
-    from gpat_env.rollout import RolloutConfig, run_rollouts
-    from gpat_env.viz import draw_plan
+    from gpat_env.data.viz import draw_plan
+    from gpat_env.evaluation.rollout import RolloutConfig, run_rollouts
 
     rollout = RolloutConfig(
         planner=args.planner, episodes=1, seed=args.seed, robot=args.robot,
@@ -233,7 +233,12 @@ def parse_planner_options(items: list[str], planners: Sequence[str]) -> dict[str
 
 
 def _bench(args: argparse.Namespace) -> int:
-    from planner.benchmark import BenchmarkConfig, format_table, parse_scenarios, run_benchmark
+    from gpat_env.evaluation.benchmark import (
+        BenchmarkConfig,
+        format_table,
+        parse_scenarios,
+        run_benchmark,
+    )
 
     planners = tuple(p.strip() for p in args.planners.split(","))  # checked by run_benchmark
     if args.data is not None and args.scenarios is not None:
@@ -246,7 +251,7 @@ def _bench(args: argparse.Namespace) -> int:
         seed=args.seed,
         data_dir=None if args.data is None else str(args.data),
         planner_options=parse_planner_options(args.option, planners),
-        execute="gpat_env.rollout:execute_sample" if args.execute else None,
+        execute=args.execute,
         execute_options={"robot": args.robot} if args.execute else {},
         matching=args.matching,
         scan=scan_of(args),
@@ -265,7 +270,7 @@ def _bench(args: argparse.Namespace) -> int:
 
 
 def _headless() -> None:
-    from gpat_env.gl import headless
+    from gpat_env.data.gl import headless
 
     headless()
 
@@ -301,9 +306,9 @@ def parse_num_parts(text: str) -> tuple[int, int]:
 
 
 def rollout_config(args: argparse.Namespace) -> Any:
-    """The :class:`~gpat_env.rollout.RolloutConfig` of ``gpat rollout``'s flags."""
+    """The :class:`~gpat_env.evaluation.rollout.RolloutConfig` of ``gpat rollout``'s flags."""
     _headless()  # before anything imports MuJoCo
-    from gpat_env.rollout import RolloutConfig
+    from gpat_env.evaluation.rollout import RolloutConfig
 
     return RolloutConfig(
         planner=args.planner,
@@ -317,7 +322,7 @@ def rollout_config(args: argparse.Namespace) -> Any:
 
 def _rollout(args: argparse.Namespace) -> int:
     _headless()  # before anything imports MuJoCo
-    from gpat_env.rollout import run_rollouts
+    from gpat_env.evaluation.rollout import run_rollouts
 
     records = run_rollouts(rollout_config(args), args.out)
     print(f"{'seed':>4} {'category':<18} {'parts':>5} {'plan PA %':>9} {'exec PA %':>9} "
@@ -342,10 +347,10 @@ def _add_show_plan(commands: argparse._SubParsersAction) -> None:
 
 
 def _show_plan(args: argparse.Namespace) -> int:
-    from gpat_env.sample import load_sample
-    from gpat_env.viz import draw_plan
-    from planner.benchmark import evaluate_plan
+    from gpat_env.data.sample import load_sample
+    from gpat_env.data.viz import draw_plan
     from planner.registry import load_planner
+    from planner.scoring import evaluate_plan
 
     options = parse_planner_options(args.option, [args.planner])
     sample = load_sample(args.file)
@@ -433,7 +438,7 @@ def _add_results(commands: argparse._SubParsersAction) -> None:
 
 
 def _results(args: argparse.Namespace) -> int:
-    from planner.benchmark import results_document
+    from gpat_env.evaluation.benchmark import results_document
 
     text = results_document(args.runs, args.title)
     if args.out is None:

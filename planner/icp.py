@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
-from gpat_env.geometry import apply_pose
+from gpat_env.data.geometry import apply_pose
 
 
 def rigid_fits(cross: np.ndarray, source_means: np.ndarray, target_means: np.ndarray) -> np.ndarray:

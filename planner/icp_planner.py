@@ -20,7 +20,7 @@ import time
 import numpy as np
 from scipy.spatial import cKDTree
 
-from gpat_env.geometry import apply_pose, axis_rotations, farthest_point_sample, make_pose
+from gpat_env.data.geometry import apply_pose, axis_rotations, farthest_point_sample, make_pose
 from planner.icp import icp
 from planner.plan import Plan, check_count, check_inputs, is_real
 from planner.scale import check_rescale, in_input_frame, to_planner_frame

@@ -22,7 +22,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
-from gpat_env.geometry import farthest_point_sample, make_pose
+from gpat_env.data.geometry import farthest_point_sample, make_pose
 from planner.plan import Plan, check_count, check_inputs, is_real
 from planner.scale import check_rescale, in_input_frame, to_planner_frame
 

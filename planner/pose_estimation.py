@@ -34,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gpat_env.geometry import degenerate_pairs, make_pose, principal_axes
+from gpat_env.data.geometry import degenerate_pairs, make_pose, principal_axes
 from planner.icp import icp
 from planner.plan import check_count, is_real
 
@@ -112,7 +112,7 @@ class Boxes:
 
 def _boxes(points: np.ndarray, mask: np.ndarray) -> Boxes:
     """The principal-axis box of each cloud's masked points (B, 3, L): axes by decreasing
-    extent, degenerate axis pairs resolved as in :func:`gpat_env.geometry.principal_axes`."""
+    extent, degenerate axis pairs resolved as in :func:`gpat_env.data.geometry.principal_axes`."""
     centroids = _masked_mean(points, mask)  # (B, 3, 1)
     centered = np.where(mask[:, None], points - centroids, 0.0)
     covariances = centered @ centered.transpose(0, 2, 1) / mask.sum(axis=1)[:, None, None]

@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from gpat_env.geometry import apply_poses
+from gpat_env.data.geometry import apply_poses
 from planner.icp import rigid_fits
 from planner.nearest import NearestTree
 from planner.plan import check_count, is_real

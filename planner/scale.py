@@ -2,7 +2,7 @@
 places brought onto them.
 
 Samples are normalised so that the largest box extent over their parts is 1
-(:mod:`gpat_env.prepare`); the learned planners were trained in those units and the baselines'
+(:mod:`gpat_env.data.prepare`); the learned planners were trained in those units and the baselines'
 distances (``icp``'s ``explained_radius``, ``opt``'s ``sigma0``, ICP's and CMA-ES's tolerances)
 are set in them. Part clouds come in their canonical frames (a plan's poses map each part's
 frame to the target's), so a planner measures the same reference on its input as the

@@ -1,24 +1,27 @@
 """The pick-place skill as an explicit state machine, each phase bounded and checked.
 
-Phases: ``approach`` (open, above the pick at transit height, then down to just above it),
-``descend`` (to the grasp), ``close`` (until at least two finger bodies touch the part: the
-grasp is detected, and the fingers hold there), ``lift`` (to transit height; the part must
-still move with the hand (within 1 cm of where it was gripped) and be off the table; the place
-pose is recomputed from the part's measured pose in the hand, or kept as planned if that is out
-of reach), ``transport`` (to a via point above the pre-place pose, turning to the place
-orientation, through joint space or, where that path is not clear or the via point has no IK
-solution on the pre-place branch, in a straight line; the part must still be in the hand),
-``align`` (to the pre-place pose, ``approach_distance`` back along the approach axis; within
-``ALIGN_SLACK`` of it counts), ``place`` (to the goal, then up to ``PLACE_CORRECTIONS`` rounds
-shifting the command by the part's measured position error), ``release`` and ``retreat``. Every
-motion is bounded in time (:meth:`robots.arm.Arm.move_to`, ``move_joints_to``). These end the
-skill with a named failure (``Outcome.phase``): ``approach`` when the pre-grasp pose is not
-reached (the moves up to transit height before it are not checked), ``close`` when no grasp is
-detected, ``lift`` when the part has left the hand or has not risen 1 cm, ``transport``
-when it has left the hand, and ``align`` when the pre-place pose is missed by more than
-``ALIGN_SLACK``. Whether the descent, the lift, the transport, the place and the retreat arrive
-is not checked: a blocked descent fails at ``close``, a transport that falls short goes on to
-the align, and a part off its goal after the place is a ``release`` failure naming the miss.
+The phases are :class:`Phase`; :data:`TRANSITIONS` lists where each may go, and
+:class:`PickPlace` runs one method per phase, each returning the next (a transition not in the
+table is a bug and raises). Phases: ``approach`` (open, above the pick at transit height, then
+down to just above it), ``descend`` (to the grasp), ``close`` (until at least two finger bodies
+touch the part: the grasp is detected, and the fingers hold there), ``lift`` (to transit
+height; the part must still move with the hand (within 1 cm of where it was gripped) and be off
+the table; the place pose is recomputed from the part's measured pose in the hand, or kept as
+planned if that is out of reach), ``transport`` (to a via point above the pre-place pose,
+turning to the place orientation, through joint space or, where that path is not clear or the
+via point has no IK solution on the pre-place branch, in a straight line; the part must still
+be in the hand), ``align`` (to the pre-place pose, ``approach_distance`` back along the
+approach axis; within ``ALIGN_SLACK`` of it counts), ``place`` (to the goal, then up to
+``PLACE_CORRECTIONS`` rounds shifting the command by the part's measured position error),
+``release`` and ``retreat``. Every motion is bounded in time (:meth:`robots.arm.Arm.move_to`,
+``move_joints_to``). These end the skill with a named failure (``Outcome.phase``): ``approach``
+when the pre-grasp pose is not reached (the moves up to transit height before it are not
+checked), ``close`` when no grasp is detected, ``lift`` when the part has left the hand or has
+not risen 1 cm, ``transport`` when it has left the hand, and ``align`` when the pre-place pose
+is missed by more than ``ALIGN_SLACK``. Whether the descent, the lift, the transport, the place
+and the retreat arrive is not checked: a blocked descent fails at ``close``, a transport that
+falls short goes on to the align, and a part off its goal after the place is a ``release``
+failure naming the miss.
 
 Holding (``hold`` callback, optional) is told ``"grasped"`` once the closed fingers touch the
 part and ``"released"`` when they open; the env then frees the part from its staging fixture
@@ -38,7 +41,8 @@ goal puts them, at most ``FASTEN_DISTANCE`` (a part's symmetries thus count as o
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from enum import Enum
 
 import numpy as np
 
@@ -52,6 +56,36 @@ ALIGN_SLACK = 0.02  # m off the pre-place pose (a finger on a neighbour) that st
 PLACE_CORRECTIONS = 2  # rounds of correcting the place command by the part's measured error
 PLACE_ACCURACY = 0.0015  # m of part position error that needs no correction
 MAX_PLACE_SHIFT = 0.008  # m the corrected command may move from the planned place
+HELD_DRIFT = 0.01  # m the part may move in the hand and still count as held
+LIFT_CLEARANCE = 0.01  # m the part must rise off its start in the lift
+
+
+class Phase(str, Enum):
+    """A phase of the skill; its value is the name an :class:`Outcome` reports."""
+
+    APPROACH = "approach"
+    DESCEND = "descend"
+    CLOSE = "close"
+    LIFT = "lift"
+    TRANSPORT = "transport"
+    ALIGN = "align"
+    PLACE = "place"
+    RELEASE = "release"
+    RETREAT = "retreat"
+    DONE = "done"
+
+
+TRANSITIONS: dict[Phase, tuple[Phase, ...]] = {
+    Phase.APPROACH: (Phase.DESCEND, Phase.DONE),  # DONE: the pre-grasp pose is missed
+    Phase.DESCEND: (Phase.CLOSE,),
+    Phase.CLOSE: (Phase.LIFT, Phase.DONE),  # DONE: no grasp detected
+    Phase.LIFT: (Phase.TRANSPORT, Phase.DONE),  # DONE: the part slipped
+    Phase.TRANSPORT: (Phase.ALIGN, Phase.DONE),  # DONE: the part was lost
+    Phase.ALIGN: (Phase.PLACE, Phase.DONE),  # DONE: the pre-place pose is missed
+    Phase.PLACE: (Phase.RELEASE,),
+    Phase.RELEASE: (Phase.RETREAT,),
+    Phase.RETREAT: (Phase.DONE,),
+}
 
 
 @dataclass
@@ -71,6 +105,193 @@ def pose_error(pose: np.ndarray, goal: np.ndarray) -> tuple[float, float]:
     return float(np.linalg.norm(pose[:3, 3] - goal[:3, 3])), rotation_angle(
         pose[:3, :3], goal[:3, :3]
     )
+
+
+@dataclass
+class PickPlace:
+    """One run of the skill (see module): the inputs of :func:`pick_and_place`, the poses the
+    phases compute along the way, and the :class:`Outcome`."""
+
+    arm: Arm
+    part_body: int
+    part_pose: Callable[[], np.ndarray]
+    grasp: Grasp
+    goal: np.ndarray
+    transit_height: float
+    fasten: Callable[[], None]
+    hold: Callable[[str], None] | None = None
+    approach_distance: float = 0.06
+    distance: Callable[[], float] | None = None
+    path_clear: Callable[[np.ndarray, np.ndarray, np.ndarray], bool] | None = None
+    near: np.ndarray | None = None
+    outcome: Outcome = field(default_factory=Outcome)
+    trace: list[Phase] = field(default_factory=list)  # the phases run, in order
+
+    def run(self) -> Outcome:
+        """Run the phases from :attr:`Phase.APPROACH` until :attr:`Phase.DONE`."""
+        if self.distance is None:
+            self.distance = lambda: pose_error(self.part_pose(), self.goal)[0]
+        self.start_height = float(self.part_pose()[2, 3])
+        self.pick = self.grasp.tool_pose(self.part_pose())
+        phase = Phase.APPROACH
+        while phase is not Phase.DONE:
+            self.trace.append(phase)
+            following = getattr(self, phase.value)()
+            if following not in TRANSITIONS[phase]:
+                raise RuntimeError(f"pick-place: {phase.value} -> {following!r} is no transition")
+            phase = following
+        return self.outcome
+
+    # the phases, in order; each returns the next
+
+    def approach(self) -> Phase:
+        arm, above_pick = self.arm, self.pick.copy()
+        above_pick[2, 3] += self.approach_distance
+        high = above_pick.copy()
+        high[2, 3] = max(self.transit_height, above_pick[2, 3])
+        # pre-shape: open just wider than the grasp, so the fingers do not knock over neighbours
+        arm.closure = max(0.0, 1.0 - (self.grasp.width + PRESHAPE_MARGIN) / arm.robot.max_opening)
+        here = arm.controller.ee_pose()
+        if here[2, 3] < high[2, 3] - 1e-3:
+            up = here.copy()
+            up[2, 3] = high[2, 3]
+            arm.move_to(up, speed=0.5, settle_time=0.0)
+        arm.move_joints_to(high, settle_time=0.0)
+        if not (arm.move_joints_to(above_pick) or arm.move_to(above_pick)):
+            return self._fail(Phase.APPROACH, "pre-grasp pose not reached", let_go=False)
+        return Phase.DESCEND
+
+    def descend(self) -> Phase:
+        self.arm.move_to(self.pick, speed=0.1, tolerance=(0.001, 0.03))  # blocked: fails at close
+        return Phase.CLOSE
+
+    def close(self) -> Phase:
+        # close until two fingers touch the part, then stop squeezing there: the closing fingers
+        # would otherwise turn a light part into line with the pads before it is held
+        if not self.arm.close_until_contact(self.part_body):
+            self.arm.set_gripper(0.0)
+            return self._fail(Phase.CLOSE, "no grasp detected", let_go=False)
+        if self.hold is not None:
+            self.hold("grasped")
+        self.grip = np.linalg.inv(self.arm.ee_pose()) @ self.part_pose()
+        return Phase.LIFT
+
+    def lift(self) -> Phase:
+        lifted = self.pick.copy()
+        lifted[2, 3] = max(self.transit_height, self.pick[2, 3] + self.approach_distance)
+        self.arm.move_to(lifted, speed=0.2)
+        if not self._held() or self.part_pose()[2, 3] < self.start_height + LIFT_CLEARANCE:
+            return self._fail(Phase.LIFT, "part slipped from the hand")
+        return Phase.TRANSPORT
+
+    def transport(self) -> Phase:
+        arm, near = self.arm, self.near
+        in_hand = np.linalg.inv(arm.ee_pose()) @ self.part_pose()
+        place = self.goal @ np.linalg.inv(in_hand)  # closing may have moved the part in the hand
+        if (arm.solve(place, near) is None
+                or arm.solve(retreat(place, self.approach_distance), near) is None):  # fmt: skip
+            place = self.grasp.tool_pose(self.goal)  # reachable (checked): lands off by that move
+        self.place_pose = place
+        self.pre_place = retreat(place, self.approach_distance)
+        above = self.pre_place.copy()
+        above[2, 3] = max(self.transit_height, self.pre_place[2, 3])
+        # a via point on the pre-place configuration's branch: the joint-space move down from
+        # it is short, never a swing of the wrist through the assembly. The joint-space path
+        # there may dip into the assembly; when ``path_clear`` says so, or when the via point
+        # has no IK solution on that branch (the joint-space move would not start), go in a
+        # straight line at transit height instead. The via point need not be reached exactly.
+        q_pre = arm.solve(self.pre_place, near)
+        q_above = None if q_pre is None else arm.solve(above, start=q_pre)
+        if q_pre is None or (
+            q_above is not None
+            and (self.path_clear is None or self.path_clear(arm.controller.q, q_above, in_hand))
+        ):
+            arm.move_joints_to(above, settle_time=0.0, start=q_pre)
+        else:
+            arm.move_to(above, speed=0.4, settle_time=0.0)
+        if not self._held():
+            return self._fail(Phase.TRANSPORT, "part lost in transit")
+        return Phase.ALIGN
+
+    def align(self) -> Phase:
+        arm, pre_place = self.arm, self.pre_place
+        aligned = arm.move_joints_to(pre_place, start=self.near) or arm.move_to(
+            pre_place, speed=0.2
+        )
+        if not aligned and pose_error(arm.ee_pose(), pre_place)[0] > ALIGN_SLACK:
+            return self._fail(Phase.ALIGN, "pre-place pose not reached")  # close misses go on
+        return Phase.PLACE
+
+    def place(self) -> Phase:
+        arm, place = self.arm, self.place_pose
+        arm.move_to(place, speed=0.08)
+        # close the loop on the part itself: the arm stops within the arrival tolerance (4 mm)
+        # of its command, lagging under the part's weight, so shift the command by the part's
+        # measured position error (bounded, a few rounds)
+        command = place.copy()
+        for _ in range(PLACE_CORRECTIONS):
+            error = self.goal[:3, 3] - self.part_pose()[:3, 3]
+            if float(np.linalg.norm(error)) < PLACE_ACCURACY:
+                break
+            shift = command[:3, 3] + error - place[:3, 3]
+            command[:3, 3] = place[:3, 3] + shift * min(
+                1.0, MAX_PLACE_SHIFT / max(float(np.linalg.norm(shift)), 1e-12)
+            )
+            arm.move_to(command, speed=0.05, settle_time=0.5)
+        return Phase.RELEASE
+
+    def release(self) -> Phase:
+        outcome = self.outcome
+        if self.distance() <= FASTEN_DISTANCE:
+            self.fasten()
+            outcome.placed = True
+        self._let_go()
+        if not outcome.placed:  # released off its goal: fastened only if it settles onto it
+            self.arm.move_to(self.arm.controller.ee_pose(), settle_time=0.5)
+            if self.distance() <= FASTEN_DISTANCE:
+                self.fasten()
+                outcome.placed = True
+        self._measure()
+        if not outcome.placed:
+            outcome.phase = Phase.RELEASE.value
+            outcome.reason = f"missed the goal by {1000 * outcome.distance:.0f} mm"
+        return Phase.RETREAT
+
+    def retreat(self) -> Phase:
+        arm = self.arm
+        back = retreat(arm.controller.ee_pose(), self.approach_distance)
+        arm.move_to(back, speed=0.2)
+        up = back.copy()
+        up[2, 3] = max(self.transit_height, back[2, 3])
+        arm.move_to(up, speed=0.5, settle_time=0.0)
+        return Phase.DONE
+
+    # helpers
+
+    def _held(self) -> bool:
+        """The part still moves with the hand: within ``HELD_DRIFT`` of where it was gripped."""
+        drift = np.linalg.inv(self.arm.ee_pose()) @ self.part_pose()
+        return float(np.linalg.norm(drift[:3, 3] - self.grip[:3, 3])) < HELD_DRIFT
+
+    def _measure(self) -> None:
+        self.outcome.position_error, self.outcome.angle_error = pose_error(
+            self.part_pose(), self.goal
+        )
+        self.outcome.distance = self.distance()
+
+    def _fail(self, phase: Phase, reason: str, let_go: bool = True) -> Phase:
+        """End the skill with a named failure (letting go of a grasped part first)."""
+        if let_go:
+            self._let_go()
+        self.outcome.phase, self.outcome.reason = phase.value, reason
+        self._measure()
+        return Phase.DONE
+
+    def _let_go(self) -> None:
+        """End the grasp assist and open the gripper."""
+        if self.hold is not None:
+            self.hold("released")
+        self.arm.set_gripper(0.0)
 
 
 def pick_and_place(
@@ -93,122 +314,6 @@ def pick_and_place(
     ``path_clear(q_from, q_to, in_hand)`` whether a joint-space move carrying the part at
     ``in_hand`` (its pose in the end-effector frame) collides with nothing; ``near`` is the
     planned pre-place configuration (checked): the place is solved from it, on its branch."""
-    outcome = Outcome()
-    if distance is None:
-        distance = lambda: pose_error(part_pose(), goal)[0]  # noqa: E731
-
-    def measure() -> None:
-        outcome.position_error, outcome.angle_error = pose_error(part_pose(), goal)
-        outcome.distance = distance()
-
-    def fail(phase: str, reason: str) -> Outcome:
-        outcome.phase, outcome.reason = phase, reason
-        measure()
-        return outcome
-
-    start_height = float(part_pose()[2, 3])
-    pick = grasp.tool_pose(part_pose())
-    above_pick = pick.copy()
-    above_pick[2, 3] += approach_distance
-    high = above_pick.copy()
-    high[2, 3] = max(transit_height, above_pick[2, 3])
-    # pre-shape: open just wider than the grasp, so the fingers do not knock over neighbours
-    arm.closure = max(0.0, 1.0 - (grasp.width + PRESHAPE_MARGIN) / arm.robot.max_opening)
-    here = arm.controller.ee_pose()
-    if here[2, 3] < high[2, 3] - 1e-3:
-        up = here.copy()
-        up[2, 3] = high[2, 3]
-        arm.move_to(up, speed=0.5, settle_time=0.0)
-    arm.move_joints_to(high, settle_time=0.0)
-    if not (arm.move_joints_to(above_pick) or arm.move_to(above_pick)):
-        return fail("approach", "pre-grasp pose not reached")
-    arm.move_to(pick, speed=0.1, tolerance=(0.001, 0.03))  # a blocked descent fails at `close`
-    # close until two fingers touch the part, then stop squeezing there: the closing fingers
-    # would otherwise turn a light part into line with the pads before it is held
-    if not arm.close_until_contact(part_body):
-        arm.set_gripper(0.0)
-        return fail("close", "no grasp detected")
-    if hold is not None:
-        hold("grasped")
-    grip = np.linalg.inv(arm.ee_pose()) @ part_pose()
-
-    def held() -> bool:
-        """The part still moves with the hand: within 1 cm of where it was gripped."""
-        drift = np.linalg.inv(arm.ee_pose()) @ part_pose()
-        return float(np.linalg.norm(drift[:3, 3] - grip[:3, 3])) < 0.01
-
-    lifted = pick.copy()
-    lifted[2, 3] = max(transit_height, pick[2, 3] + approach_distance)
-    arm.move_to(lifted, speed=0.2)
-    if not held() or part_pose()[2, 3] < start_height + 0.01:
-        _let_go(arm, hold)
-        return fail("lift", "part slipped from the hand")
-
-    in_hand = np.linalg.inv(arm.ee_pose()) @ part_pose()
-    place = goal @ np.linalg.inv(in_hand)  # closing may have moved the part in the hand
-    if arm.solve(place, near) is None or arm.solve(retreat(place, approach_distance), near) is None:
-        place = grasp.tool_pose(goal)  # reachable (checked): the part lands off by that move
-    pre_place = retreat(place, approach_distance)
-    above = pre_place.copy()
-    above[2, 3] = max(transit_height, pre_place[2, 3])
-    # a via point on the pre-place configuration's branch: the joint-space move down from it
-    # is short, never a swing of the wrist through the assembly. The joint-space path there
-    # may dip into the assembly; when ``path_clear`` says so, or when the via point has no IK
-    # solution on that branch (the joint-space move would not start), go in a straight line
-    # at transit height instead. The via point need not be reached exactly.
-    q_pre = arm.solve(pre_place, near)
-    q_above = None if q_pre is None else arm.solve(above, start=q_pre)
-    if q_pre is None or (
-        q_above is not None
-        and (path_clear is None or path_clear(arm.controller.q, q_above, in_hand))
-    ):
-        arm.move_joints_to(above, settle_time=0.0, start=q_pre)
-    else:
-        arm.move_to(above, speed=0.4, settle_time=0.0)
-    if not held():
-        _let_go(arm, hold)
-        return fail("transport", "part lost in transit")
-    aligned = arm.move_joints_to(pre_place, start=near) or arm.move_to(pre_place, speed=0.2)
-    if not aligned and pose_error(arm.ee_pose(), pre_place)[0] > ALIGN_SLACK:
-        _let_go(arm, hold)
-        return fail("align", "pre-place pose not reached")  # close misses go on to the place
-    arm.move_to(place, speed=0.08)
-    # close the loop on the part itself: the arm stops within the arrival tolerance (4 mm) of
-    # its command, lagging under the part's weight, so shift the command by the part's
-    # measured position error (bounded, a few rounds)
-    command = place.copy()
-    for _ in range(PLACE_CORRECTIONS):
-        error = goal[:3, 3] - part_pose()[:3, 3]
-        if float(np.linalg.norm(error)) < PLACE_ACCURACY:
-            break
-        shift = command[:3, 3] + error - place[:3, 3]
-        command[:3, 3] = place[:3, 3] + shift * min(
-            1.0, MAX_PLACE_SHIFT / max(float(np.linalg.norm(shift)), 1e-12)
-        )
-        arm.move_to(command, speed=0.05, settle_time=0.5)
-    if distance() <= FASTEN_DISTANCE:
-        fasten()
-        outcome.placed = True
-    _let_go(arm, hold)
-    if not outcome.placed:
-        arm.move_to(arm.controller.ee_pose(), settle_time=0.5)
-        if distance() <= FASTEN_DISTANCE:
-            fasten()
-            outcome.placed = True
-    measure()
-    if not outcome.placed:
-        outcome.phase = "release"
-        outcome.reason = f"missed the goal by {1000 * outcome.distance:.0f} mm"
-    back = retreat(arm.controller.ee_pose(), approach_distance)
-    arm.move_to(back, speed=0.2)
-    up = back.copy()
-    up[2, 3] = max(transit_height, back[2, 3])
-    arm.move_to(up, speed=0.5, settle_time=0.0)
-    return outcome
-
-
-def _let_go(arm: Arm, hold: Callable[[str], None] | None) -> None:
-    """End the grasp assist and open the gripper."""
-    if hold is not None:
-        hold("released")
-    arm.set_gripper(0.0)
+    skill = PickPlace(arm, part_body, part_pose, grasp, goal, transit_height, fasten, hold,
+                      approach_distance, distance, path_clear, near)  # fmt: skip
+    return skill.run()

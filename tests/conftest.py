@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from hypothesis import settings
 
-from gpat_env.dataset import SampleSpec, make_sample
-from gpat_env.prepare import SampleConfig, Scenario
+from gpat_env.data.dataset import SampleSpec, make_sample
+from gpat_env.data.prepare import SampleConfig, Scenario
 
 # the same examples on every run and machine (a failure reproduces); each test's own
 # @settings (max_examples, deadline) still override the profile's defaults

@@ -11,10 +11,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial import cKDTree
 
-from gpat_env.dataset import SampleSpec, make_sample, sample_files
-from gpat_env.geometry import make_pose
-from gpat_env.prepare import Scenario
-from gpat_env.sample import load_sample
+from gpat_env.data.dataset import SampleSpec, make_sample, sample_files
+from gpat_env.data.geometry import make_pose
+from gpat_env.data.prepare import Scenario
+from gpat_env.data.sample import load_sample
 from planner.gpat.augment import (
     AXIS_ROTATIONS,
     Augmentation,

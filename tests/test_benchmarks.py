@@ -87,7 +87,7 @@ def test_scripts_refuse_options_of_a_planner_they_do_not_run(script, flags):
 
 
 def test_failure_modes_on_a_data_directory(tmp_path):
-    from gpat_env.dataset import SampleSpec, generate_dataset
+    from gpat_env.data.dataset import SampleSpec, generate_dataset
 
     specs = [SampleSpec("display", "test", instance) for instance in (0, 1)]
     generate_dataset(specs, tmp_path / "data", progress=False)
@@ -101,7 +101,7 @@ def test_failure_modes_on_a_data_directory(tmp_path):
     assert float(cells[8]) in (0.0, 50.0, 100.0)  # the plan's SR over two samples
     assert "| category | < 1 % | 1-3 % | 3-8 % | 8-20 % | >= 20 % |" in done.stdout
     # every part of both samples lands in one size bin of the pooled "all" row
-    from gpat_env.sample import load_sample
+    from gpat_env.data.sample import load_sample
 
     total = sum(load_sample(f).num_parts for f in sorted((tmp_path / "data").glob("*.npz")))
     sizes = next(line for line in done.stdout.splitlines()[::-1] if line.startswith("| all |"))
@@ -126,7 +126,7 @@ def test_matched_labels_give_each_segment_the_part_it_overlaps_most():
 
 
 def test_failure_modes_tell_misnamed_segments_from_misshapen_ones():
-    from gpat_env.dataset import SampleSpec, make_sample
+    from gpat_env.data.dataset import SampleSpec, make_sample
     from planner.plan import Plan
     from planner.pose_estimation import PoseEstimatorConfig, estimate_poses
 

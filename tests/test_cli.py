@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from gpat_env.cli import main
-from gpat_env.sample import load_sample
+from gpat_env.data.sample import load_sample
 
 
 def test_import_is_light():
@@ -106,7 +106,7 @@ def test_an_option_for_a_planner_not_run_is_refused(tmp_path, capsys):
 
 
 def test_options_that_would_do_nothing_are_refused(tmp_path, capsys):
-    from planner.benchmark import BenchmarkConfig
+    from gpat_env.evaluation.benchmark import BenchmarkConfig
 
     assert main(["bench", "--data", str(tmp_path), "--scenarios", "all", "--out",
                  str(tmp_path / "out")]) == 2  # fmt: skip

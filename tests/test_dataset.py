@@ -4,10 +4,16 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from gpat_env.categories import SPLITS, parse_categories, seed_split, split_seed
-from gpat_env.dataset import SampleSpec, dataset_specs, generate_dataset, make_sample, sample_files
-from gpat_env.prepare import Scenario
-from gpat_env.sample import load_sample
+from gpat_env.data.categories import SPLITS, parse_categories, seed_split, split_seed
+from gpat_env.data.dataset import (
+    SampleSpec,
+    dataset_specs,
+    generate_dataset,
+    make_sample,
+    sample_files,
+)
+from gpat_env.data.prepare import Scenario
+from gpat_env.data.sample import load_sample
 
 
 def test_splits_are_disjoint_by_construction():
@@ -69,9 +75,9 @@ def test_a_rejected_non_exact_object_is_replaced_by_the_next_of_its_split(
 ):
     import zlib
 
-    from gpat_env import dataset
-    from gpat_env.categories import generate_object
-    from gpat_env.prepare import RejectedSample
+    from gpat_env.data import dataset
+    from gpat_env.data.categories import generate_object
+    from gpat_env.data.prepare import RejectedSample
 
     real = dataset.prepare_sample
     calls = []
@@ -111,8 +117,8 @@ def test_a_rejected_non_exact_object_is_replaced_by_the_next_of_its_split(
 
 
 def test_every_attempt_rejected_names_the_sample(monkeypatch, small_config):
-    from gpat_env import dataset
-    from gpat_env.prepare import RejectedSample
+    from gpat_env.data import dataset
+    from gpat_env.data.prepare import RejectedSample
 
     calls = []
 

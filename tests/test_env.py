@@ -9,7 +9,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import gpat_env  # registers the env
-from gpat_env.env import REST_SPEED, GPATAssemblyEnv
+from gpat_env.sim.env import REST_SPEED, GPATAssemblyEnv
 
 SMALL = {"num_parts": (3, 5), "target_points": 1000, "part_points": 200, "max_parts": 8}
 
@@ -44,9 +44,9 @@ def test_the_simulated_arm_arrives_where_it_is_sent(robot):
 
 def test_unknown_options_list_the_valid_ones():
     with pytest.raises(ValueError, match=r"unknown option\(s\) \['colour'\]; valid options.*robot"):
-        gpat_env.env.GPATAssemblyEnv(colour="red")
+        gpat_env.sim.env.GPATAssemblyEnv(colour="red")
     with pytest.raises(ValueError, match="unknown robot 'ur5'"):
-        gpat_env.env.GPATAssemblyEnv(robot="ur5")
+        gpat_env.sim.env.GPATAssemblyEnv(robot="ur5")
 
 
 @pytest.mark.parametrize(
@@ -58,12 +58,12 @@ def test_unknown_options_list_the_valid_ones():
             {"control_dt": 0.005},
             r"control_dt 0.005 s must be a whole multiple of the physics timestep 0.002 s",
         ),
-        ({"layout": {"table_size": 1}}, r"layout must be a gpat_env.layout.Layout, got \{"),
+        ({"layout": {"table_size": 1}}, r"layout must be a gpat_env.sim.layout.Layout, got \{"),
     ],
 )
 def test_bad_options_are_refused_before_anything_is_built(options, message):
     with pytest.raises(ValueError, match=message):
-        gpat_env.env.GPATAssemblyEnv(**options)
+        gpat_env.sim.env.GPATAssemblyEnv(**options)
 
 
 def test_check_env_passes(env):
@@ -219,8 +219,8 @@ def test_async_vector_env_steps():
 
 
 def test_samples_from_a_directory(tmp_path, small_config):
-    from gpat_env.dataset import SampleSpec, make_sample
-    from gpat_env.prepare import Scenario
+    from gpat_env.data.dataset import SampleSpec, make_sample
+    from gpat_env.data.prepare import Scenario
 
     spec = SampleSpec("lamp", "test", 0, Scenario(random_pose=True), small_config)
     make_sample(spec).save(tmp_path / "000000_lamp.npz")
@@ -240,8 +240,8 @@ def test_samples_from_a_directory(tmp_path, small_config):
 
 
 def test_ee_fasten_welds_the_resting_part_outside_staging_only(env):
-    from gpat_env.scene import FASTENED_CONTYPE
-    from gpat_env.spawn import rest_rotation
+    from gpat_env.sim.scene import FASTENED_CONTYPE
+    from gpat_env.sim.spawn import rest_rotation
 
     env.reset(seed=1)
     n, data, layout = env.sample.num_parts, env.data, env.config.layout
@@ -293,7 +293,7 @@ def _lowest_collision_point(env, k: int) -> float:
 
 
 def test_stable_staging_lays_parts_apart_at_rest_on_their_stable_facets():
-    from gpat_env.spawn import footprint, polygons_apart, rest_rotation
+    from gpat_env.sim.spawn import footprint, polygons_apart, rest_rotation
 
     env = GPATAssemblyEnv(staging_orientation="stable", **SMALL)
     top = env.config.layout.table_top

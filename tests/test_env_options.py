@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gpat_env.env_config import EnvConfig
+from gpat_env.sim.env_config import EnvConfig
 
 
 @pytest.mark.parametrize(

@@ -1,6 +1,6 @@
 import numpy as np
 
-from gpat_env.equivalence import equivalence_classes, renumber
+from gpat_env.data.equivalence import equivalence_classes, renumber
 
 
 def test_same_label_and_size_within_ten_percent():

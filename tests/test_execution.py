@@ -12,12 +12,13 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 from gpat_env.cli import main  # importing gpat_env registers the env
-from gpat_env.env import GPATAssemblyEnv
-from gpat_env.metrics import assembly_metrics
-from gpat_env.pose_rows import plan_to_action
-from gpat_env.rollout import RolloutConfig, execute_sample, run_episode, run_rollouts
-from gpat_env.sample import load_sample
-from gpat_env.scene import TABLE_GEOM
+from gpat_env.data.metrics import assembly_metrics
+from gpat_env.data.sample import load_sample
+from gpat_env.evaluation.rollout import RolloutConfig, run_episode, run_rollouts
+from gpat_env.sim.execute import execute_sample
+from gpat_env.sim.env import GPATAssemblyEnv
+from gpat_env.sim.pose_rows import plan_to_action
+from gpat_env.sim.scene import TABLE_GEOM
 from planner.registry import load_planner
 
 SMALL = {"target_points": 1000, "part_points": 200, "max_parts": 8, "num_parts": (3, 3)}
@@ -174,8 +175,8 @@ def test_rollout_writes_a_playable_video_and_the_episode_json(tmp_path):
 
 
 def test_bench_execute_adds_an_executed_block(tmp_path, small_config):
-    from gpat_env.dataset import SampleSpec, make_sample
-    from gpat_env.prepare import Scenario
+    from gpat_env.data.dataset import SampleSpec, make_sample
+    from gpat_env.data.prepare import Scenario
 
     data = tmp_path / "data"
     data.mkdir()
@@ -188,7 +189,7 @@ def test_bench_execute_adds_an_executed_block(tmp_path, small_config):
     assert executed["n"] == 1 and 0.0 <= executed["pa"] <= block["data"]["pa"]
     assert "executed by the robot" in (out / "results.md").read_text()
     record = json.loads((out / "samples.jsonl").read_text().splitlines()[0])
-    assert record["executed_by"] == {"by": "gpat_env.rollout:execute_sample", "robot": "panda"}
+    assert record["executed_by"] == {"by": "gpat_env.sim.execute:execute_sample", "robot": "panda"}
     assert executed["pa"] == record["executed"]["pa"]  # the mean of its one sample
     # the robot's run is reproducible (measured PA 1.0): the same sample, oracle plan, seed 0
     sample = load_sample(data / "a.npz")

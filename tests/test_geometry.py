@@ -3,7 +3,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gpat_env.geometry import (
+from gpat_env.data.geometry import (
     Mesh,
     _min_area_rectangle_angle,
     apply_pose,
@@ -18,7 +18,7 @@ from gpat_env.geometry import (
     sample_surface,
     surface_moments,
 )
-from gpat_env.shapes import primitives as P
+from gpat_env.data.shapes import primitives as P
 
 
 def _asymmetric_mesh() -> Mesh:

@@ -539,7 +539,7 @@ def test_training_on_some_categories_loads_and_validates_those_only(tmp_path, mo
     """A run on chairs alone: the shared cache holds every training category, the run draws
     and validates chairs only, records its categories, and resumes with them."""
     import planner.gpat.train as trainer
-    from gpat_env.categories import TRAIN_CATEGORIES
+    from gpat_env.data.categories import TRAIN_CATEGORIES
     from planner.gpat.data import TrainingSet
     from planner.gpat.train import TrainConfig, train, validation_items
 
@@ -587,7 +587,7 @@ def test_a_general_run_trains_on_the_extra_categories_in_a_cache_of_its_own(tmp_
     """``categories=general``: every category but the held-out four, in its own folder of a
     shared cache directory (a paper-protocol cache beside it stays as it is); validated on
     them all; a held-out category is refused by the cache and the loader."""
-    from gpat_env.categories import EXTRA_CATEGORIES, GENERAL_CATEGORIES, parse_categories
+    from gpat_env.data.categories import EXTRA_CATEGORIES, GENERAL_CATEGORIES, parse_categories
     from planner.gpat.data import build_cache
     from planner.gpat.train import TrainConfig, train
 

@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gpat_env.geometry import random_rotation
+from gpat_env.data.geometry import random_rotation
 from planner.islands import main_bodies
 
 

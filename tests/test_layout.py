@@ -7,9 +7,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gpat_env.assembly_frame import AssemblyFrame
-from gpat_env.geometry import make_pose, random_rotation
-from gpat_env.layout import Layout, StagingArea, physical_scale
+from gpat_env.data.geometry import make_pose, random_rotation
+from gpat_env.sim.assembly_frame import AssemblyFrame
+from gpat_env.sim.layout import Layout, StagingArea, physical_scale
 
 
 def test_scale_is_the_tightest_of_object_size_grip_and_staging_room():

@@ -3,8 +3,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gpat_env.geometry import make_pose
-from gpat_env.metrics import (
+from gpat_env.data.geometry import make_pose
+from gpat_env.data.metrics import (
     MATCHINGS,
     assembly_metrics,
     chamfer_distance,

@@ -1,8 +1,8 @@
 import numpy as np
 
-from gpat_env.geometry import sample_surface
-from gpat_env.nonexact import PRIMITIVE_SIZES, closest_size, replace_part
-from gpat_env.shapes import primitives as P
+from gpat_env.data.geometry import sample_surface
+from gpat_env.data.nonexact import PRIMITIVE_SIZES, closest_size, replace_part
+from gpat_env.data.shapes import primitives as P
 
 
 def test_library_is_every_multiset_of_five_dimensions():

@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from gpat_env.partnet import PartNetSource, level3_leaf_names, read_split
+from gpat_env.data.partnet import PartNetSource, level3_leaf_names, read_split
 
 
 def _write_obj(path, size, offset):
@@ -93,7 +93,7 @@ def test_bad_annotations_are_skipped_with_their_reasons(partnet_root, small_conf
 def test_the_dataset_partnet_command_writes_samples_and_reports_skips(partnet_root, tmp_path):
     """``gpat dataset partnet`` end to end: the stool is written, the missing 9999 skipped."""
     from gpat_env.cli import main
-    from gpat_env.sample import load_sample
+    from gpat_env.data.sample import load_sample
 
     out = tmp_path / "out"
     assert main(["dataset", "partnet", "--root", str(partnet_root / "data"), "--category",

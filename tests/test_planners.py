@@ -12,8 +12,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gpat_env.dataset import SampleSpec, make_sample
-from gpat_env.geometry import (
+from gpat_env.data.dataset import SampleSpec, make_sample
+from gpat_env.data.geometry import (
     apply_pose,
     apply_poses,
     farthest_point_sample,
@@ -21,11 +21,11 @@ from gpat_env.geometry import (
     random_rotation,
     sample_surface,
 )
-from gpat_env.metrics import assembly_metrics, chamfer_distance
-from gpat_env.prepare import SampleConfig, Scenario
-from gpat_env.shapes.primitives import box
+from gpat_env.data.metrics import assembly_metrics, chamfer_distance
+from gpat_env.data.prepare import SampleConfig, Scenario
+from gpat_env.data.shapes.primitives import box
+from gpat_env.evaluation.benchmark import SCENARIOS, BenchmarkConfig, run_benchmark
 from planner import Plan, available_planners, load_planner
-from planner.benchmark import SCENARIOS, BenchmarkConfig, run_benchmark
 
 FAST = {"opt": {"max_evals": 60}, "icp": {"rotations": 2, "starts": 1, "iterations": 3}}
 
@@ -233,9 +233,9 @@ def test_a_parallel_benchmark_after_planning_in_the_same_process_finishes(tmp_pa
     script = tmp_path / "plan_then_bench.py"
     script.write_text(
         textwrap.dedent(f"""
-        from gpat_env.dataset import SampleSpec, make_sample
+        from gpat_env.data.dataset import SampleSpec, make_sample
         from planner import load_planner
-        from planner.benchmark import SCENARIOS, BenchmarkConfig, run_benchmark
+        from gpat_env.evaluation.benchmark import SCENARIOS, BenchmarkConfig, run_benchmark
 
         if __name__ == "__main__":
             sample = make_sample(SampleSpec("chair", "test", 0))
@@ -274,7 +274,7 @@ def test_the_threads_option_bounds_every_native_thread_pool():
     script = textwrap.dedent("""
         import json, numpy as np, torch
         from threadpoolctl import threadpool_info
-        from gpat_env.dataset import SampleSpec, make_sample
+        from gpat_env.data.dataset import SampleSpec, make_sample
         from planner import load_planner
 
         sample = make_sample(SampleSpec("table", "test", 0))
@@ -351,8 +351,8 @@ def test_opt_spreads_more_parts_than_target_samples(rng):
         ({"scenarios": SCENARIOS[:1] * 2}, r"names unseen_instance_canonical_exact more than once"),
         ({"scenarios": ()}, r"scenarios=\(\): expected at least one scenario name"),
         ({"seed": -1}, r"seed=-1: expected an integer >= 0 \(the first instance index\)"),
-        ({"execute": "gpat_env.rollout"}, r"execute='gpat_env\.rollout': expected 'module:fun"),
-        ({"execute": ":execute_sample"}, r"execute=':execute_sample': expected 'module:function'"),
+        ({"execute": "gpat_env.sim.execute:execute_sample"}, r"execute='gpat_env\.sim\.execute:execute_sample': expected True or False"),
+        ({"execute": 1}, r"execute=1: expected True or False"),
         ({"execute_options": {"robot": "panda"}}, r"execute_options=\{'robot': 'panda'\} without"),
     ],
 )  # fmt: skip
@@ -362,7 +362,7 @@ def test_benchmark_config_refuses_bad_fields(fields, message):
 
 
 def test_parse_scenarios_refuses_a_scenario_given_twice():
-    from planner.benchmark import parse_scenarios
+    from gpat_env.evaluation.benchmark import parse_scenarios
 
     assert parse_scenarios("all") == SCENARIOS
     assert parse_scenarios(f"{SCENARIOS[1]}, {SCENARIOS[0]}") == (SCENARIOS[1], SCENARIOS[0])
@@ -375,12 +375,9 @@ def test_a_failed_benchmark_writes_nothing(tmp_path):
     missing = BenchmarkConfig(planners=("oracle",), data_dir=str(tmp_path / "none"))
     with pytest.raises(FileNotFoundError, match="is not a directory"):
         run_benchmark(missing, out, progress=False)
-    no_function = BenchmarkConfig(planners=("oracle",), execute="gpat_env.rollout:nothing")
-    with pytest.raises(ValueError, match="'gpat_env.rollout' has no function 'nothing'"):
-        run_benchmark(no_function, out, progress=False)
-    no_module = BenchmarkConfig(planners=("oracle",), execute="no_such_module:run")
-    with pytest.raises(ValueError, match="cannot import 'no_such_module'"):
-        run_benchmark(no_module, out, progress=False)
+    bad_option = BenchmarkConfig(planners=("oracle",), planner_options={"oracle": {"x": 1}})
+    with pytest.raises(ValueError, match="x"):
+        run_benchmark(bad_option, out, progress=False)
     with pytest.raises(ValueError, match="workers=0: expected an integer >= 1"):
         run_benchmark(BenchmarkConfig(planners=("oracle",)), out, workers=0, progress=False)
     assert not out.exists()
@@ -459,7 +456,7 @@ def test_learned_planners_say_which_weights_plan(tmp_path, chair_sample):
 def test_a_data_directory_whose_files_changed_is_planned_anew(tmp_path):
     """Records are tied to their file's content: regenerated files are planned again and the
     results hold the current files only (a removed file leaves the count)."""
-    from gpat_env.dataset import dataset_specs, generate_dataset
+    from gpat_env.data.dataset import dataset_specs, generate_dataset
 
     data, out = tmp_path / "data", tmp_path / "out"
     small = SampleConfig(target_points=600, part_points=100, part_dense=400)

@@ -4,7 +4,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from gpat_env.geometry import (
+from gpat_env.data.geometry import (
     apply_pose,
     make_pose,
     merge_meshes,
@@ -12,8 +12,8 @@ from gpat_env.geometry import (
     rotation_about,
     sample_surface,
 )
-from gpat_env.metrics import chamfer_distance
-from gpat_env.shapes import primitives as P
+from gpat_env.data.metrics import chamfer_distance
+from gpat_env.data.shapes import primitives as P
 from planner import pose_estimation
 from planner.icp import icp, kabsch
 from planner.pose_estimation import (

@@ -6,9 +6,9 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gpat_env.geometry import make_pose, random_rotation, rotation_about
-from gpat_env.goal_assignment import assign_equivalent, tilt_between
-from gpat_env.pose_rows import plan_to_action, pose_to_row, row_to_pose
+from gpat_env.data.geometry import make_pose, random_rotation, rotation_about
+from gpat_env.sim.goal_assignment import assign_equivalent, tilt_between
+from gpat_env.sim.pose_rows import plan_to_action, pose_to_row, row_to_pose
 
 
 @settings(max_examples=30, deadline=None)

@@ -2,11 +2,11 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from gpat_env.categories import generate_object
-from gpat_env.dataset import SampleSpec, make_sample
-from gpat_env.geometry import Mesh, sample_surface
-from gpat_env.metrics import assembly_metrics
-from gpat_env.prepare import RejectedSample, Scenario, prepare_sample
+from gpat_env.data.categories import generate_object
+from gpat_env.data.dataset import SampleSpec, make_sample
+from gpat_env.data.geometry import Mesh, sample_surface
+from gpat_env.data.metrics import assembly_metrics
+from gpat_env.data.prepare import RejectedSample, Scenario, prepare_sample
 
 
 def test_shapes_and_dtypes(chair_sample, small_config):
@@ -18,7 +18,7 @@ def test_shapes_and_dtypes(chair_sample, small_config):
 
 
 def test_parts_are_canonical(chair_sample):
-    from gpat_env.geometry import Mesh, surface_moments
+    from gpat_env.data.geometry import Mesh, surface_moments
 
     for piece, points in zip(chair_sample.meshes, chair_sample.part_points.astype(float)):
         vertices = piece.mesh.vertices.astype(float)
@@ -63,7 +63,7 @@ def _sorted_extents(piece) -> np.ndarray:
 
 
 def test_non_exact_parts_are_library_primitives(small_config):
-    from gpat_env.nonexact import PRIMITIVE_SIZES
+    from gpat_env.data.nonexact import PRIMITIVE_SIZES
 
     sample = make_sample(SampleSpec("chair", "test", 0, Scenario(non_exact=True), small_config))
     for piece in sample.meshes:
@@ -82,8 +82,8 @@ def test_non_exact_parts_are_library_primitives(small_config):
 
 def test_far_primitive_assemblies_are_rejected(small_config):
     # a wire-frame cube replaced by a solid cuboid or ellipsoid is too far from its target
-    from gpat_env.shapes import primitives as P
-    from gpat_env.shapes.part import Part, ShapeObject
+    from gpat_env.data.shapes import primitives as P
+    from gpat_env.data.shapes.part import Part, ShapeObject
 
     edges = []
     for axis in range(3):

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from gpat_env.shapes import primitives as P
+from gpat_env.data.shapes import primitives as P
 
 
 def _signed_volume(mesh) -> float:

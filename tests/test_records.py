@@ -1,8 +1,8 @@
-"""The resumable JSON-lines log (gpat_env/records.py): kept, cut short, broken."""
+"""The resumable JSON-lines log (gpat_env/data/records.py): kept, cut short, broken."""
 
 import pytest
 
-from gpat_env.records import keep_records, read_records
+from gpat_env.data.records import keep_records, read_records
 
 
 def test_a_log_reads_back_its_records_and_drops_a_last_line_cut_short(tmp_path, capsys):

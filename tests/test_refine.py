@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gpat_env.geometry import (
+from gpat_env.data.geometry import (
     apply_pose,
     apply_poses,
     make_pose,
@@ -15,8 +15,8 @@ from gpat_env.geometry import (
     rotation_about,
     sample_surface,
 )
-from gpat_env.metrics import chamfer_distance
-from gpat_env.shapes import primitives as P
+from gpat_env.data.metrics import chamfer_distance
+from gpat_env.data.shapes import primitives as P
 from planner.refine import _joint_fit, refine_poses, relaxed
 
 

@@ -8,8 +8,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from gpat_env.layout import Layout
-from gpat_env.scene import ROBOT_PREFIX, TABLE_GEOM, compose_scene
+from gpat_env.sim.layout import Layout
+from gpat_env.sim.scene import ROBOT_PREFIX, TABLE_GEOM, compose_scene
 from robots.arm import Arm
 from robots.catalog import PANDA
 from robots.clearance import ClearanceProbe
@@ -17,7 +17,7 @@ from robots.controller import IKController
 from robots.executor import MOVED_ANGLE, MOVED_POSITION, PartJob, execute_assembly, moved_since
 from robots.grasp import Grasp
 from robots.ordering import assembly_order
-from robots.pick_place import pick_and_place
+from robots.pick_place import TRANSITIONS, Phase, PickPlace, pick_and_place
 from robots.spec import RobotDefinitionError, RobotSpec
 
 # ------------------------------------------------------------------ definitions
@@ -232,6 +232,40 @@ def test_transport_goes_straight_when_the_via_point_has_no_solution():
 def test_transport_goes_through_joint_space_when_that_path_is_clear():
     how, checks, placed = _transport(via_solvable=True)
     assert (how, len(checks), placed) == ("joints", 1, True)
+
+
+def _skill(arm: _FakeArm) -> PickPlace:
+    tool = DOWN_TOOL.copy()
+    tool[2, 3] = 0.02
+    goal = np.eye(4)
+    goal[:3, 3] = [0.4, 0.2, 0.05]
+    return PickPlace(arm, 1, arm.part_pose, Grasp(tool, 0.02), goal, 0.3,  # type: ignore[arg-type]
+                     lambda: None)  # fmt: skip
+
+
+def test_a_pick_place_runs_every_phase_in_order_along_declared_transitions():
+    skill = _skill(_FakeArm(via_solvable=True))
+    outcome = skill.run()
+    assert outcome.placed and outcome.phase == ""
+    assert skill.trace == [p for p in Phase if p is not Phase.DONE]  # the declared order
+    for here, following in zip(skill.trace, [*skill.trace[1:], Phase.DONE]):
+        assert following in TRANSITIONS[here]
+
+
+def test_a_failed_close_ends_the_skill_there_and_names_the_phase():
+    arm = _FakeArm(via_solvable=True)
+    arm.close_until_contact = lambda body: False  # type: ignore[method-assign]
+    skill = _skill(arm)
+    outcome = skill.run()
+    assert skill.trace == [Phase.APPROACH, Phase.DESCEND, Phase.CLOSE]
+    assert (outcome.placed, outcome.phase, outcome.reason) == (False, "close", "no grasp detected")
+
+
+def test_an_undeclared_transition_raises():
+    skill = _skill(_FakeArm(via_solvable=True))
+    skill.descend = lambda: Phase.PLACE  # type: ignore[method-assign]
+    with pytest.raises(RuntimeError, match="descend -> <Phase.PLACE: .place.> is no transition"):
+        skill.run()
 
 
 # ------------------------------------------------------------------ outcomes

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gpat_env.layout import Layout
-from gpat_env.scene import ROBOT_PREFIX, TABLE_GEOM, compose_scene
+from gpat_env.sim.layout import Layout
+from gpat_env.sim.scene import ROBOT_PREFIX, TABLE_GEOM, compose_scene
 from robots.catalog import JACO, PANDA, available_robots, get_robot
 from robots.controller import IKController
 from robots.spec import RobotDefinitionError, RobotSpec

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from gpat_env.sample import AssemblySample, SampleFormatError, load_sample
+from gpat_env.data.sample import AssemblySample, SampleFormatError, load_sample
 
 
 def _arrays_equal(a: AssemblySample, b: AssemblySample) -> None:

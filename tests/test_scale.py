@@ -7,10 +7,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gpat_env.dataset import SampleSpec, make_sample
-from gpat_env.geometry import make_pose, random_rotation
-from gpat_env.metrics import assembly_metrics
-from gpat_env.prepare import Scenario
+from gpat_env.data.dataset import SampleSpec, make_sample
+from gpat_env.data.geometry import make_pose, random_rotation
+from gpat_env.data.metrics import assembly_metrics
+from gpat_env.data.prepare import Scenario
 from planner import load_planner
 from planner.plan import Plan
 from planner.scale import (

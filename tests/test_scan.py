@@ -1,4 +1,4 @@
-"""Scanned targets (gpat_env/scan.py): known geometry, labels, determinism, and the sample,
+"""Scanned targets (gpat_env/data/scan.py): known geometry, labels, determinism, and the sample,
 dataset, benchmark and env paths that carry them."""
 
 import json
@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 from gpat_env.cli import main
-from gpat_env.dataset import SampleSpec, make_sample
-from gpat_env.prepare import Scenario
-from gpat_env.sample import load_sample
-from gpat_env.scan import ScanConfig, scan_meshes
-from gpat_env.shapes.primitives import box, placed
+from gpat_env.data.dataset import SampleSpec, make_sample
+from gpat_env.data.prepare import Scenario
+from gpat_env.data.sample import load_sample
+from gpat_env.data.scan import ScanConfig, scan_meshes
+from gpat_env.data.shapes.primitives import box, placed
 
 SIDE = 0.5  # half the edge of the test boxes
 

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from gpat_env.categories import (
+from gpat_env.data.categories import (
     BENCHMARK_CATEGORIES,
     CATEGORIES,
     COMPOSED_CATEGORIES,
@@ -16,7 +16,7 @@ from gpat_env.categories import (
     parse_categories,
     part_vocabulary,
 )
-from gpat_env.partnet import level3_leaf_names
+from gpat_env.data.partnet import level3_leaf_names
 
 SEEDS = range(40)
 
@@ -83,7 +83,7 @@ def test_geometry_is_richer_than_boxes():
 def test_assemblage_copies_share_label_and_size():
     """Mirrored, radial and row copies are equal solids: the same label and sorted box sizes,
     so that the sample's equivalence puts them in one class."""
-    from gpat_env.dataset import SampleSpec, make_sample
+    from gpat_env.data.dataset import SampleSpec, make_sample
 
     for seed in range(6):
         obj = generate_object("assemblage", seed)

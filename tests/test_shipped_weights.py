@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from gpat_env.dataset import SampleSpec, make_sample
-from gpat_env.geometry import apply_poses
-from gpat_env.metrics import assembly_metrics, chamfer_distance, segmentation_accuracy
-from gpat_env.prepare import Scenario
+from gpat_env.data.dataset import SampleSpec, make_sample
+from gpat_env.data.geometry import apply_poses
+from gpat_env.data.metrics import assembly_metrics, chamfer_distance, segmentation_accuracy
+from gpat_env.data.prepare import Scenario
 from planner import load_planner
 from planner.gpat.planner import shipped_checkpoint
 

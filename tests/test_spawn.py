@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gpat_env.geometry import make_pose, random_rotation
-from gpat_env.layout import StagingArea
-from gpat_env.shapes.primitives import box, cylinder
-from gpat_env.spawn import SpawnError, polygons_apart, rest_rotation, spawn_poses
+from gpat_env.data.geometry import make_pose, random_rotation
+from gpat_env.data.shapes.primitives import box, cylinder
+from gpat_env.sim.layout import StagingArea
+from gpat_env.sim.spawn import SpawnError, polygons_apart, rest_rotation, spawn_poses
 
 
 def test_a_box_rests_on_its_broadest_face(rng):

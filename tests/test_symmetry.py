@@ -1,13 +1,13 @@
-"""The axis-aligned symmetries of a part cloud (gpat_env/symmetry.py)."""
+"""The axis-aligned symmetries of a part cloud (gpat_env/data/symmetry.py)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from gpat_env.geometry import axis_rotations
-from gpat_env.metrics import chamfer_distance
-from gpat_env.symmetry import AXIS_ROTATIONS, axis_symmetries
+from gpat_env.data.geometry import axis_rotations
+from gpat_env.data.metrics import chamfer_distance
+from gpat_env.data.symmetry import AXIS_ROTATIONS, axis_symmetries
 
 
 def _grid(extents, count=9) -> np.ndarray:

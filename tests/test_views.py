@@ -7,11 +7,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gpat_env.dataset import SampleSpec, make_sample
-from gpat_env.geometry import apply_poses, make_pose, rotation_about, sample_surface
-from gpat_env.metrics import chamfer_distance
-from gpat_env.prepare import Scenario
-from gpat_env.shapes import primitives as P
+from gpat_env.data.dataset import SampleSpec, make_sample
+from gpat_env.data.geometry import apply_poses, make_pose, rotation_about, sample_surface
+from gpat_env.data.metrics import chamfer_distance
+from gpat_env.data.prepare import Scenario
+from gpat_env.data.shapes import primitives as P
 from planner import load_planner
 from planner.gpat.planner import PREFIX_POINTS, _fps_order
 from planner.gpat.views import (
@@ -72,7 +72,7 @@ def _two_boxes():
 
 
 def _union_chamfer(sites, parts, poses, used):
-    """The chamfer distance of the used parts' union to the sites (gpat_env.metrics)."""
+    """The chamfer distance of the used parts' union to the sites (gpat_env.data.metrics)."""
     return chamfer_distance(apply_poses(poses, parts)[used].reshape(-1, 3), sites)
 
 

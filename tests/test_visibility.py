@@ -1,4 +1,4 @@
-"""Hidden point removal (gpat_env/visibility.py) and the scan-like training view built on it
+"""Hidden point removal (gpat_env/data/visibility.py) and the scan-like training view built on it
 (planner/gpat/augment.py: partially_seen): known answers on a cube, agreement with the
 rendered scanner, and the ground truth kept."""
 
@@ -7,12 +7,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gpat_env.dataset import SampleSpec, make_sample
-from gpat_env.geometry import sample_surface
-from gpat_env.prepare import Scenario
-from gpat_env.scan import ScanConfig, camera_positions
-from gpat_env.shapes.primitives import box
-from gpat_env.visibility import visible_from, visible_from_any
+from gpat_env.data.dataset import SampleSpec, make_sample
+from gpat_env.data.geometry import sample_surface
+from gpat_env.data.prepare import Scenario
+from gpat_env.data.scan import ScanConfig, camera_positions
+from gpat_env.data.shapes.primitives import box
+from gpat_env.data.visibility import visible_from, visible_from_any
 from planner.gpat.augment import Augmentation, bounding_sphere, partially_seen
 from planner.gpat.data import Item
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gpat_env.dataset import SampleSpec, make_sample
-from gpat_env.viz import draw_plan
+from gpat_env.data.dataset import SampleSpec, make_sample
+from gpat_env.data.viz import draw_plan
 
 
 def test_draw_plan_takes_the_labels_of_an_observed_prefix(tmp_path):

@@ -47,8 +47,8 @@ those priors while keeping every ground truth exact:
   the posed part (256, more than its share of the target), then FPS keeps the target's
   size; the copies form one equivalence class.
 - ``partially_seen``: the target as a depth scan sees it (issue 34): only the points visible
-  from 1 to ``partial_views`` viewpoints (:mod:`gpat_env.visibility`, hidden point removal),
-  placed as the scanner's cameras are (:func:`gpat_env.scan.camera_positions`: around and
+  from 1 to ``partial_views`` viewpoints (:mod:`gpat_env.data.visibility`, hidden point removal),
+  placed as the scanner's cameras are (:func:`gpat_env.data.scan.camera_positions`: around and
   above the object, evenly spaced in azimuth from a random start, at an elevation drawn in
   ``[10, 60]`` degrees, 3 bounding radii from its centre), with Gaussian noise of
   ``partial_noise`` bounding radii on every kept point, recentred. Every part stays, seen or
@@ -66,7 +66,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from gpat_env.geometry import (
+from gpat_env.data.geometry import (
     axis_rotations,
     farthest_point_sample,
     make_pose,
@@ -74,9 +74,9 @@ from gpat_env.geometry import (
     rotation_about,
     sample_surface,
 )
-from gpat_env.scan import ScanConfig, camera_positions
-from gpat_env.shapes import primitives as P
-from gpat_env.visibility import visible_from_any
+from gpat_env.data.scan import ScanConfig, camera_positions
+from gpat_env.data.shapes import primitives as P
+from gpat_env.data.visibility import visible_from_any
 
 if TYPE_CHECKING:
     from planner.gpat.data import Item

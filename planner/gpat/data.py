@@ -30,11 +30,11 @@ import torch
 from threadpoolctl import threadpool_limits
 from torch.utils.data import DataLoader, Dataset
 
-from gpat_env.categories import HELD_OUT_CATEGORIES, TRAIN_CATEGORIES
-from gpat_env.dataset import dataset_specs, generate_dataset, sample_files
-from gpat_env.geometry import random_rotation
-from gpat_env.prepare import SampleConfig, Scenario
-from gpat_env.sample import AssemblySample, load_sample
+from gpat_env.data.categories import HELD_OUT_CATEGORIES, TRAIN_CATEGORIES
+from gpat_env.data.dataset import dataset_specs, generate_dataset, sample_files
+from gpat_env.data.geometry import random_rotation
+from gpat_env.data.prepare import SampleConfig, Scenario
+from gpat_env.data.sample import AssemblySample, load_sample
 from planner.gpat.augment import Augmentation
 
 NO_AUGMENTATION = Augmentation()

@@ -38,8 +38,8 @@ from typing import Any
 import numpy as np
 import torch
 
-from gpat_env.categories import TRAIN_CATEGORIES
-from gpat_env.geometry import farthest_point_sample, make_pose
+from gpat_env.data.categories import TRAIN_CATEGORIES
+from gpat_env.data.geometry import farthest_point_sample, make_pose
 from planner.gpat.checkpoint import model_of, read_checkpoint
 from planner.gpat.inference import (
     DEFAULT_ISLAND_RADIUS,

@@ -36,11 +36,10 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from gpat_env.categories import TRAIN_CATEGORIES
-from gpat_env.dataset import SampleSpec, make_sample
-from gpat_env.prepare import Scenario
-from gpat_env.sample import AssemblySample
-from planner.benchmark import evaluate_plan
+from gpat_env.data.categories import TRAIN_CATEGORIES
+from gpat_env.data.dataset import SampleSpec, make_sample
+from gpat_env.data.prepare import Scenario
+from gpat_env.data.sample import AssemblySample
 from planner.gpat.checkpoint import read_checkpoint, save_checkpoint
 from planner.gpat.config import GPATConfig, preset
 from planner.gpat.data import Batch, BatchStream, TrainingSet, build_cache, stored_points
@@ -55,6 +54,7 @@ from planner.gpat.train_config import (
     check_lr_schedule,
     check_training_categories,
 )
+from planner.scoring import evaluate_plan
 
 
 def lr_at(base: float, step: int, steps: int, schedule: str) -> float:

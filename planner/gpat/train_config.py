@@ -12,7 +12,7 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
-from gpat_env.categories import GENERAL_CATEGORIES, TRAIN_CATEGORIES, TRAINABLE_CATEGORIES
+from gpat_env.data.categories import GENERAL_CATEGORIES, TRAIN_CATEGORIES, TRAINABLE_CATEGORIES
 from planner.gpat.augment import Augmentation
 from planner.gpat.config import MODEL_KINDS, PRESETS, preset
 from planner.plan import check_count

@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from gpat_env.geometry import apply_poses
+from gpat_env.data.geometry import apply_poses
 from planner.plan import check_count
 
 VIEW_SEED = 0  # the rotations, slots and FPS seeds of views 2..K: fixed, so plans reproduce

@@ -1,0 +1,169 @@
+"""Stable rest poses of parts on the table and non-overlapping placement in the staging area.
+
+A rigid part lying on a plane rests on a facet of its convex hull; the facet is stable when the
+centre of mass projects inside it. Among the stable facets the one with the lowest centre of
+mass is taken (the broadest, flattest way to lie), unless the caller holds the parts in given
+orientations (the env's kitting fixture). Either way each part is then turned by a random yaw
+and placed by rejection sampling: its footprint (the convex polygon of its vertices seen from
+above) must lie inside the staging area (vertices and edge midpoints) and keep ``gap`` from
+every footprint placed before (separating axis test). Larger footprints are placed first. After
+a bounded number of attempts per part the placement fails with :class:`SpawnError`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from scipy.spatial import ConvexHull
+
+from gpat_env.data.geometry import make_pose, rotation_about
+from gpat_env.data.shapes.primitives import Piece
+from gpat_env.sim.layout import StagingArea
+
+
+class SpawnError(RuntimeError):
+    """The parts could not be placed in the staging area without overlap."""
+
+
+def _tetra_centroid_volume(points: np.ndarray) -> tuple[np.ndarray, float]:
+    hull = ConvexHull(points)
+    apex = points[hull.vertices].mean(axis=0)
+    a, b, c = (points[hull.simplices[:, k]] for k in range(3))
+    volumes = np.abs(np.einsum("ij,ij->i", np.cross(a - apex, b - apex), c - apex)) / 6.0
+    centroids = (a + b + c + apex) / 4.0
+    total = float(volumes.sum())
+    return (volumes @ centroids) / total, total
+
+
+def center_of_mass(piece: Piece) -> np.ndarray:
+    """Volume centroid of the union of the convex pieces (their overlaps counted twice)."""
+    parts = [_tetra_centroid_volume(np.asarray(h, float)) for h in piece.hulls if len(h) >= 4]
+    weights = np.array([v for _, v in parts])
+    return np.array([c for c, _ in parts]).T @ weights / weights.sum()
+
+
+def rest_rotation(piece: Piece, *, margin: float = 1e-3) -> np.ndarray:
+    """(3, 3) rotation laying ``piece`` on its most stable hull facet (facet normal to -z).
+
+    A facet is stable when the centre of mass projects inside it by at least ``margin``, or by
+    30 % of the facet centroid's depth when that is less (small facets of thin parts); among the
+    stable facets the one with the lowest centre of mass is taken.
+    """
+    vertices = np.concatenate([np.asarray(h, float) for h in piece.hulls])
+    hull = ConvexHull(vertices)
+    com = center_of_mass(piece)
+    normals = np.unique(np.round(hull.equations[:, :3], 9), axis=0)
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    planes = (vertices @ normals.T).max(axis=0)
+    heights = planes - normals @ com
+    best = normals[np.argmin(heights)]  # fallback: numerically no facet qualifies
+    for j in np.argsort(heights):  # lowest centre of mass first; the first stable facet wins
+        on_plane = vertices[np.abs(vertices @ normals[j] - planes[j]) < 1e-6]
+        if len(on_plane) < 3:
+            continue
+        flat = on_plane @ _plane_basis(normals[j]).T
+        center = _depth(flat.mean(axis=0), flat)
+        if _depth(com @ _plane_basis(normals[j]).T, flat) >= min(margin, 0.3 * center) > 0:
+            best = normals[j]
+            break
+    return _rotation_taking(best, np.array([0.0, 0.0, -1.0]))
+
+
+def _plane_basis(normal: np.ndarray) -> np.ndarray:
+    helper = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    u = np.cross(normal, helper)
+    u /= np.linalg.norm(u)
+    return np.stack([u, np.cross(normal, u)])
+
+
+def _depth(point: np.ndarray, polygon: np.ndarray) -> float:
+    """Distance of ``point`` inside the convex hull of ``polygon`` (negative outside; -inf when
+    the polygon has no area)."""
+    try:
+        hull = ConvexHull(polygon)
+    except Exception:  # collinear facet points: no area, not a facet to rest on
+        return -np.inf
+    return float(-(hull.equations[:, :2] @ point + hull.equations[:, 2]).max())
+
+
+def _rotation_taking(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The smallest rotation taking unit vector ``a`` to unit vector ``b``."""
+    a, b = a / np.linalg.norm(a), b / np.linalg.norm(b)
+    axis = np.cross(a, b)
+    sine, cosine = np.linalg.norm(axis), float(a @ b)
+    if sine < 1e-9:
+        if cosine > 0:
+            return np.eye(3)
+        other = _plane_basis(a)[0]
+        return rotation_about(other, np.pi)
+    return rotation_about(axis / sine, float(np.arctan2(sine, cosine)))
+
+
+def footprint(points: np.ndarray) -> np.ndarray:
+    """Counter-clockwise convex polygon (K, 2) of ``points`` seen from above."""
+    xy = np.asarray(points, float)[:, :2]
+    return xy[ConvexHull(xy).vertices]
+
+
+def polygons_apart(a: np.ndarray, b: np.ndarray, gap: float) -> bool:
+    """Whether convex polygons ``a`` and ``b`` are separated by at least ``gap`` on some axis."""
+    for polygon in (a, b):
+        edges = np.roll(polygon, -1, axis=0) - polygon
+        normals = np.stack([edges[:, 1], -edges[:, 0]], axis=1)
+        normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+        pa, pb = a @ normals.T, b @ normals.T
+        if np.any(
+            (pb.min(axis=0) - pa.max(axis=0) >= gap) | (pa.min(axis=0) - pb.max(axis=0) >= gap)
+        ):
+            return True
+    return False
+
+
+def spawn_poses(
+    pieces: Sequence[Piece],
+    area: StagingArea,
+    table_top: float,
+    rng: np.random.Generator,
+    *,
+    gap: float = 0.015,
+    attempts: int = 300,
+    lift: float = 0.001,
+    rotations: Sequence[np.ndarray] | None = None,
+) -> np.ndarray:
+    """(N, 4, 4) world poses of ``pieces``, non-overlapping, inside ``area``, lowest points
+    ``lift`` above the table. Each part lies on its most stable facet (:func:`rest_rotation`),
+    or, with ``rotations``, is held in the given orientation (then turned by a random yaw)."""
+    rested = []
+    for k, piece in enumerate(pieces):
+        rotation = rest_rotation(piece) if rotations is None else np.asarray(rotations[k])
+        rested.append((rotation, np.asarray(piece.mesh.vertices, float) @ rotation.T))
+    areas = [ConvexHull(v[:, :2]).volume for _, v in rested]
+    poses = np.zeros((len(pieces), 4, 4))
+    placed: list[np.ndarray] = []
+    for k in np.argsort(areas)[::-1]:
+        rotation, vertices = rested[k]
+        for _ in range(attempts):
+            yaw = rotation_about("z", float(rng.uniform(-np.pi, np.pi)))
+            turned = vertices @ yaw.T
+            shape = footprint(turned)
+            room_low, room_high = area.low - shape.min(axis=0), area.high - shape.max(axis=0)
+            if np.any(room_low > room_high):
+                continue  # this yaw does not fit the area; another may
+            candidate = shape + rng.uniform(room_low, room_high)
+            outline = np.concatenate([candidate, 0.5 * (candidate + np.roll(candidate, 1, 0))])
+            if not area.contains(outline).all():
+                continue
+            if all(polygons_apart(candidate, other, gap) for other in placed):
+                placed.append(candidate)
+                offset = candidate[0] - shape[0]
+                z = table_top + lift - turned[:, 2].min()
+                poses[k] = make_pose(yaw @ rotation, np.array([offset[0], offset[1], z]))
+                break
+        else:
+            size = np.ptp(footprint(vertices), axis=0).round(3).tolist()
+            raise SpawnError(
+                f"part {k} of {len(pieces)} (footprint {size} m): no free place in the staging "
+                f"area ({area.area():.3f} m^2) after {attempts} attempts"
+            )
+    return poses
