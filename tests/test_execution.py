@@ -15,8 +15,8 @@ from gpat_env.cli import main  # importing gpat_env registers the env
 from gpat_env.data.metrics import assembly_metrics
 from gpat_env.data.sample import load_sample
 from gpat_env.evaluation.rollout import RolloutConfig, run_episode, run_rollouts
-from gpat_env.sim.execute import execute_sample
 from gpat_env.sim.env import GPATAssemblyEnv
+from gpat_env.sim.execute import execute_sample
 from gpat_env.sim.pose_rows import plan_to_action
 from gpat_env.sim.scene import TABLE_GEOM
 from planner.registry import load_planner
