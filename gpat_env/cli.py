@@ -434,13 +434,29 @@ def _add_results(commands: argparse._SubParsersAction) -> None:
     results.add_argument("runs", type=Path, nargs="+", help="gpat bench output directories")
     results.add_argument("--title", default="Results")
     results.add_argument("--out", type=Path, help="markdown file to write (default: print)")
+    results.add_argument("--headline", action="store_true",
+                         help="one table, a row per planner and weights of every run")  # fmt: skip
+    results.add_argument("--into", type=Path, help="with --headline: write the table between "
+                         "the headline markers of this file (the README)")  # fmt: skip
     results.set_defaults(run=_results, writes="file")
 
 
 def _results(args: argparse.Namespace) -> int:
-    from gpat_env.evaluation.benchmark import results_document
+    from gpat_env.evaluation.benchmark import (
+        headline_table,
+        results_document,
+        write_between_markers,
+    )
 
-    text = results_document(args.runs, args.title)
+    if args.into is not None and not args.headline:
+        raise ValueError(f"--into {args.into}: only with --headline")
+    if args.into is not None and args.out is not None:
+        raise ValueError("--into and --out: give one")
+    if args.into is not None:
+        write_between_markers(args.into, headline_table(args.runs))
+        print(f"wrote the headline table into {args.into}")
+        return 0
+    text = headline_table(args.runs) if args.headline else results_document(args.runs, args.title)
     if args.out is None:
         print(text)
     else:

@@ -180,3 +180,35 @@ def test_results_are_written_from_the_benchmarks_json(tmp_path, capsys):
     assert (out / "results.md").read_text().strip() in text
     assert main(["results", str(tmp_path)]) == 2
     assert "results.json: no results.json" in capsys.readouterr().err
+
+
+def _results_dir(root, name, planners, num=100):
+    directory = root / name
+    directory.mkdir()
+    config = {"scenarios": ["unseen_instance_canonical_exact"], "num": num, "seed": 0,
+              "data_dir": None, "matching": "paper", "scan": None}  # fmt: skip
+    (directory / "results.json").write_text(json.dumps({"config": config, "planners": planners}))
+    return directory
+
+
+def test_the_headline_table_is_written_between_the_readme_markers(tmp_path):
+    from gpat_env.evaluation.benchmark import HEADLINE_MARKERS
+
+    cell = {"unseen_instance_canonical_exact": {"cd": 0.001, "pa": 0.887, "sr": 0.59}}
+    general = _results_dir(tmp_path, "general", {"gpat": {
+        "scenarios": cell, "weights": {"weights": "general"}}})  # fmt: skip
+    oracle = _results_dir(tmp_path, "oracle", {"oracle": {"scenarios": {
+        "unseen_instance_canonical_exact": {"cd": 0.0004, "pa": 1.0, "sr": 1.0}}}})  # fmt: skip
+    readme = tmp_path / "README.md"
+    readme.write_text(f"# x\n\n{HEADLINE_MARKERS[0]}\nold\n{HEADLINE_MARKERS[1]}\n\nafter\n")
+    assert main(["results", str(general), str(oracle), "--headline", "--into", str(readme)]) == 0
+    text = readme.read_text()
+    assert "old" not in text and text.endswith("\n\nafter\n")
+    assert "| gpat (general) | 1.0 / 88.7 / 59.0 |" in text
+    assert "| oracle | 0.4 / 100.0 / 100.0 |" in text
+    other = _results_dir(tmp_path, "other", {"tf": {"scenarios": cell}}, num=20)
+    assert main(["results", str(general), str(other), "--headline"]) == 2  # other samples
+    assert main(["results", str(general), "--into", str(readme)]) == 2  # --into needs --headline
+    readme.write_text("no markers\n")
+    assert main(["results", str(general), "--headline", "--into", str(readme)]) == 2
+    assert readme.read_text() == "no markers\n"

@@ -533,3 +533,54 @@ def results_document(directories: list[Path], title: str = "Results") -> str:
         parts += [f"## {Path(directory).name}", "", "; ".join(settings) + ".", "",
                   format_table(results), ""]  # fmt: skip
     return "\n".join(parts)
+
+
+HEADLINE_MARKERS = ("<!-- headline table: written by gpat results --headline -->",
+                    "<!-- end of the headline table -->")  # fmt: skip
+
+
+def headline_table(directories: list[Path]) -> str:
+    """One markdown table of the paper's layout (CD x1000 / PA % / SR %) with a row per
+    planner of every run in ``directories``, each named with its weights where it has some
+    (``gpat (general)``): the README's headline, from the same ``results.json`` files as
+    :func:`results_document`. The runs must share their scenarios, samples and matching."""
+    rows: dict[str, Any] = {}
+    shared = None
+    for directory in directories:
+        path = Path(directory) / "results.json"
+        if not path.is_file():
+            raise FileNotFoundError(f"{path}: no results.json (run gpat bench --out {directory})")
+        results = json.loads(path.read_text())
+        config = results.get("config", {})
+        samples = tuple(json.dumps(config.get(k)) for k in
+                        ("scenarios", "num", "seed", "data_dir", "matching", "scan"))  # fmt: skip
+        if shared is not None and samples != shared:
+            raise ValueError(
+                f"{path}: other samples or scoring than {directories[0]} (scenarios, num, "
+                f"seed, data, matching, scan must agree in one table)"
+            )
+        shared = samples
+        for name, block in results["planners"].items():
+            weights = (block.get("weights") or {}).get("weights")
+            label = f"{name} ({weights})" if weights else name
+            if label in rows:
+                raise ValueError(f"{path}: {label} is in two of the runs; give each once")
+            rows[label] = block
+    scenarios = list(dict.fromkeys(s for p in rows.values() for s in p["scenarios"]))
+    lines = ["| planner | " + " | ".join(_short(s) for s in scenarios) + " |",
+             "|---|" + "---|" * len(scenarios)]  # fmt: skip
+    lines += _rows(rows, scenarios, lambda b, s: _metrics_cell(b["scenarios"].get(s)))
+    return "\n".join(lines)
+
+
+def write_between_markers(path: Path, text: str) -> None:
+    """Replace what lies between the :data:`HEADLINE_MARKERS` lines of the file ``path``
+    with ``text``; a ValueError naming the file when it lacks them."""
+    content = path.read_text()
+    start, end = HEADLINE_MARKERS
+    if (content.count(start) != 1 or content.count(end) != 1
+            or content.index(start) > content.index(end)):  # fmt: skip
+        raise ValueError(f"{path}: expected one {start!r} line and, after it, one {end!r}")
+    head, rest = content.split(start)
+    _, tail = rest.split(end)
+    path.write_text(f"{head}{start}\n{text}\n{end}{tail}")
