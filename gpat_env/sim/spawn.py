@@ -20,6 +20,7 @@ from scipy.spatial import ConvexHull
 from gpat_env.data.geometry import make_pose, rotation_about
 from gpat_env.data.shapes.primitives import Piece
 from gpat_env.sim.layout import StagingArea
+from robots.placements import lowest_facet_rotation, stable_placements
 
 
 class SpawnError(RuntimeError):
@@ -44,60 +45,13 @@ def center_of_mass(piece: Piece) -> np.ndarray:
 
 
 def rest_rotation(piece: Piece, *, margin: float = 1e-3) -> np.ndarray:
-    """(3, 3) rotation laying ``piece`` on its most stable hull facet (facet normal to -z).
-
-    A facet is stable when the centre of mass projects inside it by at least ``margin``, or by
-    30 % of the facet centroid's depth when that is less (small facets of thin parts); among the
-    stable facets the one with the lowest centre of mass is taken.
-    """
+    """(3, 3) rotation laying ``piece`` on its most stable hull facet (facet normal to -z):
+    the stable placement with the lowest centre of mass (:func:`robots.placements.
+    stable_placements`, ``margin``), or the facet nearest it when numerically none is stable."""
     vertices = np.concatenate([np.asarray(h, float) for h in piece.hulls])
-    hull = ConvexHull(vertices)
     com = center_of_mass(piece)
-    normals = np.unique(np.round(hull.equations[:, :3], 9), axis=0)
-    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-    planes = (vertices @ normals.T).max(axis=0)
-    heights = planes - normals @ com
-    best = normals[np.argmin(heights)]  # fallback: numerically no facet qualifies
-    for j in np.argsort(heights):  # lowest centre of mass first; the first stable facet wins
-        on_plane = vertices[np.abs(vertices @ normals[j] - planes[j]) < 1e-6]
-        if len(on_plane) < 3:
-            continue
-        flat = on_plane @ _plane_basis(normals[j]).T
-        center = _depth(flat.mean(axis=0), flat)
-        if _depth(com @ _plane_basis(normals[j]).T, flat) >= min(margin, 0.3 * center) > 0:
-            best = normals[j]
-            break
-    return _rotation_taking(best, np.array([0.0, 0.0, -1.0]))
-
-
-def _plane_basis(normal: np.ndarray) -> np.ndarray:
-    helper = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    u = np.cross(normal, helper)
-    u /= np.linalg.norm(u)
-    return np.stack([u, np.cross(normal, u)])
-
-
-def _depth(point: np.ndarray, polygon: np.ndarray) -> float:
-    """Distance of ``point`` inside the convex hull of ``polygon`` (negative outside; -inf when
-    the polygon has no area)."""
-    try:
-        hull = ConvexHull(polygon)
-    except Exception:  # collinear facet points: no area, not a facet to rest on
-        return -np.inf
-    return float(-(hull.equations[:, :2] @ point + hull.equations[:, 2]).max())
-
-
-def _rotation_taking(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """The smallest rotation taking unit vector ``a`` to unit vector ``b``."""
-    a, b = a / np.linalg.norm(a), b / np.linalg.norm(b)
-    axis = np.cross(a, b)
-    sine, cosine = np.linalg.norm(axis), float(a @ b)
-    if sine < 1e-9:
-        if cosine > 0:
-            return np.eye(3)
-        other = _plane_basis(a)[0]
-        return rotation_about(other, np.pi)
-    return rotation_about(axis / sine, float(np.arctan2(sine, cosine)))
+    placements = stable_placements(vertices, com, margin)
+    return placements[0].rotation if placements else lowest_facet_rotation(vertices, com)
 
 
 def footprint(points: np.ndarray) -> np.ndarray:
