@@ -1,21 +1,27 @@
 """Executed vs planned: planners' plans built by the robot in GPATAssembly-v0.
 
     MUJOCO_GL=egl python benchmarks/bench_execution.py --planners oracle,gpat --episodes 50 \
-        --out runs/execution [--robot panda] [--staging assembly] [--ten-part 5] [--seed 0] \
-        [--option gpat.views=8]
+        --out runs/execution [--robot panda] [--staging assembly] [--no-grasp-assist] \
+        [--ten-part 5] [--seed 0] [--option gpat.views=8]
 
 Episodes of mixed categories (all seven, 2-12 parts, seeds ``seed .. seed + episodes - 1``),
 executed in ``plan`` mode without rendering; each planner's episodes go to
 ``OUT/<planner>/episodes.jsonl`` as they finish (a rerun resumes; other ``--option`` values need
 another ``--out``, a log made with others is refused). Prints, per planner,
 planned and executed PA / SR (means) and their ratios, the median wall time per placed part,
-and the tally of failure reasons; with ``--ten-part N`` also the median wall time of N oracle
-assemblies of exactly 10 parts.
+the tally of failure reasons, and the slip of the parts the gripper lifted: how far each
+moved (mm) and turned (degrees) in the hand between the end of the lift (where the place is
+planned from its pose in the hand) and the release (or the moment it was found lost), median
+and 95th percentile; with ``--ten-part N`` also the median wall
+time of N oracle assemblies of exactly 10 parts. The first line says which simulation aids
+were on (the kitting fixture of ``--staging assembly``, the grasp weld unless
+``--no-grasp-assist``).
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import statistics
 from collections import Counter
 from pathlib import Path
@@ -32,6 +38,7 @@ def _episodes(planner: str, episodes: int, parts: str, args: argparse.Namespace,
     config = RolloutConfig(
         planner=planner, planner_options=options, episodes=episodes, seed=args.seed,
         robot=args.robot, num_parts=parse_num_parts(parts), staging=args.staging, video="none",
+        grasp_assist=not args.no_grasp_assist,
     )  # fmt: skip
     return run_rollouts(config, out)
 
@@ -40,12 +47,26 @@ def _reason(text: str) -> str:
     return text.split(" by ")[0] if text.startswith("missed") else text
 
 
+def slip_row(planner: str, records: list[dict]) -> str:
+    """Markdown row: parts grasped, slip median and 95th percentile (mm, degrees)."""
+    moved = [1000 * v for r in records for v in r.get("part_slip_position", []) if v is not None]
+    turned = [math.degrees(v) for r in records for v in r.get("part_slip_angle", [])
+              if v is not None]  # fmt: skip
+    if not moved:
+        return f"| {planner} | 0 | - | - | - | - |"
+    q = lambda values, p: statistics.quantiles(values, n=100, method="inclusive")[p - 1]  # noqa: E731
+    return (f"| {planner} | {len(moved)} | {statistics.median(moved):.2f} | {q(moved, 95):.2f} | "
+            f"{statistics.median(turned):.2f} | {q(turned, 95):.2f} |")  # fmt: skip
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--planners", default="oracle")
     parser.add_argument("--episodes", type=int, default=50)
     parser.add_argument("--robot", default="panda")
     parser.add_argument("--staging", default="assembly", choices=["assembly", "stable"])
+    parser.add_argument("--no-grasp-assist", action="store_true",
+                        help="hold parts by friction alone (no grasp weld)")  # fmt: skip
     parser.add_argument("--ten-part", type=int, default=0, help="oracle 10-part timing episodes")
     parser.add_argument("--seed", type=int, default=0, help="first episode seed")
     parser.add_argument("--out", type=Path, required=True)
@@ -66,7 +87,7 @@ def main() -> None:
     except ValueError as error:
         parser.error(str(error))
 
-    rows, tallies = [], {}
+    rows, tallies, slips = [], {}, []
     for planner in args.planners.split(","):
         records = _episodes(planner, args.episodes, "2,12", args, args.out / planner)
         mean = lambda values: sum(values) / len(values)  # noqa: E731
@@ -81,11 +102,15 @@ def main() -> None:
         ]
         rows.append((planner, len(records), planned_pa, executed_pa, planned_sr, executed_sr,
                      statistics.median(per_part) if per_part else float("nan")))  # fmt: skip
+        slips.append(slip_row(planner, records))
         tallies[planner] = Counter(
             _reason(f) for r in records for f in r["part_failure"] if f
         ).most_common()
+    aids = [a for a, on in (("kitting fixture", args.staging == "assembly"),
+                            ("grasp weld", not args.no_grasp_assist)) if on]  # fmt: skip
     print(f"robot {args.robot}, staging {args.staging}, all categories, 2-12 parts, seeds "
-          f"{args.seed}..{args.seed + args.episodes - 1}\n")  # fmt: skip
+          f"{args.seed}..{args.seed + args.episodes - 1}; simulation aids: "
+          f"{', '.join(aids) or 'none'}\n")  # fmt: skip
     print("| planner | episodes | planned PA % | executed PA % | ratio | planned SR % | "
           "executed SR % | ratio | s per placed part |")  # fmt: skip
     print("|---|---|---|---|---|---|---|---|---|")
@@ -94,6 +119,10 @@ def main() -> None:
         ratio_sr = esr / psr if psr else float("nan")
         print(f"| {planner} | {n} | {100 * ppa:.1f} | {100 * epa:.1f} | {ratio_pa:.2f} | "
               f"{100 * psr:.1f} | {100 * esr:.1f} | {ratio_sr:.2f} | {seconds:.2f} |")  # fmt: skip
+    print("\nslip in the hand, lift to release, of the parts the gripper lifted\n")
+    print("| planner | parts | mm, median | mm, 95th pct | degrees, median | degrees, 95th pct |")
+    print("|---|---|---|---|---|---|")
+    print("\n".join(slips))
     for planner, tally in tallies.items():
         total = sum(c for _, c in tally)
         print(f"\nfailure reasons, {planner} ({total} parts not placed):")

@@ -98,6 +98,8 @@ class Outcome:
     position_error: float = float("nan")
     angle_error: float = float("nan")
     distance: float = float("nan")
+    slip_position: float = float("nan")  # m the part moved in the hand, lift to release
+    slip_angle: float = float("nan")  # rad it turned in the hand (nan: never lifted)
 
 
 def pose_error(pose: np.ndarray, goal: np.ndarray) -> tuple[float, float]:
@@ -126,6 +128,7 @@ class PickPlace:
     near: np.ndarray | None = None
     outcome: Outcome = field(default_factory=Outcome)
     trace: list[Phase] = field(default_factory=list)  # the phases run, in order
+    lifted_in_hand: np.ndarray | None = None  # the part in the hand's frame after the lift
 
     def run(self) -> Outcome:
         """Run the phases from :attr:`Phase.APPROACH` until :attr:`Phase.DONE`."""
@@ -182,11 +185,11 @@ class PickPlace:
         self.arm.move_to(lifted, speed=0.2)
         if not self._held() or self.part_pose()[2, 3] < self.start_height + LIFT_CLEARANCE:
             return self._fail(Phase.LIFT, "part slipped from the hand")
+        self.lifted_in_hand = np.linalg.inv(self.arm.ee_pose()) @ self.part_pose()
         return Phase.TRANSPORT
 
     def transport(self) -> Phase:
-        arm, near = self.arm, self.near
-        in_hand = np.linalg.inv(arm.ee_pose()) @ self.part_pose()
+        arm, near, in_hand = self.arm, self.near, self.lifted_in_hand
         place = self.goal @ np.linalg.inv(in_hand)  # closing may have moved the part in the hand
         if (arm.solve(place, near) is None
                 or arm.solve(retreat(place, self.approach_distance), near) is None):  # fmt: skip
@@ -242,6 +245,7 @@ class PickPlace:
 
     def release(self) -> Phase:
         outcome = self.outcome
+        self._record_slip()
         if self.distance() <= FASTEN_DISTANCE:
             self.fasten()
             outcome.placed = True
@@ -273,6 +277,16 @@ class PickPlace:
         drift = np.linalg.inv(self.arm.ee_pose()) @ self.part_pose()
         return float(np.linalg.norm(drift[:3, 3] - self.grip[:3, 3])) < HELD_DRIFT
 
+    def _record_slip(self) -> None:
+        """How far the part moved and turned in the hand since the lift, where the place was
+        planned from its pose in the hand: with ``G_0`` and ``G_1`` its pose in the
+        end-effector frame then and now, ``|t_1 - t_0|`` and the angle between ``R_0`` and
+        ``R_1`` (unmeasured for a part lost in the lift: it never reached transport)."""
+        if self.lifted_in_hand is None:
+            return
+        now = np.linalg.inv(self.arm.ee_pose()) @ self.part_pose()
+        self.outcome.slip_position, self.outcome.slip_angle = pose_error(now, self.lifted_in_hand)
+
     def _measure(self) -> None:
         self.outcome.position_error, self.outcome.angle_error = pose_error(
             self.part_pose(), self.goal
@@ -281,7 +295,8 @@ class PickPlace:
 
     def _fail(self, phase: Phase, reason: str, let_go: bool = True) -> Phase:
         """End the skill with a named failure (letting go of a grasped part first)."""
-        if let_go:
+        if let_go:  # after the grasp: how far it had slipped, then open
+            self._record_slip()
             self._let_go()
         self.outcome.phase, self.outcome.reason = phase.value, reason
         self._measure()

@@ -83,6 +83,8 @@ def run_episode(
         "part_failure_phase": info["part_failure_phase"],
         "part_position_error": info["part_position_error"],
         "part_angle_error": info["part_angle_error"],
+        "part_slip_position": info["part_slip_position"],
+        "part_slip_angle": info["part_slip_angle"],
         "execution_time": base.execution_time,
         "sim_time": info["sim_time"],
         "error": info.get("error"),
@@ -112,6 +114,7 @@ class RolloutConfig:
     non_exact: bool = False
     random_pose: bool = False
     staging: str = "assembly"  # the env's staging_orientation
+    grasp_assist: bool = True  # the env's grasp weld (an aid); False: held by friction alone
     matching: str = "paper"
     scan: ScanConfig | None = None  # scanned targets (the env's target="scan")
     video: str = "mp4"  # mp4, gif or none
@@ -122,6 +125,8 @@ class RolloutConfig:
 
         check_count(self.episodes, "episodes", 1)
         check_count(self.seed, "seed", 0)
+        if not isinstance(self.grasp_assist, bool):
+            raise ValueError(f"grasp_assist={self.grasp_assist!r}: expected True or False")
         object.__setattr__(self, "categories", parse_categories(self.categories))
         check_matching(self.matching)
         for name, value, kinds in (("video", self.video, VIDEO_KINDS),
@@ -146,6 +151,8 @@ class RolloutConfig:
         }  # fmt: skip
         if self.scan is not None:  # a log of scanned episodes says so (complete ones as before)
             environment["scan"] = self.scan.to_dict()
+        if not self.grasp_assist:  # likewise a log of friction-held episodes
+            environment["grasp_assist"] = False
         return environment
 
 
@@ -201,6 +208,7 @@ def run_rollouts(
         "GPATAssembly-v0", control_mode="plan", robot=config.robot,
         categories=config.categories, num_parts=config.num_parts, non_exact=config.non_exact,
         random_pose=config.random_pose, staging_orientation=config.staging,
+        grasp_assist=config.grasp_assist,
         matching=config.matching, render_mode="rgb_array", camera=config.cameras[0], width=480,
         height=360, **scan,
     )  # fmt: skip

@@ -605,6 +605,8 @@ class GPATAssemblyEnv(gym.Env):
             "part_distance": finite([o.distance for o in outcomes]),
             "part_failure": [o.reason for o in outcomes],
             "part_failure_phase": [o.phase for o in outcomes],
+            "part_slip_position": finite([o.slip_position for o in outcomes]),
+            "part_slip_angle": finite([o.slip_angle for o in outcomes]),
             "sim_time": round(self.arm.sim_time, 6),
         }
 
