@@ -235,12 +235,14 @@ class Arm:
             and rotation_angle(pose[:3, :3], target[:3, :3]) <= tolerance[1]
         )
 
-    def close_until_contact(self, body: int, max_time: float = 1.5, squeeze: float = 0.002) -> bool:
+    def close_until_contact(
+        self, body: int, max_time: float = 1.5, squeeze: float | None = None
+    ) -> bool:
         """Close the gripper (the command ``CLOSING_LEAD`` ahead of the fingers) until at least
-        two finger bodies touch ``body``, then command the fingers ``squeeze`` (m of opening)
-        past where they are; whether contact was made. Where the fingers stall, a finger on the
-        table lifts the hand (1 mm a step, ``MAX_TABLE_RISE`` at most) and one on the part
-        closes with full force."""
+        two finger bodies touch ``body``, then command the fingers ``squeeze`` (m of opening;
+        default the robot's ``grip_squeeze``) past where they are; whether contact was made.
+        Where the fingers stall, a finger on the table lifts the hand (1 mm a step,
+        ``MAX_TABLE_RISE`` at most) and one on the part closes with full force."""
         hold = self.controller.ee_pose()
         start_height = float(hold[2, 3])
         lead = CLOSING_LEAD / self.robot.max_opening
@@ -257,6 +259,7 @@ class Arm:
                 elif counts[body]:
                     lead = 1.0  # stalled on the part: close with full force
             if self.finger_contacts(body) >= 2:
+                squeeze = self.robot.grip_squeeze if squeeze is None else squeeze
                 opening = self.gripper_opening() - squeeze / self.robot.max_opening
                 self.closure = float(np.clip(1.0 - opening, 0.0, 1.0))
                 self.step(hold)

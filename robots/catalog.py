@@ -11,7 +11,7 @@ from robots.models import (
     load_menagerie_panda,
     load_panda,
 )
-from robots.spec import RobotSpec
+from robots.spec import PadContact, RobotSpec
 
 _PANDA_ARM = tuple(f"robot:panda0_joint{k}" for k in range(1, 8))
 
@@ -35,6 +35,10 @@ PANDA = RobotSpec(
     tip_offset=0.016,
     pad_width=0.018,  # the finger's capsule stack: 18 mm flat across, 6 cm long
     pad_length=0.045,
+    # rubber pads, stiff, and 1 cm past contact a finger (5 N each at the servos' 500 N/m):
+    # chosen by the slip table (docs/environment.md)
+    pad_contact=PadContact(friction=2.0, solref=(0.004, 1.0), solimp=(0.95, 0.99, 0.001)),
+    grip_squeeze=0.02,
 )
 
 JACO = RobotSpec(
@@ -80,6 +84,10 @@ MENAGERIE_PANDA = RobotSpec(
     tip_offset=0.016,
     pad_width=0.018,  # the finger's capsule stack: 18 mm flat across, 6 cm long
     pad_length=0.045,
+    # rubber pads, stiff, and 1 cm past contact a finger (5 N each at the servos' 500 N/m):
+    # chosen by the slip table (docs/environment.md)
+    pad_contact=PadContact(friction=2.0, solref=(0.004, 1.0), solimp=(0.95, 0.99, 0.001)),
+    grip_squeeze=0.02,
 )
 
 

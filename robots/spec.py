@@ -16,6 +16,30 @@ class RobotDefinitionError(ValueError):
 
 
 @dataclass(frozen=True)
+class PadContact:
+    """The contact of a gripper's finger pads: sliding ``friction`` (MuJoCo takes the larger of
+    the two geoms' in a contact), and MuJoCo's ``solref`` (time constant s, damping ratio) and
+    ``solimp`` (impedance at zero and at full penetration, its width m): a smaller time
+    constant and a higher impedance make the pads stiffer, so that a held part sinks and turns
+    less in them."""
+
+    friction: float = 1.0
+    solref: tuple[float, float] = (0.02, 1.0)
+    solimp: tuple[float, float, float] = (0.9, 0.95, 0.001)
+
+    def __post_init__(self) -> None:
+        if not self.friction > 0:
+            raise RobotDefinitionError(f"pad friction must be > 0, got {self.friction}")
+        if len(self.solref) != 2 or not self.solref[0] > 0:
+            raise RobotDefinitionError(f"pad solref must be (time > 0, damping), got {self.solref}")
+        if len(self.solimp) != 3 or not all(0 < v < 1 for v in self.solimp[:2]):
+            raise RobotDefinitionError(
+                f"pad solimp must be (dmin, dmax, width) with dmin, dmax in (0, 1), got "
+                f"{self.solimp}"
+            )
+
+
+@dataclass(frozen=True)
 class RobotSpec:
     """A robot arm with a gripper, described by names in its MuJoCo model.
 
@@ -31,7 +55,11 @@ class RobotSpec:
     site's frame, along which the fingers close (perpendicular to the site's z axis, the approach);
     ``tip_offset`` is how far the closed fingertips reach beyond the site along the approach.
     ``pad_width`` (across the closing plane) and ``pad_length`` (back from the tips along the
-    approach) bound the finger pads: a grasp holds what lies between them.
+    approach) bound the finger pads: a grasp holds what lies between them. The grip, chosen by
+    measurement (``benchmarks/bench_execution.py``'s slip table): ``pad_contact`` sets the
+    contact of the finger bodies' collision geoms (:class:`PadContact`; None: the model's own),
+    ``grip_squeeze`` the metres of opening the fingers are commanded past where they first
+    touch the part (with the finger servos' gain, the grip force).
     """
 
     name: str
@@ -54,6 +82,8 @@ class RobotSpec:
     max_joint_velocity: float = 1.5
     pad_width: float = 0.018
     pad_length: float = 0.04
+    pad_contact: PadContact | None = None
+    grip_squeeze: float = 0.002
 
     def __post_init__(self) -> None:
         pairs = {
@@ -75,7 +105,7 @@ class RobotSpec:
                 f"robot {self.name!r}: reach must be (min, max) with 0 < min < max, got "
                 f"{self.reach}"
             )
-        for field_name in ("max_opening", "tip_offset", "pad_width", "pad_length"):
+        for field_name in ("max_opening", "tip_offset", "pad_width", "pad_length", "grip_squeeze"):
             if not getattr(self, field_name) > 0:
                 raise RobotDefinitionError(
                     f"robot {self.name!r}: {field_name} must be > 0, got "

@@ -73,6 +73,27 @@ def test_an_unreachable_goal_is_reported_not_raised(env):
     assert not info["success"]
 
 
+def test_parts_held_by_friction_alone_keep_their_pose_in_the_hand():
+    """No grasp weld: a five-part bed (the mixed set's seed 100) is built with every part held
+    by the pads' friction alone; from the lift to the release each moved under 6 mm and turned
+    under 4 degrees in the hand (measured 0.3-4.5 mm, 0.3-2.9 degrees), and a part the plan
+    does not use was never lifted, so it has no slip."""
+    friction = gym.make("GPATAssembly-v0", control_mode="plan", num_parts=(2, 12),
+                        grasp_assist=False)  # fmt: skip
+    friction.reset(seed=100)
+    action = _oracle_action(friction)
+    _, _, _, _, info = friction.step(action)
+    assert friction.unwrapped.sample.category == "bed" and info["success"]
+    assert max(info["part_slip_position"]) < 0.006
+    assert max(info["part_slip_angle"]) < np.radians(4.0)
+    friction.reset(seed=100)
+    action[4] = 0.0  # part 4 not used
+    _, _, _, _, info = friction.step(action)
+    assert info["part_slip_position"][4] is None and info["part_slip_angle"][4] is None
+    assert all(v is not None for v in info["part_slip_position"][:4])
+    friction.close()
+
+
 def _collides(model, geoms_a, geoms_b) -> bool:
     """Whether MuJoCo's contype/conaffinity rule lets any geom of a meet any geom of b."""
     ct, ca = model.geom_contype, model.geom_conaffinity

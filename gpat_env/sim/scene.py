@@ -58,6 +58,10 @@ _PART_RGBA = (
 )  # fmt: skip
 
 
+NOSLIP_ITERATIONS = 10  # MuJoCo's post-solve removal of contact slip (0: off); measured, see
+# docs/environment.md: without it parts held by friction alone creep out of the grip
+
+
 def look_at(position: Sequence[float], target: Sequence[float]) -> list[float]:
     """MuJoCo camera ``xyaxes`` for a camera at ``position`` looking at ``target``, z up."""
     forward = np.asarray(target, float) - np.asarray(position, float)
@@ -77,6 +81,7 @@ def _base_spec(robot: RobotSpec, layout: Layout, shadows: bool, multisample: boo
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     spec.option.impratio = 10.0
+    spec.option.noslip_iterations = NOSLIP_ITERATIONS
     spec.visual.quality.shadowsize = 2048 if shadows else 0
     spec.visual.quality.offsamples = 4 if multisample else 0
     spec.visual.quality.numslices = 8  # coarse spheres: the ghost's hundreds of points render
@@ -122,6 +127,14 @@ def _base_spec(robot: RobotSpec, layout: Layout, shadows: bool, multisample: boo
 
     mount = world.add_frame(pos=[layout.robot_base[0], layout.robot_base[1], top])
     model = robot.load()
+    pads = robot.pad_contact  # the grip's contact (robots.spec.PadContact)
+    if pads is not None:
+        for name in robot.finger_bodies:
+            for geom in model.body(name).geoms:
+                if geom.contype or geom.conaffinity:
+                    geom.friction[0] = pads.friction
+                    geom.solref = list(pads.solref)
+                    geom.solimp[:3] = list(pads.solimp)
     for field in ("nuser_actuator", "nuser_body", "nuser_geom", "nuser_jnt", "nuser_site"):
         setattr(spec, field, getattr(model, field))
     for geom in model.geoms:  # the robot's bits 2, 4, 8 are ours (parts): move them up
