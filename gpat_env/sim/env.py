@@ -26,6 +26,7 @@ A physics blow-up (a MuJoCo warning or a non-finite state) truncates the episode
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 from typing import Any, ClassVar
 
 import gymnasium as gym
@@ -49,6 +50,7 @@ from gpat_env.sim.scene import (
     FASTENED_CONTYPE,
     HELD_CONAFFINITY,
     HELD_CONTYPE,
+    NOSLIP_ITERATIONS,
     PART_CONAFFINITY,
     PART_CONTYPE,
     ROBOT_PREFIX,
@@ -62,6 +64,7 @@ from robots.clearance import ClearanceProbe
 from robots.controller import IKController
 from robots.executor import PartJob, execute_assembly
 from robots.pick_place import Outcome
+from robots.spec import RobotSpec
 
 REST_SPEED = 0.02  # m/s
 GRASP_SURFACE_POINTS = 2048  # surface samples per part for grasp selection
@@ -86,6 +89,20 @@ def _quat(rotation: np.ndarray) -> np.ndarray:
     return quat
 
 
+WELD_SQUEEZE = 0.002  # m of opening past contact when the grasp weld holds: a touch
+
+
+def held_by(robot: RobotSpec, grasp_assist: bool) -> RobotSpec:
+    """``robot`` with the grip of its holding: its friction grip (its pads' contact and
+    squeeze, with MuJoCo's noslip solver in the scene), or, where the grasp weld holds the
+    part (an aid), the model's own pads and fingers that only touch: the weld needs no
+    squeeze, and the friction grip's settings made the aided builds worse (docs/environment.md,
+    "Holding by friction")."""
+    if not grasp_assist:
+        return robot
+    return replace(robot, pad_contact=None, grip_squeeze=WELD_SQUEEZE)
+
+
 class GPATAssemblyEnv(gym.Env):
     """The general part assembly task in MuJoCo; options in :class:`EnvConfig`."""
 
@@ -99,7 +116,7 @@ class GPATAssemblyEnv(gym.Env):
             )
         self.config = EnvConfig.from_options(options)
         self.render_mode = render_mode
-        self.robot = get_robot(self.config.robot)
+        self.robot = held_by(get_robot(self.config.robot), self.config.grasp_assist)
         self.source = SampleSource(self.config)
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self.config.control_dt)}
 
@@ -224,6 +241,7 @@ class GPATAssemblyEnv(gym.Env):
         self.model = compose_scene(
             self.robot, layout, self.pieces, self.spawn, ghost,
             shadows=cfg.shadows, multisample=cfg.multisample,
+            noslip_iterations=0 if cfg.grasp_assist else NOSLIP_ITERATIONS,
         )  # fmt: skip
         self.data = mujoco.MjData(self.model)
         self._index_model()

@@ -58,8 +58,8 @@ _PART_RGBA = (
 )  # fmt: skip
 
 
-NOSLIP_ITERATIONS = 10  # MuJoCo's post-solve removal of contact slip (0: off); measured, see
-# docs/environment.md: without it parts held by friction alone creep out of the grip
+NOSLIP_ITERATIONS = 10  # MuJoCo's post-solve removal of contact slip, for parts held by
+# friction (measured, docs/environment.md: without it they creep out of the grip)
 
 
 def look_at(position: Sequence[float], target: Sequence[float]) -> list[float]:
@@ -74,14 +74,16 @@ def look_at(position: Sequence[float], target: Sequence[float]) -> list[float]:
     return [*right, *up]
 
 
-def _base_spec(robot: RobotSpec, layout: Layout, shadows: bool, multisample: bool) -> mujoco.MjSpec:
+def _base_spec(
+    robot: RobotSpec, layout: Layout, shadows: bool, multisample: bool, noslip_iterations: int
+) -> mujoco.MjSpec:
     spec = mujoco.MjSpec()
     spec.modelname = f"gpat_{robot.name}"
     spec.option.timestep = PHYSICS_TIMESTEP
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     spec.option.impratio = 10.0
-    spec.option.noslip_iterations = NOSLIP_ITERATIONS
+    spec.option.noslip_iterations = noslip_iterations
     spec.visual.quality.shadowsize = 2048 if shadows else 0
     spec.visual.quality.offsamples = 4 if multisample else 0
     spec.visual.quality.numslices = 8  # coarse spheres: the ghost's hundreds of points render
@@ -160,14 +162,17 @@ def compose_scene(
     ghost_radius: float = 0.003,
     shadows: bool = False,
     multisample: bool = False,
+    noslip_iterations: int = 0,
 ) -> mujoco.MjModel:
-    """The compiled scene: ``pieces`` (metres, canonical frames) at world ``poses``, and a ghost.
+    """The compiled scene: ``pieces`` (metres, canonical frames) at world ``poses``, and a ghost;
+    ``noslip_iterations`` of MuJoCo's noslip solver (:data:`NOSLIP_ITERATIONS` for parts held
+    by friction).
 
     A fresh spec each time: MuJoCo caches the robot's processed meshes across specs, so this
     costs tens of milliseconds, while deleting elements from a compiled spec and recompiling
     re-processes every mesh.
     """
-    spec = _base_spec(robot, layout or Layout(), shadows, multisample)
+    spec = _base_spec(robot, layout or Layout(), shadows, multisample, noslip_iterations)
     if len(pieces):
         if poses is None or np.shape(poses) != (len(pieces), 4, 4):
             got = None if poses is None else np.shape(poses)
