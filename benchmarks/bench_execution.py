@@ -1,7 +1,7 @@
 """Executed vs planned: planners' plans built by the robot in GPATAssembly-v0.
 
     MUJOCO_GL=egl python benchmarks/bench_execution.py --planners oracle,gpat --episodes 50 \
-        --out runs/execution [--robot panda] [--staging assembly] [--no-grasp-assist] \
+        --out runs/execution [--robot panda] [--staging assembly] [--no-grasp-assist] [--regrasp] \
         [--ten-part 5] [--seed 0] [--option gpat.views=8]
 
 Episodes of mixed categories (all seven, 2-12 parts, seeds ``seed .. seed + episodes - 1``),
@@ -38,7 +38,7 @@ def _episodes(planner: str, episodes: int, parts: str, args: argparse.Namespace,
     config = RolloutConfig(
         planner=planner, planner_options=options, episodes=episodes, seed=args.seed,
         robot=args.robot, num_parts=parse_num_parts(parts), staging=args.staging, video="none",
-        grasp_assist=not args.no_grasp_assist,
+        grasp_assist=not args.no_grasp_assist, regrasp=args.regrasp,
     )  # fmt: skip
     return run_rollouts(config, out)
 
@@ -67,6 +67,8 @@ def main() -> None:
     parser.add_argument("--staging", default="assembly", choices=["assembly", "stable"])
     parser.add_argument("--no-grasp-assist", action="store_true",
                         help="hold parts by friction alone (no grasp weld)")  # fmt: skip
+    parser.add_argument("--regrasp", action="store_true",
+                        help="put parts no grasp takes to their goal down on other faces first")  # fmt: skip
     parser.add_argument("--ten-part", type=int, default=0, help="oracle 10-part timing episodes")
     parser.add_argument("--seed", type=int, default=0, help="first episode seed")
     parser.add_argument("--out", type=Path, required=True)
@@ -87,7 +89,7 @@ def main() -> None:
     except ValueError as error:
         parser.error(str(error))
 
-    rows, tallies, slips = [], {}, []
+    rows, tallies, slips, regrasps = [], {}, [], {}
     for planner in args.planners.split(","):
         records = _episodes(planner, args.episodes, "2,12", args, args.out / planner)
         mean = lambda values: sum(values) / len(values)  # noqa: E731
@@ -103,6 +105,8 @@ def main() -> None:
         rows.append((planner, len(records), planned_pa, executed_pa, planned_sr, executed_sr,
                      statistics.median(per_part) if per_part else float("nan")))  # fmt: skip
         slips.append(slip_row(planner, records))
+        counts = [n for r in records for n in r.get("part_regrasps", [])]
+        regrasps[planner] = (sum(counts) / max(len(counts), 1), sum(1 for n in counts if n))
         tallies[planner] = Counter(
             _reason(f) for r in records for f in r["part_failure"] if f
         ).most_common()
@@ -123,6 +127,9 @@ def main() -> None:
     print("| planner | parts | mm, median | mm, 95th pct | degrees, median | degrees, 95th pct |")
     print("|---|---|---|---|---|---|")
     print("\n".join(slips))
+    print()
+    for planner, (mean, parts) in regrasps.items():
+        print(f"regrasps, {planner}: {mean:.3f} a part ({parts} parts put down and grasped anew)")
     for planner, tally in tallies.items():
         total = sum(c for _, c in tally)
         print(f"\nfailure reasons, {planner} ({total} parts not placed):")

@@ -30,8 +30,11 @@ from robots.clearance import WORLD, ClearanceProbe
 from robots.grasp import GraspOption, best_option, grasp_options, top_down_grasps
 from robots.ordering import TABLE, assembly_order, placing_sequence
 from robots.pick_place import PRESHAPE_MARGIN, Outcome, pick_and_place, pose_error
+from robots.regrasp import intermediate_poses, regrasp_path
 
 TABLE_PENETRATION = 0.01  # m a goal may dip into the table before it is refused
+REGRASPABLE = ("no grasp reachable by IK at both pick and place",
+               "every grasp would approach the goal from below")  # a regrasp may mend these
 MOVED_POSITION = 0.002  # m a staged part may drift before its grasps are found anew
 MOVED_ANGLE = 0.02  # rad it may turn (1.1 degrees: 1 mm at 5 cm from its origin)
 
@@ -74,10 +77,13 @@ def execute_assembly(
     robot_base: np.ndarray,
     hold: Callable[[int, str], None] | None = None,
     probe: ClearanceProbe | None = None,
+    regrasp: bool = False,
 ) -> list[Outcome]:
     """Place every part of ``jobs`` it can; one :class:`Outcome` per job, in job order. With a
     ``probe``, the order and the grasps keep the fingers out of placed parts and the table,
-    and transport paths are checked (see the module docstring)."""
+    and transport paths are checked (see the module docstring). With ``regrasp``, a part no
+    grasp takes from where it lies to its goal is first put down on other faces
+    (:mod:`robots.regrasp`; its count in :attr:`Outcome.regrasps`)."""
     outcomes = [Outcome() for _ in jobs]
     todo = []
     goal_points = {}
@@ -113,6 +119,44 @@ def execute_assembly(
                                 table=(arm.robot, table_top))  # fmt: skip
         return (*options, pick_pose)
 
+    def reachable(k: int) -> Callable[[np.ndarray, list[np.ndarray]], bool]:
+        """Whether one grasp takes part ``k`` lying at a pose to one of some poses."""
+        job = jobs[k]
+
+        def test(pose: np.ndarray, targets: list[np.ndarray]) -> bool:
+            grasps = top_down_grasps(job.vertices, pose, arm.robot, table_top, job.surface)
+            found, _ = grasp_options(grasps, pose, targets, arm.solve, budget=16, wanted=1,
+                                     table=(arm.robot, table_top))  # fmt: skip
+            return bool(found)
+
+        return test
+
+    def regrasped(k: int) -> tuple[int, str]:
+        """Put part ``k`` down on the intermediate placements of its regrasp path
+        (:mod:`robots.regrasp`): the regrasps made, and why it stopped short ('' if not)."""
+        job, here = jobs[k], part_pose(k)
+        goals = [job.goal @ symmetry for symmetry in job.symmetries]
+        nodes = intermediate_poses(job.vertices, here[:3, 3], table_top)
+        path = regrasp_path(here, goals, nodes, reachable(k))
+        if path is None:
+            return 0, "no regrasp reaches the goal"
+        for n, waypoint in enumerate(path):
+            pose = part_pose(k)
+            grasps = top_down_grasps(job.vertices, pose, arm.robot, table_top, job.surface)
+            options, why = grasp_options(grasps, pose, [waypoint], arm.solve, arm.joint_margin,
+                                         table=(arm.robot, table_top))  # fmt: skip
+            if not options:
+                return n, f"regrasp {n + 1}: {why}"
+            option = best_option(options)
+            down = pick_and_place(
+                arm, job.body, lambda k=k: part_pose(k), option.grasp, option.goal, transit,
+                lambda: None, hold=None if hold is None else (lambda e, k=k: hold(k, e)),
+                near=option.q_back,
+            )  # fmt: skip
+            if not down.placed:
+                return n, f"regrasp {n + 1}: {down.reason or 'not put down'}"
+        return len(path), ""
+
     found = {k: options_of(k) for k in todo}
     order = bottom_up
     if probe is not None:
@@ -136,8 +180,15 @@ def execute_assembly(
         options, reason, pick_pose = found[k]
         if moved_since(part_pose(k), pick_pose):  # its grasps are stale: find them anew
             options, reason, _ = options_of(k)
+        regrasps = 0
+        if regrasp and not options and reason in REGRASPABLE:  # turned on the table first
+            regrasps, stopped = regrasped(k)
+            options, reason, _ = options_of(k)
+            if stopped:
+                options, reason = [], stopped
         if not options:
             outcomes[k].reason, outcomes[k].phase = reason, "grasp"
+            outcomes[k].regrasps = regrasps
             outcomes[k].position_error, outcomes[k].angle_error = pose_error(part_pose(k), job.goal)
             outcomes[k].distance = (  # as pick_and_place measures it
                 outcomes[k].position_error
@@ -174,4 +225,5 @@ def execute_assembly(
                 )
             ),
         )  # fmt: skip
+        outcomes[k].regrasps = regrasps
     return outcomes

@@ -100,6 +100,7 @@ class Outcome:
     distance: float = float("nan")
     slip_position: float = float("nan")  # m the part moved in the hand, lift to release
     slip_angle: float = float("nan")  # rad it turned in the hand (nan: never lifted)
+    regrasps: int = 0  # times it was put down on the table to be grasped anew (robots.regrasp)
 
 
 def pose_error(pose: np.ndarray, goal: np.ndarray) -> tuple[float, float]:

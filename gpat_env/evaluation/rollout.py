@@ -85,6 +85,7 @@ def run_episode(
         "part_angle_error": info["part_angle_error"],
         "part_slip_position": info["part_slip_position"],
         "part_slip_angle": info["part_slip_angle"],
+        "part_regrasps": info["part_regrasps"],
         "execution_time": base.execution_time,
         "sim_time": info["sim_time"],
         "error": info.get("error"),
@@ -115,6 +116,7 @@ class RolloutConfig:
     random_pose: bool = False
     staging: str = "assembly"  # the env's staging_orientation
     grasp_assist: bool = True  # the env's grasp weld (an aid); False: held by friction alone
+    regrasp: bool = False  # the env's regrasp planning (robots/regrasp.py)
     matching: str = "paper"
     scan: ScanConfig | None = None  # scanned targets (the env's target="scan")
     video: str = "mp4"  # mp4, gif or none
@@ -125,8 +127,9 @@ class RolloutConfig:
 
         check_count(self.episodes, "episodes", 1)
         check_count(self.seed, "seed", 0)
-        if not isinstance(self.grasp_assist, bool):
-            raise ValueError(f"grasp_assist={self.grasp_assist!r}: expected True or False")
+        for name in ("grasp_assist", "regrasp"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"{name}={getattr(self, name)!r}: expected True or False")
         object.__setattr__(self, "categories", parse_categories(self.categories))
         check_matching(self.matching)
         for name, value, kinds in (("video", self.video, VIDEO_KINDS),
@@ -153,6 +156,8 @@ class RolloutConfig:
             environment["scan"] = self.scan.to_dict()
         if not self.grasp_assist:  # likewise a log of friction-held episodes
             environment["grasp_assist"] = False
+        if self.regrasp:
+            environment["regrasp"] = True
         return environment
 
 
@@ -208,7 +213,7 @@ def run_rollouts(
         "GPATAssembly-v0", control_mode="plan", robot=config.robot,
         categories=config.categories, num_parts=config.num_parts, non_exact=config.non_exact,
         random_pose=config.random_pose, staging_orientation=config.staging,
-        grasp_assist=config.grasp_assist,
+        grasp_assist=config.grasp_assist, regrasp=config.regrasp,
         matching=config.matching, render_mode="rgb_array", camera=config.cameras[0], width=480,
         height=360, **scan,
     )  # fmt: skip

@@ -424,7 +424,7 @@ class GPATAssemblyEnv(gym.Env):
             self.config.layout.table_top,
             np.array(self.config.layout.robot_base),
             hold=lambda j, event: self.hold(indices[j], event),
-            probe=probe,
+            probe=probe, regrasp=self.config.regrasp,
         )  # fmt: skip
         for k, outcome in zip(indices, outcomes, strict=True):
             self.outcomes[k] = outcome
@@ -625,6 +625,7 @@ class GPATAssemblyEnv(gym.Env):
             "part_failure_phase": [o.phase for o in outcomes],
             "part_slip_position": finite([o.slip_position for o in outcomes]),
             "part_slip_angle": finite([o.slip_angle for o in outcomes]),
+            "part_regrasps": [o.regrasps for o in outcomes],
             "sim_time": round(self.arm.sim_time, 6),
         }
 

@@ -18,7 +18,7 @@ CONTROL_MODES = ("ee", "plan", "part")
 CAMERAS = ("front", "overhead", "side", "work", "assembly")
 STAGING_ORIENTATIONS = ("assembly", "stable")
 MAX_EPISODE_STEPS = 500
-_FLAGS = ("non_exact", "random_pose", "grasp_assist", "shadows", "multisample")
+_FLAGS = ("non_exact", "random_pose", "grasp_assist", "regrasp", "shadows", "multisample")
 _COUNTS = ("max_parts", "target_points", "part_points", "ghost_points", "max_steps", "width",
            "height")  # fmt: skip
 _LENGTHS = ("control_dt", "max_translation", "max_rotation", "settle_time", "cd_weight")
@@ -94,6 +94,8 @@ class EnvConfig:
     grasp_assist: bool = True  # weld a part to the hand once both fingers touch it (an aid)
     staging_orientation: str = "assembly"  # a fixture presenting parts upright (an aid), or
     # "stable": parts lying on a stable facet
+    regrasp: bool = False  # a part no grasp takes to its goal is put down on other faces
+    # first (robots/regrasp.py): more parts built, at many IK checks a part (slow)
     layout: Layout = field(default_factory=Layout)  # table, work areas and scale rule
 
     # scoring
