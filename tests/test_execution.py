@@ -94,6 +94,26 @@ def test_parts_held_by_friction_alone_keep_their_pose_in_the_hand():
     friction.close()
 
 
+def test_a_part_no_grasp_takes_to_its_goal_is_built_through_a_regrasp():
+    """Parts as they lie (stable staging), the mixed set's seed 3, a four-part bed: its part 3
+    lies so that no grasp from above reaches its goal; with regrasps it is put down on another
+    face once and then placed, and the whole bed is built."""
+    options = {"control_mode": "plan", "num_parts": (2, 12), "staging_orientation": "stable"}
+    without = gym.make("GPATAssembly-v0", **options)
+    without.reset(seed=3)
+    _, _, _, _, info = without.step(_oracle_action(without))
+    assert without.unwrapped.sample.category == "bed" and without.unwrapped.sample.num_parts == 4
+    assert info["part_failure"][3] == "no grasp reachable by IK at both pick and place"
+    assert info["part_regrasps"] == [0, 0, 0, 0]
+    without.close()
+    regrasping = gym.make("GPATAssembly-v0", regrasp=True, **options)
+    regrasping.reset(seed=3)
+    _, _, _, _, info = regrasping.step(_oracle_action(regrasping))
+    assert info["part_regrasps"] == [0, 0, 0, 1]
+    assert info["part_failure"] == ["", "", "", ""] and info["success"]
+    regrasping.close()
+
+
 def _collides(model, geoms_a, geoms_b) -> bool:
     """Whether MuJoCo's contype/conaffinity rule lets any geom of a meet any geom of b."""
     ct, ca = model.geom_contype, model.geom_conaffinity
