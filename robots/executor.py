@@ -111,25 +111,24 @@ def execute_assembly(
         )
     ]
 
+    def options_at(
+        k: int, pose: np.ndarray, targets: list[np.ndarray], **search: int
+    ) -> tuple[list[GraspOption], str]:
+        """Grasp options taking part ``k`` lying at ``pose`` to one of the world poses
+        ``targets`` (:func:`robots.grasp.grasp_options`; ``search``: its budget, wanted)."""
+        job = jobs[k]
+        grasps = top_down_grasps(job.vertices, pose, arm.robot, table_top, job.surface)
+        return grasp_options(grasps, pose, targets, arm.solve, arm.joint_margin,
+                             table=(arm.robot, table_top), **search)  # fmt: skip
+
     def options_of(k: int) -> tuple[list[GraspOption], str, np.ndarray]:
-        job, pick_pose = jobs[k], part_pose(k)
-        grasps = top_down_grasps(job.vertices, pick_pose, arm.robot, table_top, job.surface)
-        goals = [job.goal @ symmetry for symmetry in job.symmetries]
-        options = grasp_options(grasps, pick_pose, goals, arm.solve, arm.joint_margin,
-                                table=(arm.robot, table_top))  # fmt: skip
-        return (*options, pick_pose)
+        pick_pose = part_pose(k)
+        goals = [jobs[k].goal @ symmetry for symmetry in jobs[k].symmetries]
+        return (*options_at(k, pick_pose, goals), pick_pose)
 
     def reachable(k: int) -> Callable[[np.ndarray, list[np.ndarray]], bool]:
         """Whether one grasp takes part ``k`` lying at a pose to one of some poses."""
-        job = jobs[k]
-
-        def test(pose: np.ndarray, targets: list[np.ndarray]) -> bool:
-            grasps = top_down_grasps(job.vertices, pose, arm.robot, table_top, job.surface)
-            found, _ = grasp_options(grasps, pose, targets, arm.solve, budget=16, wanted=1,
-                                     table=(arm.robot, table_top))  # fmt: skip
-            return bool(found)
-
-        return test
+        return lambda pose, targets: bool(options_at(k, pose, targets, budget=16, wanted=1)[0])
 
     def regrasped(k: int) -> tuple[int, str]:
         """Put part ``k`` down on the intermediate placements of its regrasp path
@@ -141,10 +140,7 @@ def execute_assembly(
         if path is None:
             return 0, "no regrasp reaches the goal"
         for n, waypoint in enumerate(path):
-            pose = part_pose(k)
-            grasps = top_down_grasps(job.vertices, pose, arm.robot, table_top, job.surface)
-            options, why = grasp_options(grasps, pose, [waypoint], arm.solve, arm.joint_margin,
-                                         table=(arm.robot, table_top))  # fmt: skip
+            options, why = options_at(k, part_pose(k), [waypoint])
             if not options:
                 return n, f"regrasp {n + 1}: {why}"
             option = best_option(options)

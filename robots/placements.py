@@ -45,6 +45,28 @@ class Placement:
         return pose
 
 
+def hull_centroid_volume(points: np.ndarray) -> tuple[np.ndarray, float]:
+    """Centre of mass and volume of the convex hull of ``points`` (N, 3), uniformly dense:
+    the tetrahedra joining its facets to an inner point, their centroids weighted by volume."""
+    hull = ConvexHull(points)
+    apex = points[hull.vertices].mean(axis=0)
+    a, b, c = (points[hull.simplices[:, k]] for k in range(3))
+    volumes = np.abs(np.einsum("ij,ij->i", np.cross(a - apex, b - apex), c - apex)) / 6.0
+    centroids = (a + b + c + apex) / 4.0
+    total = float(volumes.sum())
+    return (volumes @ centroids) / total, total
+
+
+def _facets(vertices: np.ndarray, com: np.ndarray) -> tuple[np.ndarray, ...]:
+    """The hull's facet normals (F, 3, unit, outward), their planes ``max_v n . v`` and the
+    centre of mass's height above each."""
+    hull = ConvexHull(vertices)
+    normals = np.unique(np.round(hull.equations[:, :3], 9), axis=0)
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    planes = (vertices @ normals.T).max(axis=0)
+    return normals, planes, planes - normals @ com
+
+
 def stable_placements(
     vertices: np.ndarray, center_of_mass: np.ndarray, margin: float = 1e-3
 ) -> list[Placement]:
@@ -58,11 +80,7 @@ def stable_placements(
         raise ValueError(f"center_of_mass {com}: expected three finite numbers")
     if not margin >= 0:
         raise ValueError(f"margin={margin!r}: expected a number >= 0")
-    hull = ConvexHull(vertices)
-    normals = np.unique(np.round(hull.equations[:, :3], 9), axis=0)
-    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-    planes = (vertices @ normals.T).max(axis=0)
-    heights = planes - normals @ com
+    normals, planes, heights = _facets(vertices, com)
     found = []
     for j in np.argsort(heights):
         on_plane = vertices[np.abs(vertices @ normals[j] - planes[j]) < PLANE_TOLERANCE]
@@ -80,11 +98,7 @@ def stable_placements(
 def lowest_facet_rotation(vertices: np.ndarray, center_of_mass: np.ndarray) -> np.ndarray:
     """The rotation resting the part on the facet nearest its centre of mass, stable or not
     (numerically no facet may qualify for a degenerate hull)."""
-    vertices = np.asarray(vertices, dtype=float)
-    hull = ConvexHull(vertices)
-    normals = np.unique(np.round(hull.equations[:, :3], 9), axis=0)
-    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-    heights = (vertices @ normals.T).max(axis=0) - normals @ np.asarray(center_of_mass, float)
+    normals, _, heights = _facets(np.asarray(vertices, float), np.asarray(center_of_mass, float))
     return rotation_taking(normals[np.argmin(heights)], np.array([0.0, 0.0, -1.0]))
 
 

@@ -19,21 +19,10 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
-from scipy.spatial import ConvexHull
 
-from robots.placements import stable_placements
+from robots.placements import hull_centroid_volume, stable_placements
 
 Reachable = Callable[[np.ndarray, list[np.ndarray]], bool]  # from a pose, to one of poses
-
-
-def volume_centroid(vertices: np.ndarray) -> np.ndarray:
-    """Centre of mass of the convex hull of ``vertices`` (N, 3), uniformly dense: the
-    volume-weighted centroids of the tetrahedra joining its facets to an inner point."""
-    hull = ConvexHull(vertices)
-    inner = vertices[hull.vertices].mean(axis=0)
-    a, b, c = (vertices[hull.simplices[:, k]] for k in range(3))
-    volumes = np.abs(np.einsum("ij,ij->i", np.cross(a - inner, b - inner), c - inner))
-    return (volumes @ ((a + b + c + inner) / 4.0)) / volumes.sum()
 
 
 def intermediate_poses(
@@ -44,7 +33,8 @@ def intermediate_poses(
     ``spot`` (x, y) on the table: at most ``most * yaws`` nodes, so that a search of two
     regrasps checks at most ``(most * yaws)^2`` transfers."""
     poses = []
-    for placement in stable_placements(vertices, volume_centroid(vertices))[:most]:
+    mass_centre = hull_centroid_volume(np.asarray(vertices, float))[0]
+    for placement in stable_placements(vertices, mass_centre)[:most]:
         for yaw in np.arange(yaws) * (2 * np.pi / yaws):
             pose = placement.pose(np.array([0.0, 0.0, table_top]), float(yaw), vertices)
             centre = (vertices @ pose[:3, :3].T + pose[:3, 3]).mean(axis=0)

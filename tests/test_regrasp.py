@@ -9,17 +9,20 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from robots.regrasp import intermediate_poses, regrasp_path, volume_centroid
+from robots.placements import hull_centroid_volume
+from robots.regrasp import intermediate_poses, regrasp_path
 
 
 def box(x: float, y: float, z: float) -> np.ndarray:
     return np.array(list(itertools.product((0, x), (0, y), (0, z))), dtype=float)
 
 
-def test_the_volume_centroid_of_a_box_and_of_a_tetrahedron() -> None:
-    assert volume_centroid(box(0.3, 0.2, 0.1)) == pytest.approx([0.15, 0.1, 0.05])
+def test_the_hull_centroid_and_volume_of_a_box_and_of_a_tetrahedron() -> None:
+    centre, volume = hull_centroid_volume(box(0.3, 0.2, 0.1))
+    assert centre == pytest.approx([0.15, 0.1, 0.05]) and volume == pytest.approx(0.006)
     tetra = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], float)
-    assert volume_centroid(tetra) == pytest.approx([0.25, 0.25, 0.25])
+    centre, volume = hull_centroid_volume(tetra)
+    assert centre == pytest.approx([0.25, 0.25, 0.25]) and volume == pytest.approx(1 / 6)
 
 
 def test_intermediate_poses_lie_on_the_table_above_the_spot() -> None:

@@ -509,6 +509,15 @@ def run_benchmark(
 _MATCHING_NAMES = {"paper": "paper's", "accurate_first": "accurate_first"}
 
 
+def read_results(directory: str | Path) -> tuple[Path, dict[str, Any]]:
+    """The ``results.json`` of a benchmark run in ``directory``, and its path; a
+    FileNotFoundError saying how to make it when there is none."""
+    path = Path(directory) / "results.json"
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: no results.json (run gpat bench --out {directory})")
+    return path, json.loads(path.read_text())
+
+
 def results_document(directories: list[Path], title: str = "Results") -> str:
     """Markdown of the benchmark results in ``directories`` (each holding the
     ``results.json`` of a run): per run, its settings and the command's tables, as
@@ -518,10 +527,7 @@ def results_document(directories: list[Path], title: str = "Results") -> str:
              "Written by `gpat results` from the benchmark's `results.json` files; rerun it "
              "after a benchmark rather than editing this file.", ""]  # fmt: skip
     for directory in directories:
-        path = Path(directory) / "results.json"
-        if not path.is_file():
-            raise FileNotFoundError(f"{path}: no results.json (run gpat bench --out {directory})")
-        results = json.loads(path.read_text())
+        _, results = read_results(directory)
         config = results.get("config", {})
         options = {k: v for k, v in config.get("planner_options", {}).items() if v}
         matching = _MATCHING_NAMES[config.get("matching", "accurate_first")]
@@ -547,10 +553,7 @@ def headline_table(directories: list[Path]) -> str:
     rows: dict[str, Any] = {}
     shared = None
     for directory in directories:
-        path = Path(directory) / "results.json"
-        if not path.is_file():
-            raise FileNotFoundError(f"{path}: no results.json (run gpat bench --out {directory})")
-        results = json.loads(path.read_text())
+        path, results = read_results(directory)
         config = results.get("config", {})
         samples = tuple(json.dumps(config.get(k)) for k in
                         ("scenarios", "num", "seed", "data_dir", "matching", "scan"))  # fmt: skip

@@ -20,26 +20,16 @@ from scipy.spatial import ConvexHull
 from gpat_env.data.geometry import make_pose, rotation_about
 from gpat_env.data.shapes.primitives import Piece
 from gpat_env.sim.layout import StagingArea
-from robots.placements import lowest_facet_rotation, stable_placements
+from robots.placements import hull_centroid_volume, lowest_facet_rotation, stable_placements
 
 
 class SpawnError(RuntimeError):
     """The parts could not be placed in the staging area without overlap."""
 
 
-def _tetra_centroid_volume(points: np.ndarray) -> tuple[np.ndarray, float]:
-    hull = ConvexHull(points)
-    apex = points[hull.vertices].mean(axis=0)
-    a, b, c = (points[hull.simplices[:, k]] for k in range(3))
-    volumes = np.abs(np.einsum("ij,ij->i", np.cross(a - apex, b - apex), c - apex)) / 6.0
-    centroids = (a + b + c + apex) / 4.0
-    total = float(volumes.sum())
-    return (volumes @ centroids) / total, total
-
-
 def center_of_mass(piece: Piece) -> np.ndarray:
     """Volume centroid of the union of the convex pieces (their overlaps counted twice)."""
-    parts = [_tetra_centroid_volume(np.asarray(h, float)) for h in piece.hulls if len(h) >= 4]
+    parts = [hull_centroid_volume(np.asarray(h, float)) for h in piece.hulls if len(h) >= 4]
     weights = np.array([v for _, v in parts])
     return np.array([c for c, _ in parts]).T @ weights / weights.sum()
 
