@@ -15,6 +15,7 @@ import argparse
 import math
 import tempfile
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -27,7 +28,8 @@ from planner.gpat.model import GPAT
 from planner.gpat.train import pick_device, training_loss
 
 # the shipped weights' last stage (planner/weights/README.md)
-RECIPE = Augmentation(stretch=0.5, subset=0.3, merge=0.3, repeat=0.15, scramble=0.2, detail=0.4)
+RECIPE = Augmentation(stretch=0.5, subset=0.3, merge=0.3, repeat=0.15, scramble=0.2, detail=0.4,
+                      partial=0.25)
 
 
 def draw_ms(data: TrainingSet, batch_size: int, draws: int) -> float:
@@ -89,11 +91,14 @@ def main() -> None:
         )
         fastest = min(fastest, per_step)
     plain = draw_ms(data, args.batch_size, 2 * args.steps)
-    recipe = draw_ms(TrainingSet.load(folders, *sizes, augmentation=RECIPE), args.batch_size,
-                     2 * args.steps)  # fmt: skip
+    recipe, complete = (
+        draw_ms(TrainingSet.load(folders, *sizes, augmentation=a), args.batch_size, 2 * args.steps)
+        for a in (RECIPE, replace(RECIPE, partial=0.0))
+    )
     print(f"\ndrawing a batch of {args.batch_size} in one process: {plain:.0f} ms plain, "
-          f"{recipe:.0f} ms with the shipped recipe's augmentations; to keep the fastest model "
-          f"busy with them: --loader-workers {math.ceil(recipe / (1000 * fastest))}")  # fmt: skip
+          f"{recipe:.0f} ms with the shipped recipe's augmentations ({complete:.0f} ms without "
+          f"its partial views); to keep the fastest model busy with them: --loader-workers "
+          f"{math.ceil(recipe / (1000 * fastest))}")  # fmt: skip
 
 
 if __name__ == "__main__":
