@@ -2,7 +2,7 @@
 
     MUJOCO_GL=egl python benchmarks/bench_execution.py --planners oracle,gpat --episodes 50 \
         --out runs/execution [--robot panda] [--staging assembly] [--no-grasp-assist] [--regrasp] \
-        [--ten-part 5] [--seed 0] [--option gpat.views=8]
+        [--no-suction] [--ten-part 5] [--seed 0] [--option gpat.views=8]
 
 Episodes of mixed categories (all seven, 2-12 parts, seeds ``seed .. seed + episodes - 1``),
 executed in ``plan`` mode without rendering; each planner's episodes go to
@@ -15,7 +15,8 @@ planned from its pose in the hand) and the release (or the moment it was found l
 and 95th percentile; with ``--ten-part N`` also the median wall
 time of N oracle assemblies of exactly 10 parts. The first line says which simulation aids
 were on (the kitting fixture of ``--staging assembly``, the grasp weld unless
-``--no-grasp-assist``).
+``--no-grasp-assist``) and the hand (the fingers, and the suction cup unless ``--no-suction``
+or on a robot without one); the parts built by the cup are counted.
 """
 
 from __future__ import annotations
@@ -38,7 +39,7 @@ def _episodes(planner: str, episodes: int, parts: str, args: argparse.Namespace,
     config = RolloutConfig(
         planner=planner, planner_options=options, episodes=episodes, seed=args.seed,
         robot=args.robot, num_parts=parse_num_parts(parts), staging=args.staging, video="none",
-        grasp_assist=not args.no_grasp_assist, regrasp=args.regrasp,
+        grasp_assist=not args.no_grasp_assist, regrasp=args.regrasp, suction=not args.no_suction,
     )  # fmt: skip
     return run_rollouts(config, out)
 
@@ -69,6 +70,8 @@ def main() -> None:
                         help="hold parts by friction alone (no grasp weld)")  # fmt: skip
     parser.add_argument("--regrasp", action="store_true",
                         help="put parts no grasp takes to their goal down on other faces first")  # fmt: skip
+    parser.add_argument("--no-suction", action="store_true",
+                        help="the fingers alone (no suction cup)")  # fmt: skip
     parser.add_argument("--ten-part", type=int, default=0, help="oracle 10-part timing episodes")
     parser.add_argument("--seed", type=int, default=0, help="first episode seed")
     parser.add_argument("--out", type=Path, required=True)
@@ -89,7 +92,7 @@ def main() -> None:
     except ValueError as error:
         parser.error(str(error))
 
-    rows, tallies, slips, regrasps = [], {}, [], {}
+    rows, tallies, slips, regrasps, by_cup = [], {}, [], {}, {}
     for planner in args.planners.split(","):
         records = _episodes(planner, args.episodes, "2,12", args, args.out / planner)
         mean = lambda values: sum(values) / len(values)  # noqa: E731
@@ -105,6 +108,11 @@ def main() -> None:
         rows.append((planner, len(records), planned_pa, executed_pa, planned_sr, executed_sr,
                      statistics.median(per_part) if per_part else float("nan")))  # fmt: skip
         slips.append(slip_row(planner, records))
+        by_cup[planner] = sum(
+            1 for r in records
+            for f, g in zip(r["part_failure"], r.get("part_grasp", []), strict=False)
+            if not f and g == "suction"
+        )  # fmt: skip
         counts = [n for r in records for n in r.get("part_regrasps", [])]
         regrasps[planner] = (sum(counts) / max(len(counts), 1), sum(1 for n in counts if n))
         tallies[planner] = Counter(
@@ -112,7 +120,9 @@ def main() -> None:
         ).most_common()
     aids = [a for a, on in (("kitting fixture", args.staging == "assembly"),
                             ("grasp weld", not args.no_grasp_assist)) if on]  # fmt: skip
-    print(f"robot {args.robot}, staging {args.staging}, all categories, 2-12 parts, seeds "
+    cup = get_robot(args.robot).suction is not None and not args.no_suction
+    print(f"robot {args.robot} ({'fingers and suction cup' if cup else 'fingers'}), staging "
+          f"{args.staging}, all categories, 2-12 parts, seeds "
           f"{args.seed}..{args.seed + args.episodes - 1}; simulation aids: "
           f"{', '.join(aids) or 'none'}\n")  # fmt: skip
     print("| planner | episodes | planned PA % | executed PA % | ratio | planned SR % | "
@@ -130,6 +140,7 @@ def main() -> None:
     print()
     for planner, (mean, parts) in regrasps.items():
         print(f"regrasps, {planner}: {mean:.3f} a part ({parts} parts put down and grasped anew)")
+        print(f"built by the suction cup, {planner}: {by_cup[planner]} parts")
     for planner, tally in tallies.items():
         total = sum(c for _, c in tally)
         print(f"\nfailure reasons, {planner} ({total} parts not placed):")

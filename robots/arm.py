@@ -89,6 +89,14 @@ class Arm:
         self.finger_geoms = np.array(
             [model.geom_bodyid[g] in finger_bodies for g in range(model.ngeom)]
         )
+        cup = robot.suction
+        self.cup_slide = self.cup_vacuum = -1
+        self.cup_geoms = np.zeros(model.ngeom, dtype=bool)
+        if cup is not None:
+            self.cup_slide = model.actuator(prefix + cup.slide_actuator).id
+            self.cup_vacuum = model.actuator(prefix + cup.adhesion_actuator).id
+            self.cup_geoms = model.geom_bodyid == model.body(prefix + cup.body).id
+            self.cup_geoms &= (model.geom_contype > 0) | (model.geom_conaffinity > 0)
         self.closure = 0.0
         self.on_step: Callable[[], None] | None = None
         self.sim_time = 0.0
@@ -133,6 +141,17 @@ class Arm:
     def finger_contacts(self, body: int) -> int:
         """Number of distinct finger bodies touching ``body``."""
         return int(self.finger_contact_counts()[body])
+
+    def cup_contacts(self, body: int) -> int:
+        """Number of the suction cup's lip geoms touching ``body`` (0 without a cup)."""
+        contact = self.data.contact
+        g1, g2 = np.asarray(contact.geom1), np.asarray(contact.geom2)
+        body_of = self.model.geom_bodyid
+        lips = set()
+        for lip_side, other_side in ((g1, g2), (g2, g1)):
+            on = self.cup_geoms[lip_side] & (body_of[other_side] == body)
+            lips.update(lip_side[on].tolist())
+        return len(lips)
 
     # ---------------------------------------------------------------- control
     def step(self, target: np.ndarray | None = None) -> None:
@@ -265,6 +284,47 @@ class Arm:
                 self.step(hold)
                 return self.finger_contacts(body) >= 2
         return False
+
+    def extend_cup(self, out: bool, max_time: float = 0.6) -> None:
+        """Push the suction cup out past the fingertips (``out``) or draw it back behind the
+        pads, and wait until it is there (or ``max_time``); nothing without a cup."""
+        cup = self.robot.suction
+        if cup is None:
+            return
+        self.data.ctrl[self.cup_slide] = cup.extended if out else cup.retracted
+        hold = self.controller.ee_pose()
+        joint = self.model.actuator_trnid[self.cup_slide, 0]
+        adr = self.model.jnt_qposadr[joint]
+        for _ in range(int(np.ceil(max_time / self.control_dt))):
+            if abs(self.data.qpos[adr] - self.data.ctrl[self.cup_slide]) < 0.002:
+                break
+            self.step(hold)
+
+    def suck(self, body: int, max_time: float = 0.5, seal: float = 0.75) -> bool:
+        """Switch the vacuum on and wait until the lip seals on ``body``: at least ``seal`` of
+        its geoms touch it (or ``max_time``); whether it sealed. The vacuum stays on either
+        way (:meth:`vent` ends it)."""
+        if self.robot.suction is None:
+            return False
+        self.data.ctrl[self.cup_vacuum] = 1.0
+        hold = self.controller.ee_pose()
+        needed = seal * int(self.cup_geoms.sum())
+        for _ in range(int(np.ceil(max_time / self.control_dt))):
+            self.step(hold)
+            if self.cup_contacts(body) >= needed:
+                for _ in range(5):  # let the seal pull the part onto the lip
+                    self.step(hold)
+                return self.cup_contacts(body) >= needed
+        return False
+
+    def vent(self, max_time: float = 0.2) -> None:
+        """Switch the vacuum off and wait ``max_time`` for the part to come free."""
+        if self.robot.suction is None:
+            return
+        self.data.ctrl[self.cup_vacuum] = 0.0
+        hold = self.controller.ee_pose()
+        for _ in range(int(np.ceil(max_time / self.control_dt))):
+            self.step(hold)
 
     def set_gripper(self, closure: float, max_time: float = 1.0) -> None:
         """Command the gripper and wait until its fingers stop (or ``max_time``)."""

@@ -7,11 +7,12 @@ import os
 from robots.models import (
     JACO_ARM_JOINTS,
     JACO_FINGERS,
+    PANDA_CUP_TRAVEL,
     load_jaco,
     load_menagerie_panda,
     load_panda,
 )
-from robots.spec import PadContact, RobotSpec
+from robots.spec import PadContact, RobotSpec, SuctionCup
 
 _PANDA_ARM = tuple(f"robot:panda0_joint{k}" for k in range(1, 8))
 
@@ -39,6 +40,16 @@ PANDA = RobotSpec(
     # chosen by the slip table (docs/environment.md)
     pad_contact=PadContact(friction=2.0, solref=(0.004, 1.0), solimp=(0.95, 0.99, 0.001)),
     grip_squeeze=0.02,
+    # a vacuum cup between the fingers, 1.5 cm past the tips when out (robots.models)
+    suction=SuctionCup(
+        body="suction_cup",
+        slide_joint="suction_slide",
+        slide_actuator="suction_slide",
+        adhesion_actuator="suction",
+        radius=0.0115,
+        reach=0.015,
+        extended=PANDA_CUP_TRAVEL,
+    ),
 )
 
 JACO = RobotSpec(

@@ -45,11 +45,13 @@ class ClearanceProbe:
         *,
         poses: Mapping[int, np.ndarray] | None = None,
         in_hand: np.ndarray | None = None,
+        suction: bool = False,
     ) -> dict[int, float]:
         """{body: deepest penetration m} of what the robot (and, with ``in_hand``, the part
         ``carried`` at that pose in the end-effector frame) touches in the IK-model
-        configuration ``q``, fingers opened to ``width`` m; ``poses`` moves free bodies
-        ({body: (4, 4) world pose}) first."""
+        configuration ``q``, fingers opened to ``width`` m (with ``suction``, the suction cup
+        out and the fingers apart around it; else the cup drawn back); ``poses`` moves free
+        bodies ({body: (4, 4) world pose}) first."""
         arm, model, scratch = self.arm, self.arm.model, self.scratch
         scratch.qpos[:] = arm.data.qpos
         for body, pose in (poses or {}).items():
@@ -57,6 +59,12 @@ class ClearanceProbe:
         n = self.arm_joints
         scratch.qpos[arm.qpos[:n]] = q[arm.ik_index[:n]]
         opening = min((width + FINGER_SLACK) / arm.robot.max_opening, 1.0)
+        cup = arm.robot.suction
+        if cup is not None:
+            slide = model.jnt_qposadr[model.actuator_trnid[arm.cup_slide, 0]]
+            scratch.qpos[slide] = cup.extended if suction else cup.retracted
+            if suction:
+                opening = cup.opening
         scratch.qpos[arm.qpos[n:]] = arm.robot.gripper_joint_positions(opening)
         mujoco.mj_kinematics(model, scratch)
         if in_hand is not None:
@@ -97,9 +105,9 @@ class ClearanceProbe:
         mujoco.mju_mat2Quat(quat, np.ascontiguousarray(pose[:3, :3]).ravel())
         self.scratch.qpos[adr + 3 : adr + 7] = quat
 
-    def deepest(self, q: np.ndarray, width: float, carried: int) -> float:
+    def deepest(self, q: np.ndarray, width: float, carried: int, suction: bool = False) -> float:
         """The deepest penetration (m, 0 when clear) of configuration ``q`` into anything."""
-        return max(self.touched(q, width, carried).values(), default=0.0)
+        return max(self.touched(q, width, carried, suction=suction).values(), default=0.0)
 
     def path_clear(
         self,
@@ -109,12 +117,15 @@ class ClearanceProbe:
         carried: int,
         in_hand: np.ndarray | None = None,
         samples: int = 12,
+        suction: bool = False,
     ) -> bool:
         """Whether the straight joint-space path ``start`` -> ``goal`` (IK-model order) is
         clear, carrying ``carried`` at ``in_hand`` if given, at ``samples`` evenly spaced
         configurations, both ends included."""
         start, goal = np.asarray(start, float), np.asarray(goal, float)
         return all(
-            not self.touched(start + t * (goal - start), width, carried, in_hand=in_hand)
+            not self.touched(
+                start + t * (goal - start), width, carried, in_hand=in_hand, suction=suction
+            )
             for t in np.linspace(0.0, 1.0, samples)
         )

@@ -8,8 +8,8 @@ so it has no free joints; joint positions are copied between it and the simulati
     ``|J_ee v - e_ee / dt|^2_W + w_posture |v - (q_home - q) / dt|^2 + damping |v|^2``
 
 subject to joint position and velocity limits and to collision avoidance between the arm (its
-links and hand; the fingers are free to reach the table top) and the table (mink's
-:class:`~mink.CollisionAvoidanceLimit`), solved with daqp, then integrates
+links and hand; the fingers and the suction cup are free to reach the table top) and the table
+(mink's :class:`~mink.CollisionAvoidanceLimit`), solved with daqp, then integrates
 ``q <- q + v dt``. The resulting arm joint positions are the targets of the position actuators.
 """
 
@@ -58,6 +58,8 @@ class IKController:
         self.posture_task = mink.PostureTask(ik_model, cost=posture_cost)
         self.damping = damping
         fingers = {ik_model.body(prefix + b).id for b in robot.finger_bodies}
+        if robot.suction is not None:  # and the cup to a plate lying on it
+            fingers.add(ik_model.body(prefix + robot.suction.body).id)
         arm_geoms = [  # the fingers must reach down to the table to pinch thin parts
             g
             for g in range(ik_model.ngeom)

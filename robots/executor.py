@@ -1,9 +1,12 @@
 """Executing a whole assembly: order the parts, choose grasps, pick and place each.
 
 A part is infeasible (and stays where it is, with a reason) when the plan does not use it, when
-its goal would put it into the table, when no extent fits the gripper, or when no grasp's pick
-and place poses are reachable by IK. The transit height clears the finished assembly plus the
-largest part hanging below the tool.
+its goal would put it into the table, or when neither the fingers nor the suction cup take it:
+no extent fits the gripper, no face fits the cup, or no grasp's pick and place poses are
+reachable by IK. A hand with a cup (:mod:`robots.suction`) offers a flat part
+(:func:`robots.suction.is_flat`) to the cup first and the fingers second, any other part the
+other way round; the reasons of both are reported. The transit height clears the finished
+assembly plus the largest part hanging below the tool.
 
 Before anything moves, every part's reachable grasp options are found (its staged pose is
 held by the fixture), and, with a :class:`~robots.clearance.ClearanceProbe`, what each
@@ -31,6 +34,7 @@ from robots.grasp import GraspOption, best_option, grasp_options, top_down_grasp
 from robots.ordering import TABLE, assembly_order, placing_sequence
 from robots.pick_place import PRESHAPE_MARGIN, Outcome, pick_and_place, pose_error
 from robots.regrasp import intermediate_poses, regrasp_path
+from robots.suction import is_flat, suction_grasps
 
 TABLE_PENETRATION = 0.01  # m a goal may dip into the table before it is refused
 REGRASPABLE = ("no grasp reachable by IK at both pick and place",
@@ -117,9 +121,29 @@ def execute_assembly(
         """Grasp options taking part ``k`` lying at ``pose`` to one of the world poses
         ``targets`` (:func:`robots.grasp.grasp_options`; ``search``: its budget, wanted)."""
         job = jobs[k]
-        grasps = top_down_grasps(job.vertices, pose, arm.robot, table_top, job.surface)
-        return grasp_options(grasps, pose, targets, arm.solve, arm.joint_margin,
-                             table=(arm.robot, table_top), **search)  # fmt: skip
+
+        def pinch() -> tuple[list[GraspOption], str]:
+            grasps = top_down_grasps(job.vertices, pose, arm.robot, table_top, job.surface)
+            return grasp_options(grasps, pose, targets, arm.solve, arm.joint_margin,
+                                 table=(arm.robot, table_top), **search)  # fmt: skip
+
+        def cup() -> tuple[list[GraspOption], str]:
+            cups = suction_grasps(job.vertices, pose, arm.robot, job.surface)
+            if not cups:
+                return [], "no face the suction cup fits"
+            return grasp_options(cups, pose, targets, arm.solve, arm.joint_margin,
+                                 table=(arm.robot, table_top), **search)  # fmt: skip
+
+        if arm.robot.suction is None:
+            return pinch()
+        ways = {"pinch": pinch, "suction": cup}
+        order = ("suction", "pinch") if is_flat(job.vertices) else ("pinch", "suction")
+        reasons = {}
+        for way in order:
+            options, reasons[way] = ways[way]()
+            if options:
+                return options, ""
+        return [], f"pinch: {reasons['pinch']}; suction: {reasons['suction']}"
 
     def options_of(k: int) -> tuple[list[GraspOption], str, np.ndarray]:
         pick_pose = part_pose(k)
@@ -163,7 +187,8 @@ def execute_assembly(
                 frozenset(
                     part_of[body]
                     for q in (option.q_place, option.q_back)
-                    for body in probe.touched(q, option.grasp.width, jobs[k].body, poses=at_goals)
+                    for body in probe.touched(q, option.grasp.width, jobs[k].body,
+                                              poses=at_goals, suction=option.grasp.suction)
                     if body in part_of
                 )
                 for option in found[k][0]
@@ -177,7 +202,7 @@ def execute_assembly(
         if moved_since(part_pose(k), pick_pose):  # its grasps are stale: find them anew
             options, reason, _ = options_of(k)
         regrasps = 0
-        if regrasp and not options and reason in REGRASPABLE:  # turned on the table first
+        if regrasp and not options and any(r in reason for r in REGRASPABLE):  # turned first
             regrasps, stopped = regrasped(k)
             options, reason, _ = options_of(k)
             if stopped:
@@ -195,9 +220,11 @@ def execute_assembly(
         if probe is not None:
             depth = [  # at place and pre-place, and at the pick with the fingers pre-shaped
                 max(
-                    probe.deepest(o.q_place, o.grasp.width, job.body),
-                    probe.deepest(o.q_back, o.grasp.width, job.body),
-                    probe.deepest(o.q_pick, o.grasp.width + PRESHAPE_MARGIN, job.body),
+                    probe.deepest(o.q_place, o.grasp.width, job.body, o.grasp.suction),
+                    probe.deepest(o.q_back, o.grasp.width, job.body, o.grasp.suction),
+                    probe.deepest(
+                        o.q_pick, o.grasp.width + PRESHAPE_MARGIN, job.body, o.grasp.suction
+                    ),
                 )
                 for o in options
             ]
@@ -216,8 +243,8 @@ def execute_assembly(
             ),
             near=option.q_back,
             path_clear=None if probe is None else (
-                lambda a, b, in_hand, width=option.grasp.width, body=job.body: probe.path_clear(
-                    a, b, width, body, in_hand
+                lambda a, b, in_hand, grasp=option.grasp, body=job.body: probe.path_clear(
+                    a, b, grasp.width, body, in_hand, suction=grasp.suction
                 )
             ),
         )  # fmt: skip

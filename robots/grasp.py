@@ -42,6 +42,7 @@ class Grasp:
     width: float
     aligned: bool = False  # closing along a footprint edge normal: the pads meet faces squarely
     depth: float = 0.0  # m of the fingers below the part's top at the pick
+    suction: bool = False  # held by the vacuum cup (robots.suction), the fingers apart
 
     def tool_pose(self, part_pose: np.ndarray) -> np.ndarray:
         """World pose of the tool for the part at world pose ``part_pose``."""
@@ -102,7 +103,7 @@ def top_down_grasps(
         c = np.array([np.cos(yaw), np.sin(yaw), 0.0])
         d = np.array([-np.sin(yaw), np.cos(yaw), 0.0])
         along, across, height = points @ c, points @ d, points[:, 2]
-        rotation = _tool_rotation(c, site_closing, site_other, site_approach)
+        rotation = tool_rotation(c, site_closing, site_other, site_approach)
         low, high = float(across.min()), float(across.max())
         positions = [0.5 * (low + high)]
         if high - low > 3 * robot.pad_width:
@@ -151,7 +152,7 @@ def _closing_yaws(xy: np.ndarray, samples: int) -> list[tuple[float, bool]]:
     return chosen
 
 
-def _tool_rotation(
+def tool_rotation(
     world_closing: np.ndarray, site_closing: np.ndarray, site_other: np.ndarray,
     site_approach: np.ndarray,
 ) -> np.ndarray:  # fmt: skip
@@ -174,33 +175,46 @@ def clear_of_table(
     """``grasp``, made shallower where its fingertips would go into the table at the place.
 
     The grasp was chosen at the pick; at the goal ``T_goal G`` may tilt the tool, which lowers
-    one side of the fingertips. Their lowest point is the tip centre ``c`` (``tip_offset``
-    along the approach ``z``) less the tilt of the tips' footprint, half the opening plus a
-    finger thick across the closing axis ``x`` and half a pad along ``y``:
-    ``c_z - |x_z| (w/2 + t) - |y_z| p/2``. When that is below ``table_top + tip_clearance``
-    by ``d``, the grasp moves back along its approach by ``d / -z_z``, but never shallower than
+    one side of the fingertips (:func:`fingertips_lowest`). When that is below
+    ``table_top + tip_clearance`` by ``d``, the grasp moves back along its approach by
+    ``d / -z_z``, but never shallower than
     ``min_depth`` (the rounded fingertips of a parallel gripper do not pinch a thin part by
     its top few millimetres; a narrower band is fine: the fingers close until they touch it).
+    A suction grasp is returned as it is: the cup must stay on its face (:func:`grasp_options`
+    drops one whose fingers would meet the table).
     """
     tool = grasp.tool_pose(goal)
     approach = tool[:3, 2]
-    closing = tool[:3, :3] @ np.asarray(robot.closing_axis, float)
-    other = np.cross(approach, closing)
-    tips = tool[:3, 3] + robot.tip_offset * approach
-    lowest = (
-        tips[2]
-        - abs(closing[2]) * (0.5 * grasp.width + finger_thickness)
-        - abs(other[2]) * 0.5 * robot.pad_width
-    )
-    deficit = table_top + tip_clearance - lowest
-    if deficit <= 0.0 or approach[2] >= -1e-3:  # clear, or backing off would not raise them
-        return grasp
+    deficit = table_top + tip_clearance - fingertips_lowest(tool, grasp, robot, finger_thickness)
+    if grasp.suction or deficit <= 0.0 or approach[2] >= -1e-3:
+        return grasp  # held by the cup, clear, or backing off would not raise the tips
     back = min(deficit / -approach[2], grasp.depth - min(min_depth, grasp.depth))
     if back <= 0.0:
         return grasp
     moved = grasp.tool_in_part.copy()
     moved[:3, 3] -= back * grasp.tool_in_part[:3, 2]
     return Grasp(moved, grasp.width, grasp.aligned, grasp.depth - back)
+
+
+def fingertips_lowest(
+    tool: np.ndarray, grasp: Grasp, robot: RobotSpec, finger_thickness: float = 0.01
+) -> float:
+    """Height of the fingertips' lowest point with the tool at ``tool``: the tip centre
+    ``c`` (``tip_offset`` along the approach ``z``) less the tilt of the tips' footprint, half
+    the opening plus a finger thick across the closing axis ``x`` and half a pad along ``y``:
+    ``c_z - |x_z| (w/2 + t) - |y_z| p/2`` (the opening ``w``: the grasp's width, or the
+    fingers apart around the suction cup)."""
+    approach = tool[:3, 2]
+    closing = tool[:3, :3] @ np.asarray(robot.closing_axis, float)
+    other = np.cross(approach, closing)
+    tips = tool[:3, 3] + robot.tip_offset * approach
+    width = grasp.width
+    if grasp.suction and robot.suction is not None:
+        width = robot.suction.opening * robot.max_opening
+    return float(
+        tips[2] - abs(closing[2]) * (0.5 * width + finger_thickness)
+        - abs(other[2]) * 0.5 * robot.pad_width
+    )  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -249,6 +263,14 @@ def grasp_options(
     pairs = [p for p in pairs if p[0] <= max_place_tilt]
     if not pairs:
         return [], "every grasp would approach the goal from below"
+    robot, table_top = table
+    pairs = [
+        p for p in pairs
+        if not p[5].suction
+        or fingertips_lowest(p[5].tool_pose(p[6]), p[5], robot) >= table_top + 0.001
+    ]  # fmt: skip
+    if not pairs:
+        return [], "the fingers around the suction cup would meet the table at the goal"
     lifted = [(p, clear_of_table(p[5], p[6], *table)) for p in pairs]
     pairs = [(*p[:2], -g.depth, *p[3:5], g, p[6]) for p, g in lifted]  # depth re-ranked
     pairs.sort(key=lambda p: p[:5])

@@ -21,6 +21,7 @@ import re
 from pathlib import Path
 
 import mujoco
+import numpy as np
 
 
 class MissingRobotAssets(FileNotFoundError):
@@ -70,10 +71,64 @@ def load_panda() -> mujoco.MjSpec:
         f"<worldbody>{_fragment(root / 'chain.xml')}</worldbody></mujoco>"
     )
     spec = mujoco.MjSpec.from_string(xml, assets=assets)
-    spec.body("panda0_link7").add_site(
+    hand = spec.body("panda0_link7")
+    hand.add_site(
         name="gpat_grasp", pos=[0.0, 0.0, 0.245], euler=[0.0, 0.0, -0.785398], size=[0.005, 0, 0]
     )
+    _add_suction_cup(spec, hand, retracted=0.215, travel=PANDA_CUP_TRAVEL)
     return _gravity_compensated(spec)
+
+
+PANDA_CUP_TRAVEL = 0.061  # m: from 4.6 cm above the fingertips (behind the pads) to 1.5 cm past
+CUP_LIP = (0.009, 8, 0.0025)  # m ring radius, spheres, sphere radius
+
+
+def _add_suction_cup(
+    spec: mujoco.MjSpec, hand: mujoco.MjsBody, retracted: float, travel: float
+) -> None:
+    """A vacuum cup on a slide along the hand's z (the approach), between the fingers: body
+    ``suction_cup`` with its face (the lip's lowest points) at its origin, ``retracted`` m
+    down the hand's z at slide 0 and ``travel`` further at full extension; slide servo
+    ``suction_slide`` and adhesion actuator ``suction`` (0 off, 1 on; the force is set by the
+    robot's :class:`~robots.spec.SuctionCup`). The lip (contype 1, conaffinity 0) meets parts
+    and the table, not the robot's own fingers."""
+    cup = hand.add_body(name="suction_cup", pos=[0.0, 0.0, retracted], mass=0.05,
+                        inertia=[2e-5, 2e-5, 2e-5])  # fmt: skip
+    cup.add_joint(
+        name="suction_slide", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0.0, 0.0, 1.0],
+        range=[0.0, travel], damping=10.0, armature=0.01,
+    )  # fmt: skip
+    ring, spheres, radius = CUP_LIP
+    lip = [(0.0, 0.0)] + [
+        (ring * np.cos(a), ring * np.sin(a))
+        for a in np.linspace(0.0, 2 * np.pi, spheres, endpoint=False)
+    ]
+    for k, (x, y) in enumerate(lip):
+        cup.add_geom(
+            name=f"suction_lip{k}", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[radius, 0, 0],
+            pos=[x, y, -radius], contype=1, conaffinity=0, condim=4, density=0.0,
+            rgba=[0.1, 0.1, 0.1, 1.0], group=3,
+        )  # fmt: skip
+    cup.add_geom(
+        name="suction_bellows", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+        size=[ring + radius, 0.006, 0], pos=[0.0, 0.0, -0.008], contype=0, conaffinity=0,
+        density=0.0, rgba=[0.15, 0.15, 0.18, 1.0],
+    )  # fmt: skip
+    cup.add_geom(
+        name="suction_rod", type=mujoco.mjtGeom.mjGEOM_CAPSULE, size=[0.004, 0.03, 0],
+        pos=[0.0, 0.0, -0.045], contype=0, conaffinity=0, density=0.0,
+        rgba=[0.6, 0.6, 0.62, 1.0],
+    )  # fmt: skip
+    slide = spec.add_actuator(name="suction_slide", target="suction_slide",
+                              trntype=mujoco.mjtTrn.mjTRN_JOINT)  # fmt: skip
+    slide.set_to_position(kp=300.0)
+    slide.ctrlrange = [0.0, travel]
+    slide.ctrllimited = True
+    vacuum = spec.add_actuator(name="suction", target="suction_cup",
+                               trntype=mujoco.mjtTrn.mjTRN_BODY)  # fmt: skip
+    vacuum.set_to_adhesion(gain=1.0)  # the force: the robot's SuctionCup.force (scene)
+    vacuum.ctrlrange = [0.0, 1.0]
+    vacuum.ctrllimited = True
 
 
 JACO_ARM_JOINTS = tuple(f"joint_{k}" for k in range(1, 7))

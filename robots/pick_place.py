@@ -3,8 +3,10 @@
 The phases are :class:`Phase`; :data:`TRANSITIONS` lists where each may go, and
 :class:`PickPlace` runs one method per phase, each returning the next (a transition not in the
 table is a bug and raises). Phases: ``approach`` (open, above the pick at transit height, then
-down to just above it), ``descend`` (to the grasp), ``close`` (until at least two finger bodies
-touch the part: the grasp is detected, and the fingers hold there), ``lift`` (to transit
+down to just above it; for a suction grasp the cup pushed out and the fingers apart),
+``descend`` (to the grasp), ``close`` (until at least two finger bodies touch the part: the
+grasp is detected, and the fingers hold there; for a suction grasp, the vacuum on until the
+cup's lip seals on the part, or ``no suction seal``), ``lift`` (to transit
 height; the part must still move with the hand (within 1 cm of where it was gripped) and be off
 the table; the place pose is recomputed from the part's measured pose in the hand, or kept as
 planned if that is out of reach), ``transport`` (to a via point above the pre-place pose,
@@ -13,8 +15,9 @@ via point has no IK solution on the pre-place branch, in a straight line; the pa
 be in the hand), ``align`` (to the pre-place pose, ``approach_distance`` back along the
 approach axis; within ``ALIGN_SLACK`` of it counts), ``place`` (to the goal, then up to
 ``PLACE_CORRECTIONS`` rounds shifting the command by the part's measured position error),
-``release`` and ``retreat``. Every motion is bounded in time (:meth:`robots.arm.Arm.move_to`,
-``move_joints_to``). These end the skill with a named failure (``Outcome.phase``): ``approach``
+``release`` (open, or vent the cup) and ``retreat``. Every motion is bounded in time
+(:meth:`robots.arm.Arm.move_to`, ``move_joints_to``). These end the skill with a named
+failure (``Outcome.phase``): ``approach``
 when the pre-grasp pose is not reached (the moves up to transit height before it are not
 checked), ``close`` when no grasp is detected, ``lift`` when the part has left the hand or has
 not risen 1 cm, ``transport`` when it has left the hand, and ``align`` when the pre-place pose
@@ -101,6 +104,7 @@ class Outcome:
     slip_position: float = float("nan")  # m the part moved in the hand, lift to release
     slip_angle: float = float("nan")  # rad it turned in the hand (nan: never lifted)
     regrasps: int = 0  # times it was put down on the table to be grasped anew (robots.regrasp)
+    grasp: str = ""  # how the hand took it: "pinch", "suction" ('' if it never tried)
 
 
 def pose_error(pose: np.ndarray, goal: np.ndarray) -> tuple[float, float]:
@@ -135,6 +139,7 @@ class PickPlace:
         """Run the phases from :attr:`Phase.APPROACH` until :attr:`Phase.DONE`."""
         if self.distance is None:
             self.distance = lambda: pose_error(self.part_pose(), self.goal)[0]
+        self.outcome.grasp = "suction" if self.grasp.suction else "pinch"
         self.start_height = float(self.part_pose()[2, 3])
         self.pick = self.grasp.tool_pose(self.part_pose())
         phase = Phase.APPROACH
@@ -153,8 +158,13 @@ class PickPlace:
         above_pick[2, 3] += self.approach_distance
         high = above_pick.copy()
         high[2, 3] = max(self.transit_height, above_pick[2, 3])
-        # pre-shape: open just wider than the grasp, so the fingers do not knock over neighbours
-        arm.closure = max(0.0, 1.0 - (self.grasp.width + PRESHAPE_MARGIN) / arm.robot.max_opening)
+        if self.grasp.suction:  # the cup out past the fingertips, the fingers apart around it
+            arm.closure = 1.0 - arm.robot.suction.opening
+        else:  # pre-shape: open just wider than the grasp, not to knock over neighbours
+            arm.closure = max(
+                0.0, 1.0 - (self.grasp.width + PRESHAPE_MARGIN) / arm.robot.max_opening
+            )
+        arm.extend_cup(self.grasp.suction)
         here = arm.controller.ee_pose()
         if here[2, 3] < high[2, 3] - 1e-3:
             up = here.copy()
@@ -170,9 +180,13 @@ class PickPlace:
         return Phase.CLOSE
 
     def close(self) -> Phase:
+        if self.grasp.suction:  # the vacuum on, until the lip seals on the part
+            if not self.arm.suck(self.part_body):
+                self.arm.vent()
+                return self._fail(Phase.CLOSE, "no suction seal", let_go=False)
         # close until two fingers touch the part, then stop squeezing there: the closing fingers
         # would otherwise turn a light part into line with the pads before it is held
-        if not self.arm.close_until_contact(self.part_body):
+        elif not self.arm.close_until_contact(self.part_body):
             self.arm.set_gripper(0.0)
             return self._fail(Phase.CLOSE, "no grasp detected", let_go=False)
         if self.hold is not None:
@@ -304,10 +318,13 @@ class PickPlace:
         return Phase.DONE
 
     def _let_go(self) -> None:
-        """End the grasp assist and open the gripper."""
+        """End the grasp assist and open the gripper (or vent the suction cup)."""
         if self.hold is not None:
             self.hold("released")
-        self.arm.set_gripper(0.0)
+        if self.grasp.suction:
+            self.arm.vent()
+        else:
+            self.arm.set_gripper(0.0)
 
 
 def pick_and_place(

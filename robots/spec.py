@@ -40,6 +40,43 @@ class PadContact:
 
 
 @dataclass(frozen=True)
+class SuctionCup:
+    """A vacuum cup on a slide along the approach axis, between the fingers (the hybrid
+    pinch-suction hand of bin-picking robots): retracted above the finger pads while the
+    fingers pinch, pushed out ``reach`` m beyond the fingertips to take a face no pinch can
+    (a plate lying flat). Its lip is a ring of small spheres (body ``body``); the vacuum is
+    MuJoCo's adhesion actuator on that body (its documented model of a suction gripper),
+    ``force`` N spread over the lip's contacts, so that friction holds the part in shear
+    (``friction``, rubber's). ``radius`` is the lip's: a face must offer a flat disc that wide.
+    ``slide_joint`` / ``slide_actuator`` move the cup, ``extended`` and ``retracted`` the slide
+    positions; ``opening`` is the fingers' opening (0 closed, 1 open) while the cup holds: apart,
+    clear of the lip."""
+
+    body: str
+    slide_joint: str
+    slide_actuator: str
+    adhesion_actuator: str
+    radius: float
+    reach: float
+    extended: float
+    retracted: float = 0.0
+    force: float = 15.0
+    friction: float = 1.5
+    opening: float = 0.6
+
+    def __post_init__(self) -> None:
+        for field_name in ("radius", "reach", "force", "friction"):
+            if not getattr(self, field_name) > 0:
+                raise RobotDefinitionError(
+                    f"suction cup: {field_name} must be > 0, got {getattr(self, field_name)}"
+                )
+        if not 0.0 <= self.opening <= 1.0:
+            raise RobotDefinitionError(
+                f"suction cup: opening must be in [0, 1], got {self.opening}"
+            )
+
+
+@dataclass(frozen=True)
 class RobotSpec:
     """A robot arm with a gripper, described by names in its MuJoCo model.
 
@@ -59,7 +96,8 @@ class RobotSpec:
     measurement (``benchmarks/bench_execution.py``'s slip table): ``pad_contact`` sets the
     contact of the finger bodies' collision geoms (:class:`PadContact`; None: the model's own),
     ``grip_squeeze`` the metres of opening the fingers are commanded past where they first
-    touch the part (with the finger servos' gain, the grip force).
+    touch the part (with the finger servos' gain, the grip force). ``suction``: the hand's
+    vacuum cup (:class:`SuctionCup`), or None for fingers alone.
     """
 
     name: str
@@ -84,6 +122,7 @@ class RobotSpec:
     pad_length: float = 0.04
     pad_contact: PadContact | None = None
     grip_squeeze: float = 0.002
+    suction: SuctionCup | None = None
 
     def __post_init__(self) -> None:
         pairs = {
@@ -140,6 +179,11 @@ class RobotSpec:
             mujoco.mjtObj.mjOBJ_SITE: (self.ee_site,),
             mujoco.mjtObj.mjOBJ_BODY: self.finger_bodies,
         }
+        cup = self.suction
+        if cup is not None:
+            kinds[mujoco.mjtObj.mjOBJ_JOINT] += (cup.slide_joint,)
+            kinds[mujoco.mjtObj.mjOBJ_ACTUATOR] += (cup.slide_actuator, cup.adhesion_actuator)
+            kinds[mujoco.mjtObj.mjOBJ_BODY] += (cup.body,)
         for kind, names in kinds.items():
             for name in names:
                 if mujoco.mj_name2id(model, kind, prefix + name) < 0:

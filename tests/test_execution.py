@@ -74,12 +74,12 @@ def test_an_unreachable_goal_is_reported_not_raised(env):
 
 
 def test_parts_held_by_friction_alone_keep_their_pose_in_the_hand():
-    """No grasp weld: a five-part bed (the mixed set's seed 100) is built with every part held
-    by the pads' friction alone; from the lift to the release each moved under 6 mm and turned
+    """No grasp weld, no suction cup: a five-part bed (the mixed set's seed 100) is built with
+    every part held by the pads' friction alone; from the lift to the release each moved under 6 mm and turned
     under 4 degrees in the hand (measured 0.3-4.5 mm, 0.3-2.9 degrees), and a part the plan
     does not use was never lifted, so it has no slip."""
     friction = gym.make("GPATAssembly-v0", control_mode="plan", num_parts=(2, 12),
-                        grasp_assist=False)  # fmt: skip
+                        grasp_assist=False, suction=False)  # fmt: skip
     friction.reset(seed=100)
     action = _oracle_action(friction)
     _, _, _, _, info = friction.step(action)
@@ -103,7 +103,10 @@ def test_a_part_no_grasp_takes_to_its_goal_is_built_through_a_regrasp():
     without.reset(seed=3)
     _, _, _, _, info = without.step(_oracle_action(without))
     assert without.unwrapped.sample.category == "bed" and without.unwrapped.sample.num_parts == 4
-    assert info["part_failure"][3] == "no grasp reachable by IK at both pick and place"
+    assert info["part_failure"][3] == (
+        "pinch: no grasp reachable by IK at both pick and place; "
+        "suction: no grasp reachable by IK at both pick and place"
+    )
     assert info["part_regrasps"] == [0, 0, 0, 0]
     without.close()
     regrasping = gym.make("GPATAssembly-v0", regrasp=True, **options)
@@ -112,6 +115,37 @@ def test_a_part_no_grasp_takes_to_its_goal_is_built_through_a_regrasp():
     assert info["part_regrasps"] == [0, 0, 0, 1]
     assert info["part_failure"] == ["", "", "", ""] and info["success"]
     regrasping.close()
+
+
+def _thin_axis_height(env, k: int) -> float:
+    """|z| of part ``k``'s thinnest principal axis in the world: 1 lying flat, 0 on edge."""
+    vertices = np.asarray(env.unwrapped.pieces[k].mesh.vertices)
+    axis = np.linalg.svd(vertices - vertices.mean(axis=0), full_matrices=False)[2][2]
+    return abs(float((env.unwrapped.part_world_poses()[k][:3, :3] @ axis)[2]))
+
+
+@pytest.mark.parametrize("suction", [True, False])
+def test_a_plate_lying_flat_is_picked_by_suction_and_placed_on_its_edge(suction):
+    """Parts as they lie, no aid: the mixed set's seed 11 is a chair whose part 7, a 5 x 5.5 x
+    0.4 cm plate, lies flat and goes upright into the chair. The suction cup picks it by its
+    face and places it on its edge, fastened within 1 mm of its goal, having moved under 6 mm
+    in the hand (measured 1.1 mm, 0.5 degrees); the fingers alone take it by an edge, where it swings out
+    (measured 88 degrees) and misses."""
+    env = gym.make("GPATAssembly-v0", control_mode="plan", num_parts=(2, 12),
+                   staging_orientation="stable", grasp_assist=False, suction=suction)  # fmt: skip
+    env.reset(seed=11)
+    assert env.unwrapped.sample.category == "chair" and _thin_axis_height(env, 7) > 0.99
+    action = _oracle_action(env)
+    action[np.arange(len(action)) != 7] = 0.0  # this part alone
+    _, _, _, _, info = env.step(action)
+    if suction:
+        assert info["part_grasp"][7] == "suction" and info["part_failure"][7] == ""
+        assert info["part_distance"][7] < 0.001 and _thin_axis_height(env, 7) < 0.05
+        assert info["part_slip_position"][7] < 0.006
+    else:  # the fingers take it by an edge, and it swings out of them
+        assert info["part_grasp"][7] == "pinch" and info["part_failure"][7] != ""
+        assert info["part_slip_angle"][7] > np.radians(30.0)
+    env.close()
 
 
 def _collides(model, geoms_a, geoms_b) -> bool:

@@ -201,6 +201,16 @@ class _FakeArm:
         if closure == 0.0 and self.grip is not None:
             self.part, self.grip = self.part_pose(), None
 
+    def extend_cup(self, out: bool) -> None:
+        self.moves.append(("cup out" if out else "cup in", self.pose.copy()))
+
+    def suck(self, body: int) -> bool:
+        self.grip = np.linalg.inv(self.pose) @ self.part
+        return True
+
+    def vent(self) -> None:
+        self.set_gripper(0.0)
+
 
 def _transport(via_solvable: bool) -> tuple[str, list, bool]:
     """How the hand went to the via point above the pre-place pose before the align
@@ -234,13 +244,36 @@ def test_transport_goes_through_joint_space_when_that_path_is_clear():
     assert (how, len(checks), placed) == ("joints", 1, True)
 
 
-def _skill(arm: _FakeArm) -> PickPlace:
+def _skill(arm: _FakeArm, suction: bool = False) -> PickPlace:
     tool = DOWN_TOOL.copy()
     tool[2, 3] = 0.02
     goal = np.eye(4)
     goal[:3, 3] = [0.4, 0.2, 0.05]
-    return PickPlace(arm, 1, arm.part_pose, Grasp(tool, 0.02), goal, 0.3,  # type: ignore[arg-type]
+    grasp = Grasp(tool, 0.0 if suction else 0.02, suction=suction)
+    return PickPlace(arm, 1, arm.part_pose, grasp, goal, 0.3,  # type: ignore[arg-type]
                      lambda: None)  # fmt: skip
+
+
+@pytest.mark.parametrize("suction", [False, True])
+def test_the_cup_is_out_for_a_suction_grasp_and_drawn_back_for_a_pinch(suction):
+    """A suction grasp pushes the cup out before the hand goes down, opens the fingers to the
+    cup's share and seals; a pinch draws it back first. Both run every phase and place."""
+    arm = _FakeArm(via_solvable=True)
+    skill = _skill(arm, suction)
+    outcome = skill.run()
+    assert outcome.placed and outcome.grasp == ("suction" if suction else "pinch")
+    assert arm.moves[0][0] == ("cup out" if suction else "cup in")
+    if suction:  # the fingers apart around the cup, never closed on the part
+        assert arm.closure == pytest.approx(1.0 - PANDA.suction.opening)
+
+
+def test_a_cup_that_does_not_seal_ends_the_skill_at_the_close():
+    arm = _FakeArm(via_solvable=True)
+    arm.suck = lambda body: False  # type: ignore[method-assign]
+    skill = _skill(arm, suction=True)
+    outcome = skill.run()
+    assert skill.trace == [Phase.APPROACH, Phase.DESCEND, Phase.CLOSE]
+    assert (outcome.placed, outcome.phase, outcome.reason) == (False, "close", "no suction seal")
 
 
 def test_a_pick_place_runs_every_phase_in_order_along_declared_transitions():
@@ -296,7 +329,8 @@ def test_a_staged_part_has_moved_when_it_shifts_or_turns(angle, shift, moved):
 
 @pytest.mark.parametrize("with_points", [True, False])
 def test_a_part_without_grasps_still_gets_its_distance(with_points):
-    """A 20 cm cube fits no gripper; its goal turns it 90 degrees in place: its surface is on
+    """A 20 cm cube fits no gripper (nor the cup: its corners alone are no face it sees); its
+    goal turns it 90 degrees in place: its surface is on
     target (distance 0) though it is turned, and without points the distance is the position
     error (0.1 m off)."""
     cube = np.array([[x, y, z] for x in (-0.1, 0.1) for y in (-0.1, 0.1) for z in (-0.1, 0.1)])
@@ -308,6 +342,8 @@ def test_a_part_without_grasps_still_gets_its_distance(with_points):
     job = PartJob(1, cube, cube, goal, points=cube if with_points else None)
     arm = SimpleNamespace(robot=PANDA, solve=lambda *_: None, joint_margin=lambda q: 0.0)
     (outcome,) = execute_assembly(arm, [job], lambda k: here, lambda k: None, 0.0, np.zeros(2))
-    assert (outcome.phase, outcome.reason) == ("grasp", "no extent fits the gripper")
+    assert (outcome.phase, outcome.reason) == (
+        "grasp", "pinch: no extent fits the gripper; suction: no face the suction cup fits"
+    )
     assert outcome.angle_error == pytest.approx(np.pi / 2)
     assert outcome.distance == pytest.approx(0.0 if with_points else 0.1, abs=1e-9)

@@ -45,7 +45,8 @@ def test_gripper_command_and_opening_are_linear():
 def test_ik_reaches_a_pose_above_the_table_without_free_joints(robot):
     layout = Layout()
     model = compose_scene(robot, layout)
-    assert model.nq == len(robot.arm_joints) + len(robot.gripper_joints)  # no part joints
+    cup = 0 if robot.suction is None else 1  # the suction cup's slide
+    assert model.nq == len(robot.arm_joints) + len(robot.gripper_joints) + cup  # no part joints
     controller = IKController(robot, model, ROBOT_PREFIX, TABLE_GEOM)
     controller.reset(controller.home_q)
     target = controller.ee_pose()

@@ -86,6 +86,7 @@ def run_episode(
         "part_slip_position": info["part_slip_position"],
         "part_slip_angle": info["part_slip_angle"],
         "part_regrasps": info["part_regrasps"],
+        "part_grasp": info["part_grasp"],
         "execution_time": base.execution_time,
         "sim_time": info["sim_time"],
         "error": info.get("error"),
@@ -117,6 +118,7 @@ class RolloutConfig:
     staging: str = "assembly"  # the env's staging_orientation
     grasp_assist: bool = True  # the env's grasp weld (an aid); False: held by friction alone
     regrasp: bool = False  # the env's regrasp planning (robots/regrasp.py)
+    suction: bool = True  # the env's suction cup (robots/suction.py); False: fingers alone
     matching: str = "paper"
     scan: ScanConfig | None = None  # scanned targets (the env's target="scan")
     video: str = "mp4"  # mp4, gif or none
@@ -127,7 +129,7 @@ class RolloutConfig:
 
         check_count(self.episodes, "episodes", 1)
         check_count(self.seed, "seed", 0)
-        for name in ("grasp_assist", "regrasp"):
+        for name in ("grasp_assist", "regrasp", "suction"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name}={getattr(self, name)!r}: expected True or False")
         object.__setattr__(self, "categories", parse_categories(self.categories))
@@ -158,6 +160,7 @@ class RolloutConfig:
             environment["grasp_assist"] = False
         if self.regrasp:
             environment["regrasp"] = True
+        environment["suction"] = self.suction  # logs from before the cup have no such key
         return environment
 
 
@@ -213,7 +216,7 @@ def run_rollouts(
         "GPATAssembly-v0", control_mode="plan", robot=config.robot,
         categories=config.categories, num_parts=config.num_parts, non_exact=config.non_exact,
         random_pose=config.random_pose, staging_orientation=config.staging,
-        grasp_assist=config.grasp_assist, regrasp=config.regrasp,
+        grasp_assist=config.grasp_assist, regrasp=config.regrasp, suction=config.suction,
         matching=config.matching, render_mode="rgb_array", camera=config.cameras[0], width=480,
         height=360, **scan,
     )  # fmt: skip

@@ -92,6 +92,13 @@ def _quat(rotation: np.ndarray) -> np.ndarray:
 WELD_SQUEEZE = 0.002  # m of opening past contact when the grasp weld holds: a touch
 
 
+def with_hand(robot: RobotSpec, grasp_assist: bool, suction: bool) -> RobotSpec:
+    """``robot`` as the env's options hold parts: its grip (:func:`held_by`), and its suction
+    cup only where ``suction`` is on (the cup stays in the model, drawn back)."""
+    held = held_by(robot, grasp_assist)
+    return held if suction else replace(held, suction=None)
+
+
 def held_by(robot: RobotSpec, grasp_assist: bool) -> RobotSpec:
     """``robot`` with the grip of its holding: its friction grip (its pads' contact and
     squeeze, with MuJoCo's noslip solver in the scene), or, where the grasp weld holds the
@@ -114,9 +121,9 @@ class GPATAssemblyEnv(gym.Env):
                 f"unknown render_mode {render_mode!r}; expected one of "
                 f"{self.metadata['render_modes']} or None"
             )
-        self.config = EnvConfig.from_options(options)
+        self.config = cfg = EnvConfig.from_options(options)
         self.render_mode = render_mode
-        self.robot = held_by(get_robot(self.config.robot), self.config.grasp_assist)
+        self.robot = with_hand(get_robot(cfg.robot), cfg.grasp_assist, cfg.suction)
         self.source = SampleSource(self.config)
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self.config.control_dt)}
 
@@ -130,7 +137,6 @@ class GPATAssemblyEnv(gym.Env):
         self.staging = self.config.layout.staging_area(self.robot.reach)
         self._staging_m2 = self.staging.area()
 
-        cfg = self.config
         n, nr = cfg.max_parts, len(self._robot_joints)
         box = lambda shape, low=-np.inf, high=np.inf: spaces.Box(low, high, shape, np.float32)  # noqa: E731
         self.observation_space = spaces.Dict(
@@ -626,6 +632,7 @@ class GPATAssemblyEnv(gym.Env):
             "part_slip_position": finite([o.slip_position for o in outcomes]),
             "part_slip_angle": finite([o.slip_angle for o in outcomes]),
             "part_regrasps": [o.regrasps for o in outcomes],
+            "part_grasp": [o.grasp for o in outcomes],
             "sim_time": round(self.arm.sim_time, 6),
         }
 

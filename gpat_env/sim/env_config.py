@@ -18,7 +18,15 @@ CONTROL_MODES = ("ee", "plan", "part")
 CAMERAS = ("front", "overhead", "side", "work", "assembly")
 STAGING_ORIENTATIONS = ("assembly", "stable")
 MAX_EPISODE_STEPS = 500
-_FLAGS = ("non_exact", "random_pose", "grasp_assist", "regrasp", "shadows", "multisample")
+_FLAGS = (
+    "non_exact",
+    "random_pose",
+    "grasp_assist",
+    "regrasp",
+    "suction",
+    "shadows",
+    "multisample",
+)
 _COUNTS = ("max_parts", "target_points", "part_points", "ghost_points", "max_steps", "width",
            "height")  # fmt: skip
 _LENGTHS = ("control_dt", "max_translation", "max_rotation", "settle_time", "cd_weight")
@@ -96,6 +104,8 @@ class EnvConfig:
     # "stable": parts lying on a stable facet
     regrasp: bool = False  # a part no grasp takes to its goal is put down on other faces
     # first (robots/regrasp.py): more parts built, at many IK checks a part (slow)
+    suction: bool = True  # a part no pinch takes is taken by the hand's vacuum cup, where the
+    # robot has one (robots/suction.py; the Panda's); False: the fingers alone
     layout: Layout = field(default_factory=Layout)  # table, work areas and scale rule
 
     # scoring

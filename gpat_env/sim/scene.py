@@ -137,6 +137,14 @@ def _base_spec(
                     geom.friction[0] = pads.friction
                     geom.solref = list(pads.solref)
                     geom.solimp[:3] = list(pads.solimp)
+    cup = robot.suction
+    if cup is not None:  # the vacuum's force and the lip's rubber (robots.spec.SuctionCup)
+        model.actuator(cup.adhesion_actuator).gainprm[0] = cup.force
+        for geom in model.body(cup.body).geoms:
+            if geom.contype or geom.conaffinity:
+                geom.friction[0] = cup.friction
+                if pads is not None:
+                    geom.solref, geom.solimp[:3] = list(pads.solref), list(pads.solimp)
     for field in ("nuser_actuator", "nuser_body", "nuser_geom", "nuser_jnt", "nuser_site"):
         setattr(spec, field, getattr(model, field))
     for geom in model.geoms:  # the robot's bits 2, 4, 8 are ours (parts): move them up

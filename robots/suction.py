@@ -1,0 +1,112 @@
+"""Suction grasps: where the hand's vacuum cup can take a part lying on the table.
+
+The cup (:class:`robots.spec.SuctionCup`) comes straight down, pushed out ``reach`` past the
+fingertips, onto an upward face. A point ``p`` of the part's surface (world frame, at the
+pick) is a suction spot when
+
+- the cup lands on material: the samples within ``flatness`` of ``p``'s height (the *level*
+  ones) have, at each point of its disc (its centre and rings of radius ``r / 2`` and ``r``
+  about ``p``, ``r`` the cup's radius), one within ``tolerance`` across (a frame's hole or a
+  curved pipe fails; the lip overhangs a concave corner by at most that much), and the lip's
+  circle lies inside the outline of those
+  within ``r + tolerance`` (their convex hull across: the face's edges, a hole's too, are
+  kept however sparse the samples);
+- nothing of the part rises above the face under the cup (within ``r + tolerance``: ``p`` is
+  on a top face, not under one), nor to the fingertips (which hang ``reach`` above the face)
+  within ``finger_radius``, the open fingers' reach across.
+
+Spots nearest the part's centre of mass (projected) come first: the cup then carries the least
+moment; spots are kept at least a cup radius apart. Each spot gives ``yaw_samples`` grasps
+(the cup is round, so the yaw is free for the place and the IK), the tool pressing ``press``
+into the face (the cup's slide gives). The tool's approach is straight down, so a suction
+grasp's tilt at the place is that of the face's normal at the goal.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import ConvexHull, QhullError, cKDTree
+
+from robots.grasp import DOWN, Grasp, tool_rotation
+from robots.placements import hull_centroid_volume
+from robots.spec import RobotSpec
+
+LIP_POINTS = 16  # points of each ring of the cup's disc checked for material
+FLAT_RATIO = 0.25  # a part thinner than this share of its middle extent is flat
+
+
+def is_flat(vertices: np.ndarray, ratio: float = FLAT_RATIO) -> bool:
+    """Whether a part is a plate: its extents along its principal axes ``e_1 >= e_2 >= e_3``
+    have ``e_3 <= ratio e_2``. Fingers take a plate by an edge, where it swings out of the
+    pads; the cup takes it by its face, so a plate is offered to the cup first."""
+    centred = np.asarray(vertices, float) - np.mean(vertices, axis=0)
+    axes = np.linalg.svd(centred, full_matrices=False)[2]
+    extents = np.sort(np.ptp(centred @ axes.T, axis=0))
+    return bool(extents[0] <= ratio * extents[1])
+
+
+def suction_grasps(
+    vertices: np.ndarray,
+    part_pose: np.ndarray,
+    robot: RobotSpec,
+    surface: np.ndarray,
+    *,
+    flatness: float = 0.0008,
+    finger_radius: float = 0.045,
+    press: float = 0.002,
+    yaw_samples: int = 8,
+    spots: int = 4,
+    candidates: int = 256,
+) -> list[Grasp]:
+    """Suction grasps of a part (``vertices`` and dense ``surface`` samples in its frame)
+    lying at world ``part_pose``; none for a robot without a cup (see the module)."""
+    cup = robot.suction
+    if cup is None:
+        return []
+    points = np.asarray(surface, float) @ part_pose[:3, :3].T + part_pose[:3, 3]
+    across = cKDTree(points[:, :2])
+    spacing = float(np.median(cKDTree(points).query(points, k=2)[0][:, 1]))
+    tolerance = max(0.003, 2.0 * spacing)
+    world = np.asarray(vertices, float) @ part_pose[:3, :3].T + part_pose[:3, 3]
+    centre = hull_centroid_volume(world)[0]
+    rng = np.random.default_rng(0)
+    chosen = points[rng.choice(len(points), min(candidates, len(points)), replace=False)]
+    chosen = chosen[np.argsort(np.linalg.norm(chosen[:, :2] - centre[:2], axis=1))]
+    angles = np.linspace(0.0, 2 * np.pi, LIP_POINTS, endpoint=False)
+    circle = cup.radius * np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    disc = np.vstack([np.zeros((1, 2)), 0.5 * circle, circle])
+    found: list[np.ndarray] = []
+    for p in chosen:
+        if len(found) >= spots:
+            break
+        if any(np.linalg.norm(p[:2] - q[:2]) < cup.radius for q in found):
+            continue
+        near = points[across.query_ball_point(p[:2], finger_radius)]
+        offset = np.linalg.norm(near[:, :2] - p[:2], axis=1)
+        if np.any((offset <= cup.radius + tolerance) & (near[:, 2] > p[2] + flatness)):
+            continue  # under a face, not on one
+        if np.any(near[:, 2] > p[2] + cup.reach - 0.003):
+            continue  # the fingertips would meet the part
+        level = near[np.abs(near[:, 2] - p[2]) <= flatness]
+        if len(level) < 3 or not np.all(cKDTree(level[:, :2]).query(p[:2] + disc)[0] <= tolerance):
+            continue
+        local = level[np.linalg.norm(level[:, :2] - p[:2], axis=1) <= cup.radius + tolerance]
+        try:
+            outline = ConvexHull(local[:, :2]).equations
+        except QhullError:  # the level samples on a line: no face
+            continue
+        if np.all(outline[:, :2] @ (p[:2] + circle).T + outline[:, 2:] <= 1e-6):
+            found.append(p)
+    site_closing = np.asarray(robot.closing_axis, float)
+    site_approach = np.array([0.0, 0.0, 1.0])
+    site_other = np.cross(site_approach, site_closing)
+    inverse = np.linalg.inv(part_pose)
+    grasps = []
+    for spot in found:
+        for yaw in np.linspace(0.0, np.pi, yaw_samples, endpoint=False):  # the hand's symmetry
+            closing = np.array([np.cos(yaw), np.sin(yaw), 0.0])
+            tool = np.eye(4)
+            tool[:3, :3] = tool_rotation(closing, site_closing, site_other, site_approach)
+            tool[:3, 3] = spot - (robot.tip_offset + cup.reach - press) * DOWN
+            grasps.append(Grasp(inverse @ tool, 0.0, True, 0.0, suction=True))
+    return grasps

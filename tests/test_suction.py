@@ -1,0 +1,111 @@
+"""The suction cup's grasp model: flat faces with room for the lip, nothing else."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+import trimesh
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from robots.catalog import JACO, PANDA
+from robots.grasp import DOWN, clear_of_table, fingertips_lowest
+from robots.suction import is_flat, suction_grasps
+
+CUP = PANDA.suction
+assert CUP is not None
+
+
+def _solid(*boxes: tuple[tuple[float, float, float], tuple[float, float, float]]):
+    """Boxes (extents, centre) joined: (vertices, dense surface samples), metres."""
+    meshes = [trimesh.creation.box(extents, trimesh.transformations.translation_matrix(centre))
+              for extents, centre in boxes]  # fmt: skip
+    mesh = trimesh.util.concatenate(meshes)
+    surface = np.concatenate([m.sample(int(4e6 * m.area) + 200, seed=0) for m in meshes])
+    return np.asarray(mesh.vertices), np.asarray(surface)
+
+
+def _faces(grasps, part_pose: np.ndarray | None = None) -> np.ndarray:
+    """World points where each grasp's cup face meets the part."""
+    reach = PANDA.tip_offset + CUP.reach - 0.002  # the default press
+    part_pose = np.eye(4) if part_pose is None else part_pose
+    return np.array([(part_pose @ g.tool_in_part)[:3, 3] + reach * DOWN for g in grasps])
+
+
+@settings(max_examples=10, deadline=None)
+@given(yaw=st.floats(0.0, 2 * np.pi), x=st.floats(-0.3, 0.3), y=st.floats(-0.3, 0.3))
+def test_a_plate_lying_flat_is_taken_on_its_top_face_near_its_centre(yaw, x, y):
+    """An 8 x 6 x 0.3 cm plate anywhere on the table, any yaw: every cup lands on its top face,
+    the lip inside its outline, approach straight down; the first spot is at its centre."""
+    vertices, surface = _solid(((0.08, 0.06, 0.003), (0.0, 0.0, 0.0015)))
+    pose = trimesh.transformations.rotation_matrix(yaw, [0, 0, 1])
+    pose[:3, 3] = [x, y, 0.6]
+    grasps = suction_grasps(vertices, pose, PANDA, surface)
+    assert grasps and all(g.suction and g.width == 0.0 for g in grasps)
+    faces = _faces(grasps, pose)
+    assert np.allclose(faces[:, 2], 0.603, atol=1e-4)  # the top face
+    local = (faces - pose[:3, 3]) @ pose[:3, :3]  # back in the plate's frame
+    assert np.all(np.abs(local[:, 0]) <= 0.04 - 0.8 * CUP.radius + 1e-3)
+    assert np.all(np.abs(local[:, 1]) <= 0.03 - 0.8 * CUP.radius + 1e-3)
+    assert np.linalg.norm(local[0, :2]) < 0.005
+    for g in grasps:  # straight down
+        assert np.allclose((pose @ g.tool_in_part)[:3, 2], DOWN, atol=1e-9)
+
+
+def test_a_frame_is_taken_on_its_bars_never_over_its_hole():
+    """A 10 cm square frame of 3 cm bars around a 4 cm hole: the lip is on material, at
+    most the samples' 3 mm of tolerance over the hole (at its concave corners)."""
+    bars = (((0.10, 0.03, 0.004), (0.0, 0.035, 0.002)), ((0.10, 0.03, 0.004), (0.0, -0.035, 0.002)),
+            ((0.03, 0.04, 0.004), (0.035, 0.0, 0.002)), ((0.03, 0.04, 0.004), (-0.035, 0.0, 0.002)))  # fmt: skip
+    vertices, surface = _solid(*bars)
+    faces = _faces(suction_grasps(vertices, np.eye(4), PANDA, surface))
+    assert len(faces)
+    to_hole = np.linalg.norm(np.maximum(np.abs(faces[:, :2]) - 0.02, 0.0), axis=1)
+    assert np.all(to_hole >= CUP.radius - 0.003 - 1e-3)
+    assert np.any(to_hole >= CUP.radius)  # on a bar's middle too
+
+
+def test_no_cup_on_a_strip_narrower_than_its_lip_nor_next_to_a_wall():
+    """A 1.5 cm strip offers no disc for the lip; on a plate with a 3 cm wall along one edge,
+    no spot lies where the wall would meet the fingers."""
+    strip = _solid(((0.10, 0.015, 0.003), (0.0, 0.0, 0.0015)))
+    assert suction_grasps(*strip[:1], np.eye(4), PANDA, strip[1]) == []
+    walled = _solid(((0.12, 0.08, 0.003), (0.0, 0.0, 0.0015)),
+                    ((0.01, 0.08, 0.03), (0.055, 0.0, 0.018)))  # fmt: skip
+    faces = _faces(suction_grasps(walled[0], np.eye(4), PANDA, walled[1]))
+    assert len(faces) and np.all(faces[:, 0] <= 0.05 - 0.045 + 1e-3)
+    assert np.allclose(faces[:, 2], 0.003, atol=1e-4)  # on the plate, never the wall's top
+
+
+def test_only_a_robot_with_a_cup_has_suction_grasps():
+    vertices, surface = _solid(((0.08, 0.06, 0.003), (0.0, 0.0, 0.0015)))
+    assert suction_grasps(vertices, np.eye(4), JACO, surface) == []
+    assert suction_grasps(vertices, np.eye(4), replace(PANDA, suction=None), surface) == []
+
+
+@pytest.mark.parametrize(
+    ("extents", "flat"),
+    [((0.08, 0.06, 0.003), True), ((0.05, 0.05, 0.05), False), ((0.10, 0.002, 0.0015), False),
+     ((0.08, 0.06, 0.012), True), ((0.08, 0.06, 0.02), False)],
+)  # fmt: skip
+def test_a_plate_is_flat_a_cube_and_a_stick_are_not(extents, flat):
+    vertices = _solid((extents, (0.0, 0.0, 0.0)))[0]
+    rotation = trimesh.transformations.random_rotation_matrix(np.random.default_rng(1).random(3))
+    assert is_flat(vertices @ rotation[:3, :3].T) is flat
+
+
+def test_a_suction_grasp_stays_on_its_face_and_its_fingers_are_measured_apart():
+    """The table check of a tilted place never moves the cup off its face; the fingers' lowest
+    point counts them apart around the cup, not closed."""
+    vertices, surface = _solid(((0.08, 0.06, 0.003), (0.0, 0.0, 0.0015)))
+    grasp = suction_grasps(vertices, np.eye(4), PANDA, surface)[0]
+    upright = trimesh.transformations.rotation_matrix(np.pi / 2, [1, 0, 0])
+    upright[2, 3] = 0.03
+    assert clear_of_table(grasp, upright, PANDA, 0.0) is grasp
+    tool = grasp.tool_pose(upright)
+    closed = fingertips_lowest(tool, replace(grasp, suction=False), PANDA)
+    apart = fingertips_lowest(tool, grasp, PANDA)
+    closing_z = abs((tool[:3, :3] @ np.asarray(PANDA.closing_axis))[2])
+    assert closed - apart == pytest.approx(closing_z * 0.5 * CUP.opening * PANDA.max_opening)
