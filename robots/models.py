@@ -76,7 +76,28 @@ def load_panda() -> mujoco.MjSpec:
         name="gpat_grasp", pos=[0.0, 0.0, 0.245], euler=[0.0, 0.0, -0.785398], size=[0.005, 0, 0]
     )
     _add_suction_cup(spec, hand, retracted=0.215, travel=PANDA_CUP_TRAVEL)
+    for name, side in (("panda0_leftfinger", 1.0), ("panda0_rightfinger", -1.0)):
+        _add_flat_pad(spec.body(name), side)
     return _gravity_compensated(spec)
+
+
+PANDA_FINGERTIP = 0.0945  # m from a finger body's origin to its tip, along the approach
+PAD = (0.009, 0.001, 0.012)  # half extents: across the pad, its thickness, up from the tip
+
+
+def _add_flat_pad(finger: mujoco.MjsBody, side: float) -> None:
+    """A flat rubber pad on the inside of a Panda finger, from its tip 2.4 cm up, its face
+    where the fingers meet when closed (the finger's ``y = 0``; ``side``: the direction the
+    finger opens along its ``y``). The model's fingers are stacks of capsules, round at the
+    tip: a part a few millimetres tall, pinched there, meets them on the curve, whose inclined
+    normals squeeze it down and out of the grip; the pad meets it square (measured: see
+    docs/environment.md, "Holding by friction")."""
+    across, thick, tall = PAD
+    finger.add_geom(
+        name=f"{finger.name}_pad", type=mujoco.mjtGeom.mjGEOM_BOX, size=[across, thick, tall],
+        pos=[0.0, side * thick, PANDA_FINGERTIP - tall], rgba=[0.2, 0.2, 0.2, 1.0],
+        density=0.0, condim=4, contype=1, conaffinity=0,  # as the finger's own: not each other
+    )  # fmt: skip
 
 
 PANDA_CUP_TRAVEL = 0.061  # m: from 4.6 cm above the fingertips (behind the pads) to 1.5 cm past

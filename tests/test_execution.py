@@ -126,25 +126,28 @@ def _thin_axis_height(env, k: int) -> float:
 
 @pytest.mark.parametrize("suction", [True, False])
 def test_a_plate_lying_flat_is_picked_by_suction_and_placed_on_its_edge(suction):
-    """Parts as they lie, no aid: the mixed set's seed 11 is a chair whose part 7, a 5 x 5.5 x
-    0.4 cm plate, lies flat and goes upright into the chair. The suction cup picks it by its
-    face and places it on its edge, fastened within 1 mm of its goal, having moved under 6 mm
-    in the hand (measured 1.1 mm, 0.5 degrees); the fingers alone take it by an edge, where it swings out
-    (measured 88 degrees) and misses."""
+    """Parts as they lie, no aid: the mixed set's seed 20 is a storage furniture whose part 4,
+    a 6.4 x 9 cm panel 1 mm thick, lies flat and stands upright in the cabinet. No extent of it
+    fits between the fingers; the suction cup picks it by its face and stands it on its edge,
+    fastened within 5 mm of its goal (measured 2.7), having moved under 6 mm in the hand
+    (measured 2.3 mm, 0.2 degrees). Without the cup it is reported infeasible, where it lay."""
     env = gym.make("GPATAssembly-v0", control_mode="plan", num_parts=(2, 12),
                    staging_orientation="stable", grasp_assist=False, suction=suction)  # fmt: skip
-    env.reset(seed=11)
-    assert env.unwrapped.sample.category == "chair" and _thin_axis_height(env, 7) > 0.99
+    env.reset(seed=20)
+    assert env.unwrapped.sample.category == "storage_furniture"
+    assert _thin_axis_height(env, 4) > 0.99
     action = _oracle_action(env)
-    action[np.arange(len(action)) != 7] = 0.0  # this part alone
+    action[np.arange(len(action)) != 4] = 0.0  # this part alone
     _, _, _, _, info = env.step(action)
     if suction:
-        assert info["part_grasp"][7] == "suction" and info["part_failure"][7] == ""
-        assert info["part_distance"][7] < 0.001 and _thin_axis_height(env, 7) < 0.05
-        assert info["part_slip_position"][7] < 0.006
-    else:  # the fingers take it by an edge, and it swings out of them
-        assert info["part_grasp"][7] == "pinch" and info["part_failure"][7] != ""
-        assert info["part_slip_angle"][7] > np.radians(30.0)
+        assert info["part_grasp"][4] == "suction" and info["part_failure"][4] == ""
+        assert info["part_distance"][4] < 0.005 and _thin_axis_height(env, 4) < 0.05
+        assert info["part_slip_position"][4] < 0.006
+    else:
+        assert (info["part_grasp"][4], info["part_failure"][4]) == (
+            "", "no extent fits the gripper"
+        )
+        assert _thin_axis_height(env, 4) > 0.99
     env.close()
 
 
