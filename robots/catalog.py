@@ -12,7 +12,7 @@ from robots.models import (
     load_menagerie_panda,
     load_panda,
 )
-from robots.spec import PadContact, RobotSpec, SuctionCup
+from robots.spec import FingerLayout, PadContact, RobotSpec, SuctionCup
 
 _PANDA_ARM = tuple(f"robot:panda0_joint{k}" for k in range(1, 8))
 
@@ -73,6 +73,9 @@ JACO = RobotSpec(
     tip_offset=0.04,
     pad_width=0.02,
     pad_length=0.035,
+    # the thumb closes along -x from +x; fingers 2 and 3 along +x, 2.2 cm either side of the
+    # middle (their tips' spans across, measured at the half-closed hand; docs/environment.md)
+    finger_layout=FingerLayout(minus=((-0.032, -0.012), (0.012, 0.032)), plus=((-0.004, 0.016),)),
 )
 
 MENAGERIE_PANDA = RobotSpec(

@@ -81,9 +81,11 @@ def top_down_grasps(
     direction ``c`` and a finger position ``a`` across it, the *swept* band (within one pad
     width of ``a``, at or above the tips) is everything the fingers come down around: its
     extent along ``c`` is the grasp width. The fingers stop on the band's outermost points;
-    the grasp is kept only if, on both sides, such a point (within ``contact_tolerance``) lies
-    between the pads (within half a pad width of ``a`` and ``pad_length`` of the tips): a frame
-    with a hole in the middle or a curved pipe is held where it has material. Positions
+    the grasp is kept only if every pad of either side (:meth:`RobotSpec.pads`: a parallel
+    jaw's one pad of ``pad_width`` a side, the Jaco's thumb against two fingers) has such a
+    point (within ``contact_tolerance``) on it (across, and within ``pad_length`` of the tips):
+    a frame with a hole in the middle or a curved pipe is held where it has material, and a
+    part narrower than the gap between the Jaco's two fingers is not held at all. Positions
     ``a``: the middle of the footprint and, on wide parts, half a pad in from either end.
     """
     world = np.asarray(vertices, float) @ part_pose[:3, :3].T + part_pose[:3, 3]
@@ -98,6 +100,8 @@ def top_down_grasps(
     site_other = np.cross(site_approach, site_closing)
     inverse = np.linalg.inv(part_pose)
     half_pad = 0.5 * robot.pad_width
+    pads = robot.pads()
+    sweep = max(robot.pad_width, pads.reach)  # what the fingers come down around, across
     grasps = []
     for yaw, aligned in _closing_yaws(world[:, :2], yaw_samples):
         c = np.array([np.cos(yaw), np.sin(yaw), 0.0])
@@ -109,20 +113,22 @@ def top_down_grasps(
         if high - low > 3 * robot.pad_width:
             positions += [low + half_pad, high - half_pad]
         for position in positions:
-            offset = np.abs(across - position)
+            site_y = position - across  # the site's y is -d (tool_rotation)
             for depth in depths:
                 tips = top - depth
-                swept = (offset <= robot.pad_width) & (height >= tips - 1e-4)
+                swept = (np.abs(site_y) <= sweep) & (height >= tips - 1e-4)
                 if not swept.any():
                     continue
                 lo, hi = float(along[swept].min()), float(along[swept].max())
                 width = hi - lo
                 if width + 2 * clearance > robot.max_opening or width < 0.001:
                     continue
-                held = swept & (offset <= half_pad) & (height <= tips + robot.pad_length)
-                if not (
-                    np.any(held & (along <= lo + contact_tolerance))
-                    and np.any(held & (along >= hi - contact_tolerance))
+                reached = swept & (height <= tips + robot.pad_length)
+                ends = (along <= lo + contact_tolerance, along >= hi - contact_tolerance)
+                if not all(
+                    np.any(reached & end & (site_y >= low) & (site_y <= high))
+                    for side, end in zip((pads.minus, pads.plus), ends, strict=True)
+                    for low, high in side
                 ):
                     continue  # a finger would meet the part off its pad, or nothing at all
                 tool = np.eye(4)

@@ -39,6 +39,34 @@ class PadContact:
             )
 
 
+Span = tuple[float, float]  # (low, high) m along the end-effector site's y
+
+
+@dataclass(frozen=True)
+class FingerLayout:
+    """Where a hand's finger pads lie across its closing plane: for the side the closing axis
+    points away from (``minus``, the fingers there close along ``+x``) and the side it points to
+    (``plus``), the spans of the site's ``y`` each pad covers. A parallel jaw has one pad a side,
+    ``(-w/2, w/2)``; the Jaco's three-finger hand a thumb on one side and two fingers 3 cm apart
+    on the other, with a gap between them that a narrow part slips through."""
+
+    minus: tuple[Span, ...]
+    plus: tuple[Span, ...]
+
+    def __post_init__(self) -> None:
+        for side in (self.minus, self.plus):
+            if not side or any(not low < high for low, high in side):
+                raise RobotDefinitionError(
+                    f"finger layout: each side needs spans (low, high) with low < high, got "
+                    f"{self.minus} and {self.plus}"
+                )
+
+    @property
+    def reach(self) -> float:
+        """The farthest any pad reaches from the closing plane's middle across it."""
+        return max(abs(v) for side in (self.minus, self.plus) for span in side for v in span)
+
+
 @dataclass(frozen=True)
 class SuctionCup:
     """A vacuum cup on a slide along the approach axis, between the fingers (the hybrid
@@ -96,7 +124,9 @@ class RobotSpec:
     measurement (``benchmarks/bench_execution.py``'s slip table): ``pad_contact`` sets the
     contact of the finger bodies' collision geoms (:class:`PadContact`; None: the model's own),
     ``grip_squeeze`` the metres of opening the fingers are commanded past where they first
-    touch the part (with the finger servos' gain, the grip force). ``suction``: the hand's
+    touch the part (with the finger servos' gain, the grip force). ``finger_layout``: where the
+    pads lie across the closing plane (:class:`FingerLayout`; None: a parallel jaw's one pad of
+    ``pad_width`` a side). ``suction``: the hand's
     vacuum cup (:class:`SuctionCup`), or None for fingers alone.
     """
 
@@ -123,6 +153,7 @@ class RobotSpec:
     pad_contact: PadContact | None = None
     grip_squeeze: float = 0.002
     suction: SuctionCup | None = None
+    finger_layout: FingerLayout | None = None
 
     def __post_init__(self) -> None:
         pairs = {
@@ -191,6 +222,11 @@ class RobotSpec:
                         f"robot {self.name!r}: no {kind.name[6:].lower()} named "
                         f"{prefix + name!r} in its model"
                     )
+
+    def pads(self) -> FingerLayout:
+        """The finger layout, a parallel jaw's where none is given."""
+        half = 0.5 * self.pad_width
+        return self.finger_layout or FingerLayout(((-half, half),), ((-half, half),))
 
     def gripper_command(self, closure: float) -> np.ndarray:
         """Actuator controls for ``closure`` in [0, 1] (0 open, 1 closed)."""

@@ -15,6 +15,7 @@ from robots.catalog import JACO, PANDA
 from robots.clearance import WORLD
 from robots.grasp import Grasp, GraspOption, best_option, clear_of_table, top_down_grasps
 from robots.ordering import TABLE, placing_sequence
+from robots.spec import FingerLayout, RobotDefinitionError
 
 
 def _l_shape() -> tuple[np.ndarray, np.ndarray]:
@@ -93,6 +94,32 @@ def test_a_box_is_grasped_across_its_narrow_side_first():
     assert widths[-1] <= np.hypot(0.05, 0.02) + 1e-6
     centres = [g.tool_pose(np.eye(4))[:2, 3] for g in grasps if g.aligned]
     assert centres and all(np.linalg.norm(xy) < 0.002 for xy in centres)
+
+
+def test_the_jaco_holds_a_stick_across_its_two_fingers_and_not_a_peg_between_them():
+    """The Jaco's thumb closes against two fingers 2.2 cm either side of the middle: a 1 x 8
+    cm stick lying flat is taken across its width, its length across the two fingers (every
+    grasp closes within 10 degrees of the stick's narrow axis); a 7 mm peg, which the parallel
+    jaw takes, slips between the Jaco's fingers and gets no grasp."""
+    stick = trimesh.creation.box((0.08, 0.01, 0.01))
+    stick.apply_translation((0.0, 0.0, 0.005))
+    grasps = top_down_grasps(stick.vertices, np.eye(4), JACO, 0.0, stick.sample(4000, seed=0))
+    assert grasps
+    for grasp in grasps:
+        closing = grasp.tool_pose(np.eye(4))[:3, :3] @ np.asarray(JACO.closing_axis)
+        assert abs(closing[1]) > np.cos(np.radians(10.0))  # along the stick's 1 cm
+    peg = trimesh.creation.box((0.007, 0.007, 0.015))
+    peg.apply_translation((0.0, 0.0, 0.0075))
+    surface = peg.sample(4000, seed=0)
+    assert top_down_grasps(peg.vertices, np.eye(4), PANDA, 0.0, surface)
+    assert top_down_grasps(peg.vertices, np.eye(4), JACO, 0.0, surface) == []
+
+
+def test_a_finger_layout_needs_spans_on_both_sides():
+    with pytest.raises(RobotDefinitionError, match="each side needs spans"):
+        FingerLayout(minus=(), plus=((-0.01, 0.01),))
+    with pytest.raises(RobotDefinitionError, match="low < high"):
+        FingerLayout(minus=((0.01, -0.01),), plus=((-0.01, 0.01),))
 
 
 def test_a_grasp_never_puts_the_fingertips_below_the_table():
