@@ -212,3 +212,20 @@ def test_the_headline_table_is_written_between_the_readme_markers(tmp_path):
     readme.write_text("no markers\n")
     assert main(["results", str(general), "--headline", "--into", str(readme)]) == 2
     assert readme.read_text() == "no markers\n"
+
+
+@pytest.mark.parametrize(
+    ("flags", "expected"),
+    [([], (True, False, True)), (["--no-grasp-assist"], (False, False, True)),
+     (["--regrasp", "--no-suction"], (True, True, False))],
+)  # fmt: skip
+def test_rollout_flags_turn_the_aids_and_the_cup_off(flags, expected, tmp_path):
+    """`gpat rollout`'s hand and aids reach its config, and its log's environment records
+    them (a log is refused for episodes of another environment)."""
+    from gpat_env.cli import build_parser, rollout_config
+
+    args = build_parser().parse_args(["rollout", "--out", str(tmp_path), *flags])
+    config = rollout_config(args)
+    assert (config.grasp_assist, config.regrasp, config.suction) == expected
+    assert config.environment()["suction"] is expected[2]
+    assert ("grasp_assist" in config.environment()) is (not expected[0])
