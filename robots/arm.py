@@ -85,10 +85,13 @@ class Arm:
             [model.actuator(prefix + a).id for a in robot.gripper_actuators]
         )
         self.site = model.site(prefix + robot.ee_site).id
-        finger_bodies = {model.body(prefix + b).id for b in robot.finger_bodies}
-        self.finger_geoms = np.array(
-            [model.geom_bodyid[g] in finger_bodies for g in range(model.ngeom)]
-        )
+        sides = robot.finger_sides or tuple(range(len(robot.finger_bodies)))
+        side_of = {model.body(prefix + b).id: s for b, s in zip(robot.finger_bodies, sides,
+                                                                strict=True)}  # fmt: skip
+        self.finger_geoms = np.array([model.geom_bodyid[g] in side_of for g in range(model.ngeom)])
+        self.finger_side = np.full(model.nbody, -1)  # the side of the grip each finger is on
+        for body, side in side_of.items():
+            self.finger_side[body] = side
         cup = robot.suction
         self.cup_slide = self.cup_vacuum = -1
         self.cup_geoms = np.zeros(model.ngeom, dtype=bool)
@@ -124,7 +127,9 @@ class Arm:
         return self.robot.gripper_opening(self.data.qpos[self.qpos[n:]])
 
     def finger_contact_counts(self) -> np.ndarray:
-        """(nbody,) number of distinct finger bodies touching each body (vectorised)."""
+        """(nbody,) number of distinct sides of the grip (``RobotSpec.finger_sides``; each
+        finger body its own where none are given) whose fingers touch each body (vectorised):
+        two for a part held between opposed fingers."""
         contact = self.data.contact
         g1, g2 = np.asarray(contact.geom1), np.asarray(contact.geom2)
         body_of = self.model.geom_bodyid
@@ -133,13 +138,14 @@ class Arm:
         for finger_side, other_side in ((g1, g2), (g2, g1)):
             fingers = self.finger_geoms[finger_side]
             touched = body_of[other_side[fingers]].tolist()
-            pairs.update(zip(touched, body_of[finger_side[fingers]].tolist(), strict=True))
+            sides = self.finger_side[body_of[finger_side[fingers]]].tolist()
+            pairs.update(zip(touched, sides, strict=True))
         for body, _ in pairs:
             counts[body] += 1
         return counts
 
     def finger_contacts(self, body: int) -> int:
-        """Number of distinct finger bodies touching ``body``."""
+        """Number of distinct sides of the grip whose fingers touch ``body``."""
         return int(self.finger_contact_counts()[body])
 
     def cup_contacts(self, body: int) -> int:
@@ -258,7 +264,7 @@ class Arm:
         self, body: int, max_time: float = 1.5, squeeze: float | None = None
     ) -> bool:
         """Close the gripper (the command ``CLOSING_LEAD`` ahead of the fingers) until at least
-        two finger bodies touch ``body``, then command the fingers ``squeeze`` (m of opening;
+        two sides of the grip touch ``body`` (:meth:`finger_contacts`), then command the fingers ``squeeze`` (m of opening;
         default the robot's ``grip_squeeze``) past where they are; whether contact was made.
         Where the fingers stall, a finger on the table lifts the hand (1 mm a step,
         ``MAX_TABLE_RISE`` at most) and one on the part closes with full force."""

@@ -76,6 +76,7 @@ JACO = RobotSpec(
     # the thumb closes along -x from +x; fingers 2 and 3 along +x, 2.2 cm either side of the
     # middle (their tips' spans across, measured at the half-closed hand; docs/environment.md)
     finger_layout=FingerLayout(minus=((-0.032, -0.012), (0.012, 0.032)), plus=((-0.004, 0.016),)),
+    finger_sides=(0, 1, 1, 0, 1, 1),  # the thumb's tip and knuckle, against the two fingers'
 )
 
 MENAGERIE_PANDA = RobotSpec(

@@ -4,7 +4,7 @@ The phases are :class:`Phase`; :data:`TRANSITIONS` lists where each may go, and
 :class:`PickPlace` runs one method per phase, each returning the next (a transition not in the
 table is a bug and raises). Phases: ``approach`` (open, above the pick at transit height, then
 down to just above it; for a suction grasp the cup pushed out and the fingers apart),
-``descend`` (to the grasp), ``close`` (until at least two finger bodies touch the part: the
+``descend`` (to the grasp), ``close`` (until fingers of two sides of the grip touch the part: the
 grasp is detected, and the fingers hold there; for a suction grasp, the vacuum on until the
 cup's lip seals on the part, or ``no suction seal``), ``lift`` (to transit
 height; the part must still move with the hand (within 1 cm of where it was gripped) and be off

@@ -126,7 +126,9 @@ class RobotSpec:
     ``grip_squeeze`` the metres of opening the fingers are commanded past where they first
     touch the part (with the finger servos' gain, the grip force). ``finger_layout``: where the
     pads lie across the closing plane (:class:`FingerLayout`; None: a parallel jaw's one pad of
-    ``pad_width`` a side). ``suction``: the hand's
+    ``pad_width`` a side). ``finger_sides`` labels each finger body with the side of the grip
+    it closes from; a grasp is detected when fingers of two sides touch the part (empty: each
+    body its own side, as a parallel jaw's two fingers are). ``suction``: the hand's
     vacuum cup (:class:`SuctionCup`), or None for fingers alone.
     """
 
@@ -154,6 +156,7 @@ class RobotSpec:
     grip_squeeze: float = 0.002
     suction: SuctionCup | None = None
     finger_layout: FingerLayout | None = None
+    finger_sides: tuple[int, ...] = ()
 
     def __post_init__(self) -> None:
         pairs = {
@@ -174,6 +177,11 @@ class RobotSpec:
             raise RobotDefinitionError(
                 f"robot {self.name!r}: reach must be (min, max) with 0 < min < max, got "
                 f"{self.reach}"
+            )
+        if self.finger_sides and len(self.finger_sides) != len(self.finger_bodies):
+            raise RobotDefinitionError(
+                f"robot {self.name!r}: finger_sides has {len(self.finger_sides)} entries, "
+                f"expected one per finger body ({len(self.finger_bodies)})"
             )
         for field_name in ("max_opening", "tip_offset", "pad_width", "pad_length", "grip_squeeze"):
             if not getattr(self, field_name) > 0:

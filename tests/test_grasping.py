@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -222,3 +224,23 @@ def test_a_tight_target_is_reached_despite_the_posture_pull(env):
     assert arm.move_to(target, tolerance=(0.001, 0.03), settle_time=3.0)
     assert arm.controller.error(target)[0] < 3e-4
     assert np.linalg.norm(arm.ee_pose()[:3, 3] - target[:3, 3]) <= 0.001
+
+
+def test_the_jacos_thumb_is_one_side_of_its_grip_and_its_two_fingers_the_other():
+    """The grasp check counts sides of the grip, not finger bodies: the Jaco's thumb tip and
+    knuckle are one side, so the thumb alone on a part is no grasp. A finger body without a
+    side is refused."""
+    import mujoco
+
+    from gpat_env.sim.scene import ROBOT_PREFIX, TABLE_GEOM, compose_scene
+    from robots.arm import Arm
+    from robots.controller import IKController
+
+    model = compose_scene(JACO)
+    arm = Arm(JACO, model, mujoco.MjData(model), IKController(JACO, model, ROBOT_PREFIX, TABLE_GEOM),
+              ROBOT_PREFIX, 0.04)  # fmt: skip
+    side = {b: arm.finger_side[model.body(ROBOT_PREFIX + b).id] for b in JACO.finger_bodies}
+    assert side["hand/b_finger_tip_1"] == side["hand/b_finger_1"] == 0
+    assert {side[f"hand/b_finger{p}_{k}"] for p in ("", "_tip") for k in (2, 3)} == {1}
+    with pytest.raises(RobotDefinitionError, match="finger_sides has 2 entries, expected one"):
+        replace(JACO, finger_sides=(0, 1))
