@@ -264,8 +264,9 @@ class Arm:
         self, body: int, max_time: float = 1.5, squeeze: float | None = None
     ) -> bool:
         """Close the gripper (the command ``CLOSING_LEAD`` ahead of the fingers) until at least
-        two sides of the grip touch ``body`` (:meth:`finger_contacts`), then command the fingers ``squeeze`` (m of opening;
-        default the robot's ``grip_squeeze``) past where they are; whether contact was made.
+        two sides of the grip touch ``body`` (:meth:`finger_contacts`), then command the
+        fingers ``squeeze`` (m of opening; default the robot's ``grip_squeeze``) past where
+        they are; whether contact was made.
         Where the fingers stall, a finger on the table lifts the hand (1 mm a step,
         ``MAX_TABLE_RISE`` at most) and one on the part closes with full force."""
         hold = self.controller.ee_pose()
