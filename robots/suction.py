@@ -8,9 +8,9 @@ pick) is a suction spot when
   ones) have, at each point of its disc (its centre and rings of radius ``r / 2`` and ``r``
   about ``p``, ``r`` the cup's radius), one within ``tolerance`` across (a frame's hole or a
   curved pipe fails; the lip overhangs a concave corner by at most that much), and the lip's
-  circle lies inside the outline of those
-  within ``r + tolerance`` (their convex hull across: the face's edges, a hole's too, are
-  kept however sparse the samples);
+  circle lies inside the outline of those within ``r + tolerance`` (their convex hull across:
+  the face's edges, a hole's too, are kept however sparse the samples); ``tolerance`` is 3 mm,
+  or twice the samples' median spacing where that is more;
 - nothing of the part rises above the face under the cup (within ``r + tolerance``: ``p`` is
   on a top face, not under one), nor to the fingertips (which hang ``reach`` above the face)
   within ``finger_radius``, the open fingers' reach across.
