@@ -93,10 +93,11 @@ class Arm:
         for body, side in side_of.items():
             self.finger_side[body] = side
         cup = robot.suction
-        self.cup_slide = self.cup_vacuum = -1
+        self.cup_slide = self.cup_vacuum = self.cup_slide_qpos = -1
         self.cup_geoms = np.zeros(model.ngeom, dtype=bool)
         if cup is not None:
             self.cup_slide = model.actuator(prefix + cup.slide_actuator).id
+            self.cup_slide_qpos = model.jnt_qposadr[model.joint(prefix + cup.slide_joint).id]
             self.cup_vacuum = model.actuator(prefix + cup.adhesion_actuator).id
             self.cup_geoms = model.geom_bodyid == model.body(prefix + cup.body).id
             self.cup_geoms &= (model.geom_contype > 0) | (model.geom_conaffinity > 0)
@@ -300,10 +301,8 @@ class Arm:
             return
         self.data.ctrl[self.cup_slide] = cup.extended if out else cup.retracted
         hold = self.controller.ee_pose()
-        joint = self.model.actuator_trnid[self.cup_slide, 0]
-        adr = self.model.jnt_qposadr[joint]
         for _ in range(int(np.ceil(max_time / self.control_dt))):
-            if abs(self.data.qpos[adr] - self.data.ctrl[self.cup_slide]) < 0.002:
+            if abs(self.data.qpos[self.cup_slide_qpos] - self.data.ctrl[self.cup_slide]) < 0.002:
                 break
             self.step(hold)
 

@@ -61,8 +61,7 @@ class ClearanceProbe:
         opening = min((width + FINGER_SLACK) / arm.robot.max_opening, 1.0)
         cup = arm.robot.suction
         if cup is not None:
-            slide = model.jnt_qposadr[model.actuator_trnid[arm.cup_slide, 0]]
-            scratch.qpos[slide] = cup.extended if suction else cup.retracted
+            scratch.qpos[arm.cup_slide_qpos] = cup.extended if suction else cup.retracted
             if suction:
                 opening = cup.opening
         scratch.qpos[arm.qpos[n:]] = arm.robot.gripper_joint_positions(opening)

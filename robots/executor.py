@@ -120,29 +120,28 @@ def execute_assembly(
     ) -> tuple[list[GraspOption], str]:
         """Grasp options taking part ``k`` lying at ``pose`` to one of the world poses
         ``targets`` (:func:`robots.grasp.grasp_options`; ``search``: its budget, wanted)."""
-        job = jobs[k]
-
-        def pinch() -> tuple[list[GraspOption], str]:
-            grasps = top_down_grasps(job.vertices, pose, arm.robot, table_top, job.surface)
-            return grasp_options(grasps, pose, targets, arm.solve, arm.joint_margin,
-                                 table=(arm.robot, table_top), **search)  # fmt: skip
-
-        def cup() -> tuple[list[GraspOption], str]:
-            cups = suction_grasps(job.vertices, pose, arm.robot, job.surface)
-            if not cups:
-                return [], "no face the suction cup fits"
-            return grasp_options(cups, pose, targets, arm.solve, arm.joint_margin,
-                                 table=(arm.robot, table_top), **search)  # fmt: skip
-
-        if arm.robot.suction is None:
-            return pinch()
-        ways = {"pinch": pinch, "suction": cup}
-        order = ("suction", "pinch") if is_flat(job.vertices) else ("pinch", "suction")
+        job, robot = jobs[k], arm.robot
+        ways = {
+            "pinch": lambda: top_down_grasps(job.vertices, pose, robot, table_top, job.surface),
+            "suction": lambda: suction_grasps(job.vertices, pose, robot, job.surface),
+        }
+        if robot.suction is None:
+            order: tuple[str, ...] = ("pinch",)
+        else:
+            order = ("suction", "pinch") if is_flat(job.vertices) else ("pinch", "suction")
         reasons = {}
         for way in order:
-            options, reasons[way] = ways[way]()
+            grasps = ways[way]()
+            if way == "suction" and not grasps:  # (grasp_options names a pinch's lack itself)
+                reasons[way] = "no face the suction cup fits"
+                continue
+            options, reasons[way] = grasp_options(grasps, pose, targets, arm.solve,
+                                                  arm.joint_margin, table=(robot, table_top),
+                                                  **search)  # fmt: skip
             if options:
                 return options, ""
+        if len(reasons) == 1:
+            return [], reasons["pinch"]
         return [], f"pinch: {reasons['pinch']}; suction: {reasons['suction']}"
 
     def options_of(k: int) -> tuple[list[GraspOption], str, np.ndarray]:

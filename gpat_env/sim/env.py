@@ -93,21 +93,15 @@ WELD_SQUEEZE = 0.002  # m of opening past contact when the grasp weld holds: a t
 
 
 def with_hand(robot: RobotSpec, grasp_assist: bool, suction: bool) -> RobotSpec:
-    """``robot`` as the env's options hold parts: its grip (:func:`held_by`), and its suction
-    cup only where ``suction`` is on (the cup stays in the model, drawn back)."""
-    held = held_by(robot, grasp_assist)
-    return held if suction else replace(held, suction=None)
-
-
-def held_by(robot: RobotSpec, grasp_assist: bool) -> RobotSpec:
-    """``robot`` with the grip of its holding: its friction grip (its pads' contact and
-    squeeze, with MuJoCo's noslip solver in the scene), or, where the grasp weld holds the
-    part (an aid), the model's own pads and fingers that only touch: the weld needs no
-    squeeze, and the friction grip's settings made the aided builds worse (docs/environment.md,
-    "Holding by friction")."""
-    if not grasp_assist:
-        return robot
-    return replace(robot, pad_contact=None, grip_squeeze=WELD_SQUEEZE)
+    """``robot`` as the env's options hold parts. Its grip: its friction grip (its pads'
+    contact and squeeze, with MuJoCo's noslip solver in the scene), or, where the grasp weld
+    holds the part (an aid), the model's own pads and fingers that only touch: the weld needs
+    no squeeze, and the friction grip's settings made the aided builds worse
+    (docs/environment.md, "Holding by friction"). Its suction cup only where ``suction`` is
+    on (the cup stays in the model, drawn back)."""
+    if grasp_assist:
+        robot = replace(robot, pad_contact=None, grip_squeeze=WELD_SQUEEZE)
+    return robot if suction else replace(robot, suction=None)
 
 
 class GPATAssemblyEnv(gym.Env):
