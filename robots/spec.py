@@ -47,7 +47,7 @@ class FingerLayout:
     """Where a hand's finger pads lie across its closing plane: for the side the closing axis
     points away from (``minus``, the fingers there close along ``+x``) and the side it points to
     (``plus``), the spans of the site's ``y`` each pad covers. A parallel jaw has one pad a side,
-    ``(-w/2, w/2)``; the Jaco's three-finger hand a thumb on one side and two fingers 3 cm apart
+    ``(-w/2, w/2)``; the Jaco's three-finger hand a thumb on one side and two fingers 4.4 cm apart
     on the other, with a gap between them that a narrow part slips through."""
 
     minus: tuple[Span, ...]
