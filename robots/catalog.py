@@ -7,6 +7,7 @@ import os
 from robots.models import (
     JACO_ARM_JOINTS,
     JACO_FINGERS,
+    PANDA_CUP_RADIUS,
     PANDA_CUP_TRAVEL,
     load_jaco,
     load_menagerie_panda,
@@ -40,15 +41,17 @@ PANDA = RobotSpec(
     # chosen by the slip table (docs/environment.md)
     pad_contact=PadContact(friction=2.0, solref=(0.004, 1.0), solimp=(0.95, 0.99, 0.001)),
     grip_squeeze=0.02,
-    # a vacuum cup between the fingers, 1.5 cm past the tips when out (robots.models)
+    # a 1 cm vacuum cup between the fingers, 1.5 cm past the tips when out (robots.models); its
+    # pull is what 0.76 bar gets on its disc, pi (5 mm)^2 76 kPa = 6 N
     suction=SuctionCup(
         body="suction_cup",
         slide_joint="suction_slide",
         slide_actuator="suction_slide",
         adhesion_actuator="suction",
-        radius=0.0115,
+        radius=PANDA_CUP_RADIUS,
         reach=0.015,
         extended=PANDA_CUP_TRAVEL,
+        force=6.0,
     ),
 )
 

@@ -75,7 +75,9 @@ def load_panda() -> mujoco.MjSpec:
     hand.add_site(
         name="gpat_grasp", pos=[0.0, 0.0, 0.245], euler=[0.0, 0.0, -0.785398], size=[0.005, 0, 0]
     )
-    _add_suction_cup(spec, hand, retracted=0.215, travel=PANDA_CUP_TRAVEL)
+    _add_suction_cup(
+        spec, hand, retracted=0.215, travel=PANDA_CUP_TRAVEL, radius=PANDA_CUP_RADIUS
+    )
     for name, side in (("panda0_leftfinger", 1.0), ("panda0_rightfinger", -1.0)):
         _add_flat_pad(spec.body(name), side)
     return _gravity_compensated(spec)
@@ -101,38 +103,41 @@ def _add_flat_pad(finger: mujoco.MjsBody, side: float) -> None:
 
 
 PANDA_CUP_TRAVEL = 0.061  # m: from 4.6 cm above the fingertips (behind the pads) to 1.5 cm past
-CUP_LIP = (0.009, 8, 0.0025)  # m ring radius, spheres, sphere radius
+PANDA_CUP_RADIUS = 0.005  # m, the lip's outer radius
+CUP_LIP_SPHERES = 8  # on a ring, and one in the middle
 
 
 def _add_suction_cup(
-    spec: mujoco.MjSpec, hand: mujoco.MjsBody, retracted: float, travel: float
+    spec: mujoco.MjSpec, hand: mujoco.MjsBody, retracted: float, travel: float, radius: float
 ) -> None:
     """A vacuum cup on a slide along the hand's z (the approach), between the fingers: body
     ``suction_cup`` with its face (the lip's lowest points) at its origin, ``retracted`` m
     down the hand's z at slide 0 and ``travel`` further at full extension; slide servo
     ``suction_slide`` and adhesion actuator ``suction`` (0 off, 1 on; the force is set by the
     robot's :class:`~robots.spec.SuctionCup`). The lip (contype 1, conaffinity 0) meets parts
-    and the table, not the robot's own fingers."""
+    and the table, not the robot's own fingers: spheres (2.5 mm, at most 0.3 of the outer
+    ``radius``) on a ring and in the middle."""
     cup = hand.add_body(name="suction_cup", pos=[0.0, 0.0, retracted], mass=0.05,
                         inertia=[2e-5, 2e-5, 2e-5])  # fmt: skip
     cup.add_joint(
         name="suction_slide", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0.0, 0.0, 1.0],
         range=[0.0, travel], damping=10.0, armature=0.01,
     )  # fmt: skip
-    ring, spheres, radius = CUP_LIP
+    sphere = min(0.0025, 0.3 * radius)
+    ring = radius - sphere
     lip = [(0.0, 0.0)] + [
         (ring * np.cos(a), ring * np.sin(a))
-        for a in np.linspace(0.0, 2 * np.pi, spheres, endpoint=False)
+        for a in np.linspace(0.0, 2 * np.pi, CUP_LIP_SPHERES, endpoint=False)
     ]
     for k, (x, y) in enumerate(lip):
         cup.add_geom(
-            name=f"suction_lip{k}", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[radius, 0, 0],
-            pos=[x, y, -radius], contype=1, conaffinity=0, condim=4, density=0.0,
+            name=f"suction_lip{k}", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[sphere, 0, 0],
+            pos=[x, y, -sphere], contype=1, conaffinity=0, condim=4, density=0.0,
             rgba=[0.1, 0.1, 0.1, 1.0], group=3,
         )  # fmt: skip
     cup.add_geom(
         name="suction_bellows", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
-        size=[ring + radius, 0.006, 0], pos=[0.0, 0.0, -0.008], contype=0, conaffinity=0,
+        size=[radius, 0.006, 0], pos=[0.0, 0.0, -0.008], contype=0, conaffinity=0,
         density=0.0, rgba=[0.15, 0.15, 0.18, 1.0],
     )  # fmt: skip
     cup.add_geom(

@@ -68,10 +68,14 @@ def test_a_frame_is_taken_on_its_bars_never_over_its_hole():
 
 
 def test_no_cup_on_a_strip_narrower_than_its_lip_nor_next_to_a_wall():
-    """A 1.5 cm strip offers no disc for the lip; on a plate with a 3 cm wall along one edge,
-    no spot lies where the wall would meet the fingers."""
-    strip = _solid(((0.10, 0.015, 0.003), (0.0, 0.0, 0.0015)))
-    assert suction_grasps(*strip[:1], np.eye(4), PANDA, strip[1]) == []
+    """A strip 2 mm narrower than the lip offers it no disc, one 3 mm wider does, along its
+    middle; on a plate with a 3 cm wall along one edge, no spot lies where the wall would
+    meet the fingers."""
+    narrow = _solid(((0.10, 2 * CUP.radius - 0.002, 0.003), (0.0, 0.0, 0.0015)))
+    assert suction_grasps(*narrow[:1], np.eye(4), PANDA, narrow[1]) == []
+    wide = _solid(((0.10, 2 * CUP.radius + 0.003, 0.003), (0.0, 0.0, 0.0015)))
+    faces = _faces(suction_grasps(wide[0], np.eye(4), PANDA, wide[1]))
+    assert len(faces) and np.all(np.abs(faces[:, 1]) <= 0.0015 + 1e-3)
     walled = _solid(((0.12, 0.08, 0.003), (0.0, 0.0, 0.0015)),
                     ((0.01, 0.08, 0.03), (0.055, 0.0, 0.018)))  # fmt: skip
     faces = _faces(suction_grasps(walled[0], np.eye(4), PANDA, walled[1]))
