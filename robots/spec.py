@@ -17,11 +17,13 @@ class RobotDefinitionError(ValueError):
 
 @dataclass(frozen=True)
 class PadContact:
-    """The contact of a gripper's finger pads: sliding ``friction`` (MuJoCo takes the larger of
-    the two geoms' in a contact), and MuJoCo's ``solref`` (time constant s, damping ratio) and
-    ``solimp`` (impedance at zero and at full penetration, its width m): a smaller time
-    constant and a higher impedance make the pads stiffer, so that a held part sinks and turns
-    less in them."""
+    """The contact of a gripper's finger pads: sliding ``friction``, and MuJoCo's ``solref``
+    (time constant s, damping ratio) and ``solimp`` (impedance at zero and at full
+    penetration, its width m): a smaller time constant and a higher impedance make the pads
+    stiffer, so that a held part sinks and turns less in them. These are the pads' geoms';
+    MuJoCo gives a contact the mean of its two geoms' ``solref`` and ``solimp`` (and the
+    larger friction), so a part with the defaults (0.02, 1.0), (0.9, 0.95, 0.001) meets the
+    mean of the two (docs/environment.md, "The pads' contact")."""
 
     friction: float = 1.0
     solref: tuple[float, float] = (0.02, 1.0)

@@ -179,6 +179,29 @@ def test_a_held_part_meets_the_table_and_free_parts_but_not_the_hand(robot):
     base.close()
 
 
+def test_a_part_against_a_pad_meets_the_mean_of_its_contact_and_the_pads():
+    """Without the grasp weld the grip is the robot's PadContact: a part moved onto the left
+    finger's pad meets it with the mean of the pad's and its own (MuJoCo's default) solref and
+    solimp, and the pad's friction, the larger."""
+    physical = GPATAssemblyEnv(control_mode="plan", grasp_assist=False, **SMALL)
+    physical.reset(seed=BUILT_SEED)
+    model, data = physical.model, physical.data
+    pad = model.geom("robot/panda0_leftfinger_pad").id
+    adr = physical._part_qpos[0]
+    data.qpos[adr : adr + 3] = data.geom_xpos[pad]
+    mujoco.mj_forward(model, data)
+    held = set(physical._part_geoms[0])
+    touching = [c for c in data.contact[: data.ncon]
+                if {c.geom1, c.geom2} & {pad} and {c.geom1, c.geom2} & held]  # fmt: skip
+    grip = physical.robot.pad_contact
+    assert touching and grip is not None
+    for contact in touching:
+        assert np.allclose(contact.solref, 0.5 * (np.array(grip.solref) + (0.02, 1.0)))
+        assert np.allclose(contact.solimp[:3], 0.5 * (np.array(grip.solimp) + (0.9, 0.95, 0.001)))
+        assert contact.friction[0] == pytest.approx(grip.friction)
+    physical.close()
+
+
 @pytest.mark.parametrize("mode", ["plan", "part"])
 def test_plan_and_part_modes_pass_check_env(mode):
     env = GPATAssemblyEnv(control_mode=mode, max_steps=3, **SMALL)
