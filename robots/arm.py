@@ -88,10 +88,10 @@ class Arm:
         sides = robot.finger_sides or tuple(range(len(robot.finger_bodies)))
         side_of = {model.body(prefix + b).id: s for b, s in zip(robot.finger_bodies, sides,
                                                                 strict=True)}  # fmt: skip
-        self.finger_geoms = np.array([model.geom_bodyid[g] in side_of for g in range(model.ngeom)])
         self.finger_side = np.full(model.nbody, -1)  # the side of the grip each finger is on
         for body, side in side_of.items():
             self.finger_side[body] = side
+        self.finger_geoms = self.finger_side[model.geom_bodyid] >= 0
         cup = robot.suction
         self.cup_slide = self.cup_vacuum = self.cup_slide_qpos = -1
         self.cup_geoms = np.zeros(model.ngeom, dtype=bool)

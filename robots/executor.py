@@ -39,6 +39,7 @@ from robots.suction import is_flat, suction_grasps
 TABLE_PENETRATION = 0.01  # m a goal may dip into the table before it is refused
 REGRASPABLE = ("no grasp reachable by IK at both pick and place",
                "every grasp would approach the goal from below")  # a regrasp may mend these
+NO_GRASPS = {"pinch": "no extent fits the gripper", "suction": "no face the suction cup fits"}
 MOVED_POSITION = 0.002  # m a staged part may drift before its grasps are found anew
 MOVED_ANGLE = 0.02  # rad it may turn (1.1 degrees: 1 mm at 5 cm from its origin)
 
@@ -131,13 +132,9 @@ def execute_assembly(
             order = ("suction", "pinch") if is_flat(job.vertices) else ("pinch", "suction")
         reasons = {}
         for way in order:
-            grasps = ways[way]()
-            if way == "suction" and not grasps:  # (grasp_options names a pinch's lack itself)
-                reasons[way] = "no face the suction cup fits"
-                continue
-            options, reasons[way] = grasp_options(grasps, pose, targets, arm.solve,
+            options, reasons[way] = grasp_options(ways[way](), pose, targets, arm.solve,
                                                   arm.joint_margin, table=(robot, table_top),
-                                                  **search)  # fmt: skip
+                                                  none=NO_GRASPS[way], **search)  # fmt: skip
             if options:
                 return options, ""
         if len(reasons) == 1:

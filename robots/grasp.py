@@ -248,6 +248,7 @@ def grasp_options(
     budget: int = 48,
     wanted: int = 12,
     table: tuple[RobotSpec, float],
+    none: str = "no extent fits the gripper",
 ) -> tuple[list[GraspOption], str]:
     """Reachable (grasp, goal) pairs, best first, and the reason when there are none.
 
@@ -257,10 +258,11 @@ def grasp_options(
     place (:func:`clear_of_table`). Pairs are ranked by tool tilt at the place, then aligned
     grasps first (closing on faces squarely does not turn the part), then the deepest and the
     narrowest. At most ``budget`` pairs are tried (IK solves are the cost of a
-    hopeless goal) and the search stops at ``wanted`` options.
+    hopeless goal) and the search stops at ``wanted`` options. ``none``: the reason when
+    there are no ``grasps`` at all (what their grasp model found lacking).
     """
     if not grasps:
-        return [], "no extent fits the gripper"
+        return [], none
     pairs = [
         (round(tilt(g.tool_pose(goal)), 2), not g.aligned, -g.depth, g.width, i, g, goal)
         for g in grasps
