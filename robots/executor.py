@@ -5,8 +5,13 @@ its goal would put it into the table, or when neither the fingers nor the suctio
 no extent fits the gripper, no face fits the cup, or no grasp's pick and place poses are
 reachable by IK. A hand with a cup (:mod:`robots.suction`) offers a flat part
 (:func:`robots.suction.is_flat`) to the cup first and the fingers second, any other part the
-other way round; the reasons of both are reported. The transit height clears the finished
-assembly plus the largest part hanging below the tool.
+other way round. A part neither takes, unless it is flat, is offered last to a *tilted
+pinch* (:func:`robots.grasp.pinch_grasps` leaning :data:`TILTED_PITCHES`): a leg lying down
+whose goal stands it up turns a top-down grasp's tool horizontal at the place, where the
+hand meets the table beside a short part, and a grasp leaning 45 degrees at the pick leans
+45 at the place (a leaning pad meets a plate lying flat at its corner only, so plates are
+left to the cup). The reasons of every way tried are reported. The transit height clears
+the finished assembly plus the largest part hanging below the tool.
 
 Before anything moves, every part's reachable grasp options are found (its staged pose is
 held by the fixture), and, with a :class:`~robots.clearance.ClearanceProbe`, what each
@@ -30,7 +35,7 @@ from scipy.spatial import cKDTree
 
 from robots.arm import Arm
 from robots.clearance import WORLD, ClearanceProbe
-from robots.grasp import GraspOption, best_option, grasp_options, top_down_grasps
+from robots.grasp import GraspOption, best_option, grasp_options, pinch_grasps
 from robots.ordering import TABLE, assembly_order, placing_sequence
 from robots.pick_place import PRESHAPE_MARGIN, Outcome, pick_and_place, pose_error
 from robots.regrasp import intermediate_poses, regrasp_path
@@ -39,7 +44,9 @@ from robots.suction import is_flat, suction_grasps
 TABLE_PENETRATION = 0.01  # m a goal may dip into the table before it is refused
 REGRASPABLE = ("no grasp reachable by IK at both pick and place",
                "every grasp would approach the goal from below")  # a regrasp may mend these
-NO_GRASPS = {"pinch": "no extent fits the gripper", "suction": "no face the suction cup fits"}
+NO_GRASPS = {"pinch": "no extent fits the gripper", "suction": "no face the suction cup fits",
+             "tilted pinch": "no extent fits the gripper"}  # fmt: skip
+TILTED_PITCHES = np.deg2rad((45.0,))  # rad a tilted pinch leans at the pick (see options_at)
 MOVED_POSITION = 0.002  # m a staged part may drift before its grasps are found anew
 MOVED_ANGLE = 0.02  # rad it may turn (1.1 degrees: 1 mm at 5 cm from its origin)
 
@@ -123,13 +130,21 @@ def execute_assembly(
         ``targets`` (:func:`robots.grasp.grasp_options`; ``search``: its budget, wanted)."""
         job, robot = jobs[k], arm.robot
         ways = {
-            "pinch": lambda: top_down_grasps(job.vertices, pose, robot, table_top, job.surface),
+            "pinch": lambda: pinch_grasps(job.vertices, pose, robot, table_top, job.surface),
             "suction": lambda: suction_grasps(job.vertices, pose, robot, job.surface),
-        }
+            "tilted pinch": lambda: [
+                grasp
+                for pitch in TILTED_PITCHES
+                for grasp in pinch_grasps(job.vertices, pose, robot, table_top, job.surface,
+                                          pitch=float(pitch))
+            ],
+        }  # fmt: skip
         if robot.suction is None:
             order: tuple[str, ...] = ("pinch",)
         else:
             order = ("suction", "pinch") if is_flat(job.vertices) else ("pinch", "suction")
+        if not is_flat(job.vertices):  # a leaning pad meets a plate's corner, not its face
+            order += ("tilted pinch",)  # last: it leans the tool at the pick as well
         reasons = {}
         for way in order:
             options, reasons[way] = grasp_options(ways[way](), pose, targets, arm.solve,
@@ -137,9 +152,11 @@ def execute_assembly(
                                                   none=NO_GRASPS[way], **search)  # fmt: skip
             if options:
                 return options, ""
+        if reasons.get("tilted pinch") == reasons["pinch"]:  # the same lack, whichever lean
+            del reasons["tilted pinch"]
         if len(reasons) == 1:
             return [], reasons["pinch"]
-        return [], f"pinch: {reasons['pinch']}; suction: {reasons['suction']}"
+        return [], "; ".join(f"{way}: {reasons[way]}" for way in ways if way in reasons)
 
     def options_of(k: int) -> tuple[list[GraspOption], str, np.ndarray]:
         pick_pose = part_pose(k)

@@ -1,31 +1,35 @@
 """Parallel-jaw grasps of a part lying on the table, chosen with the place pose in mind.
 
 A grasp is the pose of the end-effector site in the part's frame, ``G``. At the pick the tool
-points straight down and closes along a horizontal direction ``c`` (sampled in yaw); the grasp
-width is the part's extent along ``c`` where the fingers come down, and it must leave
-``clearance`` on each side inside the gripper's opening. The fingertips go each of
-``grip_depths`` below the part's top, but never closer than ``tip_clearance`` to the table
-(a part held above the table by its fixture is also tried with the tips just above its own
-bottom, which keeps them out of the table at the place): the deep grasp holds best, the
-shallow one keeps the fingers out of a neighbour at the place. Where the goal tilts the tool
-so that a fingertip would go into the table at the place, the grasp of that (grasp, goal)
-pair is made shallower (:func:`clear_of_table`).
-A grasp must hold material between its pads (see :func:`top_down_grasps`). Closing directions
-are the normals of the footprint's edges (where a convex footprint's narrowest widths lie) and
-``yaw_samples`` uniform yaws. Since the part does not move in the hand, the tool pose at the
-place is ``T_goal G``: its tilt from vertical is fixed by the grasp, so the (grasp, goal) pairs
-are ranked by that tilt (to 0.01 rad), then aligned grasps first, then the deepest (after
-:func:`clear_of_table`), then the narrowest; up to ``wanted`` options whose pick, pre-pick,
-place and pre-place poses the IK reaches are collected (:func:`grasp_options`). The executor
-keeps those whose fingers clear the parts already placed (the least colliding one if none
-does), and :func:`best_option` takes, among the first few of the best (tilt, aligned) rank, the
-one with the most joint-limit margin.
+points straight down, or leans by a ``pitch`` about the closing axis, and closes along a
+horizontal direction ``c`` (sampled in yaw); the grasp width is the part's extent along ``c``
+where the fingers come in, and it must leave ``clearance`` on each side inside the gripper's
+opening. The fingertips go each of ``grip_depths`` below the part's top (along the approach),
+but never closer than ``tip_clearance`` to the table (a part held above the table by its
+fixture is also tried with the tips just above its own bottom, which keeps them out of the
+table at the place): the deep grasp holds best, the shallow one keeps the fingers out of a
+neighbour at the place. Where the goal tilts the tool so that a fingertip would go into the
+table at the place, the grasp of that (grasp, goal) pair is made shallower
+(:func:`clear_of_table`). A grasp must hold material between its pads (see
+:func:`pinch_grasps`). Closing directions are the normals of the footprint's edges (where a
+convex footprint's narrowest widths lie) and ``yaw_samples`` uniform yaws. Since the part
+does not move in the hand, the tool pose at the place is ``T_goal G``: its tilt from vertical
+is fixed by the grasp. A part lying down whose goal stands it up turns the tool by a right
+angle between pick and place: straight down at the pick, horizontal at the place, where the
+hand meets the table beside a short part; a grasp leaning 45 degrees at the pick leans 45 at
+the place. So the (grasp, goal) pairs are ranked by the larger of the two tilts (to 0.01 rad),
+then aligned grasps first, then the deepest (after :func:`clear_of_table`), then the
+narrowest; up to ``wanted`` options whose pick, pre-pick, place and pre-place poses the IK
+reaches are collected (:func:`grasp_options`). The executor keeps those whose fingers clear
+the parts already placed (the least colliding one if none does), and :func:`best_option`
+takes, among the first few of the best (tilt, aligned) rank, the one with the most
+joint-limit margin.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -43,6 +47,7 @@ class Grasp:
     aligned: bool = False  # closing along a footprint edge normal: the pads meet faces squarely
     depth: float = 0.0  # m of the fingers below the part's top at the pick
     suction: bool = False  # held by the vacuum cup (robots.suction), the fingers apart
+    pitch: float = 0.0  # rad the approach leans from straight down at the pick (pinch_grasps)
 
     def tool_pose(self, part_pose: np.ndarray) -> np.ndarray:
         """World pose of the tool for the part at world pose ``part_pose``."""
@@ -61,40 +66,48 @@ def retreat(tool_pose: np.ndarray, distance: float) -> np.ndarray:
     return moved
 
 
-def top_down_grasps(
+def pinch_grasps(
     vertices: np.ndarray,
     part_pose: np.ndarray,
     robot: RobotSpec,
     table_top: float,
     surface: np.ndarray,
     *,
+    pitch: float = 0.0,
     yaw_samples: int = 16,
     clearance: float = 0.004,
     grip_depths: tuple[float, ...] = (0.02, 0.01),
     tip_clearance: float = 0.001,
     contact_tolerance: float = 0.003,
 ) -> list[Grasp]:
-    """Top-down grasps of a part (``vertices`` in its frame) lying at world ``part_pose``.
+    """Pinch grasps of a part (``vertices`` in its frame) lying at world ``part_pose``, the
+    tool pointing down (``pitch`` 0) or tilted by ``pitch`` rad about the closing axis.
 
-    ``surface``: dense points on the part's surface (its frame; the vertices alone miss the
-    middle of every face, where the pads land). For closing
-    direction ``c`` and a finger position ``a`` across it, the *swept* band (within one pad
-    width of ``a``, at or above the tips) is everything the fingers come down around: its
-    extent along ``c`` is the grasp width. The fingers stop on the band's outermost points;
-    the grasp is kept only if every pad of either side (:meth:`RobotSpec.pads`: a parallel
-    jaw's one pad of ``pad_width`` a side, the Jaco's thumb against two fingers) has such a
-    point (within ``contact_tolerance``) on it (across, and within ``pad_length`` of the tips):
-    a frame with a hole in the middle or a curved pipe is held where it has material, and a
-    part narrower than the gap between the Jaco's two fingers is not held at all. Positions
-    ``a``: the middle of the footprint and, on wide parts, half a pad in from either end.
+    For a horizontal closing direction ``c`` the approach is ``a = cos(p) down + sin(p) d``
+    (``d = c x down``, so the yaws of ``c`` and ``-c`` tilt it either way), and a point ``x``
+    has the coordinates ``along = x.c``, ``across = x.e`` (``e = c x a``) and ``height =
+    -x.a`` (toward the hand; for ``p = 0`` its height above the table). ``surface``: dense
+    points on the part's surface (its frame; the vertices alone miss the middle of every face,
+    where the pads land). For a finger position ``a`` across ``c``, the *swept* band (within
+    one pad width of ``a``, at or above the tips) is everything the fingers come in around:
+    its extent along ``c`` is the grasp width. The fingertips go each of ``grip_depths`` below
+    the part's top, their lowest edge never closer than ``tip_clearance`` to the table nor,
+    for a part held above it, to the part's bottom. The fingers stop on the band's outermost
+    points; the grasp is kept only if every pad of either side (:meth:`RobotSpec.pads`: a
+    parallel jaw's one pad of ``pad_width`` a side, the Jaco's thumb against two fingers) has
+    such a point (within ``contact_tolerance``) on it (across, and within ``pad_length`` of
+    the tips): a frame with a hole in the middle or a curved pipe is held where it has
+    material, and a part narrower than the gap between the Jaco's two fingers is not held at
+    all. Positions ``a``: the middle of the footprint across ``c`` and, on wide parts, half a
+    pad in from either end; leaning, of the material within the deepest grip of the top: a
+    leaning approach meets the part's top end first, so its grasps hold that end, and a leg
+    lying down taken at 45 degrees by its end stands up with the tool leaning 45 degrees.
     """
+    if not 0.0 <= pitch < 0.5 * np.pi:
+        raise ValueError(f"pitch={pitch!r}: expected an angle in [0, pi/2) rad")
     world = np.asarray(vertices, float) @ part_pose[:3, :3].T + part_pose[:3, 3]
     points = np.asarray(surface, float) @ part_pose[:3, :3].T + part_pose[:3, 3]
-    top, bottom = float(world[:, 2].max()), float(world[:, 2].min())
-    floors = {table_top + tip_clearance, max(bottom, table_top) + tip_clearance}
-    least = min(0.002, 0.4 * (top - bottom))  # the pads must overlap the part this much
-    depths = {round(top - max(top - d, f), 4) for d in grip_depths for f in floors}
-    depths = sorted((d for d in depths if d >= least), reverse=True)
+    floors = {table_top + tip_clearance, max(float(world[:, 2].min()), table_top) + tip_clearance}
     site_closing = np.asarray(robot.closing_axis, float)
     site_approach = np.array([0.0, 0.0, 1.0])
     site_other = np.cross(site_approach, site_closing)
@@ -102,19 +115,31 @@ def top_down_grasps(
     half_pad = 0.5 * robot.pad_width
     pads = robot.pads()
     sweep = max(robot.pad_width, pads.reach)  # what the fingers come down around, across
+    cos_p, sin_p = float(np.cos(pitch)), float(np.sin(pitch))
     grasps = []
     for yaw, aligned in _closing_yaws(world[:, :2], yaw_samples):
         c = np.array([np.cos(yaw), np.sin(yaw), 0.0])
-        d = np.array([-np.sin(yaw), np.cos(yaw), 0.0])
-        along, across, height = points @ c, points @ d, points[:, 2]
-        rotation = tool_rotation(c, site_closing, site_other, site_approach)
-        low, high = float(across.min()), float(across.max())
+        approach = cos_p * DOWN + sin_p * np.cross(c, DOWN)
+        e = np.cross(c, approach)
+        along, across, height = points @ c, points @ e, -(points @ approach)
+        corners = -(world @ approach)
+        top, bottom = float(corners.max()), float(corners.min())
+        least = min(0.002, 0.4 * (top - bottom))  # the pads must overlap the part this much
+        rotation = pitched(c, pitch) @ tool_rotation(c, site_closing, site_other, site_approach)
+        # straight down, the footprint; leaning, the material the deepest grip reaches (the
+        # part's top end: a leaning approach meets the part's corner first)
+        within = across if not sin_p else across[height >= top - max(grip_depths)]
+        low, high = float(within.min()), float(within.max())
         positions = [0.5 * (low + high)]
         if high - low > 3 * robot.pad_width:
             positions += [low + half_pad, high - half_pad]
         for position in positions:
-            site_y = position - across  # the site's y is -d (tool_rotation)
-            for depth in depths:
+            site_y = position - across  # the site's y is -e (tool_rotation)
+            # the tips' centre is at z = position sin(p) + tips cos(p); their lowest edge is the
+            # pads' reach across lower
+            lowest = [(f - (position - pads.reach) * sin_p) / cos_p if sin_p else f for f in floors]
+            depths = {round(top - max(top - d, f), 4) for d in grip_depths for f in lowest}
+            for depth in sorted((d for d in depths if d >= least), reverse=True):
                 tips = top - depth
                 swept = (np.abs(site_y) <= sweep) & (height >= tips - 1e-4)
                 if not swept.any():
@@ -133,9 +158,10 @@ def top_down_grasps(
                     continue  # a finger would meet the part off its pad, or nothing at all
                 tool = np.eye(4)
                 tool[:3, :3] = rotation
-                tool[:3, 3] = 0.5 * (lo + hi) * c + position * d
-                tool[2, 3] = tips + robot.tip_offset  # the site sits tip_offset above the tips
-                grasps.append(Grasp(inverse @ tool, width, aligned, top - tips))
+                # the site sits tip_offset behind the tips along the approach
+                tool[:3, 3] = (0.5 * (lo + hi) * c + position * e - tips * approach
+                               - robot.tip_offset * approach)  # fmt: skip
+                grasps.append(Grasp(inverse @ tool, width, aligned, top - tips, pitch=pitch))
     return grasps
 
 
@@ -156,6 +182,14 @@ def _closing_yaws(xy: np.ndarray, samples: int) -> list[tuple[float, bool]]:
         if not gaps or min(gaps) > np.deg2rad(2.0):
             chosen.append((yaw, aligned))
     return chosen
+
+
+def pitched(axis: np.ndarray, angle: float) -> np.ndarray:
+    """Rotation by ``angle`` rad about the unit ``axis`` (Rodrigues:
+    ``I + sin(t) K + (1 - cos(t)) K^2``, ``K`` the cross-product matrix of the axis)."""
+    x, y, z = np.asarray(axis, float)
+    k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    return np.eye(3) + np.sin(angle) * k + (1.0 - np.cos(angle)) * (k @ k)
 
 
 def tool_rotation(
@@ -199,7 +233,7 @@ def clear_of_table(
         return grasp
     moved = grasp.tool_in_part.copy()
     moved[:3, 3] -= back * grasp.tool_in_part[:3, 2]
-    return Grasp(moved, grasp.width, grasp.aligned, grasp.depth - back)
+    return replace(grasp, tool_in_part=moved, depth=grasp.depth - back)
 
 
 def fingertips_lowest(
@@ -229,7 +263,7 @@ class GraspOption:
 
     grasp: Grasp
     goal: np.ndarray
-    rank: tuple[float, bool]  # (tilt at the place, not aligned): lower is better
+    rank: tuple[float, bool]  # (larger tilt of pick and place, not aligned): lower is better
     margin: float  # smallest joint-limit margin at place and pre-place
     q_place: np.ndarray
     q_back: np.ndarray
@@ -255,7 +289,8 @@ def grasp_options(
     ``goals`` are equivalent world goals of the part (its symmetric variants); ``solve`` returns
     the IK configuration of a tool pose or None. ``table`` (the robot, the table top): each
     pair's grasp is made shallower where its fingertips would go into the table at the
-    place (:func:`clear_of_table`). Pairs are ranked by tool tilt at the place, then aligned
+    place (:func:`clear_of_table`). Pairs are ranked by the tool's tilt from vertical, the
+    larger of the pick's (the grasp's ``pitch``) and the place's, then aligned
     grasps first (closing on faces squarely does not turn the part), then the deepest and the
     narrowest. At most ``budget`` pairs are tried (IK solves are the cost of a
     hopeless goal) and the search stops at ``wanted`` options. ``none``: the reason when
@@ -264,11 +299,12 @@ def grasp_options(
     if not grasps:
         return [], none
     pairs = [
-        (round(tilt(g.tool_pose(goal)), 2), not g.aligned, -g.depth, g.width, i, g, goal)
+        (round(max(g.pitch, tilt(g.tool_pose(goal))), 2), not g.aligned, -g.depth, g.width, i,
+         g, goal)
         for g in grasps
         for i, goal in enumerate(goals)
-    ]
-    pairs = [p for p in pairs if p[0] <= max_place_tilt]
+        if tilt(g.tool_pose(goal)) <= max_place_tilt
+    ]  # fmt: skip
     if not pairs:
         return [], "every grasp would approach the goal from below"
     robot, table_top = table
@@ -289,10 +325,9 @@ def grasp_options(
             break
         if id(grasp) not in picks:
             pick = grasp.tool_pose(pick_pose)
-            above_pick = pick.copy()
-            above_pick[2, 3] += approach_distance
             q_pick = solve(pick)
-            picks[id(grasp)] = q_pick if solve(above_pick) is not None else None
+            reached = q_pick is not None and solve(retreat(pick, approach_distance)) is not None
+            picks[id(grasp)] = q_pick if reached else None
         q_pick = picks[id(grasp)]
         if q_pick is None:
             continue

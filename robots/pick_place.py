@@ -3,10 +3,10 @@
 The phases are :class:`Phase`; :data:`TRANSITIONS` lists where each may go, and
 :class:`PickPlace` runs one method per phase, each returning the next (a transition not in the
 table is a bug and raises). Phases: ``approach`` (open, above the pick at transit height, then
-down to just above it; for a suction grasp the cup pushed out and the fingers apart),
-``descend`` (to the grasp), ``close`` (until fingers of two sides of the grip touch the part: the
-grasp is detected, and the fingers hold there; for a suction grasp, the vacuum on until the
-cup's lip seals on the part, or ``no suction seal``), ``lift`` (to transit
+to just behind it along the approach; for a suction grasp the cup pushed out and the fingers
+apart), ``descend`` (to the grasp), ``close`` (until fingers of two sides of the grip touch
+the part: the grasp is detected, and the fingers hold there; for a suction grasp, the vacuum
+on until the cup's lip seals on the part, or ``no suction seal``), ``lift`` (to transit
 height; the part must still move with the hand (within 1 cm of where it was gripped) and be off
 the table; the place pose is recomputed from the part's measured pose in the hand, or kept as
 planned if that is out of reach), ``transport`` (to a via point above the pre-place pose,
@@ -104,7 +104,13 @@ class Outcome:
     slip_position: float = float("nan")  # m the part moved in the hand, lift to release
     slip_angle: float = float("nan")  # rad it turned in the hand (nan: never lifted)
     regrasps: int = 0  # times it was put down on the table to be grasped anew (robots.regrasp)
-    grasp: str = ""  # how the hand took it: "pinch", "suction" ('' if it never tried)
+    grasp: str = ""  # how the hand took it (grasp_kind; '' if it never tried)
+
+
+def grasp_kind(grasp: Grasp) -> str:
+    """How ``grasp`` holds: ``"suction"``, ``"pinch"`` (the tool straight down at the pick)
+    or ``"tilted pinch"`` (leaning by its pitch)."""
+    return "suction" if grasp.suction else "tilted pinch" if grasp.pitch else "pinch"
 
 
 def pose_error(pose: np.ndarray, goal: np.ndarray) -> tuple[float, float]:
@@ -139,7 +145,7 @@ class PickPlace:
         """Run the phases from :attr:`Phase.APPROACH` until :attr:`Phase.DONE`."""
         if self.distance is None:
             self.distance = lambda: pose_error(self.part_pose(), self.goal)[0]
-        self.outcome.grasp = "suction" if self.grasp.suction else "pinch"
+        self.outcome.grasp = grasp_kind(self.grasp)
         self.start_height = float(self.part_pose()[2, 3])
         self.pick = self.grasp.tool_pose(self.part_pose())
         phase = Phase.APPROACH
@@ -154,8 +160,7 @@ class PickPlace:
     # the phases, in order; each returns the next
 
     def approach(self) -> Phase:
-        arm, above_pick = self.arm, self.pick.copy()
-        above_pick[2, 3] += self.approach_distance
+        arm, above_pick = self.arm, retreat(self.pick, self.approach_distance)
         high = above_pick.copy()
         high[2, 3] = max(self.transit_height, above_pick[2, 3])
         if self.grasp.suction:  # the cup out past the fingertips, the fingers apart around it

@@ -95,25 +95,27 @@ def test_parts_held_by_friction_alone_keep_their_pose_in_the_hand():
 
 
 def test_a_part_no_grasp_takes_to_its_goal_is_built_through_a_regrasp():
-    """Parts as they lie (stable staging), the mixed set's seed 3, a four-part bed: its part 3
-    lies so that no grasp from above reaches its goal; with regrasps it is put down on another
-    face once and then placed, and the whole bed is built."""
-    options = {"control_mode": "plan", "num_parts": (2, 12), "staging_orientation": "stable"}
+    """Parts as they lie, no aid, the mixed set's seed 12, a two-part display: its screen
+    (part 0) lies so that every grasp would reach its goal from below; with regrasps it is
+    put down on another face once and then placed by a tilted pinch, and the display is
+    built."""
+    options = {"control_mode": "plan", "num_parts": (2, 12), "staging_orientation": "stable",
+               "grasp_assist": False}  # fmt: skip
     without = gym.make("GPATAssembly-v0", **options)
-    without.reset(seed=3)
+    without.reset(seed=12)
     _, _, _, _, info = without.step(_oracle_action(without))
-    assert without.unwrapped.sample.category == "bed" and without.unwrapped.sample.num_parts == 4
-    assert info["part_failure"][3] == (
-        "pinch: no grasp reachable by IK at both pick and place; "
-        "suction: no grasp reachable by IK at both pick and place"
+    assert without.unwrapped.sample.category == "display" and without.unwrapped.sample.num_parts == 2
+    assert info["part_failure"][0] == (
+        "pinch: every grasp would approach the goal from below; suction: no face the suction "
+        "cup fits"
     )
-    assert info["part_regrasps"] == [0, 0, 0, 0]
+    assert info["part_regrasps"] == [0, 0]
     without.close()
     regrasping = gym.make("GPATAssembly-v0", regrasp=True, **options)
-    regrasping.reset(seed=3)
+    regrasping.reset(seed=12)
     _, _, _, _, info = regrasping.step(_oracle_action(regrasping))
-    assert info["part_regrasps"] == [0, 0, 0, 1]
-    assert info["part_failure"] == ["", "", "", ""] and info["success"]
+    assert info["part_regrasps"] == [1, 0] and info["part_grasp"][0] == "tilted pinch"
+    assert info["part_failure"] == ["", ""] and info["success"]
     regrasping.close()
 
 

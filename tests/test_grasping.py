@@ -15,7 +15,14 @@ from scipy.spatial import cKDTree
 import gpat_env  # noqa: F401  (registers the env)
 from robots.catalog import JACO, PANDA
 from robots.clearance import WORLD
-from robots.grasp import Grasp, GraspOption, best_option, clear_of_table, top_down_grasps
+from robots.grasp import (
+    Grasp,
+    GraspOption,
+    best_option,
+    clear_of_table,
+    pinch_grasps,
+    tilt,
+)
 from robots.ordering import TABLE, placing_sequence
 from robots.spec import FingerLayout, RobotDefinitionError
 
@@ -69,7 +76,7 @@ def test_every_grasp_of_an_l_pinches_material_on_both_sides():
     """The footprint's middle (3, 3) cm is empty: no grasp may close on it, and each jaw
     contact must lie on the part."""
     vertices, surface = _l_shape()
-    grasps = top_down_grasps(vertices, np.eye(4), PANDA, 0.0, surface)
+    grasps = pinch_grasps(vertices, np.eye(4), PANDA, 0.0, surface)
     assert grasps
     tree = cKDTree(surface)
     closing = np.asarray(PANDA.closing_axis)
@@ -90,7 +97,7 @@ def test_a_box_is_grasped_across_its_narrow_side_first():
     5 cm, and every grasp is centred on the box."""
     box = trimesh.creation.box((0.05, 0.02, 0.03))
     box.apply_translation((0.0, 0.0, 0.015))
-    grasps = top_down_grasps(box.vertices, np.eye(4), PANDA, 0.0, box.sample(4000, seed=0))
+    grasps = pinch_grasps(box.vertices, np.eye(4), PANDA, 0.0, box.sample(4000, seed=0))
     widths = sorted(g.width for g in grasps)
     assert widths[0] == pytest.approx(0.02, abs=0.001)
     assert widths[-1] <= np.hypot(0.05, 0.02) + 1e-6
@@ -105,7 +112,7 @@ def test_the_jaco_holds_a_stick_across_its_two_fingers_and_not_a_peg_between_the
     jaw takes, slips between the Jaco's fingers and gets no grasp."""
     stick = trimesh.creation.box((0.08, 0.01, 0.01))
     stick.apply_translation((0.0, 0.0, 0.005))
-    grasps = top_down_grasps(stick.vertices, np.eye(4), JACO, 0.0, stick.sample(4000, seed=0))
+    grasps = pinch_grasps(stick.vertices, np.eye(4), JACO, 0.0, stick.sample(4000, seed=0))
     assert grasps
     for grasp in grasps:
         closing = grasp.tool_pose(np.eye(4))[:3, :3] @ np.asarray(JACO.closing_axis)
@@ -113,8 +120,42 @@ def test_the_jaco_holds_a_stick_across_its_two_fingers_and_not_a_peg_between_the
     peg = trimesh.creation.box((0.007, 0.007, 0.015))
     peg.apply_translation((0.0, 0.0, 0.0075))
     surface = peg.sample(4000, seed=0)
-    assert top_down_grasps(peg.vertices, np.eye(4), PANDA, 0.0, surface)
-    assert top_down_grasps(peg.vertices, np.eye(4), JACO, 0.0, surface) == []
+    assert pinch_grasps(peg.vertices, np.eye(4), PANDA, 0.0, surface)
+    assert pinch_grasps(peg.vertices, np.eye(4), JACO, 0.0, surface) == []
+
+
+def test_a_tilted_pinch_takes_a_lying_stick_by_its_end_and_stands_it_up_leaning_as_much():
+    """A 1.5 x 1.5 x 8 cm stick lying along x: grasps leaning 45 degrees about the closing
+    axis hold it within 2 cm of the end nearest the hand (across the stick, its 1.5 cm), and
+    keep the pads' lowest edge 1 mm or more above the table. Stood up on the
+    other end (the goal turns x to up), the tool leans 45 degrees there too; a top-down
+    grasp would lean 90."""
+    stick = trimesh.creation.box((0.08, 0.015, 0.015))
+    stick.apply_translation((0.0, 0.0, 0.0075))
+    surface = stick.sample(6000, seed=0)
+    pitch = np.radians(45.0)
+    grasps = pinch_grasps(stick.vertices, np.eye(4), PANDA, 0.0, surface, pitch=pitch)
+    assert grasps and all(g.pitch == pitch for g in grasps)
+    closing_axis = np.asarray(PANDA.closing_axis, float)
+    standing = trimesh.transformations.rotation_matrix(-np.pi / 2, (0.0, 1.0, 0.0))
+    place_tilts = []
+    for grasp in grasps:
+        tool = grasp.tool_pose(np.eye(4))
+        assert np.degrees(tilt(tool)) == pytest.approx(45.0, abs=1e-6)
+        closing = tool[:3, :3] @ closing_axis
+        assert abs(closing[2]) < 1e-9  # the fingers close horizontally
+        tips = tool[:3, 3] + PANDA.tip_offset * tool[:3, 2]
+        other = np.cross(tool[:3, 2], closing)
+        assert tips[2] - abs(other[2]) * 0.5 * PANDA.pad_width >= 0.001 - 1e-4  # depth to 0.1 mm
+        if abs(closing[1]) > 0.99:  # across the stick
+            toward = np.sign(tool[0, 2])  # the approach points along x this way ...
+            assert 0.04 + toward * tips[0] <= 0.02  # ... from the other end, which it holds
+            place_tilts.append(np.degrees(tilt(grasp.tool_pose(standing))))
+    assert place_tilts and min(place_tilts) == pytest.approx(45.0, abs=1e-6)
+    flat = pinch_grasps(stick.vertices, np.eye(4), PANDA, 0.0, surface)
+    assert all(np.degrees(tilt(g.tool_pose(standing))) == pytest.approx(90.0) for g in flat)
+    with pytest.raises(ValueError, match=r"pitch=1\.6.*\[0, pi/2\)"):
+        pinch_grasps(stick.vertices, np.eye(4), PANDA, 0.0, surface, pitch=1.6)
 
 
 def test_a_finger_layout_needs_spans_on_both_sides():
@@ -128,7 +169,7 @@ def test_a_grasp_never_puts_the_fingertips_below_the_table():
     vertices, surface = _l_shape()
     lifted = np.eye(4)
     lifted[2, 3] = 0.004  # held by a fixture 4 mm above the table
-    for grasp in top_down_grasps(vertices, lifted, PANDA, 0.0, surface):
+    for grasp in pinch_grasps(vertices, lifted, PANDA, 0.0, surface):
         tips = grasp.tool_pose(lifted)[2, 3] - PANDA.tip_offset
         assert tips >= 0.001 - 1e-9
         assert 0.0 < grasp.depth <= 0.02 + 1e-9
