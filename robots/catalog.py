@@ -34,7 +34,7 @@ PANDA = RobotSpec(
     finger_bodies=("panda0_leftfinger", "panda0_rightfinger"),
     reach=(0.33, 0.74),
     closing_axis=(0.0, 1.0, 0.0),
-    tip_offset=0.016,
+    tip_offset=0.0149,  # the pads' and the capsules' farthest reach past the site (a test checks)
     pad_width=0.018,  # the finger's capsule stack: 18 mm flat across, 6 cm long
     pad_length=0.045,
     # rubber pads, stiff, and 1 cm past contact a finger (5 N each at the servos' 500 N/m):
@@ -49,7 +49,7 @@ PANDA = RobotSpec(
         slide_actuator="suction_slide",
         adhesion_actuator="suction",
         radius=PANDA_CUP_RADIUS,
-        reach=0.015,
+        reach=0.0161,  # its face 31 mm past the site (a test checks)
         extended=PANDA_CUP_TRAVEL,
         force=6.0,
     ),

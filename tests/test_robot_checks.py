@@ -87,6 +87,40 @@ def test_sim_time_is_the_physics_time(panda_scene):
     assert arm.sim_time == pytest.approx(arm.data.time, abs=1e-12)
 
 
+def _farthest_along(model: mujoco.MjModel, data: mujoco.MjData, geom: int, axis, origin) -> float:
+    """How far a box or capsule ``geom`` reaches along the unit ``axis`` from ``origin``."""
+    rotation, centre = data.geom_xmat[geom].reshape(3, 3), data.geom_xpos[geom]
+    size = model.geom_size[geom]
+    if model.geom_type[geom] == mujoco.mjtGeom.mjGEOM_BOX:
+        return float(np.abs(rotation.T @ axis) @ size + (centre - origin) @ axis)
+    assert model.geom_type[geom] == mujoco.mjtGeom.mjGEOM_CAPSULE
+    return float(abs(rotation[:, 2] @ axis) * size[1] + size[0] + (centre - origin) @ axis)
+
+
+def test_the_pandas_fingertips_and_cup_end_where_its_grasp_model_puts_them(panda_scene):
+    """Grasps put the fingertips ``tip_offset`` past the tool site along the approach and the
+    cup's face, pushed out, ``reach`` past them: the fingers' colliding geoms (capsules and
+    pads) end 14.9 mm past the site and the extended cup's face 31 mm (the model's tips are
+    1.1 mm shorter than the 16 mm the grasps assumed until session 25: a 1.1 mm bite on a
+    plate 2.2 mm thick missed it)."""
+    model = panda_scene[0]
+    data = mujoco.MjData(model)
+    cup = PANDA.suction
+    data.qpos[model.joint(ROBOT_PREFIX + cup.slide_joint).qposadr[0]] = cup.extended
+    mujoco.mj_kinematics(model, data)
+    site = model.site(ROBOT_PREFIX + PANDA.ee_site).id
+    approach, origin = data.site_xmat[site].reshape(3, 3)[:, 2], data.site_xpos[site]
+    fingers = {model.body(ROBOT_PREFIX + name).id for name in PANDA.finger_bodies}
+    tips = max(
+        _farthest_along(model, data, g, approach, origin)
+        for g in range(model.ngeom)
+        if model.geom_bodyid[g] in fingers and model.geom_contype[g]
+    )
+    assert tips == pytest.approx(PANDA.tip_offset, abs=1e-4)
+    face = data.xpos[model.body(ROBOT_PREFIX + cup.body).id]
+    assert (face - origin) @ approach == pytest.approx(PANDA.tip_offset + cup.reach, abs=1e-4)
+
+
 def test_joint_margin_counts_the_arm_joints_only(panda_scene):
     arm = _arm(panda_scene, 0.04)
     home = arm.controller.home_q.copy()

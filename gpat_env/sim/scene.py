@@ -58,6 +58,9 @@ _PART_RGBA = (
 )  # fmt: skip
 
 
+# MuJoCo's arena for contacts and constraints; its own sizing (about 15 MB here) ran out at 329
+# contacts of a twelve-part table in the physical setting ("stack overflow at makeARNumeric")
+SCENE_MEMORY = 64 << 20  # bytes
 NOSLIP_ITERATIONS = 10  # MuJoCo's post-solve removal of contact slip, for parts held by
 # friction (measured, docs/environment.md: without it they creep out of the grip)
 
@@ -84,6 +87,7 @@ def _base_spec(
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     spec.option.impratio = 10.0
     spec.option.noslip_iterations = noslip_iterations
+    spec.memory = SCENE_MEMORY
     spec.visual.quality.shadowsize = 2048 if shadows else 0
     spec.visual.quality.offsamples = 4 if multisample else 0
     spec.visual.quality.numslices = 8  # coarse spheres: the ghost's hundreds of points render
