@@ -288,7 +288,7 @@ class Arm:
             if self.finger_contacts(body) >= 2:
                 squeeze = self.robot.grip_squeeze if squeeze is None else squeeze
                 opening = self.gripper_opening() - squeeze / self.robot.max_opening
-                self.closure = float(np.clip(1.0 - opening, 0.0, 1.0))
+                self.closure = float(np.clip(1.0 - opening, 0.0, 1.0 + self.robot.past_closed))
                 self.step(hold)
                 return self.finger_contacts(body) >= 2
         return False

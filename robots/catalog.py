@@ -9,6 +9,7 @@ from robots.models import (
     JACO_FINGERS,
     PANDA_CUP_RADIUS,
     PANDA_CUP_TRAVEL,
+    PANDA_PAST_CLOSED,
     load_jaco,
     load_menagerie_panda,
     load_panda,
@@ -41,6 +42,7 @@ PANDA = RobotSpec(
     # chosen by the slip table (docs/environment.md)
     pad_contact=PadContact(friction=2.0, solref=(0.004, 1.0), solimp=(0.95, 0.99, 0.001)),
     grip_squeeze=0.02,
+    past_closed=PANDA_PAST_CLOSED / 0.04,  # the servos' command past closed, of their 4 cm travel
     # a 1 cm vacuum cup between the fingers, 1.5 cm past the tips when out (robots.models); its
     # pull is what 0.76 bar gets on its disc, pi (5 mm)^2 76 kPa = 6 N
     suction=SuctionCup(

@@ -80,9 +80,15 @@ def load_panda() -> mujoco.MjSpec:
     )
     for name, side in (("panda0_leftfinger", 1.0), ("panda0_rightfinger", -1.0)):
         _add_flat_pad(spec.body(name), side)
+    for name in ("r_gripper_finger_joint", "l_gripper_finger_joint"):
+        low, high = spec.actuator(name).ctrlrange
+        spec.actuator(name).ctrlrange = [low - PANDA_PAST_CLOSED, high]
     return _gravity_compensated(spec)
 
 
+# m the finger servos may be commanded past closed: a squeeze of 1 cm a finger on a part 2 mm
+# thin, 5 N at their 500 N/m (the model's range stops at closed, which left such a part 0.5 N)
+PANDA_PAST_CLOSED = 0.02
 PANDA_FINGERTIP = 0.0945  # m from a finger body's origin to its tip, along the approach
 PAD = (0.009, 0.001, 0.012)  # half extents: across the pad, its thickness, up from the tip
 

@@ -126,7 +126,10 @@ class RobotSpec:
     measurement (``benchmarks/bench_execution.py``'s slip table): ``pad_contact`` sets the
     contact of the finger bodies' collision geoms (:class:`PadContact`; None: the model's own),
     ``grip_squeeze`` the metres of opening the fingers are commanded past where they first
-    touch the part (with the finger servos' gain, the grip force). ``finger_layout``: where the
+    touch the part (with the finger servos' gain, the grip force); ``past_closed``, how far
+    past ``gripper_closed`` (a fraction of the travel from open to closed) the controls may go,
+    so that the squeeze on a part thinner than ``grip_squeeze`` is not cut short where the
+    fingers would meet (0: not at all). ``finger_layout``: where the
     pads lie across the closing plane (:class:`FingerLayout`; None: a parallel jaw's one pad of
     ``pad_width`` a side). ``finger_sides`` labels each finger body with the side of the grip
     it closes from; a grasp is detected when fingers of two sides touch the part (empty: each
@@ -156,6 +159,7 @@ class RobotSpec:
     pad_length: float = 0.04
     pad_contact: PadContact | None = None
     grip_squeeze: float = 0.002
+    past_closed: float = 0.0
     suction: SuctionCup | None = None
     finger_layout: FingerLayout | None = None
     finger_sides: tuple[int, ...] = ()
@@ -191,6 +195,10 @@ class RobotSpec:
                     f"robot {self.name!r}: {field_name} must be > 0, got "
                     f"{getattr(self, field_name)}"
                 )
+        if not self.past_closed >= 0:
+            raise RobotDefinitionError(
+                f"robot {self.name!r}: past_closed must be >= 0, got {self.past_closed}"
+            )
         for k, (open_, closed) in enumerate(
             zip(self.gripper_joint_open, self.gripper_joint_closed, strict=True)
         ):
@@ -213,7 +221,8 @@ class RobotSpec:
             )
 
     def check(self, model: mujoco.MjModel, prefix: str = "") -> None:
-        """Raise :class:`RobotDefinitionError` if a named element is missing from ``model``."""
+        """Raise :class:`RobotDefinitionError` if a named element is missing from ``model``, or
+        if a gripper actuator's control range cuts the grip short of ``past_closed``."""
         kinds = {
             mujoco.mjtObj.mjOBJ_JOINT: self.arm_joints + self.gripper_joints,
             mujoco.mjtObj.mjOBJ_ACTUATOR: self.arm_actuators + self.gripper_actuators,
@@ -232,6 +241,16 @@ class RobotSpec:
                         f"robot {self.name!r}: no {kind.name[6:].lower()} named "
                         f"{prefix + name!r} in its model"
                     )
+        deepest = self.gripper_command(1.0 + self.past_closed)
+        for name, control in zip(self.gripper_actuators, deepest, strict=True):
+            actuator = model.actuator(prefix + name)
+            low, high = actuator.ctrlrange
+            if actuator.ctrllimited[0] and not low - 1e-9 <= control <= high + 1e-9:
+                raise RobotDefinitionError(
+                    f"robot {self.name!r}: actuator {prefix + name!r} ranges over "
+                    f"[{low}, {high}], but past_closed={self.past_closed} commands {control}; "
+                    "MuJoCo would clamp the grip"
+                )
 
     def pads(self) -> FingerLayout:
         """The finger layout, a parallel jaw's where none is given."""
@@ -239,8 +258,8 @@ class RobotSpec:
         return self.finger_layout or FingerLayout(((-half, half),), ((-half, half),))
 
     def gripper_command(self, closure: float) -> np.ndarray:
-        """Actuator controls for ``closure`` in [0, 1] (0 open, 1 closed)."""
-        closure = float(np.clip(closure, 0.0, 1.0))
+        """Actuator controls for ``closure`` in [0, 1 + past_closed] (0 open, 1 closed)."""
+        closure = float(np.clip(closure, 0.0, 1.0 + self.past_closed))
         open_, closed = np.asarray(self.gripper_open), np.asarray(self.gripper_closed)
         return open_ + closure * (closed - open_)
 

@@ -18,7 +18,7 @@ from gpat_env.evaluation.rollout import RolloutConfig, run_episode, run_rollouts
 from gpat_env.sim.env import GPATAssemblyEnv
 from gpat_env.sim.execute import execute_sample
 from gpat_env.sim.pose_rows import plan_to_action
-from gpat_env.sim.scene import TABLE_GEOM
+from gpat_env.sim.scene import ROBOT_PREFIX, TABLE_GEOM
 from planner.registry import load_planner
 
 SMALL = {"target_points": 1000, "part_points": 200, "max_parts": 8, "num_parts": (3, 3)}
@@ -104,7 +104,8 @@ def test_a_part_no_grasp_takes_to_its_goal_is_built_through_a_regrasp():
     without = gym.make("GPATAssembly-v0", **options)
     without.reset(seed=12)
     _, _, _, _, info = without.step(_oracle_action(without))
-    assert without.unwrapped.sample.category == "display" and without.unwrapped.sample.num_parts == 2
+    sample = without.unwrapped.sample
+    assert (sample.category, sample.num_parts) == ("display", 2)
     assert info["part_failure"][0] == (
         "pinch: every grasp would approach the goal from below; suction: no face the suction "
         "cup fits"
@@ -124,6 +125,31 @@ def _thin_axis_height(env, k: int) -> float:
     vertices = np.asarray(env.unwrapped.pieces[k].mesh.vertices)
     axis = np.linalg.svd(vertices - vertices.mean(axis=0), full_matrices=False)[2][2]
     return abs(float((env.unwrapped.part_world_poses()[k][:3, :3] @ axis)[2]))
+
+
+def test_a_strip_lying_flat_is_squeezed_with_the_grip_force_and_placed():
+    """Parts as they lie, no aid, the mixed set's seed 1: part 2 of its table is a strip 2.2 mm
+    thick lying flat, pinched across its 4.7 mm. Each finger servo pulls ``grip_squeeze`` / 2
+    past the strip's side, 5 N at its 500 N/m (the model's range, stopping at closed, allowed
+    0.6 N: ``past_closed``), and the strip is placed by friction alone."""
+    env = gym.make("GPATAssembly-v0", control_mode="plan", num_parts=(2, 12),
+                   staging_orientation="stable", grasp_assist=False)  # fmt: skip
+    env.reset(seed=1)
+    unwrapped = env.unwrapped
+    assert unwrapped.sample.category == "table"
+    thinnest = np.ptp(unwrapped.pieces[2].mesh.vertices, axis=0).min()
+    assert thinnest == pytest.approx(0.0022, abs=1e-4)
+    grip = [unwrapped.model.actuator(ROBOT_PREFIX + name).id
+            for name in unwrapped.robot.gripper_actuators]  # fmt: skip
+    forces, hold = [], unwrapped.hold
+    unwrapped.hold = lambda k, event: (event == "grasped" and forces.append(
+        unwrapped.data.actuator_force[grip].copy()), hold(k, event))  # fmt: skip
+    action = _oracle_action(env)
+    action[np.arange(len(action)) != 2] = 0.0
+    _, _, _, _, info = env.step(action)
+    assert len(forces) == 1 and np.allclose(np.abs(forces[0]), 5.0, atol=0.5)
+    assert (info["part_grasp"][2], info["part_failure"][2]) == ("pinch", "")
+    env.close()
 
 
 @pytest.mark.parametrize("suction", [True, False])

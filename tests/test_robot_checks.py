@@ -42,11 +42,26 @@ from robots.spec import RobotDefinitionError, RobotSpec
         ({"pad_width": -0.01}, r"pad_width must be > 0, got -0.01"),
         ({"pad_length": float("nan")}, r"pad_length must be > 0, got nan"),
         ({"max_opening": 0.0}, r"max_opening must be > 0, got 0.0"),
+        ({"past_closed": -0.1}, r"past_closed must be >= 0, got -0.1"),
     ],
 )
 def test_a_definition_with_bad_geometry_is_refused(change, message):
     with pytest.raises(RobotDefinitionError, match=rf"robot 'panda': {message}"):
         RobotSpec(**{**PANDA.__dict__, **change})
+
+
+def test_a_grip_past_closed_must_be_within_the_servos_range(panda_scene):
+    """The Panda's finger servos range 2 cm past closed (``past_closed`` 0.5 of their 4 cm):
+    its own definition passes the model check, one asking for the whole travel again is
+    refused, naming the actuator, its range and the command MuJoCo would clamp."""
+    model = panda_scene[0]
+    PANDA.check(model, ROBOT_PREFIX)
+    assert np.allclose(PANDA.gripper_command(2.0), -0.02)  # clipped at 1 + past_closed
+    with pytest.raises(RobotDefinitionError, match=(
+        r"robot 'panda': actuator 'robot/r_gripper_finger_joint' ranges over \[-0.02, 0.04\], "
+        r"but past_closed=1.0 commands -0.04"
+    )):  # fmt: skip
+        RobotSpec(**{**PANDA.__dict__, "past_closed": 1.0}).check(model, ROBOT_PREFIX)
 
 
 def test_a_horizontal_unit_closing_axis_is_accepted():
