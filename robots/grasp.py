@@ -19,11 +19,11 @@ angle between pick and place: straight down at the pick, horizontal at the place
 hand meets the table beside a short part; a grasp leaning 45 degrees at the pick leans 45 at
 the place. So the (grasp, goal) pairs are ranked by the larger of the two tilts (to 0.01 rad),
 then aligned grasps first, then the deepest (after :func:`clear_of_table`), then the
-narrowest; up to ``wanted`` options whose pick, pre-pick, place and pre-place poses the IK
-reaches are collected (:func:`grasp_options`). The executor keeps those whose fingers clear
-the parts already placed (the least colliding one if none does), and :func:`best_option`
-takes, among the first few of the best (tilt, aligned) rank, the one with the most
-joint-limit margin.
+narrowest, then the highest tool at the place; up to ``wanted`` options whose pick,
+pre-pick, place and pre-place poses the IK reaches are collected (:func:`grasp_options`).
+The executor keeps those whose fingers clear the parts already placed (the least colliding
+one if none does), and :func:`best_option` takes, among the first few of the best (tilt,
+aligned) rank, the one with the most joint-limit margin.
 """
 
 from __future__ import annotations
@@ -292,17 +292,19 @@ def grasp_options(
     place (:func:`clear_of_table`). Pairs are ranked by the tool's tilt from vertical, the
     larger of the pick's (the grasp's ``pitch``) and the place's, then aligned
     grasps first (closing on faces squarely does not turn the part), then the deepest and the
-    narrowest. At most ``budget`` pairs are tried (IK solves are the cost of a
-    hopeless goal) and the search stops at ``wanted`` options. ``none``: the reason when
-    there are no ``grasps`` at all (what their grasp model found lacking).
+    narrowest, then the highest tool at the place (farthest from the table: the cup's spots,
+    alike in all else, on a plate that stands at its goal). At most ``budget`` pairs are tried
+    (IK solves are the cost of a hopeless goal) and the search stops at ``wanted`` options.
+    ``none``: the reason when there are no ``grasps`` at all (what their grasp model found
+    lacking).
     """
     if not grasps:
         return [], none
     pairs = [
-        (round(max(g.pitch, tilt(g.tool_pose(goal))), 2), not g.aligned, -g.depth, g.width, i,
-         g, goal)
+        (round(max(g.pitch, tilt(g.tool_pose(goal))), 2), not g.aligned, -g.depth, g.width,
+         -round(float(g.tool_pose(goal)[2, 3]), 3), g, goal)
         for g in grasps
-        for i, goal in enumerate(goals)
+        for goal in goals
         if tilt(g.tool_pose(goal)) <= max_place_tilt
     ]  # fmt: skip
     if not pairs:

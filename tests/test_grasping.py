@@ -20,6 +20,7 @@ from robots.grasp import (
     GraspOption,
     best_option,
     clear_of_table,
+    grasp_options,
     pinch_grasps,
     tilt,
 )
@@ -156,6 +157,25 @@ def test_a_tilted_pinch_takes_a_lying_stick_by_its_end_and_stands_it_up_leaning_
     assert all(np.degrees(tilt(g.tool_pose(standing))) == pytest.approx(90.0) for g in flat)
     with pytest.raises(ValueError, match=r"pitch=1\.6.*\[0, pi/2\)"):
         pinch_grasps(stick.vertices, np.eye(4), PANDA, 0.0, surface, pitch=1.6)
+
+
+def test_options_alike_in_all_else_come_highest_at_the_place_first():
+    """Two cup grasps of one part, 2 and 5 cm above its origin, everything else alike (tilt,
+    alignment, depth, width): the higher, which keeps the hand farther from the table at the
+    place, is the first option, whichever is listed first."""
+    def cup_at(height: float) -> Grasp:
+        tool = np.eye(4)
+        tool[:3, :3] = np.diag([1.0, -1.0, -1.0])  # pointing down
+        tool[2, 3] = height
+        return Grasp(tool, 0.0, True, 0.0, suction=True)
+
+    low, high = cup_at(0.02), cup_at(0.05)
+    goal = np.eye(4)
+    goal[2, 3] = 0.3
+    for grasps in ([low, high], [high, low]):
+        options, reason = grasp_options(grasps, np.eye(4), [goal], lambda pose: np.zeros(7),
+                                        table=(PANDA, -1.0))  # fmt: skip
+        assert reason == "" and [o.grasp for o in options] == [high, low]
 
 
 def test_a_finger_layout_needs_spans_on_both_sides():
