@@ -8,6 +8,7 @@ A checkpoint is a plain dict of tensors and primitives:
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -99,11 +100,18 @@ def load_model(
     return model_of(read_checkpoint(path, kind), path).to(device).eval()
 
 
-def export_weights(source: str | Path, destination: str | Path, half: bool = True) -> Path:
+def export_weights(
+    source: str | Path,
+    destination: str | Path,
+    half: bool = True,
+    trained_on: Sequence[str] | None = None,
+) -> Path:
     """Copy a checkpoint's config and weights (no training state), in float16 if ``half``.
 
     This is how the shipped checkpoints are made: half precision keeps the ``small`` models
-    under 10 MB; :func:`load_model` reads them back into float32 parameters.
+    under 10 MB; :func:`load_model` reads them back into float32 parameters. ``trained_on``:
+    the categories the weights learned from over their whole lineage, where the last run
+    (``--init`` from weights trained on others) lists fewer; the planners report it.
     """
     payload = read_checkpoint(source)
     weights = {
@@ -111,6 +119,8 @@ def export_weights(source: str | Path, destination: str | Path, half: bool = Tru
     }
     slim = {k: payload[k] for k in ("format", "version", "kind", "config")}
     slim.update(model=weights, step=payload.get("step"), train_config=payload.get("train_config"))
+    if trained_on is not None:
+        slim["trained_on"] = list(trained_on)
     destination = Path(destination)
     destination.parent.mkdir(parents=True, exist_ok=True)
     torch.save(slim, destination)

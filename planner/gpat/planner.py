@@ -151,7 +151,9 @@ class GPATPlanner:
         payload = read_checkpoint(path, kind)
         self.model = model_of(payload, path).to(self.device).eval()
         self.name = kind
-        trained_on = (payload.get("train_config") or {}).get("categories", TRAIN_CATEGORIES)
+        trained_on = payload.get("trained_on") or (payload.get("train_config") or {}).get(
+            "categories", TRAIN_CATEGORIES
+        )  # the lineage's (export_weights), or the last run's own
         named = KIND_DEFAULTS.get(kind, "paper") if weights == DEFAULT_WEIGHTS else weights
         self.weights_info = {  # which weights plan, for every table that shows their plans
             "weights": named if checkpoint is None else "file",
