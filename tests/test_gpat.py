@@ -535,6 +535,30 @@ def test_the_command_lines_local_shape_grows_the_init_model_and_trains_its_branc
         assert (saved["model"][key] - value).abs().max() < 2e-3, key
 
 
+def test_a_run_from_init_weights_records_their_categories_and_its_own(tmp_path):
+    """A run on chairs, then one on lamps from its weights: the second's checkpoint records
+    both (its lineage), its export carries them, and the planner reports them; the run's own
+    config still lists lamps alone."""
+    from planner.gpat.checkpoint import export_weights
+    from planner.gpat.train import TrainConfig, train
+    from planner.registry import load_planner
+
+    base = TrainConfig(steps=1, batch_size=2, cache_instances=6, val_every=100, val_samples=2,
+                       workers=1, lr=1e-3, seed=3, cache_dir=str(tmp_path / "cache"),
+                       categories=("chair",))  # fmt: skip
+    chairs = train(base, tmp_path / "chairs", progress=False)
+    lamps = train(TrainConfig(**{**base.__dict__, "categories": ("lamp",), "init": str(chairs)}),
+                  tmp_path / "lamps", progress=False)  # fmt: skip
+    saved = read_checkpoint(lamps, "gpat")
+    assert saved["trained_on"] == ["chair", "lamp"]
+    assert list(saved["train_config"]["categories"]) == ["lamp"]
+    resumable = read_checkpoint(tmp_path / "lamps" / "last.pt", "gpat")
+    assert resumable["trained_on"] == ["chair", "lamp"]
+    exported = export_weights(lamps, tmp_path / "lamps.pt")
+    planner = load_planner("gpat", checkpoint=str(exported), threads=1)
+    assert planner.weights_info["trained_on"] == ["chair", "lamp"]
+
+
 def test_training_on_some_categories_loads_and_validates_those_only(tmp_path, monkeypatch):
     """A run on chairs alone: the shared cache holds every training category, the run draws
     and validates chairs only, records its categories, and resumes with them."""

@@ -432,10 +432,10 @@ def test_learned_planners_say_which_weights_plan(tmp_path, chair_sample):
     assert load_planner("tf", threads=1).weights_info["weights"] == "paper"
     own = load_planner("gpat", checkpoint=str(shipped_checkpoint("gpat")), threads=1)
     assert own.weights_info["weights"] == "file" and own.weights_info["trained_on"]
-    # an export names its lineage's categories where its last run (--init) listed fewer
+    # an export of a checkpoint older than the trainer's lineage may be given it
     from planner.gpat.checkpoint import export_weights
 
-    exported = export_weights(shipped_checkpoint("gpat"), tmp_path / "w.pt", trained_on=("fan",))
+    exported = export_weights(shipped_checkpoint("gpat"), tmp_path / "w.pt", lineage=("fan",))
     assert load_planner("gpat", checkpoint=str(exported), threads=1).weights_info[
         "trained_on"] == ["fan"]  # fmt: skip
     with pytest.raises(ValueError, match=r"weights='nope': expected one of paper, general"):

@@ -14,6 +14,7 @@ from typing import Any
 
 import torch
 
+from gpat_env.data.categories import TRAIN_CATEGORIES
 from planner.gpat.config import GPATConfig
 from planner.gpat.model import GPAT
 
@@ -100,18 +101,27 @@ def load_model(
     return model_of(read_checkpoint(path, kind), path).to(device).eval()
 
 
+def trained_on(payload: dict[str, Any]) -> tuple[str, ...]:
+    """The categories a checkpoint's weights learned from over their whole lineage: its
+    ``trained_on`` (the trainer adds a run's categories to those of its ``--init``), else its
+    run's own categories, else the paper's three (checkpoints older than either)."""
+    lineage = payload.get("trained_on") or (payload.get("train_config") or {}).get("categories")
+    return tuple(lineage or TRAIN_CATEGORIES)
+
+
 def export_weights(
     source: str | Path,
     destination: str | Path,
     half: bool = True,
-    trained_on: Sequence[str] | None = None,
+    lineage: Sequence[str] | None = None,
 ) -> Path:
-    """Copy a checkpoint's config and weights (no training state), in float16 if ``half``.
+    """Copy a checkpoint's config, weights and :func:`trained_on` (no training state), in
+    float16 if ``half``.
 
     This is how the shipped checkpoints are made: half precision keeps the ``small`` models
-    under 10 MB; :func:`load_model` reads them back into float32 parameters. ``trained_on``:
-    the categories the weights learned from over their whole lineage, where the last run
-    (``--init`` from weights trained on others) lists fewer; the planners report it.
+    under 10 MB; :func:`load_model` reads them back into float32 parameters. ``lineage``
+    overrides the categories recorded, for checkpoints written before the trainer kept them
+    (an ``--init`` run then listed only its own).
     """
     payload = read_checkpoint(source)
     weights = {
@@ -119,8 +129,7 @@ def export_weights(
     }
     slim = {k: payload[k] for k in ("format", "version", "kind", "config")}
     slim.update(model=weights, step=payload.get("step"), train_config=payload.get("train_config"))
-    if trained_on is not None:
-        slim["trained_on"] = list(trained_on)
+    slim["trained_on"] = list(trained_on(payload) if lineage is None else lineage)
     destination = Path(destination)
     destination.parent.mkdir(parents=True, exist_ok=True)
     torch.save(slim, destination)

@@ -38,9 +38,8 @@ from typing import Any
 import numpy as np
 import torch
 
-from gpat_env.data.categories import TRAIN_CATEGORIES
 from gpat_env.data.geometry import farthest_point_sample, make_pose
-from planner.gpat.checkpoint import model_of, read_checkpoint
+from planner.gpat.checkpoint import model_of, read_checkpoint, trained_on
 from planner.gpat.inference import (
     DEFAULT_ISLAND_RADIUS,
     DEFAULT_MAX_SHARE,
@@ -151,14 +150,11 @@ class GPATPlanner:
         payload = read_checkpoint(path, kind)
         self.model = model_of(payload, path).to(self.device).eval()
         self.name = kind
-        trained_on = payload.get("trained_on") or (payload.get("train_config") or {}).get(
-            "categories", TRAIN_CATEGORIES
-        )  # the lineage's (export_weights), or the last run's own
         named = KIND_DEFAULTS.get(kind, "paper") if weights == DEFAULT_WEIGHTS else weights
         self.weights_info = {  # which weights plan, for every table that shows their plans
             "weights": named if checkpoint is None else "file",
             "checkpoint": path.name if checkpoint is None else str(path),
-            "trained_on": list(trained_on),
+            "trained_on": list(trained_on(payload)),
         }
         self.inference = GPATInference(
             icp_iterations=icp_iterations,

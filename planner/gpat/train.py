@@ -40,7 +40,7 @@ from gpat_env.data.categories import TRAIN_CATEGORIES
 from gpat_env.data.dataset import SampleSpec, make_sample
 from gpat_env.data.prepare import Scenario
 from gpat_env.data.sample import AssemblySample
-from planner.gpat.checkpoint import read_checkpoint, save_checkpoint
+from planner.gpat.checkpoint import read_checkpoint, save_checkpoint, trained_on
 from planner.gpat.config import GPATConfig, preset
 from planner.gpat.data import Batch, BatchStream, TrainingSet, build_cache, stored_points
 from planner.gpat.loss import regression_loss, segmentation_loss
@@ -106,10 +106,11 @@ def validate(model: GPAT, samples: list[AssemblySample], device: torch.device) -
             "sr": float(np.mean([r["success"] for r in records]))}  # fmt: skip
 
 
-def load_initial_weights(model: GPAT, path: str | Path) -> None:
+def load_initial_weights(model: GPAT, path: str | Path) -> tuple[str, ...]:
     """Load ``--init`` weights into ``model``: a checkpoint of the same configuration, or of
     the same without the local shape branch, which the model then grows (the branch starts
-    at zero, so the grown model computes what the checkpoint did)."""
+    at zero, so the grown model computes what the checkpoint did); the categories they were
+    trained on (:func:`~planner.gpat.checkpoint.trained_on`)."""
     init = read_checkpoint(path, model.config.kind)
     config = GPATConfig.from_dict(init["config"])
     grown = model.config.local_shape and replace(config, local_shape=True) == model.config
@@ -120,6 +121,7 @@ def load_initial_weights(model: GPAT, path: str | Path) -> None:
     missing, unexpected = model.load_state_dict(init["model"], strict=not grown)
     if unexpected or any(not key.startswith("local_shape.") for key in missing):
         raise ValueError(f"--init {path}: weights do not fit the model ({missing}, {unexpected})")
+    return trained_on(init)
 
 
 def _distributed() -> tuple[int, int]:
@@ -178,8 +180,11 @@ def train(
     model = GPAT(config).to(device)
     optimizer = torch.optim.Adam(model.parameters(), lr=options.lr)
     step, history, window = 0, [], []  # window: the last 50 losses, the bar's and log's mean
+    lineage = tuple(options.categories)  # what the weights learned from, --init's first
     if state is None and options.init is not None:
-        load_initial_weights(model, options.init)
+        lineage = tuple(dict.fromkeys(load_initial_weights(model, options.init) + lineage))
+    if state is not None:
+        lineage = trained_on(state)
     if state is not None:
         model.load_state_dict(state["model"])
         optimizer.load_state_dict(state["optimizer"])
@@ -230,6 +235,7 @@ def train(
             "torch_rng": torch.get_rng_state(),
             "cuda_rng": torch.cuda.get_rng_state_all() if device.type == "cuda" else [],
             "train_config": asdict(options),
+            "trained_on": list(lineage),
         }
 
     bar = tqdm(total=options.steps, initial=step, desc=f"train {options.model}", unit="step",
@@ -270,13 +276,15 @@ def train(
         due = time.perf_counter() - checkpointed >= 60 * options.ckpt_minutes
         if due or step % options.ckpt_every == 0 or step == options.steps:
             save_checkpoint(last, model, **training_state())
-            save_checkpoint(out / "model.pt", model, step=step, train_config=asdict(options))
+            save_checkpoint(out / "model.pt", model, step=step, train_config=asdict(options),
+                            trained_on=list(lineage))  # fmt: skip
             write_status(out, options.model, step, options.steps, history)
             checkpointed = time.perf_counter()
     bar.close()
     final = out / "model.pt"
     if rank == 0:
-        save_checkpoint(final, model, step=step, history=history, train_config=asdict(options))
+        save_checkpoint(final, model, step=step, history=history, train_config=asdict(options),
+                        trained_on=list(lineage))  # fmt: skip
         (out / "history.json").write_text(json.dumps(history, indent=1))
         write_status(out, options.model, step, options.steps, history)
     if world > 1:
