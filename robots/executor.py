@@ -129,6 +129,7 @@ def execute_assembly(
         """Grasp options taking part ``k`` lying at ``pose`` to one of the world poses
         ``targets`` (:func:`robots.grasp.grasp_options`; ``search``: its budget, wanted)."""
         job, robot = jobs[k], arm.robot
+        flat = is_flat(job.vertices)
         ways = {
             "pinch": lambda: pinch_grasps(job.vertices, pose, robot, table_top, job.surface),
             "suction": lambda: suction_grasps(job.vertices, pose, robot, job.surface),
@@ -142,8 +143,8 @@ def execute_assembly(
         if robot.suction is None:
             order: tuple[str, ...] = ("pinch",)
         else:
-            order = ("suction", "pinch") if is_flat(job.vertices) else ("pinch", "suction")
-        if not is_flat(job.vertices):  # a leaning pad meets a plate's corner, not its face
+            order = ("suction", "pinch") if flat else ("pinch", "suction")
+        if not flat:  # a leaning pad meets a plate's corner, not its face
             order += ("tilted pinch",)  # last: it leans the tool at the pick as well
         reasons = {}
         for way in order:

@@ -32,6 +32,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from robots.spec import RobotSpec
 
@@ -125,7 +126,8 @@ def pinch_grasps(
         corners = -(world @ approach)
         top, bottom = float(corners.max()), float(corners.min())
         least = min(0.002, 0.4 * (top - bottom))  # the pads must overlap the part this much
-        rotation = pitched(c, pitch) @ tool_rotation(c, site_closing, site_other, site_approach)
+        leaning = Rotation.from_rotvec(pitch * c).as_matrix()  # about the closing direction
+        rotation = leaning @ tool_rotation(c, site_closing, site_other, site_approach)
         # straight down, the footprint; leaning, the material the deepest grip reaches (the
         # part's top end: a leaning approach meets the part's corner first)
         within = across if not sin_p else across[height >= top - max(grip_depths)]
@@ -182,14 +184,6 @@ def _closing_yaws(xy: np.ndarray, samples: int) -> list[tuple[float, bool]]:
         if not gaps or min(gaps) > np.deg2rad(2.0):
             chosen.append((yaw, aligned))
     return chosen
-
-
-def pitched(axis: np.ndarray, angle: float) -> np.ndarray:
-    """Rotation by ``angle`` rad about the unit ``axis`` (Rodrigues:
-    ``I + sin(t) K + (1 - cos(t)) K^2``, ``K`` the cross-product matrix of the axis)."""
-    x, y, z = np.asarray(axis, float)
-    k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    return np.eye(3) + np.sin(angle) * k + (1.0 - np.cos(angle)) * (k @ k)
 
 
 def tool_rotation(
@@ -300,13 +294,14 @@ def grasp_options(
     """
     if not grasps:
         return [], none
-    pairs = [
-        (round(max(g.pitch, tilt(g.tool_pose(goal))), 2), not g.aligned, -g.depth, g.width,
-         -round(float(g.tool_pose(goal)[2, 3]), 3), g, goal)
-        for g in grasps
-        for goal in goals
-        if tilt(g.tool_pose(goal)) <= max_place_tilt
-    ]  # fmt: skip
+    pairs = []
+    for g in grasps:
+        for goal in goals:
+            place = g.tool_pose(goal)
+            angle = tilt(place)
+            if angle <= max_place_tilt:
+                pairs.append((round(max(g.pitch, angle), 2), not g.aligned, -g.depth, g.width,
+                              -round(float(place[2, 3]), 3), g, goal))  # fmt: skip
     if not pairs:
         return [], "every grasp would approach the goal from below"
     robot, table_top = table
