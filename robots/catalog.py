@@ -5,9 +5,10 @@ from __future__ import annotations
 import os
 
 from robots.models import (
+    CUP_RADIUS,
     JACO_ARM_JOINTS,
+    JACO_CUP_TRAVEL,
     JACO_FINGERS,
-    PANDA_CUP_RADIUS,
     PANDA_CUP_TRAVEL,
     PANDA_PAST_CLOSED,
     load_jaco,
@@ -50,7 +51,7 @@ PANDA = RobotSpec(
         slide_joint="suction_slide",
         slide_actuator="suction_slide",
         adhesion_actuator="suction",
-        radius=PANDA_CUP_RADIUS,
+        radius=CUP_RADIUS,
         reach=0.0161,  # its face 31 mm past the site (a test checks)
         extended=PANDA_CUP_TRAVEL,
         force=6.0,
@@ -82,6 +83,22 @@ JACO = RobotSpec(
     # middle (their tips' spans across, measured at the half-closed hand; docs/environment.md)
     finger_layout=FingerLayout(minus=((-0.032, -0.012), (0.012, 0.032)), plus=((-0.004, 0.016),)),
     finger_sides=(0, 1, 1, 0, 1, 1),  # the thumb's tip and knuckle, against the two fingers'
+    # the Panda's 1 cm cup between the three fingers (robots.models), its face 1.6 cm past the
+    # half-closed fingertips when out; while it holds, the fingers open wide: they hang 4.2 cm
+    # above its face and reach 10 cm across (measured on the model)
+    suction=SuctionCup(
+        body="suction_cup",
+        slide_joint="suction_slide",
+        slide_actuator="suction_slide",
+        adhesion_actuator="suction",
+        radius=CUP_RADIUS,
+        reach=0.016,  # its face 56 mm past the site (a test checks)
+        extended=JACO_CUP_TRAVEL,
+        force=6.0,
+        opening=1.0,
+        finger_clearance=0.042,
+        finger_radius=0.10,
+    ),
 )
 
 MENAGERIE_PANDA = RobotSpec(

@@ -5,7 +5,8 @@
   Its files are ``<mujocoinclude>`` fragments; they are spliced into one model and the meshes are
   passed in memory, so nothing is written next to the installed package.
 - ``jaco``: the Kinova Jaco arm and three-finger hand from ``dm-control``
-  (``third_party/kinova``), with position actuators added here (the files have none).
+  (``third_party/kinova``), with position actuators added here (the files have none), and the
+  same vacuum cup as the Panda's between its fingers.
 - ``menagerie_panda``: MuJoCo Menagerie's ``franka_emika_panda/panda.xml``, only where a
   Menagerie checkout is given by ``MENAGERIE_ROOT``.
 
@@ -75,9 +76,7 @@ def load_panda() -> mujoco.MjSpec:
     hand.add_site(
         name="gpat_grasp", pos=[0.0, 0.0, 0.245], euler=[0.0, 0.0, -0.785398], size=[0.005, 0, 0]
     )
-    _add_suction_cup(
-        spec, hand, retracted=0.215, travel=PANDA_CUP_TRAVEL, radius=PANDA_CUP_RADIUS
-    )
+    _add_suction_cup(spec, hand, retracted=0.215, travel=PANDA_CUP_TRAVEL, radius=CUP_RADIUS)
     for name, side in (("panda0_leftfinger", 1.0), ("panda0_rightfinger", -1.0)):
         _add_flat_pad(spec.body(name), side)
     for name in ("r_gripper_finger_joint", "l_gripper_finger_joint"):
@@ -109,22 +108,35 @@ def _add_flat_pad(finger: mujoco.MjsBody, side: float) -> None:
 
 
 PANDA_CUP_TRAVEL = 0.061  # m: from 4.6 cm above the fingertips (behind the pads) to 1.5 cm past
-PANDA_CUP_RADIUS = 0.005  # m, the lip's outer radius
+CUP_RADIUS = 0.005  # m, the lip's outer radius (both robots' cups)
+# the Jaco's cup, along its grip site's z: drawn back 1.5 cm behind the site (in front of the
+# palm, 5.5 cm behind the half-closed fingertips), pushed out to 5.6 cm past it (1.6 cm past them)
+JACO_CUP_RETRACTED = -0.015
+JACO_CUP_TRAVEL = 0.071
 CUP_LIP_SPHERES = 8  # on a ring, and one in the middle
 
 
 def _add_suction_cup(
-    spec: mujoco.MjSpec, hand: mujoco.MjsBody, retracted: float, travel: float, radius: float
+    spec: mujoco.MjSpec,
+    hand: mujoco.MjsBody,
+    retracted: float,
+    travel: float,
+    radius: float,
+    frame: tuple[list[float], list[float]] = ([0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]),
 ) -> None:
-    """A vacuum cup on a slide along the hand's z (the approach), between the fingers: body
-    ``suction_cup`` with its face (the lip's lowest points) at its origin, ``retracted`` m
-    down the hand's z at slide 0 and ``travel`` further at full extension; slide servo
+    """A vacuum cup on a slide along the approach, between the fingers: body ``suction_cup``
+    with its face (the lip's lowest points) at its origin, ``retracted`` m along the z of
+    ``frame`` (position and quaternion in ``hand``'s frame, z the approach; the hand's own
+    frame by default) at slide 0 and ``travel`` further at full extension; slide servo
     ``suction_slide`` and adhesion actuator ``suction`` (0 off, 1 on; the force is set by the
     robot's :class:`~robots.spec.SuctionCup`). The lip (contype 1, conaffinity 0) meets parts
     and the table, not the robot's own fingers: spheres (2.5 mm, at most 0.3 of the outer
     ``radius``) on a ring and in the middle."""
-    cup = hand.add_body(name="suction_cup", pos=[0.0, 0.0, retracted], mass=0.05,
-                        inertia=[2e-5, 2e-5, 2e-5])  # fmt: skip
+    origin, quat = np.asarray(frame[0], float), np.asarray(frame[1], float)
+    axes = np.zeros(9)
+    mujoco.mju_quat2Mat(axes, quat)
+    cup = hand.add_body(name="suction_cup", pos=origin + retracted * axes.reshape(3, 3)[:, 2],
+                        quat=quat, mass=0.05, inertia=[2e-5, 2e-5, 2e-5])  # fmt: skip
     cup.add_joint(
         name="suction_slide", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0.0, 0.0, 1.0],
         range=[0.0, travel], damping=10.0, armature=0.01,
@@ -174,7 +186,8 @@ _JACO_FRICTION_KEPT = 0.1
 
 
 def load_jaco() -> mujoco.MjSpec:
-    """The dm-control Kinova Jaco arm with its three-finger hand and added position actuators."""
+    """The dm-control Kinova Jaco arm with its three-finger hand, added position actuators,
+    and a vacuum cup on a slide along its grip site's approach (:func:`_add_suction_cup`)."""
     root = package_dir("dm_control") / "third_party/kinova"
     arm = mujoco.MjSpec.from_file(str(root / "jaco_arm.xml"))
     hand = mujoco.MjSpec.from_file(str(root / "jaco_hand.xml"))
@@ -194,6 +207,10 @@ def load_jaco() -> mujoco.MjSpec:
         actuator.set_to_position(kp=5.0)
         actuator.ctrlrange = [0.15, 1.35]
         actuator.ctrllimited = True
+    site = arm.site("hand/gripsite")
+    _add_suction_cup(arm, arm.body("hand/hand"), retracted=JACO_CUP_RETRACTED,
+                     travel=JACO_CUP_TRAVEL, radius=CUP_RADIUS,
+                     frame=(list(site.pos), list(site.quat)))  # fmt: skip
     return _gravity_compensated(arm)
 
 

@@ -4,8 +4,10 @@ The phases are :class:`Phase`; :data:`TRANSITIONS` lists where each may go, and
 :class:`PickPlace` runs one method per phase, each returning the next (a transition not in the
 table is a bug and raises). Phases: ``approach`` (open, above the pick at transit height, then
 to just behind it along the approach; for a suction grasp the cup pushed out and the fingers
-apart), ``descend`` (to the grasp), ``close`` (until fingers of two sides of the grip touch
-the part: the grasp is detected, and the fingers hold there; for a suction grasp, the vacuum
+apart), ``descend`` (to the grasp; a suction grasp settles ``CUP_HOVER`` above its face
+first, since the lip, once on the face, holds the hand off its last millimetres), ``close``
+(until fingers of two sides of the grip touch the part: the grasp is detected, and the
+fingers hold there; for a suction grasp, the vacuum
 on until the cup's lip seals on the part, or ``no suction seal``), ``lift`` (to transit
 height; the part must still move with the hand (within 1 cm of where it was gripped) and be off
 the table; the place pose is recomputed from the part's measured pose in the hand, or kept as
@@ -61,6 +63,7 @@ PLACE_ACCURACY = 0.0015  # m of part position error that needs no correction
 MAX_PLACE_SHIFT = 0.008  # m the corrected command may move from the planned place
 HELD_DRIFT = 0.01  # m the part may move in the hand and still count as held
 LIFT_CLEARANCE = 0.01  # m the part must rise off its start in the lift
+CUP_HOVER = 0.005  # m above the press where a suction grasp's descent settles before touching
 
 
 class Phase(str, Enum):
@@ -181,6 +184,8 @@ class PickPlace:
         return Phase.DESCEND
 
     def descend(self) -> Phase:
+        if self.grasp.suction:  # settle just above the face first: the lip, once on it, drags
+            self.arm.move_to(retreat(self.pick, CUP_HOVER), speed=0.1, tolerance=(0.001, 0.03))
         self.arm.move_to(self.pick, speed=0.1, tolerance=(0.001, 0.03))  # blocked: fails at close
         return Phase.CLOSE
 

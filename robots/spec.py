@@ -80,7 +80,9 @@ class SuctionCup:
     (``friction``, rubber's). ``radius`` is the lip's: a face must offer a flat disc that wide.
     ``slide_joint`` / ``slide_actuator`` move the cup, ``extended`` and ``retracted`` the slide
     positions; ``opening`` is the fingers' opening (0 closed, 1 open) while the cup holds: apart,
-    clear of the lip."""
+    clear of the lip. There the fingers hang ``finger_clearance`` m above the cup's face
+    (``reach`` when None: the fingertips where a pinch puts them) and reach ``finger_radius`` m
+    across the approach: nothing of a part may rise that high that near the spot."""
 
     body: str
     slide_joint: str
@@ -93,13 +95,24 @@ class SuctionCup:
     force: float = 15.0
     friction: float = 1.5
     opening: float = 0.6
+    finger_clearance: float | None = None
+    finger_radius: float = 0.045
+
+    @property
+    def fingers_above_face(self) -> float:
+        """How far above the cup's face the fingers hang while it holds (m)."""
+        return self.reach if self.finger_clearance is None else self.finger_clearance
 
     def __post_init__(self) -> None:
-        for field_name in ("radius", "reach", "force", "friction"):
+        for field_name in ("radius", "reach", "force", "friction", "finger_radius"):
             if not getattr(self, field_name) > 0:
                 raise RobotDefinitionError(
                     f"suction cup: {field_name} must be > 0, got {getattr(self, field_name)}"
                 )
+        if self.finger_clearance is not None and not self.finger_clearance > 0:
+            raise RobotDefinitionError(
+                f"suction cup: finger_clearance must be > 0 or None, got {self.finger_clearance}"
+            )
         if not 0.0 <= self.opening <= 1.0:
             raise RobotDefinitionError(
                 f"suction cup: opening must be in [0, 1], got {self.opening}"

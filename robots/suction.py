@@ -12,8 +12,8 @@ pick) is a suction spot when
   the face's edges, a hole's too, are kept however sparse the samples); ``tolerance`` is 3 mm,
   or twice the samples' median spacing where that is more;
 - nothing of the part rises above the face under the cup (within ``r + tolerance``: ``p`` is
-  on a top face, not under one), nor to the fingertips (which hang ``reach`` above the face)
-  within ``finger_radius``, the open fingers' reach across.
+  on a top face, not under one), nor to the fingers (which hang the cup's
+  ``fingers_above_face`` above it) within its ``finger_radius``, the open fingers' reach across.
 
 Spots nearest the part's centre of mass (projected) come first: the cup then carries the least
 moment; spots are kept at least a cup radius apart. Each spot gives ``yaw_samples`` grasps
@@ -52,7 +52,6 @@ def suction_grasps(
     surface: np.ndarray,
     *,
     flatness: float = 0.0008,
-    finger_radius: float = 0.045,
     press: float = 0.002,
     yaw_samples: int = 8,
     spots: int = 4,
@@ -81,12 +80,12 @@ def suction_grasps(
             break
         if any(np.linalg.norm(p[:2] - q[:2]) < cup.radius for q in found):
             continue
-        near = points[across.query_ball_point(p[:2], finger_radius)]
+        near = points[across.query_ball_point(p[:2], cup.finger_radius)]
         offset = np.linalg.norm(near[:, :2] - p[:2], axis=1)
         if np.any((offset <= cup.radius + tolerance) & (near[:, 2] > p[2] + flatness)):
             continue  # under a face, not on one
-        if np.any(near[:, 2] > p[2] + cup.reach - 0.003):
-            continue  # the fingertips would meet the part
+        if np.any(near[:, 2] > p[2] + cup.fingers_above_face - 0.003):
+            continue  # the fingers would meet the part
         level = near[np.abs(near[:, 2] - p[2]) <= flatness]
         if len(level) < 3 or not np.all(cKDTree(level[:, :2]).query(p[:2] + disc)[0] <= tolerance):
             continue

@@ -152,14 +152,15 @@ def test_a_strip_lying_flat_is_squeezed_with_the_grip_force_and_placed():
     env.close()
 
 
-@pytest.mark.parametrize("suction", [True, False])
-def test_a_plate_lying_flat_is_picked_by_suction_and_placed_on_its_edge(suction):
+@pytest.mark.parametrize(("robot", "suction"), [("panda", True), ("panda", False), ("jaco", True)])
+def test_a_plate_lying_flat_is_picked_by_suction_and_placed_on_its_edge(robot, suction):
     """Parts as they lie, no aid: the mixed set's seed 20 is a storage furniture whose part 4,
     a 6.4 x 9 cm panel 1 mm thick, lies flat and stands upright in the cabinet. No extent of it
     fits between the fingers; the suction cup picks it by its face and stands it on its edge,
-    fastened within 5 mm of its goal (measured 2.7), having moved under 6 mm in the hand
-    (measured 2.3 mm, 0.2 degrees). Without the cup it is reported infeasible, where it lay."""
-    env = gym.make("GPATAssembly-v0", control_mode="plan", num_parts=(2, 12),
+    fastened within 5 mm of its goal (measured 2.7 with the Panda, 3.3 with the Jaco), having
+    moved under 6 mm in the hand (measured 2.3 and 4.0 mm). Without the cup it is reported
+    infeasible, where it lay."""
+    env = gym.make("GPATAssembly-v0", control_mode="plan", num_parts=(2, 12), robot=robot,
                    staging_orientation="stable", grasp_assist=False, suction=suction)  # fmt: skip
     env.reset(seed=20)
     assert env.unwrapped.sample.category == "storage_furniture"

@@ -11,13 +11,13 @@ import pytest
 from gpat_env.sim.layout import Layout
 from gpat_env.sim.scene import ROBOT_PREFIX, TABLE_GEOM, compose_scene
 from robots.arm import Arm
-from robots.catalog import PANDA
+from robots.catalog import JACO, PANDA
 from robots.clearance import ClearanceProbe
 from robots.controller import IKController
 from robots.executor import MOVED_ANGLE, MOVED_POSITION, PartJob, execute_assembly, moved_since
-from robots.grasp import Grasp
+from robots.grasp import Grasp, retreat
 from robots.ordering import assembly_order
-from robots.pick_place import TRANSITIONS, Phase, PickPlace, pick_and_place
+from robots.pick_place import CUP_HOVER, TRANSITIONS, Phase, PickPlace, pick_and_place
 from robots.spec import RobotDefinitionError, RobotSpec
 
 # ------------------------------------------------------------------ definitions
@@ -134,6 +134,54 @@ def test_the_pandas_fingertips_and_cup_end_where_its_grasp_model_puts_them(panda
     assert tips == pytest.approx(PANDA.tip_offset, abs=1e-4)
     face = data.xpos[model.body(ROBOT_PREFIX + cup.body).id]
     assert (face - origin) @ approach == pytest.approx(PANDA.tip_offset + cup.reach, abs=1e-4)
+
+
+def test_the_jacos_cup_ends_where_its_grasp_model_puts_it_and_its_fingers_clear_of_it():
+    """The Jaco's cup slides along its grip site's approach: drawn back, its face 1.5 cm behind
+    the site, 5 cm or more behind the half-closed fingertips (a pinched part never meets it);
+    pushed out, ``tip_offset + reach`` (56 mm) past the site. With the fingers as wide as the
+    cup holds them (``opening`` 1), no finger comes within ``fingers_above_face`` of the face
+    along the approach, nor beyond ``finger_radius`` across it (the suction grasp model's
+    clearances; measured on the fingers' mesh vertices)."""
+    model = compose_scene(JACO, Layout())
+    data = mujoco.MjData(model)
+    cup = JACO.suction
+    slide = model.joint(ROBOT_PREFIX + cup.slide_joint).qposadr[0]
+    site = model.site(ROBOT_PREFIX + JACO.ee_site).id
+    body = model.body(ROBOT_PREFIX + cup.body).id
+    fingers = [model.joint(ROBOT_PREFIX + name).qposadr[0] for name in JACO.gripper_joints]
+    data.qpos[fingers] = JACO.gripper_joint_open
+    offsets = {}
+    for position in (cup.retracted, cup.extended):
+        data.qpos[slide] = position
+        mujoco.mj_kinematics(model, data)
+        axes, origin = data.site_xmat[site].reshape(3, 3), data.site_xpos[site]
+        offsets[position] = axes.T @ (data.xpos[body] - origin)
+    assert offsets[cup.retracted] == pytest.approx([0.0, 0.0, -0.015], abs=1e-4)
+    assert offsets[cup.extended] == pytest.approx([0.0, 0.0, JACO.tip_offset + cup.reach], abs=1e-4)
+    finger_bodies = {model.body(ROBOT_PREFIX + name).id for name in JACO.finger_bodies}
+
+    def fingers_reach() -> tuple[float, float]:  # farthest along the approach, and across
+        mujoco.mj_kinematics(model, data)
+        along, across = [], []
+        for g in range(model.ngeom):
+            if model.geom_bodyid[g] not in finger_bodies or model.geom_dataid[g] < 0:
+                continue
+            mesh = model.geom_dataid[g]
+            start, count = model.mesh_vertadr[mesh], model.mesh_vertnum[mesh]
+            world = (model.mesh_vert[start:start + count] @ data.geom_xmat[g].reshape(3, 3).T
+                     + data.geom_xpos[g])  # fmt: skip
+            local = (world - origin) @ axes
+            along.append(local[:, 2].max())
+            across.append(np.linalg.norm(local[:, :2], axis=1).max())
+        return max(along), max(across)
+
+    along, across = fingers_reach()  # open, as the cup holds
+    assert JACO.tip_offset + cup.reach - along >= cup.fingers_above_face
+    assert across <= cup.finger_radius + 0.002
+    data.qpos[fingers] = 0.5 * (np.add(JACO.gripper_joint_open, JACO.gripper_joint_closed))
+    along = fingers_reach()[0]  # half closed, as a pinch holds: 5 cm or more ahead of the cup
+    assert along - offsets[cup.retracted][2] >= 0.05
 
 
 def test_joint_margin_counts_the_arm_joints_only(panda_scene):
@@ -306,12 +354,19 @@ def _skill(arm: _FakeArm, suction: bool = False) -> PickPlace:
 @pytest.mark.parametrize("suction", [False, True])
 def test_the_cup_is_out_for_a_suction_grasp_and_drawn_back_for_a_pinch(suction):
     """A suction grasp pushes the cup out before the hand goes down, opens the fingers to the
-    cup's share and seals; a pinch draws it back first. Both run every phase and place."""
+    cup's share, settles 5 mm above the face before pressing onto it (on the face, the lip's
+    friction would hold the hand off its last millimetres: the Jaco's cup then sealed on 4 of
+    9 lip spheres) and seals; a pinch draws it back first and goes straight to the grasp.
+    Both run every phase and place."""
     arm = _FakeArm(via_solvable=True)
     skill = _skill(arm, suction)
     outcome = skill.run()
     assert outcome.placed and outcome.grasp == ("suction" if suction else "pinch")
     assert arm.moves[0][0] == ("cup out" if suction else "cup in")
+    at_pick = next(k for k, (_, pose) in enumerate(arm.moves) if np.allclose(pose, skill.pick))
+    before = arm.moves[at_pick - 1][1]
+    expected = retreat(skill.pick, CUP_HOVER if suction else skill.approach_distance)
+    assert np.allclose(before, expected) and arm.moves[at_pick][0] == "line"
     if suction:  # the fingers apart around the cup, never closed on the part
         assert arm.closure == pytest.approx(1.0 - PANDA.suction.opening)
 

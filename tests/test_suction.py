@@ -27,9 +27,9 @@ def _solid(*boxes: tuple[tuple[float, float, float], tuple[float, float, float]]
     return np.asarray(mesh.vertices), np.asarray(surface)
 
 
-def _faces(grasps, part_pose: np.ndarray | None = None) -> np.ndarray:
+def _faces(grasps, part_pose: np.ndarray | None = None, robot=PANDA) -> np.ndarray:
     """World points where each grasp's cup face meets the part."""
-    reach = PANDA.tip_offset + CUP.reach - 0.002  # the default press
+    reach = robot.tip_offset + robot.suction.reach - 0.002  # the default press
     part_pose = np.eye(4) if part_pose is None else part_pose
     return np.array([(part_pose @ g.tool_in_part)[:3, 3] + reach * DOWN for g in grasps])
 
@@ -84,9 +84,13 @@ def test_no_cup_on_a_strip_narrower_than_its_lip_nor_next_to_a_wall():
 
 
 def test_only_a_robot_with_a_cup_has_suction_grasps():
+    """Both robots' cups take a plate lying flat, pressing 2 mm into its top face, the
+    fingers' share of the tool above it (``tip_offset`` and ``reach``); without a cup, none."""
     vertices, surface = _solid(((0.08, 0.06, 0.003), (0.0, 0.0, 0.0015)))
-    assert suction_grasps(vertices, np.eye(4), JACO, surface) == []
-    assert suction_grasps(vertices, np.eye(4), replace(PANDA, suction=None), surface) == []
+    for robot in (PANDA, JACO):
+        faces = _faces(suction_grasps(vertices, np.eye(4), robot, surface), robot=robot)
+        assert len(faces) and np.allclose(faces[:, 2], 0.003, atol=1e-4)
+        assert suction_grasps(vertices, np.eye(4), replace(robot, suction=None), surface) == []
 
 
 @pytest.mark.parametrize(

@@ -105,7 +105,7 @@ class EnvConfig:
     regrasp: bool = False  # a part no grasp takes to its goal is put down on other faces
     # first (robots/regrasp.py): more parts built, at many IK checks a part (slow)
     suction: bool = True  # a part no pinch takes is taken by the hand's vacuum cup, where the
-    # robot has one (robots/suction.py; the Panda's); False: the fingers alone
+    # robot has one (robots/suction.py; the Panda and the Jaco); False: the fingers alone
     layout: Layout = field(default_factory=Layout)  # table, work areas and scale rule
 
     # scoring
