@@ -9,6 +9,7 @@ from robots.models import (
     JACO_ARM_JOINTS,
     JACO_CUP_TRAVEL,
     JACO_FINGERS,
+    JACO_PAST_CLOSED,
     PANDA_CUP_TRAVEL,
     PANDA_PAST_CLOSED,
     load_jaco,
@@ -83,6 +84,12 @@ JACO = RobotSpec(
     # middle (their tips' spans across, measured at the half-closed hand; docs/environment.md)
     finger_layout=FingerLayout(minus=((-0.032, -0.012), (0.012, 0.032)), plus=((-0.004, 0.016),)),
     finger_sides=(0, 1, 1, 0, 1, 1),  # the thumb's tip and knuckle, against the two fingers'
+    # the Panda's rubber on every finger, and a squeeze of 4 mm of opening (0.048 rad a finger,
+    # 0.24 N m at the servos' 5 N m / rad): chosen by the physical setting's table
+    # (docs/environment.md, "The Jaco's cup and grip")
+    pad_contact=PadContact(friction=2.0, solref=(0.004, 1.0), solimp=(0.95, 0.99, 0.001)),
+    grip_squeeze=0.004,
+    past_closed=JACO_PAST_CLOSED / 1.2,  # of the servos' 1.2 rad travel
     # the Panda's 1 cm cup between the three fingers (robots.models), its face 1.6 cm past the
     # half-closed fingertips when out; while it holds, the fingers open wide: they hang 4.2 cm
     # above its face and reach 10 cm across (measured on the model)

@@ -183,6 +183,9 @@ _JACO_GAINS = (100.0, 100.0, 100.0, 30.0, 30.0, 30.0)  # N m / rad
 # so a tenth of it is kept. (Stiffer servos cannot help: the damping they need, at the 30 N m
 # torque limit, caps the joints at a fraction of a radian per second.)
 _JACO_FRICTION_KEPT = 0.1
+# rad the finger servos may be commanded past closed (1.35; the joints stop there): a fifth of
+# their travel, so that the squeeze on a part the fingers meet near closed is not cut short
+JACO_PAST_CLOSED = 0.24
 
 
 def load_jaco() -> mujoco.MjSpec:
@@ -205,7 +208,7 @@ def load_jaco() -> mujoco.MjSpec:
     for finger in JACO_FINGERS:
         actuator = arm.add_actuator(name=finger, target=finger, trntype=mujoco.mjtTrn.mjTRN_JOINT)
         actuator.set_to_position(kp=5.0)
-        actuator.ctrlrange = [0.15, 1.35]
+        actuator.ctrlrange = [0.15, 1.35 + JACO_PAST_CLOSED]
         actuator.ctrllimited = True
     site = arm.site("hand/gripsite")
     _add_suction_cup(arm, arm.body("hand/hand"), retracted=JACO_CUP_RETRACTED,

@@ -152,6 +152,30 @@ def test_a_strip_lying_flat_is_squeezed_with_the_grip_force_and_placed():
     env.close()
 
 
+def test_the_jacos_fingers_squeeze_a_leg_with_the_grip_torque_and_place_it():
+    """Parts as they lie, no aid, the mixed set's seed 6: part 1 of its table, a leg 4.4 x 8.8
+    x 64 mm lying down, taken by the Jaco's three fingers. Each finger servo is commanded
+    ``grip_squeeze`` of opening (0.048 rad) past where the fingers touched, 0.24 N m at its
+    5 N m / rad (measured 0.20-0.24; before session 26 0.024 rad, with the range stopping at
+    closed), and the leg is placed by friction alone."""
+    env = gym.make("GPATAssembly-v0", control_mode="plan", num_parts=(2, 12), robot="jaco",
+                   staging_orientation="stable", grasp_assist=False)  # fmt: skip
+    env.reset(seed=6)
+    unwrapped = env.unwrapped
+    assert unwrapped.sample.category == "table"
+    grip = [unwrapped.model.actuator(ROBOT_PREFIX + name).id
+            for name in unwrapped.robot.gripper_actuators]  # fmt: skip
+    torques, hold = [], unwrapped.hold
+    unwrapped.hold = lambda k, event: (event == "grasped" and torques.append(
+        unwrapped.data.actuator_force[grip].copy()), hold(k, event))  # fmt: skip
+    action = _oracle_action(env)
+    action[np.arange(len(action)) != 1] = 0.0
+    _, _, _, _, info = env.step(action)
+    assert len(torques) == 1 and np.allclose(np.abs(torques[0]), 0.24, atol=0.06)
+    assert (info["part_grasp"][1], info["part_failure"][1]) == ("pinch", "")
+    env.close()
+
+
 @pytest.mark.parametrize(("robot", "suction"), [("panda", True), ("panda", False), ("jaco", True)])
 def test_a_plate_lying_flat_is_picked_by_suction_and_placed_on_its_edge(robot, suction):
     """Parts as they lie, no aid: the mixed set's seed 20 is a storage furniture whose part 4,
