@@ -91,8 +91,8 @@ JACO = RobotSpec(
     grip_squeeze=0.004,
     past_closed=JACO_PAST_CLOSED / 1.2,  # of the servos' 1.2 rad travel
     # the Panda's 1 cm cup between the three fingers (robots.models), its face 1.6 cm past the
-    # half-closed fingertips when out; while it holds, the fingers open wide: they hang 4.2 cm
-    # above its face and reach 10 cm across (measured on the model)
+    # half-closed fingertips when out; while it holds, the fingers are closed, curled behind it:
+    # 1.7 cm above its face, 5.6 cm across (measured on the model; wide open they reach 10 cm)
     suction=SuctionCup(
         body="suction_cup",
         slide_joint="suction_slide",
@@ -102,9 +102,9 @@ JACO = RobotSpec(
         reach=0.016,  # its face 56 mm past the site (a test checks)
         extended=JACO_CUP_TRAVEL,
         force=6.0,
-        opening=1.0,
-        finger_clearance=0.042,
-        finger_radius=0.10,
+        opening=0.0,
+        finger_clearance=0.016,
+        finger_radius=0.056,
     ),
 )
 

@@ -235,18 +235,22 @@ def fingertips_lowest(
 ) -> float:
     """Height of the fingertips' lowest point with the tool at ``tool``: the tip centre
     ``c`` (``tip_offset`` along the approach ``z``) less the tilt of the tips' footprint, half
-    the opening plus a finger thick across the closing axis ``x`` and half a pad along ``y``:
-    ``c_z - |x_z| (w/2 + t) - |y_z| p/2`` (the opening ``w``: the grasp's width, or the
-    fingers apart around the suction cup)."""
+    the grasp's width ``w`` plus a finger thick across the closing axis ``x`` and half a pad
+    along ``y``: ``c_z - |x_z| (w/2 + t) - |y_z| p/2``. Around the suction cup the fingers,
+    opened, fill a disc of the cup's ``finger_radius`` across the approach, its
+    ``fingers_above_face`` behind the face: ``c_z - r sqrt(1 - z_z^2)`` with ``c`` the disc's
+    centre."""
     approach = tool[:3, 2]
+    if grasp.suction and robot.suction is not None:
+        cup = robot.suction
+        behind = robot.tip_offset + cup.reach - cup.fingers_above_face
+        centre = float(tool[2, 3] + behind * approach[2])
+        return centre - cup.finger_radius * float(np.sqrt(max(0.0, 1.0 - approach[2] ** 2)))
     closing = tool[:3, :3] @ np.asarray(robot.closing_axis, float)
     other = np.cross(approach, closing)
     tips = tool[:3, 3] + robot.tip_offset * approach
-    width = grasp.width
-    if grasp.suction and robot.suction is not None:
-        width = robot.suction.opening * robot.max_opening
     return float(
-        tips[2] - abs(closing[2]) * (0.5 * width + finger_thickness)
+        tips[2] - abs(closing[2]) * (0.5 * grasp.width + finger_thickness)
         - abs(other[2]) * 0.5 * robot.pad_width
     )  # fmt: skip
 

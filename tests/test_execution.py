@@ -181,8 +181,8 @@ def test_a_plate_lying_flat_is_picked_by_suction_and_placed_on_its_edge(robot, s
     """Parts as they lie, no aid: the mixed set's seed 20 is a storage furniture whose part 4,
     a 6.4 x 9 cm panel 1 mm thick, lies flat and stands upright in the cabinet. No extent of it
     fits between the fingers; the suction cup picks it by its face and stands it on its edge,
-    fastened within 5 mm of its goal (measured 2.7 with the Panda, 3.3 with the Jaco), having
-    moved under 6 mm in the hand (measured 2.3 and 4.0 mm). Without the cup it is reported
+    fastened within 5 mm of its goal (measured 2.7 with the Panda, 3.0 with the Jaco), having
+    moved under 6 mm in the hand (measured 2.3 and 3.1 mm). Without the cup it is reported
     infeasible, where it lay."""
     env = gym.make("GPATAssembly-v0", control_mode="plan", num_parts=(2, 12), robot=robot,
                    staging_orientation="stable", grasp_assist=False, suction=suction)  # fmt: skip

@@ -139,10 +139,10 @@ def test_the_pandas_fingertips_and_cup_end_where_its_grasp_model_puts_them(panda
 def test_the_jacos_cup_ends_where_its_grasp_model_puts_it_and_its_fingers_clear_of_it():
     """The Jaco's cup slides along its grip site's approach: drawn back, its face 1.5 cm behind
     the site, 5 cm or more behind the half-closed fingertips (a pinched part never meets it);
-    pushed out, ``tip_offset + reach`` (56 mm) past the site. With the fingers as wide as the
-    cup holds them (``opening`` 1), no finger comes within ``fingers_above_face`` of the face
-    along the approach, nor beyond ``finger_radius`` across it (the suction grasp model's
-    clearances; measured on the fingers' mesh vertices)."""
+    pushed out, ``tip_offset + reach`` (56 mm) past the site. With the fingers as the cup holds
+    them (closed, curled behind it), no finger comes within ``fingers_above_face`` (16 mm) of
+    the face along the approach, nor beyond ``finger_radius`` (56 mm) across it (the suction
+    grasp model's clearances; measured on the fingers' mesh vertices)."""
     model = compose_scene(JACO, Layout())
     data = mujoco.MjData(model)
     cup = JACO.suction
@@ -150,7 +150,8 @@ def test_the_jacos_cup_ends_where_its_grasp_model_puts_it_and_its_fingers_clear_
     site = model.site(ROBOT_PREFIX + JACO.ee_site).id
     body = model.body(ROBOT_PREFIX + cup.body).id
     fingers = [model.joint(ROBOT_PREFIX + name).qposadr[0] for name in JACO.gripper_joints]
-    data.qpos[fingers] = JACO.gripper_joint_open
+    closed, opened = np.asarray(JACO.gripper_joint_closed), np.asarray(JACO.gripper_joint_open)
+    data.qpos[fingers] = closed + cup.opening * (opened - closed)  # as the cup holds them
     offsets = {}
     for position in (cup.retracted, cup.extended):
         data.qpos[slide] = position
@@ -176,10 +177,10 @@ def test_the_jacos_cup_ends_where_its_grasp_model_puts_it_and_its_fingers_clear_
             across.append(np.linalg.norm(local[:, :2], axis=1).max())
         return max(along), max(across)
 
-    along, across = fingers_reach()  # open, as the cup holds
+    along, across = fingers_reach()  # as the cup holds
     assert JACO.tip_offset + cup.reach - along >= cup.fingers_above_face
     assert across <= cup.finger_radius + 0.002
-    data.qpos[fingers] = 0.5 * (np.add(JACO.gripper_joint_open, JACO.gripper_joint_closed))
+    data.qpos[fingers] = 0.5 * (closed + opened)
     along = fingers_reach()[0]  # half closed, as a pinch holds: 5 cm or more ahead of the cup
     assert along - offsets[cup.retracted][2] >= 0.05
 

@@ -104,16 +104,21 @@ def test_a_plate_is_flat_a_cube_and_a_stick_are_not(extents, flat):
     assert is_flat(vertices @ rotation[:3, :3].T) is flat
 
 
-def test_a_suction_grasp_stays_on_its_face_and_its_fingers_are_measured_apart():
+@pytest.mark.parametrize("robot", [PANDA, JACO])
+def test_a_suction_grasp_stays_on_its_face_and_its_fingers_are_measured_apart(robot):
     """The table check of a tilted place never moves the cup off its face; the fingers' lowest
-    point counts them apart around the cup, not closed."""
+    point counts them as they are around the cup: a disc of the cup's ``finger_radius``
+    across the approach, ``fingers_above_face`` behind its face. A plate stood on its edge
+    turns the approach horizontal: that disc's lowest point is ``finger_radius`` below its
+    centre (the Panda's fingers, apart around the cup, 4.5 cm)."""
     vertices, surface = _solid(((0.08, 0.06, 0.003), (0.0, 0.0, 0.0015)))
-    grasp = suction_grasps(vertices, np.eye(4), PANDA, surface)[0]
+    grasp = suction_grasps(vertices, np.eye(4), robot, surface)[0]
     upright = trimesh.transformations.rotation_matrix(np.pi / 2, [1, 0, 0])
     upright[2, 3] = 0.03
-    assert clear_of_table(grasp, upright, PANDA, 0.0) is grasp
+    assert clear_of_table(grasp, upright, robot, 0.0) is grasp
     tool = grasp.tool_pose(upright)
-    closed = fingertips_lowest(tool, replace(grasp, suction=False), PANDA)
-    apart = fingertips_lowest(tool, grasp, PANDA)
-    closing_z = abs((tool[:3, :3] @ np.asarray(PANDA.closing_axis))[2])
-    assert closed - apart == pytest.approx(closing_z * 0.5 * CUP.opening * PANDA.max_opening)
+    assert abs(tool[2, 2]) < 1e-9  # the approach horizontal
+    cup = robot.suction
+    face = tool[:3, 3] + (robot.tip_offset + cup.reach - 0.002) * tool[:3, 2]
+    assert face[2] == pytest.approx(tool[2, 3])  # the disc's centre is level with the face
+    assert fingertips_lowest(tool, grasp, robot) == pytest.approx(tool[2, 3] - cup.finger_radius)
