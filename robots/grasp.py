@@ -236,8 +236,8 @@ def fingertips_lowest(
     """Height of the fingertips' lowest point with the tool at ``tool``: the tip centre
     ``c`` (``tip_offset`` along the approach ``z``) less the tilt of the tips' footprint, half
     the grasp's width ``w`` plus a finger thick across the closing axis ``x`` and half a pad
-    along ``y``: ``c_z - |x_z| (w/2 + t) - |y_z| p/2``. Around the suction cup the fingers,
-    opened, fill a disc of the cup's ``finger_radius`` across the approach, its
+    along ``y``: ``c_z - |x_z| (w/2 + t) - |y_z| p/2``. Around the suction cup the fingers, as
+    it holds them, fill a disc of the cup's ``finger_radius`` across the approach, its
     ``fingers_above_face`` behind the face: ``c_z - r sqrt(1 - z_z^2)`` with ``c`` the disc's
     centre."""
     approach = tool[:3, 2]

@@ -80,9 +80,10 @@ class SuctionCup:
     (``friction``, rubber's). ``radius`` is the lip's: a face must offer a flat disc that wide.
     ``slide_joint`` / ``slide_actuator`` move the cup, ``extended`` and ``retracted`` the slide
     positions; ``opening`` is the fingers' opening (0 closed, 1 open) while the cup holds: apart,
-    clear of the lip. There the fingers hang ``finger_clearance`` m above the cup's face
-    (``reach`` when None: the fingertips where a pinch puts them) and reach ``finger_radius`` m
-    across the approach: nothing of a part may rise that high that near the spot."""
+    clear of the lip, or closed, curled behind it. There the fingers hang ``finger_clearance``
+    m above the cup's face (``reach`` when None: the fingertips where a pinch puts them) and
+    reach ``finger_radius`` m across the approach: nothing of a part may rise that high that
+    near the spot."""
 
     body: str
     slide_joint: str
