@@ -20,6 +20,21 @@ from robots.spec import FingerLayout, PadContact, RobotSpec, SuctionCup
 
 _PANDA_ARM = tuple(f"robot:panda0_joint{k}" for k in range(1, 8))
 
+
+# rubber pads, stiff: chosen by the Panda's slip table (docs/environment.md, "Holding by
+# friction"), and the Jaco's fingers got them too
+_RUBBER = PadContact(friction=2.0, solref=(0.004, 1.0), solimp=(0.95, 0.99, 0.001))
+
+
+def _added_cup(**fields: float) -> SuctionCup:
+    """The cup :func:`robots.models._add_suction_cup` puts in a hand, by its names: 1 cm
+    across, pulling what 0.76 bar gets on its disc, pi (5 mm)^2 76 kPa = 6 N; ``fields``, where
+    it sits and how the fingers keep clear of it (tests check both on the models)."""
+    return SuctionCup(body="suction_cup", slide_joint="suction_slide",
+                      slide_actuator="suction_slide", adhesion_actuator="suction",
+                      radius=CUP_RADIUS, force=6.0, **fields)  # fmt: skip
+
+
 PANDA = RobotSpec(
     name="panda",
     load=load_panda,
@@ -42,21 +57,11 @@ PANDA = RobotSpec(
     pad_length=0.045,
     # rubber pads, stiff, and 1 cm past contact a finger (5 N each at the servos' 500 N/m):
     # chosen by the slip table (docs/environment.md)
-    pad_contact=PadContact(friction=2.0, solref=(0.004, 1.0), solimp=(0.95, 0.99, 0.001)),
+    pad_contact=_RUBBER,
     grip_squeeze=0.02,
     past_closed=PANDA_PAST_CLOSED / 0.04,  # the servos' command past closed, of their 4 cm travel
-    # a 1 cm vacuum cup between the fingers, 1.5 cm past the tips when out (robots.models); its
-    # pull is what 0.76 bar gets on its disc, pi (5 mm)^2 76 kPa = 6 N
-    suction=SuctionCup(
-        body="suction_cup",
-        slide_joint="suction_slide",
-        slide_actuator="suction_slide",
-        adhesion_actuator="suction",
-        radius=CUP_RADIUS,
-        reach=0.0161,  # its face 31 mm past the site (a test checks)
-        extended=PANDA_CUP_TRAVEL,
-        force=6.0,
-    ),
+    # the 1 cm vacuum cup between the fingers, 1.5 cm past the tips when out (robots.models)
+    suction=_added_cup(reach=0.0161, extended=PANDA_CUP_TRAVEL),  # face 31 mm past the site
 )
 
 JACO = RobotSpec(
@@ -87,21 +92,16 @@ JACO = RobotSpec(
     # the Panda's rubber on every finger, and a squeeze of 4 mm of opening (0.048 rad a finger,
     # 0.24 N m at the servos' 5 N m / rad): chosen by the physical setting's table
     # (docs/environment.md, "The Jaco's cup and grip")
-    pad_contact=PadContact(friction=2.0, solref=(0.004, 1.0), solimp=(0.95, 0.99, 0.001)),
+    pad_contact=_RUBBER,
     grip_squeeze=0.004,
     past_closed=JACO_PAST_CLOSED / 1.2,  # of the servos' 1.2 rad travel
     # the Panda's 1 cm cup between the three fingers (robots.models), its face 1.6 cm past the
     # half-closed fingertips when out; while it holds, the fingers are closed, curled behind it:
-    # 1.7 cm above its face, 5.6 cm across (measured on the model; wide open they reach 10 cm)
-    suction=SuctionCup(
-        body="suction_cup",
-        slide_joint="suction_slide",
-        slide_actuator="suction_slide",
-        adhesion_actuator="suction",
-        radius=CUP_RADIUS,
-        reach=0.016,  # its face 56 mm past the site (a test checks)
+    # 1.7 cm above its face, 5.6 cm across (a test measures them; wide open, by a one-off
+    # measure, they would reach 10 cm)
+    suction=_added_cup(
+        reach=0.016,  # its face 56 mm past the site
         extended=JACO_CUP_TRAVEL,
-        force=6.0,
         opening=0.0,
         finger_clearance=0.016,
         finger_radius=0.056,
@@ -130,7 +130,7 @@ MENAGERIE_PANDA = RobotSpec(
     pad_length=0.045,
     # rubber pads, stiff, and 1 cm past contact a finger (5 N each at the servos' 500 N/m):
     # chosen by the slip table (docs/environment.md)
-    pad_contact=PadContact(friction=2.0, solref=(0.004, 1.0), solimp=(0.95, 0.99, 0.001)),
+    pad_contact=_RUBBER,
     grip_squeeze=0.02,
 )
 

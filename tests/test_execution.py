@@ -127,6 +127,21 @@ def _thin_axis_height(env, k: int) -> float:
     return abs(float((env.unwrapped.part_world_poses()[k][:3, :3] @ axis)[2]))
 
 
+def _grip_at_the_grasp(env, k: int) -> tuple[list[np.ndarray], dict]:
+    """Build part ``k`` alone: the finger servos' forces (or torques) at each grasp of it, and
+    the step's ``info``."""
+    unwrapped = env.unwrapped
+    grip = [unwrapped.model.actuator(ROBOT_PREFIX + name).id
+            for name in unwrapped.robot.gripper_actuators]  # fmt: skip
+    forces, hold = [], unwrapped.hold
+    unwrapped.hold = lambda j, event: (event == "grasped" and forces.append(
+        unwrapped.data.actuator_force[grip].copy()), hold(j, event))  # fmt: skip
+    action = _oracle_action(env)
+    action[np.arange(len(action)) != k] = 0.0
+    info = env.step(action)[4]
+    return forces, info
+
+
 def test_a_strip_lying_flat_is_squeezed_with_the_grip_force_and_placed():
     """Parts as they lie, no aid, the mixed set's seed 1: part 2 of its table is a strip 2.2 mm
     thick lying flat, pinched across its 4.7 mm. Each finger servo pulls ``grip_squeeze`` / 2
@@ -139,14 +154,7 @@ def test_a_strip_lying_flat_is_squeezed_with_the_grip_force_and_placed():
     assert unwrapped.sample.category == "table"
     thinnest = np.ptp(unwrapped.pieces[2].mesh.vertices, axis=0).min()
     assert thinnest == pytest.approx(0.0022, abs=1e-4)
-    grip = [unwrapped.model.actuator(ROBOT_PREFIX + name).id
-            for name in unwrapped.robot.gripper_actuators]  # fmt: skip
-    forces, hold = [], unwrapped.hold
-    unwrapped.hold = lambda k, event: (event == "grasped" and forces.append(
-        unwrapped.data.actuator_force[grip].copy()), hold(k, event))  # fmt: skip
-    action = _oracle_action(env)
-    action[np.arange(len(action)) != 2] = 0.0
-    _, _, _, _, info = env.step(action)
+    forces, info = _grip_at_the_grasp(env, 2)
     assert len(forces) == 1 and np.allclose(np.abs(forces[0]), 5.0, atol=0.5)
     assert (info["part_grasp"][2], info["part_failure"][2]) == ("pinch", "")
     env.close()
@@ -161,16 +169,8 @@ def test_the_jacos_fingers_squeeze_a_leg_with_the_grip_torque_and_place_it():
     env = gym.make("GPATAssembly-v0", control_mode="plan", num_parts=(2, 12), robot="jaco",
                    staging_orientation="stable", grasp_assist=False)  # fmt: skip
     env.reset(seed=6)
-    unwrapped = env.unwrapped
-    assert unwrapped.sample.category == "table"
-    grip = [unwrapped.model.actuator(ROBOT_PREFIX + name).id
-            for name in unwrapped.robot.gripper_actuators]  # fmt: skip
-    torques, hold = [], unwrapped.hold
-    unwrapped.hold = lambda k, event: (event == "grasped" and torques.append(
-        unwrapped.data.actuator_force[grip].copy()), hold(k, event))  # fmt: skip
-    action = _oracle_action(env)
-    action[np.arange(len(action)) != 1] = 0.0
-    _, _, _, _, info = env.step(action)
+    assert env.unwrapped.sample.category == "table"
+    torques, info = _grip_at_the_grasp(env, 1)
     assert len(torques) == 1 and np.allclose(np.abs(torques[0]), 0.24, atol=0.06)
     assert (info["part_grasp"][1], info["part_failure"][1]) == ("pinch", "")
     env.close()
