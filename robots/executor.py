@@ -2,16 +2,17 @@
 
 A part is infeasible (and stays where it is, with a reason) when the plan does not use it, when
 its goal would put it into the table, or when neither the fingers nor the suction cup take it:
-no extent fits the gripper, no face fits the cup, or no grasp's pick and place poses are
-reachable by IK. A hand with a cup (:mod:`robots.suction`) offers a flat part
-(:func:`robots.suction.is_flat`) to the cup first and the fingers second, any other part the
-other way round. A part neither takes, unless it is flat, is offered last to a *tilted
-pinch* (:func:`robots.grasp.pinch_grasps` leaning :data:`TILTED_PITCHES`): a leg lying down
-whose goal stands it up turns a top-down grasp's tool horizontal at the place, where the
-hand meets the table beside a short part, and a grasp leaning 45 degrees at the pick leans
-45 at the place (a leaning pad meets a plate lying flat at its corner only, so plates are
-left to the cup). The reasons of every way tried are reported. The transit height clears
-the finished assembly plus the largest part hanging below the tool.
+no extent fits the gripper, no face fits the cup (or none near enough its centre of mass for
+the cup to hold it; :meth:`robots.spec.SuctionCup.holds`), the part is too heavy for the cup,
+or no grasp's pick and place poses are reachable by IK. A hand with a cup
+(:mod:`robots.suction`) offers a flat part (:func:`robots.suction.is_flat`) to the cup first
+and the fingers second, any other part the other way round. A part neither takes, unless it is
+flat, is offered last to a *tilted pinch* (:func:`robots.grasp.pinch_grasps` leaning
+:data:`TILTED_PITCHES`): a leg lying down whose goal stands it up turns a top-down grasp's tool
+horizontal at the place, where the hand meets the table beside a short part, and a grasp
+leaning 45 degrees at the pick leans 45 at the place (a leaning pad meets a plate lying flat at
+its corner only, so plates are left to the cup). The reasons of every way tried are reported.
+The transit height clears the finished assembly plus the largest part hanging below the tool.
 
 Before anything moves, every part's reachable grasp options are found (its staged pose is
 held by the fixture), and, with a :class:`~robots.clearance.ClearanceProbe`, what each
@@ -46,6 +47,7 @@ REGRASPABLE = ("no grasp reachable by IK at both pick and place",
                "every grasp would approach the goal from below")  # a regrasp may mend these
 NO_GRASPS = {"pinch": "no extent fits the gripper", "suction": "no face the suction cup fits",
              "tilted pinch": "no extent fits the gripper"}  # fmt: skip
+TOO_HEAVY = "too heavy for the suction cup"  # its weight over the share the cup may hold
 TILTED_PITCHES = np.deg2rad((45.0,))  # rad a tilted pinch leans at the pick (see options_at)
 MOVED_POSITION = 0.002  # m a staged part may drift before its grasps are found anew
 MOVED_ANGLE = 0.02  # rad it may turn (1.1 degrees: 1 mm at 5 cm from its origin)
@@ -130,9 +132,10 @@ def execute_assembly(
         ``targets`` (:func:`robots.grasp.grasp_options`; ``search``: its budget, wanted)."""
         job, robot = jobs[k], arm.robot
         flat = is_flat(job.vertices)
+        mass = float(arm.model.body_mass[job.body])
         ways = {
             "pinch": lambda: pinch_grasps(job.vertices, pose, robot, table_top, job.surface),
-            "suction": lambda: suction_grasps(job.vertices, pose, robot, job.surface),
+            "suction": lambda: suction_grasps(job.vertices, pose, robot, job.surface, mass=mass),
             "tilted pinch": lambda: [
                 grasp
                 for pitch in TILTED_PITCHES
@@ -146,11 +149,14 @@ def execute_assembly(
             order = ("suction", "pinch") if flat else ("pinch", "suction")
         if not flat:  # a leaning pad meets a plate's corner, not its face
             order += ("tilted pinch",)  # last: it leans the tool at the pick as well
+        lacking = dict(NO_GRASPS)
+        if robot.suction is not None and not robot.suction.holds(mass):
+            lacking["suction"] = TOO_HEAVY
         reasons = {}
         for way in order:
             options, reasons[way] = grasp_options(ways[way](), pose, targets, arm.solve,
                                                   arm.joint_margin, table=(robot, table_top),
-                                                  none=NO_GRASPS[way], **search)  # fmt: skip
+                                                  none=lacking[way], **search)  # fmt: skip
             if options:
                 return options, ""
         if reasons.get("tilted pinch") == reasons["pinch"]:  # the same lack, whichever lean

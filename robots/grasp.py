@@ -49,6 +49,16 @@ class Grasp:
     depth: float = 0.0  # m of the fingers below the part's top at the pick
     suction: bool = False  # held by the vacuum cup (robots.suction), the fingers apart
     pitch: float = 0.0  # rad the approach leans from straight down at the pick (pinch_grasps)
+    lever: float = 0.0  # m across from the cup's spot to the part's centre of mass, at the pick
+    mass: float | None = None  # kg of the part where known (suction: the cup must hold it)
+    centre: np.ndarray | None = None  # its centre of mass from the cup's face centre, tool frame
+
+    def peel_lever(self, tool_pose: np.ndarray) -> float:
+        """The moment arm (m) of the part's weight about the cup's face centre with the tool at
+        world ``tool_pose``: ``|c x d|``, ``d`` gravity's direction in the tool frame."""
+        if self.centre is None:
+            return 0.0
+        return float(np.linalg.norm(np.cross(self.centre, tool_pose[:3, :3].T @ DOWN)))
 
     def tool_pose(self, part_pose: np.ndarray) -> np.ndarray:
         """World pose of the tool for the part at world pose ``part_pose``."""
@@ -290,11 +300,13 @@ def grasp_options(
     place (:func:`clear_of_table`). Pairs are ranked by the tool's tilt from vertical, the
     larger of the pick's (the grasp's ``pitch``) and the place's, then aligned
     grasps first (closing on faces squarely does not turn the part), then the deepest and the
-    narrowest, then the highest tool at the place (farthest from the table: the cup's spots,
-    alike in all else, on a plate that stands at its goal). At most ``budget`` pairs are tried
-    (IK solves are the cost of a hopeless goal) and the search stops at ``wanted`` options.
-    ``none``: the reason when there are no ``grasps`` at all (what their grasp model found
-    lacking).
+    narrowest, then the cup's spots nearest the centre of mass (to the mm: the least moment on
+    the lip), then the highest tool at the place (farthest from the table). A suction pair is
+    dropped where its fingers would meet the table at the place (:func:`fingertips_lowest`) or
+    the cup would not hold the part's weight there (:meth:`Grasp.peel_lever`,
+    :meth:`robots.spec.SuctionCup.holds`). At most ``budget`` pairs are tried (IK solves are
+    the cost of a hopeless goal) and the search stops at ``wanted`` options. ``none``: the
+    reason when there are no ``grasps`` at all (what their grasp model found lacking).
     """
     if not grasps:
         return [], none
@@ -305,7 +317,8 @@ def grasp_options(
             angle = tilt(place)
             if angle <= max_place_tilt:
                 pairs.append((round(max(g.pitch, angle), 2), not g.aligned, -g.depth, g.width,
-                              -round(float(place[2, 3]), 3), g, goal))  # fmt: skip
+                              (round(g.lever, 3), -round(float(place[2, 3]), 3)), g,
+                              goal))  # fmt: skip
     if not pairs:
         return [], "every grasp would approach the goal from below"
     robot, table_top = table
@@ -316,6 +329,14 @@ def grasp_options(
     ]  # fmt: skip
     if not pairs:
         return [], "the fingers around the suction cup would meet the table at the goal"
+    cup = robot.suction
+    pairs = [
+        p for p in pairs
+        if not p[5].suction or p[5].mass is None or cup is None
+        or cup.holds(p[5].mass, p[5].peel_lever(p[5].tool_pose(p[6])))
+    ]  # fmt: skip
+    if not pairs:
+        return [], "the suction cup would not hold the part at the goal"
     lifted = [(p, clear_of_table(p[5], p[6], *table)) for p in pairs]
     pairs = [(*p[:2], -g.depth, *p[3:5], g, p[6]) for p, g in lifted]  # depth re-ranked
     pairs.sort(key=lambda p: p[:5])

@@ -69,6 +69,11 @@ class FingerLayout:
         return max(abs(v) for side in (self.minus, self.plus) for span in side for v in span)
 
 
+LIP_RING = 0.7  # the lip's contacts lie on a ring this share of its radius across
+HOLD_SHARE = 0.5  # of a cup's pull and peel moment a held part may use (the rest: the motion)
+GRAVITY = 9.81  # m/s^2
+
+
 @dataclass(frozen=True)
 class SuctionCup:
     """A vacuum cup on a slide along the approach axis, between the fingers (the hybrid
@@ -98,6 +103,26 @@ class SuctionCup:
     opening: float = 0.6
     finger_clearance: float | None = None
     finger_radius: float = 0.045
+
+    @property
+    def peel_moment(self) -> float:
+        """N m the vacuum resists a part turning off the lip with: its pull at the ring of the
+        lip's contacts, :data:`LIP_RING` of the radius across (:mod:`robots.models`)."""
+        return self.force * LIP_RING * self.radius
+
+    def holds(self, mass: float, lever: float = 0.0) -> bool:
+        """Whether the cup holds a part of ``mass`` kg whose weight acts ``lever`` m from the
+        lip's centre (its moment arm): ``m g <= h F`` and ``m g lever <= h M``, ``h`` the
+        :data:`HOLD_SHARE`, ``F`` the pull, ``M`` the :attr:`peel_moment`. Traced: a 71 g seat
+        held 35 mm off its centre of mass (0.024 N m against the 1 cm cup's 0.021) peeled off
+        the lip in the lift."""
+        weight = mass * GRAVITY
+        return weight <= HOLD_SHARE * self.force and weight * lever <= HOLD_SHARE * self.peel_moment
+
+    def heaviest(self, lever: float) -> float:
+        """The most mass (kg) the cup :meth:`holds` with its weight ``lever`` m off the lip's
+        centre: ``h min(F, M / lever) / g``."""
+        return HOLD_SHARE * min(self.force, self.peel_moment / lever) / GRAVITY
 
     @property
     def fingers_above_face(self) -> float:

@@ -16,10 +16,15 @@ pick) is a suction spot when
   ``fingers_above_face`` above it) within its ``finger_radius``, the open fingers' reach across.
 
 Spots nearest the part's centre of mass (projected) come first: the cup then carries the least
-moment; spots are kept at least a cup radius apart. Each spot gives ``yaw_samples`` grasps
-(the cup is round, so the yaw is free for the place and the IK), the tool pressing ``press``
-into the face (the cup's slide gives). The tool's approach is straight down, so a suction
-grasp's tilt at the place is that of the face's normal at the goal.
+moment (the samples nearest its projection are candidates beside ``candidates`` random ones);
+spots are kept at least a cup radius apart. For a part of known mass the cup must also hold it
+in the lift (:meth:`~robots.spec.SuctionCup.holds`, the moment arm the centre of mass's
+distance across from the spot); each grasp carries that distance (``lever``), the mass and the
+centre of mass from the spot in the tool frame, so that :func:`robots.grasp.grasp_options`
+checks the hold at the place as well. Each spot gives ``yaw_samples`` grasps (the cup is round,
+so the yaw is free for the place and the IK), the tool pressing ``press`` into the face (the
+cup's slide gives). The tool's approach is straight down, so a suction grasp's tilt at the
+place is that of the face's normal at the goal.
 """
 
 from __future__ import annotations
@@ -56,11 +61,13 @@ def suction_grasps(
     yaw_samples: int = 8,
     spots: int = 4,
     candidates: int = 256,
+    mass: float | None = None,
 ) -> list[Grasp]:
     """Suction grasps of a part (``vertices`` and dense ``surface`` samples in its frame)
-    lying at world ``part_pose``; none for a robot without a cup (see the module)."""
+    lying at world ``part_pose``, of ``mass`` kg if known; none for a robot without a cup (see
+    the module)."""
     cup = robot.suction
-    if cup is None:
+    if cup is None or (mass is not None and not cup.holds(mass)):
         return []
     points = np.asarray(surface, float) @ part_pose[:3, :3].T + part_pose[:3, 3]
     across = cKDTree(points[:, :2])
@@ -70,6 +77,7 @@ def suction_grasps(
     centre = hull_centroid_volume(world)[0]
     rng = np.random.default_rng(0)
     chosen = points[rng.choice(len(points), min(candidates, len(points)), replace=False)]
+    chosen = np.vstack([points[across.query(centre[:2], k=min(16, len(points)))[1]], chosen])
     chosen = chosen[np.argsort(np.linalg.norm(chosen[:, :2] - centre[:2], axis=1))]
     angles = np.linspace(0.0, 2 * np.pi, LIP_POINTS, endpoint=False)
     circle = cup.radius * np.stack([np.cos(angles), np.sin(angles)], axis=1)
@@ -79,6 +87,8 @@ def suction_grasps(
         if len(found) >= spots:
             break
         if any(np.linalg.norm(p[:2] - q[:2]) < cup.radius for q in found):
+            continue
+        if mass is not None and not cup.holds(mass, float(np.linalg.norm(p[:2] - centre[:2]))):
             continue
         near = points[across.query_ball_point(p[:2], cup.finger_radius)]
         offset = np.linalg.norm(near[:, :2] - p[:2], axis=1)
@@ -107,5 +117,7 @@ def suction_grasps(
             tool = np.eye(4)
             tool[:3, :3] = tool_rotation(closing, site_closing, site_other, site_approach)
             tool[:3, 3] = spot - (robot.tip_offset + cup.reach - press) * DOWN
-            grasps.append(Grasp(inverse @ tool, 0.0, True, 0.0, suction=True))
+            lever = float(np.linalg.norm(spot[:2] - centre[:2]))
+            grasps.append(Grasp(inverse @ tool, 0.0, True, 0.0, suction=True, lever=lever,
+                                mass=mass, centre=tool[:3, :3].T @ (centre - spot)))  # fmt: skip
     return grasps

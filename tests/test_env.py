@@ -327,3 +327,32 @@ def test_stable_staging_lays_parts_apart_at_rest_on_their_stable_facets():
                 assert polygons_apart(shapes[i], shapes[j], 0.01), (seed, i, j)
         assert env.staging.contains(data.xpos[env._part_body, :2]).all()
     env.close()
+
+
+def test_every_part_fits_the_fingers_or_is_a_plate_the_cup_lifts():
+    """The scale rule on the compiled model: a part too wide for the fingers to close on, lying
+    on its broadest face, is a plate the cup holds 2 cm off its centre of mass; without the cup
+    every part fits the fingers, and the assembly is built smaller."""
+    from robots.suction import is_flat
+
+    with_cup = GPATAssemblyEnv(categories=("bed", "display"), **SMALL)
+    fingers_only = GPATAssemblyEnv(categories=("bed", "display"), suction=False, **SMALL)
+    layout, robot = with_cup.config.layout, with_cup.robot
+    fits = layout.grip_fraction * robot.max_opening
+    load = robot.suction.heaviest(layout.cup_lever)  # 53 g, held 2 cm off its centre
+    grown = []
+    for seed in range(4):
+        for env in (with_cup, fingers_only):
+            env.reset(seed=seed)
+        for k, piece in enumerate(with_cup.pieces):
+            middle = np.sort(np.ptp(piece.mesh.vertices, axis=0))[1]
+            mass = with_cup.model.body(f"part{k}").mass[0]
+            assert middle <= fits + 1e-9 or (
+                is_flat(piece.mesh.vertices) and mass <= load + 1e-6
+            ), (seed, k, middle, mass)
+        for piece in fingers_only.pieces:
+            assert np.sort(np.ptp(piece.mesh.vertices, axis=0))[1] <= fits + 1e-9
+        grown.append(with_cup.frame.scale / fingers_only.frame.scale)
+    assert min(grown) >= 1.0 - 1e-9 and max(grown) > 1.5, grown
+    with_cup.close()
+    fingers_only.close()

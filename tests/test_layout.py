@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from gpat_env.data.geometry import make_pose, random_rotation
 from gpat_env.sim.assembly_frame import AssemblyFrame
-from gpat_env.sim.layout import Layout, StagingArea, physical_scale
+from gpat_env.sim.layout import CupLimit, Layout, StagingArea, physical_scale
 
 
 def test_scale_is_the_tightest_of_object_size_grip_and_staging_room():
@@ -25,6 +25,34 @@ def test_scale_is_the_tightest_of_object_size_grip_and_staging_room():
     )
     with pytest.raises(ValueError, match="part_extents must be"):
         physical_scale(1.0, np.ones(3), 0.08, 1.0, 0.3, layout)
+
+
+def test_a_plate_the_cup_lifts_need_not_fit_between_the_fingers():
+    layout = Layout(max_object_size=0.3, grip_fraction=0.8, staging_fill=0.5)
+    # a plate 1 x 0.5 x 0.05 (volume 0.025 units^3) and a post 0.2 x 0.2 x 0.9
+    extents = np.array([[1.0, 0.5, 0.05], [0.2, 0.2, 0.9]])
+    fingers = physical_scale(2.0, extents, 0.08, 1.0, 0.3, layout)
+    assert fingers == pytest.approx(0.8 * 0.08 / 0.5)  # the plate's 0.5 between the fingers
+    cup = CupLimit(np.array([True, False]), np.array([0.025, 0.036]), load=0.3, density=600.0)
+    # the plate weighs 600 * 0.025 s^3 <= 0.3 kg: s <= 0.271; the post still fits the fingers
+    # up to 0.32 and the object the area up to 0.15
+    assert physical_scale(2.0, extents, 0.08, 1.0, 0.3, layout, cup) == pytest.approx(0.15)
+    # a weaker cup: the plate at its load, 0.139, between the fingers' 0.128 and the area's
+    weak = CupLimit(np.array([True, False]), np.array([0.025, 0.036]), load=0.04, density=600.0)
+    lifted = physical_scale(2.0, extents, 0.08, 1.0, 0.3, layout, weak)
+    assert 600.0 * 0.025 * lifted**3 == pytest.approx(0.04)
+    # weaker still, the fingers take the plate before the cup does
+    weakest = CupLimit(np.array([True, False]), np.array([0.025, 0.036]), 0.01, 600.0)
+    assert physical_scale(2.0, extents, 0.08, 1.0, 0.3, layout, weakest) == pytest.approx(fingers)
+    # a cup that does not take the plate leaves the fingers' limit
+    none = CupLimit(np.array([False, False]), np.array([0.025, 0.036]), load=0.3, density=600.0)
+    assert physical_scale(2.0, extents, 0.08, 1.0, 0.3, layout, none) == pytest.approx(fingers)
+    with pytest.raises(ValueError, match="cup.volumes and cup.takes must be"):
+        physical_scale(2.0, extents, 0.08, 1.0, 0.3, layout, CupLimit(np.ones(3, bool),
+                       np.ones(3), 0.3, 600.0))  # fmt: skip
+    with pytest.raises(ValueError, match="cup.load=0.0"):
+        physical_scale(2.0, extents, 0.08, 1.0, 0.3, layout, CupLimit(np.ones(2, bool),
+                       np.ones(2), 0.0, 600.0))  # fmt: skip
 
 
 def test_staging_area_is_the_ring_inside_the_box():

@@ -434,7 +434,7 @@ def test_a_staged_part_has_moved_when_it_shifts_or_turns(angle, shift, moved):
 
 @pytest.mark.parametrize("with_points", [True, False])
 def test_a_part_without_grasps_still_gets_its_distance(with_points):
-    """A 20 cm cube fits no gripper (nor the cup: its corners alone are no face it sees); its
+    """A 20 cm cube of 4.8 kg (light wood) fits no gripper and is too heavy for the cup; its
     goal turns it 90 degrees in place: its surface is on
     target (distance 0) though it is turned, and without points the distance is the position
     error (0.1 m off)."""
@@ -445,10 +445,11 @@ def test_a_part_without_grasps_still_gets_its_distance(with_points):
     goal[:3, :3] = [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]
     goal[:3, 3] = [0.5, 0.0, 0.1] if with_points else [0.6, 0.0, 0.1]
     job = PartJob(1, cube, cube, goal, points=cube if with_points else None)
-    arm = SimpleNamespace(robot=PANDA, solve=lambda *_: None, joint_margin=lambda q: 0.0)
+    arm = SimpleNamespace(robot=PANDA, solve=lambda *_: None, joint_margin=lambda q: 0.0,
+                          model=SimpleNamespace(body_mass=np.array([0.0, 4.8])))  # fmt: skip
     (outcome,) = execute_assembly(arm, [job], lambda k: here, lambda k: None, 0.0, np.zeros(2))
     assert (outcome.phase, outcome.reason) == (
-        "grasp", "pinch: no extent fits the gripper; suction: no face the suction cup fits"
+        "grasp", "pinch: no extent fits the gripper; suction: too heavy for the suction cup"
     )
     assert outcome.angle_error == pytest.approx(np.pi / 2)
     assert outcome.distance == pytest.approx(0.0 if with_points else 0.1, abs=1e-9)

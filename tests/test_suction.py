@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from robots.catalog import JACO, PANDA
-from robots.grasp import DOWN, clear_of_table, fingertips_lowest
+from robots.grasp import DOWN, clear_of_table, fingertips_lowest, grasp_options
 from robots.suction import is_flat, suction_grasps
 
 CUP = PANDA.suction
@@ -52,6 +52,46 @@ def test_a_plate_lying_flat_is_taken_on_its_top_face_near_its_centre(yaw, x, y):
     assert np.linalg.norm(local[0, :2]) < 0.005
     for g in grasps:  # straight down
         assert np.allclose((pose @ g.tool_in_part)[:3, 2], DOWN, atol=1e-9)
+
+
+def test_a_heavy_plate_is_taken_only_near_its_centre_of_mass():
+    """The cup holds a part when its weight's moment about the spot is at most half the lip's
+    peel moment: a 16 x 12 x 0.3 cm plate of 40 g is taken anywhere on its face, of 250 g
+    within 4.3 mm across of its centre of mass, of 400 g (over half the 6 N pull) nowhere."""
+    vertices, surface = _solid(((0.16, 0.12, 0.003), (0.0, 0.0, 0.0015)))
+    light = suction_grasps(vertices, np.eye(4), PANDA, surface, mass=0.04)
+    assert max(g.lever for g in light) > 0.005  # spots a cup radius apart
+    budget = 0.5 * CUP.peel_moment / (0.25 * 9.81)
+    assert budget == pytest.approx(0.5 * 6.0 * 0.7 * 0.005 / (0.25 * 9.81))  # 4.3 mm
+    heavy = suction_grasps(vertices, np.eye(4), PANDA, surface, mass=0.25)
+    assert heavy and all(g.lever <= budget for g in heavy)
+    faces = _faces(heavy)
+    assert np.allclose(np.linalg.norm(faces[:, :2], axis=1), [g.lever for g in heavy], atol=1e-9)
+    for g in heavy:  # straight down, the weight pulls along the approach: no moment but lever's
+        assert g.peel_lever(g.tool_pose(np.eye(4))) == pytest.approx(g.lever, abs=1e-9)
+    assert CUP.holds(0.25, budget - 1e-6) and not CUP.holds(0.25, budget + 1e-6)
+    assert suction_grasps(vertices, np.eye(4), PANDA, surface, mass=0.4) == []
+    assert not CUP.holds(0.4)
+
+
+def test_the_hold_is_checked_at_the_goal_too():
+    """A 2 cm thick 10 x 8 cm plate of 150 g, taken at the centre of its top face: flat at its
+    goal its weight pulls along the approach; stood on its edge, 1 cm behind the face (its
+    centre of mass), past the 7.1 mm the cup resists, so the pair is dropped with its reason."""
+    vertices, surface = _solid(((0.10, 0.08, 0.02), (0.0, 0.0, 0.01)))
+    grasps = suction_grasps(vertices, np.eye(4), PANDA, surface, mass=0.15)
+    assert grasps and min(g.lever for g in grasps) < 1e-3
+    flat = np.eye(4)
+    flat[:3, 3] = [0.5, 0.0, 0.0]
+    standing = trimesh.transformations.rotation_matrix(np.pi / 2, [1, 0, 0])
+    standing[:3, 3] = [0.5, 0.0, 0.05]
+    reach = lambda pose: np.zeros(7)  # noqa: E731
+    options, _ = grasp_options(grasps, np.eye(4), [flat], reach, table=(PANDA, -1.0))
+    assert options
+    options, why = grasp_options(grasps, np.eye(4), [standing], reach, table=(PANDA, -1.0))
+    assert options == [] and why == "the suction cup would not hold the part at the goal"
+    centred = min(grasps, key=lambda g: g.lever)
+    assert centred.peel_lever(centred.tool_pose(standing)) == pytest.approx(0.01, abs=1e-3)
 
 
 def test_a_frame_is_taken_on_its_bars_never_over_its_hole():

@@ -42,7 +42,7 @@ from gpat_env.data.symmetry import axis_symmetries
 from gpat_env.sim.assembly_frame import AssemblyFrame
 from gpat_env.sim.env_config import EnvConfig
 from gpat_env.sim.goal_assignment import assign_equivalent
-from gpat_env.sim.layout import physical_scale
+from gpat_env.sim.layout import CupLimit, physical_scale
 from gpat_env.sim.pose_rows import row_to_pose
 from gpat_env.sim.sample_source import SampleSource
 from gpat_env.sim.scene import (
@@ -53,9 +53,11 @@ from gpat_env.sim.scene import (
     NOSLIP_ITERATIONS,
     PART_CONAFFINITY,
     PART_CONTYPE,
+    PART_DENSITY,
     ROBOT_PREFIX,
     TABLE_GEOM,
     compose_scene,
+    piece_volume,
 )
 from gpat_env.sim.spawn import spawn_poses
 from robots.arm import Arm
@@ -65,9 +67,12 @@ from robots.controller import IKController
 from robots.executor import PartJob, execute_assembly
 from robots.pick_place import Outcome
 from robots.spec import RobotSpec
+from robots.suction import is_flat
 
 REST_SPEED = 0.02  # m/s
-GRASP_SURFACE_POINTS = 2048  # surface samples per part for grasp selection
+GRASP_SURFACE_POINTS = 2048  # surface samples per part for grasp selection, at least
+GRASP_SURFACE_SPACING = 0.002  # m between them at most, on average (the cup's 1 cm disc)
+GRASP_SURFACE_MOST = 16384  # and at most this many
 KIT_LIFT = 0.004  # m: the kitting fixture holds parts this far above the table
 POSE_BOUND = 4.0  # normalised units: bound of goal positions in `plan` and `part` actions
 MAX_REWARD_CD = 1.0  # the chamfer distance counts in the reward up to this (normalised units)
@@ -90,6 +95,15 @@ def _quat(rotation: np.ndarray) -> np.ndarray:
 
 
 WELD_SQUEEZE = 0.002  # m of opening past contact when the grasp weld holds: a touch
+
+
+def grasp_surface_count(area: float) -> int:
+    """Surface samples of a part of ``area`` m^2 for grasp selection: about one per
+    :data:`GRASP_SURFACE_SPACING` squared, within [:data:`GRASP_SURFACE_POINTS`,
+    :data:`GRASP_SURFACE_MOST`]. Fewer, on a 12 cm seat, left the cup's disc over gaps between
+    the samples near its centre, and the cup took it only far from its centre of mass."""
+    wanted = int(np.ceil(area / GRASP_SURFACE_SPACING**2))
+    return int(np.clip(wanted, GRASP_SURFACE_POINTS, GRASP_SURFACE_MOST))
 
 
 def with_hand(robot: RobotSpec, grasp_assist: bool, suction: bool) -> RobotSpec:
@@ -217,7 +231,7 @@ class GPATAssemblyEnv(gym.Env):
         reach = self.robot.reach
         scale = physical_scale(
             float(np.ptp(everything, axis=0).max()), extents, self.robot.max_opening,
-            self._staging_m2, layout.object_size(reach), layout,
+            self._staging_m2, layout.object_size(reach), layout, self._cup_limit(sample),
         )  # fmt: skip
         self.sample = sample
         self.frame = AssemblyFrame.on_table(
@@ -394,6 +408,17 @@ class GPATAssemblyEnv(gym.Env):
             for k in fixtured[counts[self._part_body[fixtured]] >= 2]:
                 self.data.eq_active[self._fixture[k]] = 0  # taken from the staging fixture
 
+    def _cup_limit(self, sample: AssemblySample) -> CupLimit | None:
+        """What this robot's cup lifts alone, for the scale rule: plates up to the mass it
+        holds :attr:`Layout.cup_lever` off their centre of mass (none without a cup)."""
+        cup = self.robot.suction
+        if cup is None:
+            return None
+        volumes = np.array([piece_volume(piece) for piece in sample.meshes])
+        flat = np.array([is_flat(np.asarray(piece.mesh.vertices)) for piece in sample.meshes])
+        load = cup.heaviest(self.config.layout.cup_lever)
+        return CupLimit(flat & (volumes > 0), volumes, load, PART_DENSITY)
+
     def _execute(self, goals: dict[int, np.ndarray | None]) -> None:
         """Pick and place the parts of ``goals`` (observed-frame poses; None = not used)."""
         start = time.perf_counter()
@@ -437,7 +462,8 @@ class GPATAssemblyEnv(gym.Env):
         if self._probe is None or self._surfaces is None:
             rng = np.random.default_rng(0)  # grasp geometry, the same in every episode
             self._surfaces = [
-                sample_surface(p.mesh, GRASP_SURFACE_POINTS, rng)[0] for p in self.pieces
+                sample_surface(p.mesh, grasp_surface_count(p.mesh.face_areas().sum()), rng)[0]
+                for p in self.pieces
             ]
             self._probe = ClearanceProbe(self.arm, self._robot_body)
         return self._probe, self._surfaces

@@ -55,12 +55,15 @@ class Layout:
     max_object_size: float = 0.3
     grip_fraction: float = 0.8
     staging_fill: float = 0.3
+    cup_lever: float = 0.02  # m off its centre of mass the cup must hold a plate it takes alone
     edge_margin: float = 0.03
 
     def __post_init__(self) -> None:
         for name in ("table_height", "table_thickness", "max_object_size"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"Layout.{name} must be > 0, got {getattr(self, name)}")
+        if not self.cup_lever > 0:
+            raise ValueError(f"Layout.cup_lever must be > 0, got {self.cup_lever}")
         for name in ("grip_fraction", "staging_fill"):
             if not 0 < getattr(self, name) <= 1:
                 raise ValueError(f"Layout.{name} must be in (0, 1], got {getattr(self, name)}")
@@ -87,6 +90,18 @@ class Layout:
         return StagingArea(low, high, np.array(self.robot_base, dtype=float), tuple(reach))
 
 
+@dataclass(frozen=True)
+class CupLimit:
+    """What a hand's suction cup lifts alone: the parts it may take instead of the fingers
+    (plates, :func:`robots.suction.is_flat`), their volumes (normalised units^3), the heaviest
+    load (kg) and the parts' density (kg/m^3)."""
+
+    takes: np.ndarray
+    volumes: np.ndarray
+    load: float
+    density: float
+
+
 def physical_scale(
     object_extent: float,
     part_extents: np.ndarray,
@@ -94,18 +109,22 @@ def physical_scale(
     staging_area: float,
     object_size: float,
     layout: Layout,
+    cup: CupLimit | None = None,
 ) -> float:
     """Metres per normalised unit for one assembly: the smallest of three limits,
 
     ``s = min(object_size / object_extent,
-              grip_fraction * max_opening / max_k mid_k,
+              min_k max(grip_fraction * max_opening / mid_k, c_k),
               sqrt(staging_fill * staging_area / sum_k big_k mid_k))``
 
     with ``object_extent`` the largest side of the assembled object's box (normalised units),
     ``object_size`` the side of the assembly area (:meth:`Layout.object_size`), ``big_k >= mid_k``
     the two largest extents of part ``k``'s canonical box (normalised units). The object then fits
-    the table, every part lying on its broadest face shows the gripper a horizontal extent it
-    can close on, and the parts' broadest faces cover at most ``staging_fill`` of the staging area.
+    the table, every part can be taken, and the parts' broadest faces cover at most
+    ``staging_fill`` of the staging area. A part is taken by the fingers when, lying on its
+    broadest face, it shows them a horizontal extent they close on; or, with a ``cup``, by the
+    cup alone when the cup ``takes`` it and it weighs at most the cup's load: ``c_k =
+    (load / (density V_k))^(1/3)`` for those parts (0 for the others, and without a cup).
     """
     part_extents = np.asarray(part_extents, dtype=float)
     if part_extents.ndim != 2 or part_extents.shape[1] != 3:
@@ -116,10 +135,25 @@ def physical_scale(
         raise ValueError(f"staging_area must be > 0, got {staging_area}")
     ordered = np.sort(part_extents, axis=1)
     faces = float((ordered[:, 2] * ordered[:, 1]).sum())
+    by_fingers = layout.grip_fraction * max_opening / ordered[:, 1]
+    by_cup = np.zeros(len(ordered))
+    if cup is not None:
+        volumes, takes = np.asarray(cup.volumes, float), np.asarray(cup.takes, bool)
+        if volumes.shape != (len(ordered),) or takes.shape != (len(ordered),):
+            raise ValueError(
+                f"cup.volumes and cup.takes must be ({len(ordered)},), got {volumes.shape} "
+                f"and {takes.shape}"
+            )
+        if not (cup.load > 0 and cup.density > 0 and np.all(volumes[takes] > 0)):
+            raise ValueError(
+                f"cup.load={cup.load!r}, cup.density={cup.density!r} and the volumes of the "
+                "parts the cup takes must be > 0"
+            )
+        by_cup[takes] = np.cbrt(cup.load / (cup.density * volumes[takes]))
     return float(
         min(
             object_size / object_extent,
-            layout.grip_fraction * max_opening / ordered[:, 1].max(),
+            np.maximum(by_fingers, by_cup).min(),
             np.sqrt(layout.staging_fill * staging_area / faces),
         )
     )

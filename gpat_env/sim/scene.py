@@ -253,6 +253,11 @@ def _add_ghost(spec: mujoco.MjSpec, points: np.ndarray, radius: float) -> None:
         )  # fmt: skip
 
 
+def piece_volume(piece: Piece) -> float:
+    """Volume of a part (its units^3): the sum of its convex pieces'."""
+    return float(sum(_hull_volume(hull) for hull in piece.hulls))
+
+
 def _hull_volume(points: np.ndarray) -> float:
     from scipy.spatial import ConvexHull, QhullError
 
