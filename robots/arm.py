@@ -56,6 +56,16 @@ def substeps(control_dt: float, timestep: float) -> int:
     return round(ratio)
 
 
+SMOOTH_PEAK = 1.875  # the peak of smooth_step's rate, in units of its mean
+
+
+def smooth_step(t: float) -> float:
+    """The quintic ``10 t^3 - 15 t^4 + 6 t^5`` from 0 to 1: rate and acceleration 0 at both
+    ends, so a joint move starts and stops without a jolt (a held part's inertia pulls on the
+    grip by its acceleration); its peak rate is :data:`SMOOTH_PEAK` times its mean."""
+    return t * t * t * (10.0 + t * (-15.0 + 6.0 * t))
+
+
 class Arm:
     """One robot acting in one simulation, ``control_dt`` (a whole multiple of the model's
     timestep) per control step."""
@@ -226,9 +236,9 @@ class Arm:
         arm = self.controller.arm_qpos
         start = self.controller.q.copy()
         span = float(np.abs(goal[arm] - start[arm]).max())
-        steps = max(int(np.ceil(span / joint_speed / self.control_dt)), 1)
+        steps = max(int(np.ceil(SMOOTH_PEAK * span / joint_speed / self.control_dt)), 1)
         for k in range(1, steps + 1):
-            q = start + (goal - start) * (k / steps)
+            q = start + (goal - start) * smooth_step(k / steps)
             self.data.ctrl[self.arm_actuators] = q[arm]
             self.step()
         self.controller.reset(goal)

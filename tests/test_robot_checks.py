@@ -10,7 +10,7 @@ import pytest
 
 from gpat_env.sim.layout import Layout
 from gpat_env.sim.scene import ROBOT_PREFIX, TABLE_GEOM, compose_scene
-from robots.arm import Arm
+from robots.arm import SMOOTH_PEAK, Arm, smooth_step
 from robots.catalog import JACO, PANDA
 from robots.clearance import ClearanceProbe
 from robots.controller import IKController
@@ -453,3 +453,18 @@ def test_a_part_without_grasps_still_gets_its_distance(with_points):
     )
     assert outcome.angle_error == pytest.approx(np.pi / 2)
     assert outcome.distance == pytest.approx(0.0 if with_points else 0.1, abs=1e-9)
+
+
+def test_a_joint_move_starts_and_stops_without_a_jolt():
+    """smooth_step goes 0 -> 1 through 1/2, its rate and acceleration 0 at both ends (a held
+    part is not jerked), its peak rate SMOOTH_PEAK times the mean, at the middle."""
+    t = np.linspace(0.0, 1.0, 20001)
+    s = np.array([smooth_step(x) for x in t])
+    assert (s[0], s[-1], smooth_step(0.5)) == (0.0, 1.0, 0.5)
+    assert np.all(np.diff(s) >= 0.0)
+    rate = np.gradient(s, t)
+    acceleration = np.gradient(rate, t)
+    assert abs(rate[0]) < 1e-3 and abs(rate[-1]) < 1e-3
+    assert abs(acceleration[1]) < 1e-2 and abs(acceleration[-2]) < 1e-2
+    assert rate.max() == pytest.approx(SMOOTH_PEAK, abs=1e-6)
+    assert t[np.argmax(rate)] == pytest.approx(0.5, abs=1e-4)
