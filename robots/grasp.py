@@ -49,7 +49,6 @@ class Grasp:
     depth: float = 0.0  # m of the fingers below the part's top at the pick
     suction: bool = False  # held by the vacuum cup (robots.suction), the fingers apart
     pitch: float = 0.0  # rad the approach leans from straight down at the pick (pinch_grasps)
-    lever: float = 0.0  # m across from the cup's spot to the part's centre of mass, at the pick
     mass: float | None = None  # kg of the part where known (suction: the cup must hold it)
     centre: np.ndarray | None = None  # its centre of mass from the cup's face centre, tool frame
 
@@ -310,6 +309,7 @@ def grasp_options(
     """
     if not grasps:
         return [], none
+    levers = {id(g): round(g.peel_lever(g.tool_pose(pick_pose)), 3) for g in grasps}  # at the pick
     pairs = []
     for g in grasps:
         for goal in goals:
@@ -317,7 +317,7 @@ def grasp_options(
             angle = tilt(place)
             if angle <= max_place_tilt:
                 pairs.append((round(max(g.pitch, angle), 2), not g.aligned, -g.depth, g.width,
-                              (round(g.lever, 3), -round(float(place[2, 3]), 3)), g,
+                              (levers[id(g)], -round(float(place[2, 3]), 3)), g,
                               goal))  # fmt: skip
     if not pairs:
         return [], "every grasp would approach the goal from below"

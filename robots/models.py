@@ -24,6 +24,8 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from robots.spec import LIP_RING
+
 
 class MissingRobotAssets(FileNotFoundError):
     """The package or checkout holding a robot's model files is not installed."""
@@ -130,8 +132,9 @@ def _add_suction_cup(
     frame by default) at slide 0 and ``travel`` further at full extension; slide servo
     ``suction_slide`` and adhesion actuator ``suction`` (0 off, 1 on; the force is set by the
     robot's :class:`~robots.spec.SuctionCup`). The lip (contype 1, conaffinity 0) meets parts
-    and the table, not the robot's own fingers: spheres (2.5 mm, at most 0.3 of the outer
-    ``radius``) on a ring and in the middle."""
+    and the table, not the robot's own fingers: spheres on a ring and in the middle, the ring
+    :data:`robots.spec.LIP_RING` of the outer ``radius`` across (where the suction model puts
+    the lip's contacts) and the spheres reaching out to it."""
     origin, quat = np.asarray(frame[0], float), np.asarray(frame[1], float)
     axes = np.zeros(9)
     mujoco.mju_quat2Mat(axes, quat)
@@ -141,8 +144,8 @@ def _add_suction_cup(
         name="suction_slide", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0.0, 0.0, 1.0],
         range=[0.0, travel], damping=10.0, armature=0.01,
     )  # fmt: skip
-    sphere = min(0.0025, 0.3 * radius)
-    ring = radius - sphere
+    ring = LIP_RING * radius
+    sphere = radius - ring
     lip = [(0.0, 0.0)] + [
         (ring * np.cos(a), ring * np.sin(a))
         for a in np.linspace(0.0, 2 * np.pi, CUP_LIP_SPHERES, endpoint=False)

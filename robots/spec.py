@@ -69,7 +69,7 @@ class FingerLayout:
         return max(abs(v) for side in (self.minus, self.plus) for span in side for v in span)
 
 
-LIP_RING = 0.7  # the lip's contacts lie on a ring this share of its radius across
+LIP_RING = 0.7  # the cup's lip: its contacts on a ring this share of its radius (robots.models)
 HOLD_SHARE = 0.5  # of a cup's pull and peel moment a held part may use (the rest: the motion)
 GRAVITY = 9.81  # m/s^2
 

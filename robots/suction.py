@@ -19,12 +19,12 @@ Spots nearest the part's centre of mass (projected) come first: the cup then car
 moment (the samples nearest its projection are candidates beside ``candidates`` random ones);
 spots are kept at least a cup radius apart. For a part of known mass the cup must also hold it
 in the lift (:meth:`~robots.spec.SuctionCup.holds`, the moment arm the centre of mass's
-distance across from the spot); each grasp carries that distance (``lever``), the mass and the
-centre of mass from the spot in the tool frame, so that :func:`robots.grasp.grasp_options`
-checks the hold at the place as well. Each spot gives ``yaw_samples`` grasps (the cup is round,
-so the yaw is free for the place and the IK), the tool pressing ``press`` into the face (the
-cup's slide gives). The tool's approach is straight down, so a suction grasp's tilt at the
-place is that of the face's normal at the goal.
+distance across from the spot); each grasp carries the mass and the centre of mass from the
+spot in the tool frame (:meth:`robots.grasp.Grasp.peel_lever` gives the moment arm at any tool
+pose), so that :func:`robots.grasp.grasp_options` checks the hold at the place as well. Each
+spot gives ``yaw_samples`` grasps (the cup is round, so the yaw is free for the place and the
+IK), the tool pressing ``press`` into the face (the cup's slide gives). The tool's approach is
+straight down, so a suction grasp's tilt at the place is that of the face's normal at the goal.
 """
 
 from __future__ import annotations
@@ -117,7 +117,6 @@ def suction_grasps(
             tool = np.eye(4)
             tool[:3, :3] = tool_rotation(closing, site_closing, site_other, site_approach)
             tool[:3, 3] = spot - (robot.tip_offset + cup.reach - press) * DOWN
-            lever = float(np.linalg.norm(spot[:2] - centre[:2]))
-            grasps.append(Grasp(inverse @ tool, 0.0, True, 0.0, suction=True, lever=lever,
-                                mass=mass, centre=tool[:3, :3].T @ (centre - spot)))  # fmt: skip
+            grasps.append(Grasp(inverse @ tool, 0.0, True, 0.0, suction=True, mass=mass,
+                                centre=tool[:3, :3].T @ (centre - spot)))  # fmt: skip
     return grasps

@@ -60,15 +60,16 @@ def test_a_heavy_plate_is_taken_only_near_its_centre_of_mass():
     within 4.3 mm across of its centre of mass, of 400 g (over half the 6 N pull) nowhere."""
     vertices, surface = _solid(((0.16, 0.12, 0.003), (0.0, 0.0, 0.0015)))
     light = suction_grasps(vertices, np.eye(4), PANDA, surface, mass=0.04)
-    assert max(g.lever for g in light) > 0.005  # spots a cup radius apart
+    lever = lambda g: g.peel_lever(g.tool_pose(np.eye(4)))  # noqa: E731  (at the pick)
+    assert max(lever(g) for g in light) > 0.005  # spots a cup radius apart
     budget = 0.5 * CUP.peel_moment / (0.25 * 9.81)
     assert budget == pytest.approx(0.5 * 6.0 * 0.7 * 0.005 / (0.25 * 9.81))  # 4.3 mm
     heavy = suction_grasps(vertices, np.eye(4), PANDA, surface, mass=0.25)
-    assert heavy and all(g.lever <= budget for g in heavy)
+    assert heavy and all(lever(g) <= budget for g in heavy)
+    # straight down, the weight pulls along the approach: its arm is the centre of mass's
+    # distance across from the cup's face
     faces = _faces(heavy)
-    assert np.allclose(np.linalg.norm(faces[:, :2], axis=1), [g.lever for g in heavy], atol=1e-9)
-    for g in heavy:  # straight down, the weight pulls along the approach: no moment but lever's
-        assert g.peel_lever(g.tool_pose(np.eye(4))) == pytest.approx(g.lever, abs=1e-9)
+    assert np.allclose(np.linalg.norm(faces[:, :2], axis=1), [lever(g) for g in heavy], atol=1e-9)
     assert CUP.holds(0.25, budget - 1e-6) and not CUP.holds(0.25, budget + 1e-6)
     assert suction_grasps(vertices, np.eye(4), PANDA, surface, mass=0.4) == []
     assert not CUP.holds(0.4)
@@ -80,7 +81,7 @@ def test_the_hold_is_checked_at_the_goal_too():
     centre of mass), past the 7.1 mm the cup resists, so the pair is dropped with its reason."""
     vertices, surface = _solid(((0.10, 0.08, 0.02), (0.0, 0.0, 0.01)))
     grasps = suction_grasps(vertices, np.eye(4), PANDA, surface, mass=0.15)
-    assert grasps and min(g.lever for g in grasps) < 1e-3
+    assert grasps and min(g.peel_lever(g.tool_pose(np.eye(4))) for g in grasps) < 1e-3
     flat = np.eye(4)
     flat[:3, 3] = [0.5, 0.0, 0.0]
     standing = trimesh.transformations.rotation_matrix(np.pi / 2, [1, 0, 0])
@@ -90,7 +91,7 @@ def test_the_hold_is_checked_at_the_goal_too():
     assert options
     options, why = grasp_options(grasps, np.eye(4), [standing], reach, table=(PANDA, -1.0))
     assert options == [] and why == "the suction cup would not hold the part at the goal"
-    centred = min(grasps, key=lambda g: g.lever)
+    centred = min(grasps, key=lambda g: g.peel_lever(g.tool_pose(np.eye(4))))
     assert centred.peel_lever(centred.tool_pose(standing)) == pytest.approx(0.01, abs=1e-3)
 
 
