@@ -262,6 +262,7 @@ def execute_assembly(
                 )
             ),
             near=option.q_back,
+            table_top=table_top,
             path_clear=None if probe is None else (
                 lambda a, b, in_hand, grasp=option.grasp, body=job.body: probe.path_clear(
                     a, b, grasp.width, body, in_hand, suction=grasp.suction

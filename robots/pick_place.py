@@ -15,7 +15,11 @@ planned if that is out of reach), ``transport`` (to a via point above the pre-pl
 turning to the place orientation, through joint space or, where that path is not clear or the
 via point has no IK solution on the pre-place branch, in a straight line; the part must still
 be in the hand), ``align`` (to the pre-place pose, ``approach_distance`` back along the
-approach axis; within ``ALIGN_SLACK`` of it counts), ``place`` (to the goal, then up to
+approach axis, through joint space or, where that path is not clear, in a straight line;
+within ``ALIGN_SLACK`` of it counts), ``place`` (the place pose found anew from
+the part's pose in the hand there, at rest: it turns on the cup and in the pads as the hand
+turns on the way; wherever the place is found from the part in the hand, it is raised so that
+no fingertip goes into the table, ``table_top``; to the goal, then up to
 ``PLACE_CORRECTIONS`` rounds shifting the command by the part's measured position error),
 ``release`` (open, or vent the cup) and ``retreat``. Every motion is bounded in time
 (:meth:`robots.arm.Arm.move_to`, ``move_joints_to``). These end the skill with a named
@@ -53,7 +57,7 @@ import numpy as np
 
 from robots.arm import Arm
 from robots.controller import rotation_angle
-from robots.grasp import Grasp, retreat
+from robots.grasp import Grasp, fingertips_lowest, retreat
 
 FASTEN_DISTANCE = 0.012  # m, mean surface distance to the goal for fastening
 PRESHAPE_MARGIN = 0.016  # m of opening beyond the grasp width on the way down
@@ -63,6 +67,7 @@ PLACE_ACCURACY = 0.0015  # m of part position error that needs no correction
 MAX_PLACE_SHIFT = 0.008  # m the corrected command may move from the planned place
 HELD_DRIFT = 0.01  # m the part may move in the hand and still count as held
 LIFT_CLEARANCE = 0.01  # m the part must rise off its start in the lift
+TIP_CLEARANCE = 0.001  # m the fingertips keep above the table at the place
 CUP_HOVER = 0.005  # m above the press where a suction grasp's descent settles before touching
 
 
@@ -140,6 +145,7 @@ class PickPlace:
     distance: Callable[[], float] | None = None
     path_clear: Callable[[np.ndarray, np.ndarray, np.ndarray], bool] | None = None
     near: np.ndarray | None = None
+    table_top: float | None = None
     outcome: Outcome = field(default_factory=Outcome)
     trace: list[Phase] = field(default_factory=list)  # the phases run, in order
     lifted_in_hand: np.ndarray | None = None  # the part in the hand's frame after the lift
@@ -215,7 +221,8 @@ class PickPlace:
 
     def transport(self) -> Phase:
         arm, near, in_hand = self.arm, self.near, self.lifted_in_hand
-        place = self.goal @ np.linalg.inv(in_hand)  # closing may have moved the part in the hand
+        # closing may have moved the part in the hand
+        place = self._above_table(self.goal @ np.linalg.inv(in_hand))
         if (arm.solve(place, near) is None
                 or arm.solve(retreat(place, self.approach_distance), near) is None):  # fmt: skip
             place = self.grasp.tool_pose(self.goal)  # reachable (checked): lands off by that move
@@ -243,15 +250,31 @@ class PickPlace:
 
     def align(self) -> Phase:
         arm, pre_place = self.arm, self.pre_place
-        aligned = arm.move_joints_to(pre_place, start=self.near) or arm.move_to(
-            pre_place, speed=0.2
-        )
+        # down from the via point through joint space, or in a straight line where the probe
+        # finds that path blocked (it may sweep a finger through a part placed by the goal)
+        q_pre = arm.solve(pre_place, self.near)
+        if (q_pre is None or self.path_clear is None
+                or self.path_clear(arm.controller.q, q_pre, self.lifted_in_hand)):  # fmt: skip
+            aligned = arm.move_joints_to(pre_place, start=self.near) or arm.move_to(
+                pre_place, speed=0.2
+            )
+        else:
+            aligned = arm.move_to(pre_place, speed=0.4) or arm.move_joints_to(
+                pre_place, start=self.near
+            )
         if not aligned and pose_error(arm.ee_pose(), pre_place)[0] > ALIGN_SLACK:
             return self._fail(Phase.ALIGN, "pre-place pose not reached")  # close misses go on
         return Phase.PLACE
 
     def place(self) -> Phase:
-        arm, place = self.arm, self.place_pose
+        arm = self.arm
+        # the part turns on the cup or in the pads as the hand turns it to the place orientation:
+        # the place anew from its pose in the hand here, at rest at the pre-place pose
+        in_hand = np.linalg.inv(arm.ee_pose()) @ self.part_pose()
+        place = self._above_table(self.goal @ np.linalg.inv(in_hand))
+        if arm.solve(place, self.near) is not None:
+            self.place_pose = place
+        place = self.place_pose
         arm.move_to(place, speed=0.08)
         # close the loop on the part itself: the arm stops within the arrival tolerance (4 mm)
         # of its command, lagging under the part's weight, so shift the command by the part's
@@ -265,6 +288,7 @@ class PickPlace:
             command[:3, 3] = place[:3, 3] + shift * min(
                 1.0, MAX_PLACE_SHIFT / max(float(np.linalg.norm(shift)), 1e-12)
             )
+            command = self._above_table(command)
             arm.move_to(command, speed=0.05, settle_time=0.5)
         return Phase.RELEASE
 
@@ -296,6 +320,21 @@ class PickPlace:
         return Phase.DONE
 
     # helpers
+
+    def _above_table(self, place: np.ndarray) -> np.ndarray:
+        """``place`` raised as far as its fingertips (or the fingers around the cup) would go
+        below the table top, plus ``TIP_CLEARANCE``: a part that moved in the hand since the
+        grasp was planned is released that much above its goal rather than pushed down by a
+        finger on the table (:func:`robots.grasp.fingertips_lowest`)."""
+        if self.table_top is None:
+            return place
+        lowest = fingertips_lowest(place, self.grasp, self.arm.robot)
+        deficit = self.table_top + TIP_CLEARANCE - lowest
+        if deficit <= 0.0:
+            return place
+        raised = place.copy()
+        raised[2, 3] += deficit
+        return raised
 
     def _held(self) -> bool:
         """The part still moves with the hand: within ``HELD_DRIFT`` of where it was gripped."""
@@ -351,12 +390,14 @@ def pick_and_place(
     distance: Callable[[], float] | None = None,
     path_clear: Callable[[np.ndarray, np.ndarray, np.ndarray], bool] | None = None,
     near: np.ndarray | None = None,
+    table_top: float | None = None,
 ) -> Outcome:
     """Pick the part ``part_body`` with ``grasp`` and place it at the world pose ``goal``;
     ``distance()`` is the part's mean surface distance to its goal (default: position error);
     ``path_clear(q_from, q_to, in_hand)`` whether a joint-space move carrying the part at
     ``in_hand`` (its pose in the end-effector frame) collides with nothing; ``near`` is the
-    planned pre-place configuration (checked): the place is solved from it, on its branch."""
+    planned pre-place configuration (checked): the place is solved from it, on its branch;
+    ``table_top`` (m) the height no fingertip may go below at the place."""
     skill = PickPlace(arm, part_body, part_pose, grasp, goal, transit_height, fasten, hold,
-                      approach_distance, distance, path_clear, near)  # fmt: skip
+                      approach_distance, distance, path_clear, near, table_top)  # fmt: skip
     return skill.run()

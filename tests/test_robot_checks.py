@@ -7,6 +7,7 @@ from types import SimpleNamespace
 import mujoco
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from gpat_env.sim.layout import Layout
 from gpat_env.sim.scene import ROBOT_PREFIX, TABLE_GEOM, compose_scene
@@ -15,9 +16,17 @@ from robots.catalog import JACO, PANDA
 from robots.clearance import ClearanceProbe
 from robots.controller import IKController
 from robots.executor import MOVED_ANGLE, MOVED_POSITION, PartJob, execute_assembly, moved_since
-from robots.grasp import Grasp, retreat
+from robots.grasp import Grasp, fingertips_lowest, retreat
 from robots.ordering import assembly_order
-from robots.pick_place import CUP_HOVER, TRANSITIONS, Phase, PickPlace, pick_and_place
+from robots.pick_place import (
+    CUP_HOVER,
+    TIP_CLEARANCE,
+    TRANSITIONS,
+    Phase,
+    PickPlace,
+    pick_and_place,
+    pose_error,
+)
 from robots.spec import RobotDefinitionError, RobotSpec
 
 # ------------------------------------------------------------------ definitions
@@ -312,8 +321,8 @@ class _FakeArm:
 
 def _transport(via_solvable: bool) -> tuple[str, list, bool]:
     """How the hand went to the via point above the pre-place pose before the align
-    (``"line"``, ``"joints"``, ``"none"``), the path checks asked for, and whether the part was
-    placed."""
+    (``"line"``, ``"joints"``, ``"none"``), the path checks asked for (the transport's, where
+    it has a via configuration, then the align's), and whether the part was placed."""
     arm = _FakeArm(via_solvable)
     tool = DOWN_TOOL.copy()
     tool[2, 3] = 0.02
@@ -334,12 +343,27 @@ def _transport(via_solvable: bool) -> tuple[str, list, bool]:
 
 
 def test_transport_goes_straight_when_the_via_point_has_no_solution():
-    assert _transport(via_solvable=False) == ("line", [], True)
+    how, checks, placed = _transport(via_solvable=False)
+    assert (how, len(checks), placed) == ("line", 1, True)  # the align's check alone
 
 
 def test_transport_goes_through_joint_space_when_that_path_is_clear():
     how, checks, placed = _transport(via_solvable=True)
-    assert (how, len(checks), placed) == ("joints", 1, True)
+    assert (how, len(checks), placed) == ("joints", 2, True)
+
+
+def test_the_align_goes_straight_down_when_its_joint_space_path_is_blocked():
+    """The probe finds the joint-space path from the via point down to the pre-place pose
+    blocked (a finger would sweep through a part placed by the goal): the align is a straight
+    line there; where it is clear, a joint-space move."""
+    for clear, kind in ((True, "joints"), (False, "line")):
+        arm = _FakeArm(via_solvable=True)
+        skill = _skill(arm)
+        skill.path_clear = lambda a, b, in_hand, clear=clear: clear
+        assert skill.run().placed
+        align = next(k for k, (_, target) in enumerate(arm.moves)
+                     if np.allclose(target, skill.pre_place))  # fmt: skip
+        assert arm.moves[align][0] == kind
 
 
 def _skill(arm: _FakeArm, suction: bool = False) -> PickPlace:
@@ -404,6 +428,48 @@ def test_an_undeclared_transition_raises():
     skill.descend = lambda: Phase.PLACE  # type: ignore[method-assign]
     with pytest.raises(RuntimeError, match="descend -> <Phase.PLACE: .place.> is no transition"):
         skill.run()
+
+
+def _released(skill: PickPlace, arm: _FakeArm) -> tuple[np.ndarray, np.ndarray]:
+    """Run ``skill``; the part's and the tool's world poses when it was fastened."""
+    released: list[tuple[np.ndarray, np.ndarray]] = []
+    skill.fasten = lambda: released.append((arm.part_pose(), arm.ee_pose()))
+    assert skill.run().placed
+    return released[0]
+
+
+def test_a_part_that_turned_in_the_hand_is_placed_by_where_it_is_in_the_hand():
+    """The part turns 10 degrees about the tool's axis in the hand during the align (a plate on
+    the cup as the hand turns it): the place is found anew from its pose in the hand at the
+    pre-place, so it is fastened at its goal, not 10 degrees and some millimetres off."""
+    arm = _FakeArm(via_solvable=True)
+    skill = _skill(arm)
+    align = skill.align
+    turn = np.eye(4)
+    turn[:3, :3] = Rotation.from_rotvec([0.0, 0.0, np.deg2rad(10.0)]).as_matrix()
+
+    def align_and_turn() -> Phase:
+        following = align()
+        arm.grip = turn @ arm.grip  # about the tool's own z
+        return following
+
+    skill.align = align_and_turn  # type: ignore[method-assign]
+    position, angle = pose_error(_released(skill, arm)[0], skill.goal)
+    assert position == pytest.approx(0.0, abs=1e-9) and angle == pytest.approx(0.0, abs=1e-9)
+
+
+def test_no_fingertip_is_sent_into_the_table_at_the_place():
+    """With the table top 2 mm above where the place would put the fingertips (a part that
+    sank in the pads since its grasp was planned), the place is raised by those 2 mm and the
+    tips' clearance: the part is released 3 mm above its goal, the tips 1 mm above the table."""
+    arm = _FakeArm(via_solvable=True)
+    skill = _skill(arm)
+    planned = skill.goal @ np.linalg.inv(skill.grasp.tool_in_part)
+    skill.table_top = fingertips_lowest(planned, skill.grasp, PANDA) + 0.002
+    part, tool = _released(skill, arm)
+    assert part[:3, 3] == pytest.approx(skill.goal[:3, 3] + [0.0, 0.0, 0.002 + TIP_CLEARANCE])
+    tips = fingertips_lowest(tool, skill.grasp, PANDA)
+    assert tips == pytest.approx(skill.table_top + TIP_CLEARANCE)
 
 
 # ------------------------------------------------------------------ outcomes
