@@ -120,7 +120,10 @@ def _bulb(rng: np.random.Generator, candle: bool = False) -> tuple[P.Piece, floa
 
 
 def _chain(top: np.ndarray, length: float, rng: np.random.Generator) -> P.Piece:
-    """Interlocked oval links hanging straight down from ``top``."""
+    """Interlocked oval links hanging straight down from ``top``. Each link is one convex
+    piece for collisions (the chain is one rigid part, so the holes of its links never meet
+    anything; a tube's 12 pieces a link gave a 40-link chain lying on the table 900 contacts,
+    past the simulation's memory)."""
     wire = uniform(rng, 0.0015, 0.0028)
     half = max(uniform(rng, 0.007, 0.014), length / 80 + wire)  # centreline half-length
     width = half * uniform(rng, 0.55, 0.75)
@@ -130,6 +133,7 @@ def _chain(top: np.ndarray, length: float, rng: np.random.Generator) -> P.Piece:
     loop = np.stack([width * np.sin(s), np.zeros_like(s), half * np.cos(s)], axis=1)
     links = [P.tube(loop, wire, 8)]
     links.append(P.placed(links[0], (0, 0, 0), rotation_about("z", np.pi / 2)))
+    solids = [np.concatenate(link.hulls) for link in links]  # one convex piece a link
     centers = top - np.outer(np.arange(count) * pitch + half - wire, [0.0, 0.0, 1.0])
     vertices, faces, hulls = [], [], []
     offset = 0
@@ -137,7 +141,7 @@ def _chain(top: np.ndarray, length: float, rng: np.random.Generator) -> P.Piece:
         link = links[k % 2]
         vertices.append(link.mesh.vertices + center)
         faces.append(link.mesh.faces + offset)
-        hulls += [h + center for h in link.hulls]
+        hulls.append(solids[k % 2] + center)
         offset += len(link.mesh.vertices)
     return P.Piece(Mesh(np.concatenate(vertices), np.concatenate(faces)), tuple(hulls))
 
