@@ -16,12 +16,13 @@ The transit height clears the finished assembly plus the largest part hanging be
 
 Before anything moves, every part's reachable grasp options are found (its staged pose is
 held by the fixture), and, with a :class:`~robots.clearance.ClearanceProbe`, what each
-option's fingers would run into at the place and pre-place with all parts at their goals.
+option's fingers would run into at the place and pre-place with all parts at their goals, and
+what the hand would meet on its way straight down to the pre-place (:func:`descent_touched`).
 The order is bottom-up (:func:`robots.ordering.assembly_order`), reordered so that no part
 is left without a clear grasp by a part placed before it
 (:func:`robots.ordering.placing_sequence`). At each part's turn the options are checked again
 against the parts as actually fastened (and, at the pick, with the fingers pre-shaped, against
-the staged neighbours and the table); the best clear one is used (the least colliding one if
+the staged neighbours and the table; and on the way down); the best clear one is used (the least colliding one if
 none is clear). Parts are fastened where they are released, so one placed before its support
 stays where it was put.
 """
@@ -36,13 +37,14 @@ from scipy.spatial import cKDTree
 
 from robots.arm import Arm
 from robots.clearance import WORLD, ClearanceProbe
-from robots.grasp import GraspOption, best_option, grasp_options, pinch_grasps
+from robots.grasp import GraspOption, best_option, grasp_options, pinch_grasps, retreat
 from robots.ordering import TABLE, assembly_order, placing_sequence
-from robots.pick_place import PRESHAPE_MARGIN, Outcome, pick_and_place, pose_error
+from robots.pick_place import PRESHAPE_MARGIN, Outcome, PickPlace, pick_and_place, pose_error
 from robots.regrasp import intermediate_poses, regrasp_path
 from robots.suction import is_flat, suction_grasps
 
 TABLE_PENETRATION = 0.01  # m a goal may dip into the table before it is refused
+DESCENT_STEP = 0.04  # m between the hand's heights checked on its way down to a pre-place pose
 REGRASPABLE = ("no grasp reachable by IK at both pick and place",
                "every grasp would approach the goal from below")  # a regrasp may mend these
 NO_GRASPS = {"pinch": "no extent fits the gripper", "suction": "no face the suction cup fits",
@@ -80,6 +82,38 @@ def moved_since(pose: np.ndarray, staged: np.ndarray) -> bool:
     its frame at ``staged``, are then stale (a part turned in place keeps its origin)."""
     position, angle = pose_error(pose, staged)
     return position > MOVED_POSITION or angle > MOVED_ANGLE
+
+
+def descent_touched(
+    probe: ClearanceProbe,
+    option: GraspOption,
+    carried: int,
+    poses: dict[int, np.ndarray],
+    transit: float,
+    approach_distance: float = PickPlace.approach_distance,
+) -> dict[int, float]:
+    """{body: deepest penetration m} of what the hand would meet coming straight down from
+    ``transit`` height to the option's pre-place pose (the align), the parts at ``poses``
+    (world poses of free bodies): checked every ``DESCENT_STEP`` of the way by lowering those
+    parts instead of raising the hand (the same relative pose, no IK) at the pre-place
+    configuration. The table is not counted. A table top placed before its legs leaves the
+    legs no way down to their pre-place under it."""
+    low = float(retreat(option.grasp.tool_pose(option.goal), approach_distance)[2, 3])
+    met: dict[int, float] = {}
+    for rise in np.arange(DESCENT_STEP, transit - low, DESCENT_STEP):
+        lowered = {body: _lowered(pose, rise) for body, pose in poses.items()}
+        touched = probe.touched(option.q_back, option.grasp.width, carried, poses=lowered,
+                                suction=option.grasp.suction)  # fmt: skip
+        for body, depth in touched.items():
+            if body != WORLD:
+                met[body] = max(met.get(body, 0.0), depth)
+    return met
+
+
+def _lowered(pose: np.ndarray, distance: float) -> np.ndarray:
+    moved = pose.copy()
+    moved[2, 3] -= distance
+    return moved
 
 
 def execute_assembly(
@@ -210,6 +244,10 @@ def execute_assembly(
                     for body in probe.touched(q, option.grasp.width, jobs[k].body,
                                               poses=at_goals, suction=option.grasp.suction)
                     if body in part_of
+                ) | frozenset(
+                    part_of[body]
+                    for body in descent_touched(probe, option, jobs[k].body, at_goals, transit)
+                    if body in part_of
                 )
                 for option in found[k][0]
             ]
@@ -238,13 +276,16 @@ def execute_assembly(
             )
             continue
         if probe is not None:
-            depth = [  # at place and pre-place, and at the pick with the fingers pre-shaped
+            placed = {jobs[j].body: part_pose(j) for j in todo if j != k}  # lowered on the way down
+            depth = [  # at place and pre-place, at the pick with the fingers pre-shaped, and
+                # on the way down to the pre-place
                 max(
                     probe.deepest(o.q_place, o.grasp.width, job.body, o.grasp.suction),
                     probe.deepest(o.q_back, o.grasp.width, job.body, o.grasp.suction),
                     probe.deepest(
                         o.q_pick, o.grasp.width + PRESHAPE_MARGIN, job.body, o.grasp.suction
                     ),
+                    max(descent_touched(probe, o, job.body, placed, transit).values(), default=0.0),
                 )
                 for o in options
             ]

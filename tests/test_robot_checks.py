@@ -13,10 +13,17 @@ from gpat_env.sim.layout import Layout
 from gpat_env.sim.scene import ROBOT_PREFIX, TABLE_GEOM, compose_scene
 from robots.arm import SMOOTH_PEAK, Arm, smooth_step
 from robots.catalog import JACO, PANDA
-from robots.clearance import ClearanceProbe
+from robots.clearance import WORLD, ClearanceProbe
 from robots.controller import IKController
-from robots.executor import MOVED_ANGLE, MOVED_POSITION, PartJob, execute_assembly, moved_since
-from robots.grasp import Grasp, fingertips_lowest, retreat
+from robots.executor import (
+    MOVED_ANGLE,
+    MOVED_POSITION,
+    PartJob,
+    descent_touched,
+    execute_assembly,
+    moved_since,
+)
+from robots.grasp import Grasp, GraspOption, fingertips_lowest, retreat
 from robots.ordering import assembly_order
 from robots.pick_place import (
     CUP_HOVER,
@@ -242,6 +249,38 @@ def test_the_probe_moves_a_free_body_to_its_pose():
     assert probe.scratch.qpos[0] == 0.0  # the hinge is untouched
     assert np.allclose(probe.scratch.qpos[1:4], [0.1, 0.2, 0.3])
     assert np.allclose(probe.scratch.qpos[4:8], [np.sqrt(0.5), 0.0, 0.0, np.sqrt(0.5)])
+
+
+class _HandSpan:
+    """A probe for :func:`descent_touched`: the hand at the pre-place configuration fills the
+    heights ``low`` to ``low + 0.1`` m; a body is touched where its (lowered) pose's height
+    falls there, the world always."""
+
+    def __init__(self, low: float) -> None:
+        self.low = low
+
+    def touched(self, q, width, carried, *, poses, suction=False) -> dict[int, float]:
+        met = {body: 0.002 for body, pose in poses.items()
+               if self.low <= pose[2, 3] <= self.low + 0.1 and body != carried}  # fmt: skip
+        return met | {WORLD: 0.001}
+
+
+def test_the_way_down_to_the_pre_place_meets_what_hangs_over_it_not_what_lies_below():
+    """Coming down from transit height (0.8 m) to a pre-place pose at 0.36 m, the hand passes
+    a table top placed 0.15 m above that pose; a leg beside it, lower, and the table are not
+    met (the parts are lowered instead of the hand raised: the same relative pose)."""
+    tool = DOWN_TOOL.copy()
+    tool[2, 3] = 0.0
+    goal = np.eye(4)
+    goal[2, 3] = 0.3
+    option = GraspOption(Grasp(tool, 0.02), goal, (0.0, False), 1.0, np.zeros(9), np.zeros(9),
+                         np.zeros(9))  # fmt: skip
+    top, leg, carried = np.eye(4), np.eye(4), np.eye(4)
+    top[2, 3], leg[2, 3], carried[2, 3] = 0.51, 0.2, 0.6
+    probe = _HandSpan(low=0.36)  # the pre-place: 6 cm back up the approach from 0.3
+    met = descent_touched(probe, option, 3, {1: top, 2: leg, 3: carried}, transit=0.8)  # type: ignore[arg-type]
+    assert set(met) == {1}
+    assert descent_touched(probe, option, 3, {1: top}, transit=0.4) == {}  # type: ignore[arg-type]
 
 
 # ------------------------------------------------------------------ assembly order
