@@ -22,9 +22,9 @@ The order is bottom-up (:func:`robots.ordering.assembly_order`), reordered so th
 is left without a clear grasp by a part placed before it
 (:func:`robots.ordering.placing_sequence`). At each part's turn the options are checked again
 against the parts as actually fastened (and, at the pick, with the fingers pre-shaped, against
-the staged neighbours and the table; and on the way down); the best clear one is used (the least colliding one if
-none is clear). Parts are fastened where they are released, so one placed before its support
-stays where it was put.
+the staged neighbours and the table; and on the way down); the best clear one is used (the
+least colliding one if none is clear). Parts are fastened where they are released, so one
+placed before its support stays where it was put.
 """
 
 from __future__ import annotations
@@ -276,7 +276,7 @@ def execute_assembly(
             )
             continue
         if probe is not None:
-            placed = {jobs[j].body: part_pose(j) for j in todo if j != k}  # lowered on the way down
+            others = {jobs[j].body: part_pose(j) for j in todo if j != k}  # as they are now
             depth = [  # at place and pre-place, at the pick with the fingers pre-shaped, and
                 # on the way down to the pre-place
                 max(
@@ -285,7 +285,7 @@ def execute_assembly(
                     probe.deepest(
                         o.q_pick, o.grasp.width + PRESHAPE_MARGIN, job.body, o.grasp.suction
                     ),
-                    max(descent_touched(probe, o, job.body, placed, transit).values(), default=0.0),
+                    max(descent_touched(probe, o, job.body, others, transit).values(), default=0.0),
                 )
                 for o in options
             ]

@@ -41,8 +41,8 @@ def placing_sequence(
 
     ``blockers[k]`` lists, for each grasp option of part ``k``, the parts (and ``TABLE``)
     its fingers would run into at the place, or the hand on its way down to it, if those were
-    already there; options the table
-    blocks count only when all of a part's options are (the order cannot help those). A part's
+    already there; options the table blocks count only when all of a part's options are (the
+    order cannot help those). A part's
     *cost* given the parts placed so far is the fewest placed parts any of its options runs
     into. Each step places the part whose placing adds least to the other remaining parts'
     costs, then the one of least cost itself, then the first in bottom-up order: without

@@ -221,8 +221,7 @@ class PickPlace:
 
     def transport(self) -> Phase:
         arm, near, in_hand = self.arm, self.near, self.lifted_in_hand
-        # closing may have moved the part in the hand
-        place = self._above_table(self.goal @ np.linalg.inv(in_hand))
+        place = self._place_for(in_hand)  # closing may have moved the part in the hand
         if (arm.solve(place, near) is None
                 or arm.solve(retreat(place, self.approach_distance), near) is None):  # fmt: skip
             place = self.grasp.tool_pose(self.goal)  # reachable (checked): lands off by that move
@@ -270,8 +269,7 @@ class PickPlace:
         arm = self.arm
         # the part turns on the cup or in the pads as the hand turns it to the place orientation:
         # the place anew from its pose in the hand here, at rest at the pre-place pose
-        in_hand = np.linalg.inv(arm.ee_pose()) @ self.part_pose()
-        place = self._above_table(self.goal @ np.linalg.inv(in_hand))
+        place = self._place_for(np.linalg.inv(arm.ee_pose()) @ self.part_pose())
         if arm.solve(place, self.near) is not None:
             self.place_pose = place
         place = self.place_pose
@@ -320,6 +318,11 @@ class PickPlace:
         return Phase.DONE
 
     # helpers
+
+    def _place_for(self, in_hand: np.ndarray) -> np.ndarray:
+        """The tool pose that puts the part, held at ``in_hand`` (its pose in the end-effector
+        frame), at its goal: ``T_goal in_hand^-1``, clear of the table (:meth:`_above_table`)."""
+        return self._above_table(self.goal @ np.linalg.inv(in_hand))
 
     def _above_table(self, place: np.ndarray) -> np.ndarray:
         """``place`` raised as far as its fingertips (or the fingers around the cup) would go

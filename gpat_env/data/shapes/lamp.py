@@ -122,7 +122,7 @@ def _bulb(rng: np.random.Generator, candle: bool = False) -> tuple[P.Piece, floa
 def _chain(top: np.ndarray, length: float, rng: np.random.Generator) -> P.Piece:
     """Interlocked oval links hanging straight down from ``top``. Each link is one convex
     piece for collisions (the chain is one rigid part, so the holes of its links never meet
-    anything; a tube's 12 pieces a link gave a 40-link chain lying on the table 900 contacts,
+    anything; a tube's 12 pieces a link gave a 40-link chain lying on the table 888 contacts,
     past the simulation's memory)."""
     wire = uniform(rng, 0.0015, 0.0028)
     half = max(uniform(rng, 0.007, 0.014), length / 80 + wire)  # centreline half-length
