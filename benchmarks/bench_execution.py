@@ -9,14 +9,15 @@ executed in ``plan`` mode without rendering; each planner's episodes go to
 ``OUT/<planner>/episodes.jsonl`` as they finish (a rerun resumes; other ``--option`` values need
 another ``--out``, a log made with others is refused). Prints, per planner,
 planned and executed PA / SR (means) and their ratios, the median wall time per placed part,
-the tally of failure reasons, and the slip of the parts the gripper lifted: how far each
+the tally of failure reasons, the slip of the parts the gripper lifted: how far each
 moved (mm) and turned (degrees) in the hand between the end of the lift (where the place is
 planned from its pose in the hand) and the release (or the moment it was found lost), median
-and 95th percentile; with ``--ten-part N`` also the median wall
-time of N oracle assemblies of exactly 10 parts. The first line says which simulation aids
-were on (the kitting fixture of ``--staging assembly``, the grasp weld unless
-``--no-grasp-assist``) and the hand (the fingers, and the suction cup unless ``--no-suction``
-or on a robot without one); the parts built by the cup are counted.
+and 95th percentile, and the same of the placed parts' error at their goals; with
+``--ten-part N`` also the median wall time of N oracle assemblies of exactly 10 parts. The
+first line says which simulation aids were on (the kitting fixture of ``--staging
+assembly``, the grasp weld unless ``--no-grasp-assist``) and the hand (the fingers, and the
+suction cup unless ``--no-suction`` or on a robot without one); the parts built by the cup are
+counted.
 """
 
 from __future__ import annotations
@@ -48,16 +49,34 @@ def _reason(text: str) -> str:
     return text.split(" by ")[0] if text.startswith("missed") else text
 
 
-def slip_row(planner: str, records: list[dict]) -> str:
-    """Markdown row: parts grasped, slip median and 95th percentile (mm, degrees)."""
-    moved = [1000 * v for r in records for v in r.get("part_slip_position", []) if v is not None]
-    turned = [math.degrees(v) for r in records for v in r.get("part_slip_angle", [])
-              if v is not None]  # fmt: skip
-    if not moved:
+def spread_row(planner: str, metres: list[float], radians: list[float]) -> str:
+    """Markdown row: how many, median and 95th percentile of ``metres`` (in mm) and of
+    ``radians`` (in degrees)."""
+    if not metres:
         return f"| {planner} | 0 | - | - | - | - |"
+    moved, turned = [1000 * v for v in metres], [math.degrees(v) for v in radians]
     q = lambda values, p: statistics.quantiles(values, n=100, method="inclusive")[p - 1]  # noqa: E731
     return (f"| {planner} | {len(moved)} | {statistics.median(moved):.2f} | {q(moved, 95):.2f} | "
             f"{statistics.median(turned):.2f} | {q(turned, 95):.2f} |")  # fmt: skip
+
+
+def slip_row(planner: str, records: list[dict]) -> str:
+    """Markdown row: parts grasped, slip median and 95th percentile (mm, degrees)."""
+    pairs = [(m, a) for r in records
+             for m, a in zip(r.get("part_slip_position", []), r.get("part_slip_angle", []),
+                             strict=False)
+             if m is not None]  # fmt: skip
+    return spread_row(planner, [m for m, _ in pairs], [a for _, a in pairs])
+
+
+def placement_row(planner: str, records: list[dict]) -> str:
+    """Markdown row: parts placed, their position and angle error at the goal where they were
+    fastened, median and 95th percentile (mm, degrees)."""
+    pairs = [(m, a) for r in records
+             for f, m, a in zip(r["part_failure"], r["part_position_error"],
+                                r["part_angle_error"], strict=True)
+             if not f and m is not None]  # fmt: skip
+    return spread_row(planner, [m for m, _ in pairs], [a for _, a in pairs])
 
 
 def main() -> None:
@@ -92,7 +111,7 @@ def main() -> None:
     except ValueError as error:
         parser.error(str(error))
 
-    rows, tallies, slips, regrasps, by_cup = [], {}, [], {}, {}
+    rows, tallies, slips, placements, regrasps, by_cup = [], {}, [], [], {}, {}
     for planner in args.planners.split(","):
         records = _episodes(planner, args.episodes, "2,12", args, args.out / planner)
         mean = lambda values: sum(values) / len(values)  # noqa: E731
@@ -108,6 +127,7 @@ def main() -> None:
         rows.append((planner, len(records), planned_pa, executed_pa, planned_sr, executed_sr,
                      statistics.median(per_part) if per_part else float("nan")))  # fmt: skip
         slips.append(slip_row(planner, records))
+        placements.append(placement_row(planner, records))
         by_cup[planner] = sum(
             1 for r in records
             for f, g in zip(r["part_failure"], r.get("part_grasp", []), strict=False)
@@ -137,6 +157,10 @@ def main() -> None:
     print("| planner | parts | mm, median | mm, 95th pct | degrees, median | degrees, 95th pct |")
     print("|---|---|---|---|---|---|")
     print("\n".join(slips))
+    print("\nerror of the placed parts at their goals, where they were fastened\n")
+    print("| planner | parts | mm, median | mm, 95th pct | degrees, median | degrees, 95th pct |")
+    print("|---|---|---|---|---|---|")
+    print("\n".join(placements))
     print()
     for planner, (mean, parts) in regrasps.items():
         print(f"regrasps, {planner}: {mean:.3f} a part ({parts} parts put down and grasped anew)")

@@ -309,3 +309,25 @@ def test_scale_table_gives_the_reference_and_plans_on_scaled_inputs():
     assert set(rows) == {"1 | on", "1 | off", "1000 | on", "1000 | off"}
     assert rows["1 | on"] == rows["1 | off"]  # inside the training range nothing changes
     assert float(rows["1000 | on"]) > float(rows["1000 | off"])
+
+
+def test_the_placement_table_counts_the_placed_parts_alone():
+    """Three parts placed (errors 1, 2, 3 mm and 0.01, 0.02, 0.03 rad), one not placed (its 50
+    mm never counts), one never measured: median 2 mm and 0.02 rad, the 95th percentile by
+    the inclusive rule 2.9 mm and 0.029 rad."""
+    bench = _benchmark("bench_execution")
+    records = [
+        {"part_failure": ["", "", "part lost in transit"],
+         "part_position_error": [0.001, 0.002, 0.05], "part_angle_error": [0.01, 0.02, 0.5]},
+        {"part_failure": ["", ""], "part_position_error": [0.003, None],
+         "part_angle_error": [0.03, None]},
+    ]  # fmt: skip
+    cells = bench.placement_row("oracle", records).strip("| ").split(" | ")
+    assert cells[:2] == ["oracle", "3"]
+    assert [float(c) for c in cells[2:]] == pytest.approx(
+        [2.0, 2.9, np.degrees(0.02), np.degrees(0.029)], abs=0.006
+    )
+    assert bench.placement_row("oracle", [{"part_failure": ["x"], "part_position_error": [0.1],
+                                           "part_angle_error": [0.1]}]) == (
+        "| oracle | 0 | - | - | - | - |"
+    )  # fmt: skip
