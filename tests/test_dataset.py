@@ -4,7 +4,14 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from gpat_env.data.categories import SPLITS, parse_categories, seed_split, split_seed
+from gpat_env.data.categories import (
+    COMPOSED_CATEGORIES,
+    EXTRA_CATEGORIES,
+    SPLITS,
+    parse_categories,
+    seed_split,
+    split_seed,
+)
 from gpat_env.data.dataset import (
     SampleSpec,
     dataset_specs,
@@ -135,3 +142,34 @@ def test_every_attempt_rejected_names_the_sample(monkeypatch, small_config):
     with pytest.raises(RuntimeError, match=message):
         make_sample(spec)
     assert len(calls) == dataset.MAX_ATTEMPTS == 20
+
+
+@pytest.mark.parametrize("category", [*EXTRA_CATEGORIES, *COMPOSED_CATEGORIES])
+def test_training_only_categories_make_samples_in_every_split_and_scenario(
+    category, small_config
+):
+    """Each training-only category gives valid samples of every split and scenario: 2 to 20
+    parts of its own vocabulary, every target point labelled with one of them, the ground
+    truth placing the exact part clouds on the target."""
+    from scipy.spatial import cKDTree
+
+    from gpat_env.data.categories import part_vocabulary
+    from gpat_env.data.geometry import apply_poses
+
+    vocabulary = part_vocabulary(category)
+    for split in ("train", "val", "test"):
+        for random_pose in (False, True):
+            for non_exact in (False, True):
+                spec = SampleSpec(category, split, 2, Scenario(random_pose, non_exact),
+                                  small_config)  # fmt: skip
+                sample = make_sample(spec)
+                n = sample.num_parts
+                assert 2 <= n <= 20 and set(sample.part_labels) <= vocabulary
+                assert sample.equiv.shape == (n,)
+                assert sample.target_labels.min() >= 0 and sample.target_labels.max() < n
+                if not non_exact:  # exact parts lie on the target where the truth puts them
+                    posed = apply_poses(sample.gt_poses, sample.part_points).reshape(-1, 3)
+                    tree = cKDTree(sample.target_points)
+                    spacing = np.median(tree.query(sample.target_points, k=2)[0][:, 1])
+                    gap = np.median(tree.query(posed)[0])  # as far as the target's own points
+                    assert gap < 1.5 * spacing, (split, random_pose, gap, spacing)

@@ -94,3 +94,46 @@ def test_assemblage_copies_share_label_and_size():
         assert repeated, obj.variant
         sample = make_sample(SampleSpec("assemblage", "train", seed))
         assert len(set(sample.equiv.tolist())) < sample.num_parts
+
+
+def _overlap(a: np.ndarray, b: np.ndarray) -> float:
+    """Volume shared by two axis-aligned boxes given as (2, 3) corner arrays."""
+    return float(np.prod(np.clip(np.minimum(a[1], b[1]) - np.maximum(a[0], b[0]), 0, None)))
+
+
+@pytest.mark.parametrize("joinery", ["sides_full", "on_bottom", "front_over"])
+def test_enclosure_plates_tile_the_shell(joinery):
+    """The six plates of every joinery fill the walls of the box exactly: none overlaps
+    another or reaches into the cavity, and their volumes add up to the walls'."""
+    from gpat_env.data.shapes import compose as C
+    from gpat_env.data.shapes.enclosure import _shell
+
+    w, d, h, t, z0 = 0.5, 0.3, 0.2, 0.01, 0.02
+    parts = C.Parts()
+    _shell(parts, w, d, h, t, joinery, z0)
+    labels = [p.label for p in parts.parts]
+    assert sorted(labels) == sorted(["bottom_plate", "top_plate", "side_plate", "side_plate",
+                                     "front_plate", "back_plate"])  # fmt: skip
+    boxes = [np.stack([p.mesh.vertices.min(0), p.mesh.vertices.max(0)]) for p in parts.parts]
+    outer = np.array([[-w / 2, -d / 2, z0], [w / 2, d / 2, z0 + h]])
+    cavity = outer + np.array([[t, t, t], [-t, -t, -t]])
+    for k, a in enumerate(boxes):
+        assert np.all(a[0] >= outer[0] - 1e-12) and np.all(a[1] <= outer[1] + 1e-12)
+        assert _overlap(a, cavity) == pytest.approx(0, abs=1e-15)
+        for b in boxes[k + 1 :]:
+            assert _overlap(a, b) == pytest.approx(0, abs=1e-15)
+    walls = w * d * h - (w - 2 * t) * (d - 2 * t) * (h - 2 * t)
+    assert sum(float(np.prod(np.ptp(a, axis=0))) for a in boxes) == pytest.approx(walls)
+
+
+def test_enclosure_open_shells_leave_out_their_top():
+    """A tool box or an organiser is a shell without its top plate; every kind is drawn."""
+    kinds, tops = set(), []
+    for seed in range(60):
+        obj = generate_object("enclosure", seed)
+        kind = obj.variant.split("/")[0]
+        kinds.add(kind)
+        if kind in ("toolbox", "organiser"):
+            tops.append("top_plate" in obj.labels)
+    assert kinds == {"case", "rack", "crate", "toolbox", "organiser"}
+    assert tops and not any(tops)

@@ -3,9 +3,9 @@
 Training categories are the paper's (chair, lamp, faucet). Held-out categories are never seen
 in training: table and display (the paper's) plus bed and storage_furniture. Together they are
 the benchmark's seven. The extra categories are other man-made objects and mechanisms (fans,
-carts, gearboxes, aircraft, wind machines, tools, vehicles, cranes), for training only: a
-``general`` run trains on them and the training categories, never on the held-out four, and the
-benchmark never evaluates them. The composed category (``assemblage``: random compositions of
+carts, gearboxes, aircraft, wind machines, tools, vehicles, cranes, enclosures of plates), for
+training only: a ``general`` run trains on them and the training categories, never on the
+held-out four, and the benchmark never evaluates them. The composed category (``assemblage``: random compositions of
 primitives, :mod:`gpat_env.data.shapes.assemblage`) is training-only too.
 
 Splits are disjoint by construction: instance ``i`` of split ``s`` is generated from the seed
@@ -28,6 +28,7 @@ TRAIN_CATEGORIES: tuple[str, ...] = ("chair", "lamp", "faucet")
 HELD_OUT_CATEGORIES: tuple[str, ...] = ("table", "display", "bed", "storage_furniture")
 EXTRA_CATEGORIES: tuple[str, ...] = (
     "fan", "cart", "gearbox", "drone", "wind_turbine", "hand_tool", "vehicle", "crane",
+    "enclosure",
 )  # fmt: skip
 COMPOSED_CATEGORIES: tuple[str, ...] = ("assemblage",)  # random compositions, no semantics
 BENCHMARK_CATEGORIES: tuple[str, ...] = TRAIN_CATEGORIES + HELD_OUT_CATEGORIES
