@@ -38,6 +38,17 @@ from robots.spec import RobotSpec
 
 LIP_POINTS = 16  # points of each ring of the cup's disc checked for material
 FLAT_RATIO = 0.25  # a part thinner than this share of its middle extent is flat
+SPREAD_TRIES = 16  # candidate spots tried for the spread ones, farthest first
+
+
+def _inset(xy: np.ndarray, distance: float) -> np.ndarray:
+    """Which of the points ``xy`` (K, 2) lie at least ``distance`` inside their convex hull
+    (all False for fewer than three points or points on a line)."""
+    try:
+        outline = ConvexHull(xy).equations
+    except (QhullError, ValueError):
+        return np.zeros(len(xy), dtype=bool)
+    return -(outline[:, :2] @ xy.T + outline[:, 2:]).max(axis=0) >= distance
 
 
 def is_flat(vertices: np.ndarray, ratio: float = FLAT_RATIO) -> bool:
@@ -60,6 +71,7 @@ def suction_grasps(
     press: float = 0.002,
     yaw_samples: int = 8,
     spots: int = 4,
+    spread: int = 4,
     candidates: int = 256,
     mass: float | None = None,
 ) -> list[Grasp]:
@@ -82,30 +94,49 @@ def suction_grasps(
     angles = np.linspace(0.0, 2 * np.pi, LIP_POINTS, endpoint=False)
     circle = cup.radius * np.stack([np.cos(angles), np.sin(angles)], axis=1)
     disc = np.vstack([np.zeros((1, 2)), 0.5 * circle, circle])
+
+    def on_face(p: np.ndarray) -> bool:
+        """Whether the cup seals at ``p`` and holds the part there (the module's tests)."""
+        if mass is not None and not cup.holds(mass, float(np.linalg.norm(p[:2] - centre[:2]))):
+            return False
+        near = points[across.query_ball_point(p[:2], cup.finger_radius)]
+        offset = np.linalg.norm(near[:, :2] - p[:2], axis=1)
+        if np.any((offset <= cup.radius + tolerance) & (near[:, 2] > p[2] + flatness)):
+            return False  # under a face, not on one
+        if np.any(near[:, 2] > p[2] + cup.fingers_above_face - 0.003):
+            return False  # the fingers would meet the part
+        level = near[np.abs(near[:, 2] - p[2]) <= flatness]
+        if len(level) < 3 or not np.all(cKDTree(level[:, :2]).query(p[:2] + disc)[0] <= tolerance):
+            return False
+        local = level[np.linalg.norm(level[:, :2] - p[:2], axis=1) <= cup.radius + tolerance]
+        try:
+            outline = ConvexHull(local[:, :2]).equations
+        except QhullError:  # the level samples on a line: no face
+            return False
+        return bool(np.all(outline[:, :2] @ (p[:2] + circle).T + outline[:, 2:] <= 1e-6))
+
     found: list[np.ndarray] = []
     for p in chosen:
         if len(found) >= spots:
             break
         if any(np.linalg.norm(p[:2] - q[:2]) < cup.radius for q in found):
             continue
-        if mass is not None and not cup.holds(mass, float(np.linalg.norm(p[:2] - centre[:2]))):
-            continue
-        near = points[across.query_ball_point(p[:2], cup.finger_radius)]
-        offset = np.linalg.norm(near[:, :2] - p[:2], axis=1)
-        if np.any((offset <= cup.radius + tolerance) & (near[:, 2] > p[2] + flatness)):
-            continue  # under a face, not on one
-        if np.any(near[:, 2] > p[2] + cup.fingers_above_face - 0.003):
-            continue  # the fingers would meet the part
-        level = near[np.abs(near[:, 2] - p[2]) <= flatness]
-        if len(level) < 3 or not np.all(cKDTree(level[:, :2]).query(p[:2] + disc)[0] <= tolerance):
-            continue
-        local = level[np.linalg.norm(level[:, :2] - p[:2], axis=1) <= cup.radius + tolerance]
-        try:
-            outline = ConvexHull(local[:, :2]).equations
-        except QhullError:  # the level samples on a line: no face
-            continue
-        if np.all(outline[:, :2] @ (p[:2] + circle).T + outline[:, 2:] <= 1e-6):
+        if on_face(p):
             found.append(p)
+    if found:  # then spots spread over the face, farthest from those first
+        pool = chosen[np.abs(chosen[:, 2] - found[0][2]) <= flatness]
+        pool = pool[_inset(pool[:, :2], cup.radius)]  # the lip would overhang the rest
+        gaps = np.min([np.linalg.norm(pool[:, :2] - q[:2], axis=1) for q in found], axis=0)
+        for _ in range(SPREAD_TRIES if len(pool) else 0):
+            if len(found) >= spots + spread:
+                break
+            k = int(np.argmax(gaps))
+            if gaps[k] < 2.0 * cup.radius:
+                break
+            gaps[k] = 0.0  # tried
+            if on_face(pool[k]):
+                found.append(pool[k])
+                gaps = np.minimum(gaps, np.linalg.norm(pool[:, :2] - pool[k, :2], axis=1))
     site_closing = np.asarray(robot.closing_axis, float)
     site_approach = np.array([0.0, 0.0, 1.0])
     site_other = np.cross(site_approach, site_closing)

@@ -163,3 +163,43 @@ def test_a_suction_grasp_stays_on_its_face_and_its_fingers_are_measured_apart(ro
     face = tool[:3, 3] + (robot.tip_offset + cup.reach - 0.002) * tool[:3, 2]
     assert face[2] == pytest.approx(tool[2, 3])  # the disc's centre is level with the face
     assert fingertips_lowest(tool, grasp, robot) == pytest.approx(tool[2, 3] - cup.finger_radius)
+
+
+def test_a_plate_stood_on_its_edge_is_taken_high_on_its_face_where_the_fingers_clear_the_table():
+    """A 7.3 x 6.8 cm plate 2.7 mm thick lying flat, its goal standing on its edge on the
+    table: the spots nearest its centre would put the fingers, 4.5 cm around the cup, into the
+    table (the centre is 3.4 cm up); spots spread over the face reach one high enough."""
+    vertices, surface = _solid(((0.073, 0.068, 0.0027), (0.0, 0.0, 0.00135)))
+    standing = trimesh.transformations.rotation_matrix(np.pi / 2, [1, 0, 0])
+    standing[:3, 3] = [0.5, 0.0, 0.034]
+    reach = lambda pose: np.zeros(7)  # noqa: E731
+    near = suction_grasps(vertices, np.eye(4), PANDA, surface, mass=0.008, spread=0)
+    options, why = grasp_options(near, np.eye(4), [standing], reach, table=(PANDA, 0.0))
+    assert options == [] and why == "the fingers around the suction cup would meet the table at the goal"
+    spread = suction_grasps(vertices, np.eye(4), PANDA, surface, mass=0.008)
+    assert len(spread) > len(near)
+    faces = _faces(spread)
+    assert np.abs(faces[:, :2]).max() > 0.025  # out toward the edges, the lip still inside
+    assert np.all(np.abs(faces[:, 0]) <= 0.0365 - CUP.radius + 1e-3)
+    assert np.all(np.abs(faces[:, 1]) <= 0.034 - CUP.radius + 1e-3)
+    options, why = grasp_options(spread, np.eye(4), [standing], reach, table=(PANDA, 0.0))
+    assert options and why == ""
+    for option in options:
+        tool = option.grasp.tool_pose(option.goal)
+        assert fingertips_lowest(tool, option.grasp, PANDA) >= 0.001
+
+
+def test_the_spread_spots_keep_a_lip_inside_the_face_and_need_room_for_it():
+    """Candidates for the spread spots are those at least a lip radius inside their level's
+    outline: none on a square two radii across, none on a line, and on a strip barely wider
+    than the lip every spot lies along its middle."""
+    from robots.suction import _inset
+
+    square = np.random.default_rng(0).uniform(-0.005, 0.005, (200, 2))
+    assert not _inset(square, CUP.radius).any()
+    assert not _inset(np.c_[np.linspace(0, 0.1, 20), np.zeros(20)], CUP.radius).any()
+    assert _inset(np.array([[-1.0, -1], [1, -1], [1, 1], [-1, 1], [0, 0]]), 0.5).tolist() == [
+        False, False, False, False, True]  # fmt: skip
+    vertices, surface = _solid(((0.06, 0.0106, 0.003), (0.0, 0.0, 0.0015)))
+    faces = _faces(suction_grasps(vertices, np.eye(4), PANDA, surface))
+    assert len(faces) and np.all(np.abs(faces[:, 1]) <= 0.0053 - CUP.radius + 1e-3)
