@@ -145,9 +145,7 @@ def test_every_attempt_rejected_names_the_sample(monkeypatch, small_config):
 
 
 @pytest.mark.parametrize("category", [*EXTRA_CATEGORIES, *COMPOSED_CATEGORIES])
-def test_training_only_categories_make_samples_in_every_split_and_scenario(
-    category, small_config
-):
+def test_training_only_categories_make_samples_in_every_split_and_scenario(category, small_config):
     """Each training-only category gives valid samples of every split and scenario: 2 to 20
     parts of its own vocabulary, every target point labelled with one of them, the ground
     truth placing the exact part clouds on the target."""

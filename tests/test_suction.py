@@ -175,7 +175,8 @@ def test_a_plate_stood_on_its_edge_is_taken_high_on_its_face_where_the_fingers_c
     reach = lambda pose: np.zeros(7)  # noqa: E731
     near = suction_grasps(vertices, np.eye(4), PANDA, surface, mass=0.008, spread=0)
     options, why = grasp_options(near, np.eye(4), [standing], reach, table=(PANDA, 0.0))
-    assert options == [] and why == "the fingers around the suction cup would meet the table at the goal"
+    assert options == []
+    assert why == "the fingers around the suction cup would meet the table at the goal"
     spread = suction_grasps(vertices, np.eye(4), PANDA, surface, mass=0.008)
     assert len(spread) > len(near)
     faces = _faces(spread)

@@ -5,8 +5,9 @@ in training: table and display (the paper's) plus bed and storage_furniture. Tog
 the benchmark's seven. The extra categories are other man-made objects and mechanisms (fans,
 carts, gearboxes, aircraft, wind machines, tools, vehicles, cranes, enclosures of plates), for
 training only: a ``general`` run trains on them and the training categories, never on the
-held-out four, and the benchmark never evaluates them. The composed category (``assemblage``: random compositions of
-primitives, :mod:`gpat_env.data.shapes.assemblage`) is training-only too.
+held-out four, and the benchmark never evaluates them. The composed category (``assemblage``:
+random compositions of primitives, :mod:`gpat_env.data.shapes.assemblage`) is training-only
+too.
 
 Splits are disjoint by construction: instance ``i`` of split ``s`` is generated from the seed
 ``3 * i + offset[s]`` (train 0, val 1, test 2), so no seed, and hence no object, is in two

@@ -6,12 +6,12 @@ each plate a part, with the small parts that sit on their faces. Labels: ``botto
 ``foot``, ``handle``, ``knob``, ``screen``, ``post``, ``module``, ``slat``, ``caster``,
 ``latch``, ``tray``, ``fan``. Variants (``variant`` is ``"<kind>/<detail>"``): ``case`` (an
 instrument case: a six-plate shell in one of three joineries, knobs and a screen on its front,
-a fan on its back, feet, a carry handle or two side handles), ``rack`` (four corner posts between a top and a
-bottom plate, two to six stacked modules, optional side plates and casters), ``crate`` (corner
-posts, two or three slats a wall, floor boards, an optional lid of boards), ``toolbox`` (a
-five-plate box, a lid closed or swung open, a handle, latches, one or two trays inside) and
-``organiser`` (a tray of five plates split by a grid of dividers). Frame: z up, x along the
-width, y the depth (the front faces -y).
+a fan on its back, feet, a carry handle or two side handles), ``rack`` (four corner posts
+between a top and a bottom plate, two to six stacked modules, optional side plates and
+casters), ``crate`` (corner posts, two or three slats a wall, floor boards, an optional lid of
+boards), ``toolbox`` (a five-plate box, a lid closed or swung open, a handle, latches, one or
+two trays inside) and ``organiser`` (a tray of five plates split by a grid of dividers).
+Frame: z up, x along the width, y the depth (the front faces -y).
 """
 
 from __future__ import annotations
