@@ -14,7 +14,9 @@ the table; the place pose is recomputed from the part's measured pose in the han
 planned if that is out of reach), ``transport`` (to a via point above the pre-place pose,
 turning to the place orientation, through joint space or, where that path is not clear or the
 via point has no IK solution on the pre-place branch, in a straight line; the part must still
-be in the hand), ``align`` (to the pre-place pose, ``approach_distance`` back along the
+be in the hand; a part pinched more than ``HELD_LEVER`` off its centre of mass, across the
+pads' axis, is carried at ``HELD_LEVER / lever`` of the speeds, here and in the align),
+``align`` (to the pre-place pose, ``approach_distance`` back along the
 approach axis, through joint space or, where that path is not clear, in a straight line;
 within ``ALIGN_SLACK`` of it counts), ``place`` (the place pose found anew from
 the part's pose in the hand there, at rest: it turns on the cup and in the pads as the hand
@@ -69,6 +71,10 @@ HELD_DRIFT = 0.01  # m the part may move in the hand and still count as held
 LIFT_CLEARANCE = 0.01  # m the part must rise off its start in the lift
 TIP_CLEARANCE = 0.001  # m the fingertips keep above the table at the place
 CUP_HOVER = 0.005  # m above the press where a suction grasp's descent settles before touching
+HELD_LEVER = 0.008  # m: a part pinched farther off its centre of mass is carried slower, in
+# proportion (the inertial moment about the pads' axis grows with that lever)
+CARRY_JOINT_SPEED = 1.2  # rad/s of the joint-space moves with a part held at most HELD_LEVER off
+CARRY_SPEED = 0.4  # m/s of the straight moves with it
 
 
 class Phase(str, Enum):
@@ -149,6 +155,7 @@ class PickPlace:
     outcome: Outcome = field(default_factory=Outcome)
     trace: list[Phase] = field(default_factory=list)  # the phases run, in order
     lifted_in_hand: np.ndarray | None = None  # the part in the hand's frame after the lift
+    carry: float = 1.0  # the share of the carrying speeds it is moved at (HELD_LEVER)
 
     def run(self) -> Outcome:
         """Run the phases from :attr:`Phase.APPROACH` until :attr:`Phase.DONE`."""
@@ -217,7 +224,21 @@ class PickPlace:
         if not self._held() or self.part_pose()[2, 3] < self.start_height + LIFT_CLEARANCE:
             return self._fail(Phase.LIFT, "part slipped from the hand")
         self.lifted_in_hand = np.linalg.inv(self.arm.ee_pose()) @ self.part_pose()
+        self.carry = min(1.0, HELD_LEVER / max(self._pinch_lever(), 1e-9))
         return Phase.TRANSPORT
+
+    def _pinch_lever(self) -> float:
+        """Distance (m) of the part's centre of mass from the pads' closing axis, through the
+        fingertips' centre; 0 for a suction grasp (the cup's hold is checked as it is planned:
+        :meth:`robots.spec.SuctionCup.holds`)."""
+        if self.grasp.suction:
+            return 0.0
+        arm, tool = self.arm, self.arm.ee_pose()
+        robot = arm.robot
+        tips = tool[:3, 3] + robot.tip_offset * tool[:3, 2]
+        closing = tool[:3, :3] @ np.asarray(robot.closing_axis, float)
+        arm_to_mass = arm.data.xipos[self.part_body] - tips
+        return float(np.linalg.norm(arm_to_mass - (arm_to_mass @ closing) * closing))
 
     def transport(self) -> Phase:
         arm, near, in_hand = self.arm, self.near, self.lifted_in_hand
@@ -240,9 +261,10 @@ class PickPlace:
             q_above is not None
             and (self.path_clear is None or self.path_clear(arm.controller.q, q_above, in_hand))
         ):
-            arm.move_joints_to(above, settle_time=0.0, start=q_pre)
+            arm.move_joints_to(above, joint_speed=CARRY_JOINT_SPEED * self.carry,
+                               settle_time=0.0, start=q_pre)  # fmt: skip
         else:
-            arm.move_to(above, speed=0.4, settle_time=0.0)
+            arm.move_to(above, speed=CARRY_SPEED * self.carry, settle_time=0.0)
         if not self._held():
             return self._fail(Phase.TRANSPORT, "part lost in transit")
         return Phase.ALIGN
@@ -254,12 +276,14 @@ class PickPlace:
         q_pre = arm.solve(pre_place, self.near)
         if (q_pre is None or self.path_clear is None
                 or self.path_clear(arm.controller.q, q_pre, self.lifted_in_hand)):  # fmt: skip
-            aligned = arm.move_joints_to(pre_place, start=self.near) or arm.move_to(
-                pre_place, speed=0.2
-            )
+            aligned = arm.move_joints_to(
+                pre_place, joint_speed=CARRY_JOINT_SPEED * self.carry, start=self.near
+            ) or arm.move_to(pre_place, speed=0.5 * CARRY_SPEED * self.carry)
         else:
-            aligned = arm.move_to(pre_place, speed=0.4) or arm.move_joints_to(
-                pre_place, start=self.near
+            aligned = arm.move_to(pre_place, speed=CARRY_SPEED * self.carry) or (
+                arm.move_joints_to(
+                    pre_place, joint_speed=CARRY_JOINT_SPEED * self.carry, start=self.near
+                )
             )
         if not aligned and pose_error(arm.ee_pose(), pre_place)[0] > ALIGN_SLACK:
             return self._fail(Phase.ALIGN, "pre-place pose not reached")  # close misses go on

@@ -26,7 +26,9 @@ from robots.executor import (
 from robots.grasp import Grasp, GraspOption, fingertips_lowest, retreat
 from robots.ordering import assembly_order
 from robots.pick_place import (
+    CARRY_JOINT_SPEED,
     CUP_HOVER,
+    HELD_LEVER,
     TIP_CLEARANCE,
     TRANSITIONS,
     Phase,
@@ -314,7 +316,14 @@ class _FakeArm:
         self.part[:3, 3] = [0.5, 0.0, 0.0]
         self.grip: np.ndarray | None = None
         self.moves: list[tuple[str, np.ndarray]] = []
+        self.speeds: list[tuple[str, float]] = []  # each move's speed, as it was asked for
         self.controller = SimpleNamespace(ee_pose=self.ee_pose, q=np.zeros(9))
+        self.centre_of_mass = np.zeros(3)  # in the part's frame (body 1)
+
+    @property
+    def data(self) -> SimpleNamespace:
+        centre = self.part_pose()[:3, :3] @ self.centre_of_mass + self.part_pose()[:3, 3]
+        return SimpleNamespace(xipos=np.array([np.zeros(3), centre]))
 
     def ee_pose(self) -> np.ndarray:
         return self.pose.copy()
@@ -325,17 +334,20 @@ class _FakeArm:
     def solve(self, target: np.ndarray, start: np.ndarray | None = None) -> np.ndarray | None:
         return None if start is not None and not self.via_solvable else np.zeros(9)
 
-    def move_to(self, target: np.ndarray, **_: object) -> bool:
+    def move_to(self, target: np.ndarray, *, speed: float = 0.3, **_: object) -> bool:
         self.moves.append(("line", target.copy()))
+        self.speeds.append(("line", speed))
         self.pose = target.copy()
         return True
 
     def move_joints_to(
-        self, target: np.ndarray, *, start: np.ndarray | None = None, **_: object
-    ) -> bool:
+        self, target: np.ndarray, *, start: np.ndarray | None = None, joint_speed: float = 1.2,
+        **_: object,
+    ) -> bool:  # fmt: skip
         if self.solve(target, start) is None:
             return False  # as the real arm: no solution, no motion
         self.moves.append(("joints", target.copy()))
+        self.speeds.append(("joints", joint_speed))
         self.pose = target.copy()
         return True
 
@@ -349,6 +361,7 @@ class _FakeArm:
 
     def extend_cup(self, out: bool) -> None:
         self.moves.append(("cup out" if out else "cup in", self.pose.copy()))
+        self.speeds.append(("cup", 0.0))  # parallel to the moves
 
     def suck(self, body: int) -> bool:
         self.grip = np.linalg.inv(self.pose) @ self.part
@@ -413,6 +426,30 @@ def _skill(arm: _FakeArm, suction: bool = False) -> PickPlace:
     grasp = Grasp(tool, 0.0 if suction else 0.02, suction=suction)
     return PickPlace(arm, 1, arm.part_pose, grasp, goal, 0.3,  # type: ignore[arg-type]
                      lambda: None)  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("offset", "share"),
+    [((0.0, 0.0, 0.0), 1.0), ((0.0, 0.04, 0.0), 1.0), ((0.04, 0.0, 0.0), HELD_LEVER / 0.04),
+     ((0.03, 0.0, -0.04), HELD_LEVER / 0.05)],
+)  # fmt: skip
+def test_a_part_pinched_far_off_its_centre_of_mass_is_carried_slower(offset, share):
+    """The transport and the align move a pinched part at full speed while its centre of mass
+    is within HELD_LEVER of the pads' closing axis (along the axis it may be anywhere), and
+    slower in proportion beyond: 4 cm off across it, at HELD_LEVER / 4 cm of the speeds."""
+    arm = _FakeArm(via_solvable=True)
+    skill = _skill(arm)
+    tool = skill.grasp.tool_in_part
+    tips = tool[:3, 3] + PANDA.tip_offset * tool[:3, 2]
+    closing = tool[:3, :3] @ np.asarray(PANDA.closing_axis)
+    across = np.cross(closing, tool[:3, 2])  # the axis the offsets' first entry runs along
+    arm.centre_of_mass = tips + offset[0] * across + offset[1] * closing + offset[2] * tool[:3, 2]
+    assert skill.run().placed
+    assert skill.carry == pytest.approx(share)
+    align = next(k for k, (_, target) in enumerate(arm.moves)
+                 if np.allclose(target, skill.pre_place))  # fmt: skip
+    carried = arm.speeds[align - 1 : align + 1]  # the transport's move, then the align's
+    assert carried == [("joints", pytest.approx(CARRY_JOINT_SPEED * share))] * 2
 
 
 @pytest.mark.parametrize("suction", [False, True])
