@@ -17,14 +17,18 @@ pick) is a suction spot when
 
 Spots nearest the part's centre of mass (projected) come first: the cup then carries the least
 moment (the samples nearest its projection are candidates beside ``candidates`` random ones);
-spots are kept at least a cup radius apart. For a part of known mass the cup must also hold it
-in the lift (:meth:`~robots.spec.SuctionCup.holds`, the moment arm the centre of mass's
-distance across from the spot); each grasp carries the mass and the centre of mass from the
-spot in the tool frame (:meth:`robots.grasp.Grasp.peel_lever` gives the moment arm at any tool
-pose), so that :func:`robots.grasp.grasp_options` checks the hold at the place as well. Each
-spot gives ``yaw_samples`` grasps (the cup is round, so the yaw is free for the place and the
-IK), the tool pressing ``press`` into the face (the cup's slide gives). The tool's approach is
-straight down, so a suction grasp's tilt at the place is that of the face's normal at the goal.
+spots are kept at least a cup radius apart. Then up to ``spread`` more spread over the face of
+the first, each the candidate farthest from those found (among those a lip radius inside the
+face's outline; ``SPREAD_TRIES`` tried): a plate that stands on its edge at its goal is taken
+high enough on its face for the fingers around the cup to clear the table. For a part of
+known mass the cup must also hold it in the lift (:meth:`~robots.spec.SuctionCup.holds`, the
+moment arm the centre of mass's distance across from the spot); each grasp carries the mass
+and the centre of mass from the spot in the tool frame (:meth:`robots.grasp.Grasp.peel_lever`
+gives the moment arm at any tool pose), so that :func:`robots.grasp.grasp_options` checks the
+hold at the place as well. Each spot gives ``yaw_samples`` grasps (the cup is round, so the
+yaw is free for the place and the IK), the tool pressing ``press`` into the face (the cup's
+slide gives). The tool's approach is straight down, so a suction grasp's tilt at the place is
+that of the face's normal at the goal.
 """
 
 from __future__ import annotations
