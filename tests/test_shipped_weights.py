@@ -13,7 +13,7 @@ from planner.gpat.planner import shipped_checkpoint
 # measured on these 12 samples (CPU, one thread); the floors are about 0.09 below, more than
 # one sample's share (1/12), so that a label flipped by another CPU's rounding cannot fail them
 FLOORS = {  # (kind, weights): (segmentation floor, PA floor)
-    ("gpat", "default"): (0.74, 0.74),  # the general weights: measured 0.835 and 0.832
+    ("gpat", "default"): (0.79, 0.79),  # the general weights: measured 0.887 and 0.879
     ("gpat", "paper"): (0.77, 0.77),  # measured 0.865 and 0.858 (the stage-8 weights)
     ("tf", "default"): (0.72, 0.76),  # measured 0.817 and 0.856 (the same budget)
 }
