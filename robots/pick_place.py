@@ -237,8 +237,8 @@ class PickPlace:
         robot = arm.robot
         tips = tool[:3, 3] + robot.tip_offset * tool[:3, 2]
         closing = tool[:3, :3] @ np.asarray(robot.closing_axis, float)
-        arm_to_mass = arm.data.xipos[self.part_body] - tips
-        return float(np.linalg.norm(arm_to_mass - (arm_to_mass @ closing) * closing))
+        tips_to_mass = arm.data.xipos[self.part_body] - tips
+        return float(np.linalg.norm(tips_to_mass - (tips_to_mass @ closing) * closing))
 
     def transport(self) -> Phase:
         arm, near, in_hand = self.arm, self.near, self.lifted_in_hand
