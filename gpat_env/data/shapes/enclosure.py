@@ -40,39 +40,29 @@ def _plate(parts: C.Parts, label: str, size: tuple[float, float, float], x: floa
 
 def _shell(
     parts: C.Parts, w: float, d: float, h: float, t: float, joinery: str, z0: float,
-    top: bool = True, front: bool = True,
+    top: bool = True,
 ) -> None:  # fmt: skip
-    """The plates of a box ``w`` x ``d`` x ``h`` (outer), ``t`` thick, its bottom at ``z0``.
+    """The plates of a box ``w`` x ``d`` x ``h`` (outer), ``t`` thick, its bottom at ``z0``
+    (without its top plate unless ``top``).
 
     ``sides_full``: the side plates run the full height, the others fit between them;
     ``on_bottom``: every wall stands on a full bottom plate, a full top plate caps them;
     ``front_over``: the front and back plates cover the sides' edges, top and bottom inside.
     """
-    zc = z0 + h / 2
+    inner_w = w - 2 * t
     if joinery == "sides_full":
-        side, inner_w, plate_z = (t, d, h), w - 2 * t, h - 2 * t
-        _plate(parts, "bottom_plate", (inner_w, d, t), 0, 0, z0 + t / 2)
-        if top:
-            _plate(parts, "top_plate", (inner_w, d, t), 0, 0, z0 + h - t / 2)
-        wall = ((inner_w, t, plate_z), zc)
+        side, lid, wall = (t, d, h), (inner_w, d, t), (inner_w, t, h - 2 * t)
     elif joinery == "on_bottom":
-        side, inner_w = (t, d, h - 2 * t), w - 2 * t
-        _plate(parts, "bottom_plate", (w, d, t), 0, 0, z0 + t / 2)
-        if top:
-            _plate(parts, "top_plate", (w, d, t), 0, 0, z0 + h - t / 2)
-        wall = ((inner_w, t, h - 2 * t), zc)
+        side, lid, wall = (t, d, h - 2 * t), (w, d, t), (inner_w, t, h - 2 * t)
     else:  # front_over
-        side, inner_w = (t, d - 2 * t, h), w - 2 * t
-        _plate(parts, "bottom_plate", (inner_w, d - 2 * t, t), 0, 0, z0 + t / 2)
-        if top:
-            _plate(parts, "top_plate", (inner_w, d - 2 * t, t), 0, 0, z0 + h - t / 2)
-        wall = ((w, t, h), zc)
+        side, lid, wall = (t, d - 2 * t, h), (inner_w, d - 2 * t, t), (w, t, h)
+    _plate(parts, "bottom_plate", lid, 0, 0, z0 + t / 2)
+    if top:
+        _plate(parts, "top_plate", lid, 0, 0, z0 + h - t / 2)
     for sign in (-1, 1):
-        _plate(parts, "side_plate", side, sign * (w - t) / 2, 0, zc)
-    size, z = wall
-    if front:
-        _plate(parts, "front_plate", size, 0, -(d - t) / 2, z)
-    _plate(parts, "back_plate", size, 0, (d - t) / 2, z)
+        _plate(parts, "side_plate", side, sign * (w - t) / 2, 0, z0 + h / 2)
+    _plate(parts, "front_plate", wall, 0, -(d - t) / 2, z0 + h / 2)
+    _plate(parts, "back_plate", wall, 0, (d - t) / 2, z0 + h / 2)
 
 
 def _feet(rng: np.random.Generator, parts: C.Parts, w: float, d: float, height: float) -> None:
