@@ -239,6 +239,13 @@ def clear_of_table(
     return replace(grasp, tool_in_part=moved, depth=grasp.depth - back)
 
 
+def fingertips(tool: np.ndarray, robot: RobotSpec) -> tuple[np.ndarray, np.ndarray]:
+    """The closed fingertips' centre (``tip_offset`` along the tool's approach ``z``) and the
+    closing axis, in the frame of ``tool``'s pose (world for a world pose)."""
+    centre = tool[:3, 3] + robot.tip_offset * tool[:3, 2]
+    return centre, tool[:3, :3] @ np.asarray(robot.closing_axis, float)
+
+
 def fingertips_lowest(
     tool: np.ndarray, grasp: Grasp, robot: RobotSpec, finger_thickness: float = 0.01
 ) -> float:
@@ -255,9 +262,8 @@ def fingertips_lowest(
         behind = robot.tip_offset + cup.reach - cup.fingers_above_face
         centre = float(tool[2, 3] + behind * approach[2])
         return centre - cup.finger_radius * float(np.sqrt(max(0.0, 1.0 - approach[2] ** 2)))
-    closing = tool[:3, :3] @ np.asarray(robot.closing_axis, float)
+    tips, closing = fingertips(tool, robot)
     other = np.cross(approach, closing)
-    tips = tool[:3, 3] + robot.tip_offset * approach
     return float(
         tips[2] - abs(closing[2]) * (0.5 * grasp.width + finger_thickness)
         - abs(other[2]) * 0.5 * robot.pad_width

@@ -59,7 +59,7 @@ import numpy as np
 
 from robots.arm import Arm
 from robots.controller import rotation_angle
-from robots.grasp import Grasp, fingertips_lowest, retreat
+from robots.grasp import Grasp, fingertips, fingertips_lowest, retreat
 
 FASTEN_DISTANCE = 0.012  # m, mean surface distance to the goal for fastening
 PRESHAPE_MARGIN = 0.016  # m of opening beyond the grasp width on the way down
@@ -233,11 +233,8 @@ class PickPlace:
         :meth:`robots.spec.SuctionCup.holds`)."""
         if self.grasp.suction:
             return 0.0
-        arm, tool = self.arm, self.arm.ee_pose()
-        robot = arm.robot
-        tips = tool[:3, 3] + robot.tip_offset * tool[:3, 2]
-        closing = tool[:3, :3] @ np.asarray(robot.closing_axis, float)
-        tips_to_mass = arm.data.xipos[self.part_body] - tips
+        tips, closing = fingertips(self.arm.ee_pose(), self.arm.robot)
+        tips_to_mass = self.arm.data.xipos[self.part_body] - tips
         return float(np.linalg.norm(tips_to_mass - (tips_to_mass @ closing) * closing))
 
     def transport(self) -> Phase:
@@ -274,16 +271,15 @@ class PickPlace:
         # down from the via point through joint space, or in a straight line where the probe
         # finds that path blocked (it may sweep a finger through a part placed by the goal)
         q_pre = arm.solve(pre_place, self.near)
+        joint_speed, speed = CARRY_JOINT_SPEED * self.carry, CARRY_SPEED * self.carry
         if (q_pre is None or self.path_clear is None
                 or self.path_clear(arm.controller.q, q_pre, self.lifted_in_hand)):  # fmt: skip
             aligned = arm.move_joints_to(
-                pre_place, joint_speed=CARRY_JOINT_SPEED * self.carry, start=self.near
-            ) or arm.move_to(pre_place, speed=0.5 * CARRY_SPEED * self.carry)
+                pre_place, joint_speed=joint_speed, start=self.near
+            ) or arm.move_to(pre_place, speed=0.5 * speed)  # a straight fallback, slower
         else:
-            aligned = arm.move_to(pre_place, speed=CARRY_SPEED * self.carry) or (
-                arm.move_joints_to(
-                    pre_place, joint_speed=CARRY_JOINT_SPEED * self.carry, start=self.near
-                )
+            aligned = arm.move_to(pre_place, speed=speed) or arm.move_joints_to(
+                pre_place, joint_speed=joint_speed, start=self.near
             )
         if not aligned and pose_error(arm.ee_pose(), pre_place)[0] > ALIGN_SLACK:
             return self._fail(Phase.ALIGN, "pre-place pose not reached")  # close misses go on
