@@ -3,8 +3,15 @@
 ``torch.set_num_threads`` bounds torch's own thread pool only. A plan also runs numpy's BLAS
 (OpenBLAS) and pykdtree's queries, which bring OpenMP runtimes of their own (pykdtree's wheel
 bundles its libgomp), each sized to every core by default; ``threadpoolctl`` finds the
-runtimes loaded in the process and bounds them all. Like ``torch.set_num_threads`` it acts on
-the whole process, so two planners in one process share the last bound set.
+runtimes loaded in the process and bounds them. Those two get one thread whatever torch
+gets: their calls in a plan are small (a (N P, S) product, a query of a few thousand
+points), and torch's pool keeps spinning on its cores for a while after each of its calls,
+so a second thread of theirs waits for a core instead of helping. Measured with 2 torch
+threads on the 2-core EPYC, rounds interleaved, the medians of five rounds over the 20
+10-part samples of ``benchmarks/bench_planning_time.py`` (2026-12-24): one view 39 ms either
+way, two views 151 -> 66 ms, eight views 269 -> 211 ms a plan.
+Like ``torch.set_num_threads`` the bound acts on the whole process, so two planners in one
+process share the last bound set.
 """
 
 from __future__ import annotations
@@ -17,8 +24,8 @@ from planner.plan import check_count
 
 
 def limit_threads(threads: int) -> None:
-    """Bound torch, BLAS and every loaded OpenMP runtime to ``threads`` (an integer >= 1)
-    threads each."""
+    """Bound torch to ``threads`` (an integer >= 1) threads, and BLAS and every other loaded
+    OpenMP runtime to one."""
     threads = check_count(threads, "threads", 1)
+    threadpool_limits(limits=1)  # torch's own OpenMP runtime too, until the next line
     torch.set_num_threads(threads)
-    threadpool_limits(limits=threads)

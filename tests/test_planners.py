@@ -270,7 +270,8 @@ def test_tiny_clouds_plan_without_crashing(name, rng):
 def test_the_threads_option_bounds_every_native_thread_pool():
     """``threads=1`` bounds torch and every thread pool loaded beside it (numpy's BLAS,
     pykdtree's own OpenMP runtime), in a subprocess, since the bound is process-wide; a plan
-    made before the bound is the plan made after it."""
+    made before the bound is the plan made after it. ``threads=2`` gives torch two and the
+    others one each (planner/threads.py)."""
     script = textwrap.dedent("""
         import json, numpy as np, torch
         from threadpoolctl import threadpool_info
@@ -281,9 +282,13 @@ def test_the_threads_option_bounds_every_native_thread_pool():
         unbounded = load_planner("gpat").plan(sample.target_points, sample.part_points)
         bounded = load_planner("gpat", threads=1).plan(sample.target_points, sample.part_points)
         pools = [(i["user_api"], i["filepath"], i["num_threads"]) for i in threadpool_info()]
-        print(json.dumps({"torch": torch.get_num_threads(), "pools": pools,
+        one = torch.get_num_threads()
+        load_planner("gpat", threads=2)
+        two = [(i["filepath"], i["num_threads"]) for i in threadpool_info()]
+        print(json.dumps({"torch": one, "pools": pools, "two": two,
                           "poses": [unbounded.poses.tolist(), bounded.poses.tolist()],
-                          "labels": float(np.mean(unbounded.labels == bounded.labels))}))
+                          "labels": float(np.mean(unbounded.labels == bounded.labels)),
+                          "torch_two": torch.get_num_threads()}))
     """)
     paths = [str(Path(__file__).resolve().parent.parent), os.environ.get("PYTHONPATH", "")]
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(path for path in paths if path)}
@@ -295,6 +300,10 @@ def test_the_threads_option_bounds_every_native_thread_pool():
     assert seen["torch"] == 1
     assert {api for api, _, _ in seen["pools"]} >= {"blas", "openmp"}
     assert [pool for pool in seen["pools"] if pool[2] != 1] == []
+    assert seen["torch_two"] == 2
+    assert sorted(n for path, n in seen["two"] if "torch" in Path(path).parts) == [2]
+    others = [n for path, n in seen["two"] if "torch" not in Path(path).parts]
+    assert len(others) >= 2 and set(others) == {1}  # BLAS, pykdtree's OpenMP, ...
     unbounded, bounded = np.array(seen["poses"])  # JSON round-trips float64 exactly
     assert seen["labels"] >= 0.995  # at most 0.5 % of the points labelled otherwise
     if seen["labels"] == 1.0:  # the same segments (as measured here): the same poses
