@@ -198,6 +198,9 @@ def _add_bench(commands: argparse._SubParsersAction) -> None:
                        help="also execute each plan with the robot in GPATAssembly-v0")  # fmt: skip
     bench.add_argument("--robot", default="panda", help="robot for --execute")
     add_target_flags(bench)
+    bench.add_argument("--no-hidden-parts", action="store_true",
+                       help="on scans, leave the parts a plan does not use unused instead of "
+                            "placing them where no camera saw (planner/hidden.py)")  # fmt: skip
     bench.add_argument("--matching", default="paper", choices=MATCHINGS,
                        help="how predicted parts are matched to the truth: the paper's least "
                             "summed part CD, or the variant that counts accurate parts "
@@ -255,6 +258,7 @@ def _bench(args: argparse.Namespace) -> int:
         execute_options={"robot": args.robot} if args.execute else {},
         matching=args.matching,
         scan=scan_of(args),
+        hidden_parts=not args.no_hidden_parts,
     )
     if args.target == "scan":
         _headless()

@@ -9,14 +9,17 @@ from typing import Any
 
 from gpat_env.data.metrics import assembly_metrics, segmentation_accuracy
 from gpat_env.data.sample import AssemblySample
+from planner.hidden import place_hidden
 from planner.plan import Plan
 
 
 def evaluate_plan(
-    planner: Any, sample: AssemblySample, matching: str = "paper"
+    planner: Any, sample: AssemblySample, matching: str = "paper", hidden_parts: bool = True
 ) -> tuple[dict[str, Any], Plan]:
     """Run one planner on one sample: the metrics of its plan (scored with ``matching``) and
-    planning time, and the plan."""
+    planning time, and the plan. On a scan that records its cameras, ``hidden_parts`` places
+    the parts the plan leaves unused in the space no camera saw (:mod:`planner.hidden`), in
+    the planning time."""
     kwargs = (
         {"target_labels": sample.target_labels}
         if getattr(planner, "needs_ground_truth", False)
@@ -24,6 +27,8 @@ def evaluate_plan(
     )
     start = time.perf_counter()
     plan = planner.plan(sample.target_points, sample.part_points, **kwargs)
+    if hidden_parts and sample.viewpoints is not None:
+        plan = place_hidden(plan, sample.target_points, sample.part_points, sample.viewpoints)
     plan_ms = (time.perf_counter() - start) * 1000
     metrics = assembly_metrics(sample.part_points, plan.poses, sample.gt_poses, sample.equiv,
                                sample.shape_points, plan.used, matching)  # fmt: skip

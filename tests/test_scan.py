@@ -10,7 +10,7 @@ import pytest
 from gpat_env.cli import main
 from gpat_env.data.dataset import SampleSpec, make_sample
 from gpat_env.data.prepare import Scenario
-from gpat_env.data.sample import load_sample
+from gpat_env.data.sample import SampleFormatError, load_sample
 from gpat_env.data.scan import ScanConfig, scan_meshes
 from gpat_env.data.shapes.primitives import box, placed
 
@@ -113,6 +113,14 @@ def test_a_scan_sample_is_its_complete_twin_with_another_target(tmp_path, small_
     loaded = load_sample(scanned.save(tmp_path / "scan.npz"))
     assert loaded.scan_config == ScanConfig().to_dict()
     np.testing.assert_array_equal(loaded.target_points, scanned.target_points)
+    # its cameras, in the target frame: 3 of them, alike far from the object's centre
+    assert complete.viewpoints is None and scanned.viewpoints.shape == (3, 3)
+    np.testing.assert_array_equal(loaded.viewpoints, scanned.viewpoints)
+    middle = 0.5 * (scanned.complete_points.min(axis=0) + scanned.complete_points.max(axis=0))
+    distances = np.linalg.norm(scanned.viewpoints - middle, axis=1)
+    assert np.ptp(distances) < 0.02 * distances.min()
+    with pytest.raises(SampleFormatError, match="a complete target has no 'viewpoints'"):
+        replace(complete, viewpoints=scanned.viewpoints)
     # the picture shows the scan beside the complete target
     assert main(["dataset", "show", str(tmp_path / "scan.npz"), "--out",
                  str(tmp_path / "scan.png")]) == 0  # fmt: skip
@@ -135,14 +143,25 @@ def test_generate_bench_and_env_run_on_scanned_targets(tmp_path, capsys):
     assert results["config"]["scan"]["views"] == 3
     cell = results["planners"]["oracle"]["scenarios"]["unseen_category_random_nonexact"]
     assert 0.5 <= cell["pa"] <= 1.0 and cell["seg_acc"] == 1.0
-    assert "targets: scans (3 views" in (tmp_path / "bench" / "results.md").read_text()
+    table = (tmp_path / "bench" / "results.md").read_text()
+    assert "targets: scans (3 views" in table and "parts no camera saw placed" in table
+    assert main(["bench", "--planners", "oracle", "--num", "1", "--scenarios",
+                 "unseen_category_random_nonexact", "--target", "scan", "--no-hidden-parts",
+                 "--out", str(tmp_path / "unused")]) == 0  # fmt: skip
+    left = json.loads((tmp_path / "unused" / "results.json").read_text())
+    assert left["config"]["hidden_parts"] is False
+    assert "parts no camera saw left unused" in (tmp_path / "unused" / "results.md").read_text()
+    unused_cell = left["planners"]["oracle"]["scenarios"]["unseen_category_random_nonexact"]
+    assert unused_cell["pa"] <= cell["pa"]  # here the placed hidden parts add accurate ones
     import gymnasium as gym
 
     env = gym.make("GPATAssembly-v0", control_mode="plan", target="scan", num_parts=(2, 4),
                    scan=ScanConfig(views=2))  # fmt: skip
-    obs, _ = env.reset(seed=3)
+    obs, info = env.reset(seed=3)
     sample = env.unwrapped.sample
     assert sample.target_kind == "scan" and sample.scan_config["views"] == 2
+    np.testing.assert_array_equal(info["viewpoints"], sample.viewpoints)  # its 2 cameras
+    assert info["viewpoints"].shape == (2, 3)
     np.testing.assert_array_equal(obs["target_points"], sample.target_points)
     env.close()
     with pytest.raises(ValueError, match=r"with target='complete' would do nothing"):

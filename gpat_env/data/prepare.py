@@ -38,7 +38,7 @@ from gpat_env.data.geometry import (
 )
 from gpat_env.data.nonexact import primitive_frame, replace_part
 from gpat_env.data.sample import AssemblySample
-from gpat_env.data.scan import ScanConfig, scan_meshes
+from gpat_env.data.scan import ScanConfig, scan_meshes, scan_viewpoints
 from gpat_env.data.shapes.part import ShapeObject
 from gpat_env.data.shapes.primitives import Piece
 
@@ -191,7 +191,9 @@ def prepare_sample(
         target, labels = scan_meshes(placed, rotation[:3, :3], scan, config.target_points,
                                      scan_rng or rng)  # fmt: skip
         scanned = {"target_kind": "scan", "scan_config": scan.to_dict(),
-                   "complete_points": complete.astype(np.float32)}  # fmt: skip
+                   "complete_points": complete.astype(np.float32),
+                   "viewpoints": scan_viewpoints(placed, rotation[:3, :3],
+                                                 scan).astype(np.float32)}  # fmt: skip
     return AssemblySample(
         target_points=target.astype(np.float32),
         target_labels=labels.astype(np.int64),

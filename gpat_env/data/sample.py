@@ -25,6 +25,8 @@ key                     shape, dtype    meaning
                                         (scans only)
 ``complete_points``     (K, 3) f32      the complete target, for pictures and the env's ghost
                                         (scans only)
+``viewpoints``          (V, 3) f32      the scan's camera positions in the target frame (scans
+                                        only; absent from files written before them)
 ``mesh_vertices``       (V, 3) float32  part meshes in canonical frames, concatenated (optional)
 ``mesh_faces``          (F, 3) int64    faces, indices local to each part's vertices
 ``mesh_vertex_counts``  (N,) int64      vertices per part
@@ -93,6 +95,7 @@ class AssemblySample:
     target_kind: str = "complete"  # or "scan"
     scan_config: dict | None = None  # a scan's ScanConfig, as a dict
     complete_points: np.ndarray | None = None  # a scan's complete target (K, 3)
+    viewpoints: np.ndarray | None = None  # a scan's camera positions (V, 3), target frame
 
     def __post_init__(self) -> None:
         validate_arrays(self.__dict__, where="AssemblySample")
@@ -109,6 +112,7 @@ class AssemblySample:
             )
         check_target_kind(self.target_kind, self.scan_config, self.complete_points,
                           "AssemblySample")  # fmt: skip
+        check_viewpoints(self.target_kind, self.viewpoints, "AssemblySample")
 
     @property
     def num_parts(self) -> int:
@@ -164,6 +168,8 @@ class AssemblySample:
         if self.target_kind == "scan":
             arrays["scan_config"] = np.array(json.dumps(self.scan_config, sort_keys=True))
             arrays["complete_points"] = np.asarray(self.complete_points, dtype=np.float32)
+            if self.viewpoints is not None:
+                arrays["viewpoints"] = np.asarray(self.viewpoints, dtype=np.float32)
         np.savez_compressed(path, **arrays)
         return path if path.suffix == ".npz" else path.with_name(path.name + ".npz")
 
@@ -214,6 +220,23 @@ def validate_arrays(arrays: dict, where: str) -> None:
 
 
 TARGET_KINDS = ("complete", "scan")
+
+
+def check_viewpoints(kind: str, viewpoints: np.ndarray | None, where: str) -> None:
+    """A scan's camera positions: None (a file from before them) or a finite (V, 3) array with
+    V >= 1; none for a complete target. A SampleFormatError naming ``where`` otherwise."""
+    if viewpoints is None:
+        return
+    if kind != "scan":
+        raise SampleFormatError(f"{where}: a {kind} target has no 'viewpoints'")
+    cameras = np.asarray(viewpoints)
+    if cameras.ndim != 2 or cameras.shape[1] != 3 or len(cameras) == 0 or not np.all(
+        np.isfinite(cameras)
+    ):
+        raise SampleFormatError(
+            f"{where}: 'viewpoints' must be a finite (V, 3) array with V >= 1, got "
+            f"{cameras.shape}"
+        )
 
 
 def check_target_kind(
@@ -386,4 +409,7 @@ def _target_kind(arrays: dict[str, np.ndarray], where: str) -> dict:
             raise SampleFormatError(f"{where}: 'scan_config' is not JSON ({error})") from error
     complete = arrays.get("complete_points")
     check_target_kind(kind, scan_config, complete, where)
-    return {"target_kind": kind, "scan_config": scan_config, "complete_points": complete}
+    viewpoints = arrays.get("viewpoints")
+    check_viewpoints(kind, viewpoints, where)
+    return {"target_kind": kind, "scan_config": scan_config, "complete_points": complete,
+            "viewpoints": viewpoints}  # fmt: skip

@@ -264,6 +264,21 @@ def _render_views(model, data, config: ScanConfig) -> list[tuple[np.ndarray, np.
         context.free()
 
 
+def _bounds(meshes: Sequence[Mesh]) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """The meshes' box (low, high), its centre and the radius about it that holds them all."""
+    vertices = np.concatenate([np.asarray(m.vertices, float) for m in meshes])
+    low, high = vertices.min(axis=0), vertices.max(axis=0)
+    centre = (low + high) / 2
+    return low, high, centre, float(np.linalg.norm(vertices - centre, axis=1).max())
+
+
+def scan_viewpoints(meshes: Sequence[Mesh], upright: np.ndarray, config: ScanConfig) -> np.ndarray:
+    """(K, 3) positions of the cameras that scan ``meshes`` (:func:`scan_meshes`), in their
+    frame."""
+    _, _, centre, radius = _bounds(meshes)
+    return camera_positions(centre, radius, upright, config)
+
+
 def scan_meshes(
     meshes: Sequence[Mesh],
     upright: np.ndarray,
@@ -275,11 +290,8 @@ def scan_meshes(
     into it): ``count`` points (count, 3) and the index (count,) of the mesh each saw."""
     import mujoco
 
-    vertices = np.concatenate([np.asarray(m.vertices, float) for m in meshes])
-    low, high = vertices.min(axis=0), vertices.max(axis=0)
-    centre = (low + high) / 2
-    radius = float(np.linalg.norm(vertices - centre, axis=1).max())
-    cameras = camera_positions(centre, radius, upright, config)
+    low, high, centre, radius = _bounds(meshes)
+    cameras = scan_viewpoints(meshes, upright, config)
     model = _scene(meshes, cameras, centre, radius, upright, config)
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)

@@ -1,7 +1,9 @@
 """Planned and executed episodes: a planner's plan goes into ``GPATAssembly-v0`` (``plan`` mode).
 
 :func:`run_episode` resets the env, plans from the observation (a planner that declares
-``needs_ground_truth``, the oracle, is also given the sample's target labels), executes the plan,
+``needs_ground_truth``, the oracle, is also given the sample's target labels; on a scanned
+target the parts the plan leaves unused are placed where no camera saw, as the benchmark
+does by default, :mod:`planner.hidden`), executes the plan,
 and returns one JSON-ready record with the planned and executed metrics, per-part outcomes and
 times; with ``video`` it also writes the episode as an mp4 (or gif) with the ghost target in view;
 ``on_plan(sample, plan)`` sees the plan that is executed, before it is (the demo draws it).
@@ -25,6 +27,7 @@ from gpat_env.data.metrics import check_matching
 from gpat_env.data.records import keep_records, read_records
 from gpat_env.data.scan import ScanConfig
 from gpat_env.sim.pose_rows import plan_to_action
+from planner.hidden import place_hidden
 
 VIDEO_FPS = 25
 
@@ -52,7 +55,7 @@ def run_episode(
     base = env.unwrapped
     if base.config.control_mode != "plan":
         raise ValueError(f"run_episode needs control_mode='plan', got {base.config.control_mode!r}")
-    obs, _ = env.reset(seed=seed)
+    obs, reset_info = env.reset(seed=seed)
     sample = base.sample
     n = sample.num_parts
     observed = len(obs["target_points"])  # the sample's first points (a farthest point prefix)
@@ -63,6 +66,9 @@ def run_episode(
     )
     start = time.perf_counter()
     plan = planner.plan(obs["target_points"], obs["part_points"][:n], **kwargs)
+    if "viewpoints" in reset_info:  # a scan: the parts no camera saw, where it could not see
+        plan = place_hidden(plan, obs["target_points"], obs["part_points"][:n],
+                            reset_info["viewpoints"])  # fmt: skip
     plan_ms = 1000 * (time.perf_counter() - start)
     if on_plan is not None:
         on_plan(sample, plan)

@@ -613,6 +613,8 @@ class GPATAssemblyEnv(gym.Env):
             "scale": self.frame.scale,
             "steps": self.steps,
         }
+        if self.sample.viewpoints is not None:  # a scan's cameras, in the observation's frame
+            info["viewpoints"] = np.asarray(self.sample.viewpoints, np.float32)
         if self.error is not None:
             info["error"] = self.error
         if self.final is not None:
