@@ -127,7 +127,13 @@ def _dataset_show(args: argparse.Namespace) -> int:
     from gpat_env.data.sample import load_sample
     from gpat_env.data.viz import draw_sample
 
-    print(f"wrote {draw_sample(load_sample(args.file), args.out)}")
+    sample = load_sample(args.file)
+    hidden = None
+    if sample.viewpoints is not None:  # a scan: the space its cameras could not see into
+        from planner.hidden import hidden_space
+
+        hidden = hidden_space(sample.target_points, sample.viewpoints)
+    print(f"wrote {draw_sample(sample, args.out, hidden=hidden)}")
     return 0
 
 

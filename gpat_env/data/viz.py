@@ -44,9 +44,16 @@ def _thin(points: np.ndarray, count: int) -> np.ndarray:
     return points[::step]
 
 
-def draw_sample(sample: AssemblySample, out: str | Path, title: str | None = None) -> Path:
+def draw_sample(
+    sample: AssemblySample,
+    out: str | Path,
+    title: str | None = None,
+    hidden: np.ndarray | None = None,
+) -> Path:
     """Target coloured by part label beside every part in its canonical frame; a scanned
-    target beside the complete one it was scanned from (grey)."""
+    target beside the complete one it was scanned from (grey), with ``hidden`` (V, 3), the
+    space its cameras could not see into (:func:`planner.hidden.hidden_space`), faint black
+    in the scan's panel."""
     n = sample.num_parts
     colors = part_colors(n)
     cols = int(np.ceil(np.sqrt(n)))
@@ -62,8 +69,13 @@ def draw_sample(sample: AssemblySample, out: str | Path, title: str | None = Non
                  "complete target", 0.8)  # fmt: skip
         ax = fig.add_subplot(grid[:, cols:left], projection="3d")
         views = (sample.scan_config or {}).get("views", "?")
-        _scatter(ax, sample.target_points, _label_colors(sample.target_labels, n),
-                 f"scan ({views} views)", 0.8)  # fmt: skip
+        unseen = hidden is not None and len(hidden) > 0
+        caption = f"scan ({views} views)" + (", black: space no camera saw" if unseen else "")
+        _scatter(ax, sample.target_points, _label_colors(sample.target_labels, n), caption, 0.8)
+        if unseen:  # on top, so that what lies inside the seen surface shows
+            shown = _thin(np.asarray(hidden, float), 2000)
+            ax.computed_zorder = False  # drawn in the order given
+            ax.scatter(*shown.T, c=[[0.0, 0.0, 0.0, 0.45]], s=1.0, depthshade=False)
     else:
         ax = fig.add_subplot(grid[:, :cols], projection="3d")
         _scatter(ax, sample.target_points, _label_colors(sample.target_labels, n), "target", 0.8)
