@@ -25,7 +25,7 @@ key                     shape, dtype    meaning
                                         (scans only)
 ``complete_points``     (K, 3) f32      the complete target, for pictures and the env's ghost
                                         (scans only)
-``viewpoints``          (V, 3) f32      the scan's camera positions in the target frame (scans
+``viewpoints``          (C, 3) f32      the scan's camera positions in the target frame (scans
                                         only; absent from files written before them)
 ``mesh_vertices``       (V, 3) float32  part meshes in canonical frames, concatenated (optional)
 ``mesh_faces``          (F, 3) int64    faces, indices local to each part's vertices
@@ -95,7 +95,7 @@ class AssemblySample:
     target_kind: str = "complete"  # or "scan"
     scan_config: dict | None = None  # a scan's ScanConfig, as a dict
     complete_points: np.ndarray | None = None  # a scan's complete target (K, 3)
-    viewpoints: np.ndarray | None = None  # a scan's camera positions (V, 3), target frame
+    viewpoints: np.ndarray | None = None  # a scan's camera positions (C, 3), target frame
 
     def __post_init__(self) -> None:
         validate_arrays(self.__dict__, where="AssemblySample")
@@ -223,8 +223,8 @@ TARGET_KINDS = ("complete", "scan")
 
 
 def check_viewpoints(kind: str, viewpoints: np.ndarray | None, where: str) -> None:
-    """A scan's camera positions: None (a file from before them) or a finite (V, 3) array with
-    V >= 1; none for a complete target. A SampleFormatError naming ``where`` otherwise."""
+    """A scan's camera positions: None (a file from before them) or a finite (C, 3) array with
+    C >= 1; none for a complete target. A SampleFormatError naming ``where`` otherwise."""
     if viewpoints is None:
         return
     if kind != "scan":
@@ -234,7 +234,7 @@ def check_viewpoints(kind: str, viewpoints: np.ndarray | None, where: str) -> No
         np.isfinite(cameras)
     ):
         raise SampleFormatError(
-            f"{where}: 'viewpoints' must be a finite (V, 3) array with V >= 1, got "
+            f"{where}: 'viewpoints' must be a finite (C, 3) array with C >= 1, got "
             f"{cameras.shape}"
         )
 

@@ -52,8 +52,8 @@ def draw_sample(
 ) -> Path:
     """Target coloured by part label beside every part in its canonical frame; a scanned
     target beside the complete one it was scanned from (grey), with ``hidden`` (V, 3), the
-    space its cameras could not see into (:func:`planner.hidden.hidden_space`), faint black
-    in the scan's panel."""
+    space its cameras could not see into (:func:`planner.hidden.hidden_space`), in black
+    over the scan's panel."""
     n = sample.num_parts
     colors = part_colors(n)
     cols = int(np.ceil(np.sqrt(n)))

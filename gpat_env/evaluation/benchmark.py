@@ -413,7 +413,7 @@ def run_benchmark(
             for k, v in asdict(config).items()
             if k not in ("planners", "planner_options", "execute", "execute_options")
             and not (k == "scan" and v is None)
-            and not (k == "hidden_parts" and config.scan is None and config.data_dir is None)
+            and not (k == "hidden_parts" and config.scan is None)  # it acts on scans
         },
         sort_keys=True,
     )
