@@ -181,3 +181,22 @@ def test_the_side_by_side_table_gives_each_scenarios_ratio():
                                {"planners": {"gpat": {"scenarios": {
                                    "unseen_instance_canonical_exact": {"pa": 0.6}}}}})  # fmt: skip
     assert "| gpat | 80.0 -> 60.0 (0.75) | - |" in table
+
+
+def test_a_rollout_on_a_scan_places_the_part_no_camera_saw():
+    """The env gives the scan's cameras in ``info``; the rollout hands the plan's unused part
+    (this lamp's bulb, inside its shade) to planner/hidden.py, which places it."""
+    import gymnasium as gym
+
+    from gpat_env.evaluation.rollout import run_episode
+    from planner import load_planner
+
+    env = gym.make("GPATAssembly-v0", control_mode="plan", target="scan", categories=["lamp"],
+                   num_parts=(4, 6))  # fmt: skip
+    seen = {}
+    record = run_episode(env, load_planner("oracle"), 2, on_plan=lambda s, p: seen.update(plan=p))
+    sample = env.unwrapped.sample
+    hidden = seen["plan"].info["hidden_parts"]
+    assert hidden and all(np.sum(sample.target_labels == k) < 3 for k in hidden)
+    assert seen["plan"].used.all() and record["num_parts"] == sample.num_parts
+    env.close()
