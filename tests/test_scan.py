@@ -145,14 +145,18 @@ def test_generate_bench_and_env_run_on_scanned_targets(tmp_path, capsys):
     assert 0.5 <= cell["pa"] <= 1.0 and cell["seg_acc"] == 1.0
     table = (tmp_path / "bench" / "results.md").read_text()
     assert "targets: scans (3 views" in table and "parts no camera saw placed" in table
-    assert main(["bench", "--planners", "oracle", "--num", "1", "--scenarios",
-                 "unseen_category_random_nonexact", "--target", "scan", "--no-hidden-parts",
-                 "--out", str(tmp_path / "unused")]) == 0  # fmt: skip
-    left = json.loads((tmp_path / "unused" / "results.json").read_text())
-    assert left["config"]["hidden_parts"] is False
+    # a chair and a lamp whose bulb no camera sees: placed, it is accurate; left, it is not
+    placed_pa = {}
+    for flags, name in (([], "placed"), (["--no-hidden-parts"], "unused")):
+        assert main(["bench", "--planners", "oracle", "--num", "2", "--scenarios",
+                     "unseen_instance_canonical_exact", "--target", "scan", *flags,
+                     "--out", str(tmp_path / name)]) == 0  # fmt: skip
+        run = json.loads((tmp_path / name / "results.json").read_text())
+        assert run["config"]["hidden_parts"] is (name == "placed")
+        placed_pa[name] = run["planners"]["oracle"]["scenarios"][
+            "unseen_instance_canonical_exact"]["pa"]  # fmt: skip
     assert "parts no camera saw left unused" in (tmp_path / "unused" / "results.md").read_text()
-    unused_cell = left["planners"]["oracle"]["scenarios"]["unseen_category_random_nonexact"]
-    assert unused_cell["pa"] <= cell["pa"]  # here the placed hidden parts add accurate ones
+    assert placed_pa["placed"] > placed_pa["unused"]
     import gymnasium as gym
 
     env = gym.make("GPATAssembly-v0", control_mode="plan", target="scan", num_parts=(2, 4),
