@@ -62,7 +62,7 @@ def test_the_hidden_space_of_a_solid_cube_is_behind_its_seen_faces():
     space = hidden_space(points, cameras, config)
     voxel = 2 * HALF / (config.resolution - 1)
     assert len(space) > 0 and space[:, 2].max() <= HALF + 2 * voxel
-    assert np.linalg.norm(space - 0.0, axis=1).min() <= voxel  # the centre is hidden
+    assert np.linalg.norm(space, axis=1).min() <= voxel  # the centre is hidden
 
 
 def test_a_plan_using_every_part_is_returned_as_it_is():

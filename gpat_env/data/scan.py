@@ -291,7 +291,7 @@ def scan_meshes(
     import mujoco
 
     low, high, centre, radius = _bounds(meshes)
-    cameras = scan_viewpoints(meshes, upright, config)
+    cameras = camera_positions(centre, radius, upright, config)  # as scan_viewpoints gives them
     model = _scene(meshes, cameras, centre, radius, upright, config)
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)

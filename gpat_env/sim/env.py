@@ -614,7 +614,7 @@ class GPATAssemblyEnv(gym.Env):
             "steps": self.steps,
         }
         if self.sample.viewpoints is not None:  # a scan's cameras, in the observation's frame
-            info["viewpoints"] = np.asarray(self.sample.viewpoints, np.float32)
+            info["viewpoints"] = np.array(self.sample.viewpoints, np.float32)  # a copy
         if self.error is not None:
             info["error"] = self.error
         if self.final is not None:
