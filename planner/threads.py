@@ -7,9 +7,10 @@ runtimes loaded in the process and bounds them. Those two get one thread whateve
 gets: their calls in a plan are small (a (N P, S) product, a query of a few thousand
 points), and torch's pool keeps spinning on its cores for a while after each of its calls,
 so a second thread of theirs waits for a core instead of helping. Measured with 2 torch
-threads on the 2-core EPYC, rounds interleaved, the medians of five rounds over the 20
-10-part samples of ``benchmarks/bench_planning_time.py`` (2026-12-24): one view 39 ms either
-way, two views 151 -> 66 ms, eight views 269 -> 211 ms a plan.
+threads on the 2-core EPYC, rounds interleaved, the medians of five rounds over the 20 10-part
+samples of ``benchmarks/bench_planning_time.py`` (a one-off script, the dated record of
+2026-12-24, session 30): one view 39 ms either way, two views 151 -> 66 ms, eight views
+269 -> 211 ms a plan.
 Like ``torch.set_num_threads`` the bound acts on the whole process, so two planners in one
 process share the last bound set.
 """
