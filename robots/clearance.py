@@ -26,6 +26,7 @@ from robots.arm import Arm
 PENETRATION = 0.001  # m of overlap tolerated (touching, solver slack)
 FINGER_SLACK = 0.004  # m of opening beyond the grasp width (the fingers never sit exactly on it)
 WORLD = 0  # the body of the table and the floor
+NOTHING = -1  # no body's id: as ``carried``, every body counts, the part about to be picked too
 
 
 class ClearanceProbe:

@@ -22,9 +22,12 @@ The order is bottom-up (:func:`robots.ordering.assembly_order`), reordered so th
 is left without a clear grasp by a part placed before it
 (:func:`robots.ordering.placing_sequence`). At each part's turn the options are checked again
 against the parts as actually fastened (and, at the pick, with the fingers pre-shaped, against
-the staged neighbours and the table; and on the way down); the best clear one is used (the
-least colliding one if none is clear). Parts are fastened where they are released, so one
-placed before its support stays where it was put.
+the staged neighbours, the table and the part itself, whose opening a finger of a member
+grasp goes into; and on the way down); the best clear one is used (the least colliding one if
+none is clear). Parts are fastened where they are released, so one placed before its support
+stays where it was put. A goal is lifted so that the part's lowest point is at least
+:data:`PLACE_HOVER` above the table (:func:`on_the_table`): a part stood up on the table by a
+sideways place would otherwise be dragged along it, and turn in the pads.
 """
 
 from __future__ import annotations
@@ -36,7 +39,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from robots.arm import Arm
-from robots.clearance import WORLD, ClearanceProbe
+from robots.clearance import NOTHING, WORLD, ClearanceProbe
 from robots.grasp import GraspOption, best_option, grasp_options, pinch_grasps, retreat
 from robots.ordering import TABLE, assembly_order, placing_sequence
 from robots.pick_place import PRESHAPE_MARGIN, Outcome, PickPlace, pick_and_place, pose_error
@@ -44,6 +47,7 @@ from robots.regrasp import intermediate_poses, regrasp_path
 from robots.suction import is_flat, suction_grasps
 
 TABLE_PENETRATION = 0.01  # m a goal may dip into the table before it is refused
+PLACE_HOVER = 0.002  # m above the table a part's lowest point is placed, at the least
 DESCENT_STEP = 0.04  # m between the hand's heights checked on its way down to a pre-place pose
 REGRASPABLE = ("no grasp reachable by IK at both pick and place",
                "every grasp would approach the goal from below")  # a regrasp may mend these
@@ -110,6 +114,19 @@ def descent_touched(
     return met
 
 
+def on_the_table(goal: np.ndarray, vertices: np.ndarray, table_top: float) -> np.ndarray:
+    """``goal`` raised so that no vertex of the part (``vertices``, its frame) lies below
+    ``table_top``: a goal a few millimetres into the table (up to :data:`TABLE_PENETRATION`:
+    a symmetric variant's, a mirrored twin's) is placed on it. Pushed into the table, a part
+    held by its pads turns in them."""
+    low = float((np.asarray(vertices, float) @ goal[:3, :3].T + goal[:3, 3])[:, 2].min())
+    if low >= table_top:
+        return goal
+    raised = goal.copy()
+    raised[2, 3] += table_top - low
+    return raised
+
+
 def _lowered(pose: np.ndarray, distance: float) -> np.ndarray:
     moved = pose.copy()
     moved[2, 3] -= distance
@@ -167,14 +184,16 @@ def execute_assembly(
         job, robot = jobs[k], arm.robot
         flat = is_flat(job.vertices)
         mass = float(arm.model.body_mass[job.body])
+        centre = arm.model.body_ipos[job.body]  # its centre of mass in its frame
         ways = {
-            "pinch": lambda: pinch_grasps(job.vertices, pose, robot, table_top, job.surface),
+            "pinch": lambda: pinch_grasps(job.vertices, pose, robot, table_top, job.surface,
+                                          centre=centre),
             "suction": lambda: suction_grasps(job.vertices, pose, robot, job.surface, mass=mass),
             "tilted pinch": lambda: [
                 grasp
                 for pitch in TILTED_PITCHES
                 for grasp in pinch_grasps(job.vertices, pose, robot, table_top, job.surface,
-                                          pitch=float(pitch))
+                                          pitch=float(pitch), centre=centre)
             ],
         }  # fmt: skip
         if robot.suction is None:
@@ -201,8 +220,13 @@ def execute_assembly(
 
     def options_of(k: int) -> tuple[list[GraspOption], str, np.ndarray]:
         pick_pose = part_pose(k)
-        goals = [jobs[k].goal @ symmetry for symmetry in jobs[k].symmetries]
-        return (*options_at(k, pick_pose, goals), pick_pose)
+        return (*options_at(k, pick_pose, goals_of(k)), pick_pose)
+
+    def goals_of(k: int) -> list[np.ndarray]:
+        """Part ``k``'s goal variants (its symmetries), each on the table (:func:`on_the_table`)."""
+        job = jobs[k]
+        return [on_the_table(job.goal @ symmetry, job.vertices, table_top + PLACE_HOVER)
+                for symmetry in job.symmetries]  # fmt: skip
 
     def reachable(k: int) -> Callable[[np.ndarray, list[np.ndarray]], bool]:
         """Whether one grasp takes part ``k`` lying at a pose to one of some poses."""
@@ -212,9 +236,8 @@ def execute_assembly(
         """Put part ``k`` down on the intermediate placements of its regrasp path
         (:mod:`robots.regrasp`): the regrasps made, and why it stopped short ('' if not)."""
         job, here = jobs[k], part_pose(k)
-        goals = [job.goal @ symmetry for symmetry in job.symmetries]
         nodes = intermediate_poses(job.vertices, here[:3, 3], table_top)
-        path = regrasp_path(here, goals, nodes, reachable(k))
+        path = regrasp_path(here, goals_of(k), nodes, reachable(k))
         if path is None:
             return 0, "no regrasp reaches the goal"
         for n, waypoint in enumerate(path):
@@ -282,8 +305,11 @@ def execute_assembly(
                 max(
                     probe.deepest(o.q_place, o.grasp.width, job.body, o.grasp.suction),
                     probe.deepest(o.q_back, o.grasp.width, job.body, o.grasp.suction),
-                    probe.deepest(
-                        o.q_pick, o.grasp.width + PRESHAPE_MARGIN, job.body, o.grasp.suction
+                    probe.deepest(  # the open fingers must clear the part itself too
+                        o.q_pick,
+                        o.grasp.width + PRESHAPE_MARGIN,
+                        job.body if o.grasp.suction else NOTHING,
+                        o.grasp.suction,
                     ),
                     max(descent_touched(probe, o, job.body, others, transit).values(), default=0.0),
                 )

@@ -18,7 +18,8 @@ is fixed by the grasp. A part lying down whose goal stands it up turns the tool 
 angle between pick and place: straight down at the pick, horizontal at the place, where the
 hand meets the table beside a short part; a grasp leaning 45 degrees at the pick leans 45 at
 the place. So the (grasp, goal) pairs are ranked by the larger of the two tilts (to 0.01 rad),
-then aligned grasps first, then the deepest (after :func:`clear_of_table`), then the
+then aligned grasps first, then grasps around the whole part before member grasps (those
+nearest the centre of mass first), then the deepest (after :func:`clear_of_table`), then the
 narrowest, then the highest tool at the place; up to ``wanted`` options whose pick,
 pre-pick, place and pre-place poses the IK reaches are collected (:func:`grasp_options`).
 The executor keeps those whose fingers clear the parts already placed (the least colliding
@@ -49,6 +50,8 @@ class Grasp:
     depth: float = 0.0  # m of the fingers below the part's top at the pick
     suction: bool = False  # held by the vacuum cup (robots.suction), the fingers apart
     pitch: float = 0.0  # rad the approach leans from straight down at the pick (pinch_grasps)
+    member: bool = False  # closing on one piece of the part, a finger in an opening beside it
+    lever: float = 0.0  # m of the part's centre of mass off the pads' closing axis (pinches)
     mass: float | None = None  # kg of the part where known (suction: the cup must hold it)
     centre: np.ndarray | None = None  # its centre of mass from the cup's face centre, tool frame
 
@@ -89,6 +92,7 @@ def pinch_grasps(
     grip_depths: tuple[float, ...] = (0.02, 0.01),
     tip_clearance: float = 0.001,
     contact_tolerance: float = 0.003,
+    centre: np.ndarray | None = None,
 ) -> list[Grasp]:
     """Pinch grasps of a part (``vertices`` in its frame) lying at world ``part_pose``, the
     tool pointing down (``pitch`` 0) or tilted by ``pitch`` rad about the closing axis.
@@ -103,7 +107,10 @@ def pinch_grasps(
     its extent along ``c`` is the grasp width. The fingertips go each of ``grip_depths`` below
     the part's top, their lowest edge never closer than ``tip_clearance`` to the table nor,
     for a part held above it, to the part's bottom. The fingers stop on the band's outermost
-    points; the grasp is kept only if every pad of either side (:meth:`RobotSpec.pads`: a
+    points, or, where the band has openings a finger fits into (:func:`spans`, the robot's
+    ``finger_thickness`` and ``clearance`` each side), on those of one piece of it: a
+    *member* grasp, a bar of a frame lying flat that is wider than the hand. The grasp is
+    kept only if every pad of either side (:meth:`RobotSpec.pads`: a
     parallel jaw's one pad of ``pad_width`` a side, the Jaco's thumb against two fingers) has
     such a point (within ``contact_tolerance``) on it (across, and within ``pad_length`` of
     the tips): a frame with a hole in the middle or a curved pipe is held where it has
@@ -112,17 +119,24 @@ def pinch_grasps(
     pad in from either end; leaning, of the material within the deepest grip of the top: a
     leaning approach meets the part's top end first, so its grasps hold that end, and a leg
     lying down taken at 45 degrees by its end stands up with the tool leaning 45 degrees.
+    With the part's ``centre`` of mass (its frame), each grasp records its ``lever``: the
+    centre's distance from the pads' closing axis through the tips, the arm of the weight
+    that turns the part in the pads (:func:`grasp_options` ranks member grasps by it).
     """
     if not 0.0 <= pitch < 0.5 * np.pi:
         raise ValueError(f"pitch={pitch!r}: expected an angle in [0, pi/2) rad")
     world = np.asarray(vertices, float) @ part_pose[:3, :3].T + part_pose[:3, 3]
     points = np.asarray(surface, float) @ part_pose[:3, :3].T + part_pose[:3, 3]
+    mass_at = None  # the centre of mass in the world
+    if centre is not None:
+        mass_at = part_pose[:3, :3] @ np.asarray(centre, float) + part_pose[:3, 3]
     floors = {table_top + tip_clearance, max(float(world[:, 2].min()), table_top) + tip_clearance}
     site_closing = np.asarray(robot.closing_axis, float)
     site_approach = np.array([0.0, 0.0, 1.0])
     site_other = np.cross(site_approach, site_closing)
     inverse = np.linalg.inv(part_pose)
     half_pad = 0.5 * robot.pad_width
+    room = robot.finger_thickness + 2 * clearance  # an opening a finger goes into
     pads = robot.pads()
     sweep = max(robot.pad_width, pads.reach)  # what the fingers come down around, across
     cos_p, sin_p = float(np.cos(pitch)), float(np.sin(pitch))
@@ -155,25 +169,46 @@ def pinch_grasps(
                 swept = (np.abs(site_y) <= sweep) & (height >= tips - 1e-4)
                 if not swept.any():
                     continue
-                lo, hi = float(along[swept].min()), float(along[swept].max())
-                width = hi - lo
-                if width + 2 * clearance > robot.max_opening or width < 0.001:
-                    continue
-                reached = swept & (height <= tips + robot.pad_length)
-                ends = (along <= lo + contact_tolerance, along >= hi - contact_tolerance)
-                if not all(
-                    np.any(reached & end & (site_y >= low) & (site_y <= high))
-                    for side, end in zip((pads.minus, pads.plus), ends, strict=True)
-                    for low, high in side
-                ):
-                    continue  # a finger would meet the part off its pad, or nothing at all
-                tool = np.eye(4)
-                tool[:3, :3] = rotation
-                # the site sits tip_offset behind the tips along the approach
-                tool[:3, 3] = (0.5 * (lo + hi) * c + position * e - tips * approach
-                               - robot.tip_offset * approach)  # fmt: skip
-                grasps.append(Grasp(inverse @ tool, width, aligned, top - tips, pitch=pitch))
+                for lo, hi, member in spans(along[swept], room):
+                    width = hi - lo
+                    if width + 2 * clearance > robot.max_opening or width < 0.001:
+                        continue
+                    held = swept & (along >= lo) & (along <= hi)  # the span's material
+                    reached = held & (height <= tips + robot.pad_length)
+                    ends = (along <= lo + contact_tolerance, along >= hi - contact_tolerance)
+                    if not all(
+                        np.any(reached & end & (site_y >= low) & (site_y <= high))
+                        for side, end in zip((pads.minus, pads.plus), ends, strict=True)
+                        for low, high in side
+                    ):
+                        continue  # a finger would meet the part off its pad, or nothing at all
+                    tool = np.eye(4)
+                    tool[:3, :3] = rotation
+                    # the site sits tip_offset behind the tips along the approach
+                    tool[:3, 3] = (0.5 * (lo + hi) * c + position * e - tips * approach
+                                   - robot.tip_offset * approach)  # fmt: skip
+                    lever = 0.0
+                    if mass_at is not None:  # from the tips' centre, across the closing axis
+                        off = mass_at - (0.5 * (lo + hi) * c + position * e - tips * approach)
+                        lever = float(np.linalg.norm(off - (off @ c) * c))
+                    grasps.append(Grasp(inverse @ tool, width, aligned, top - tips, pitch=pitch,
+                                        member=member, lever=lever))  # fmt: skip
     return grasps
+
+
+def spans(along: np.ndarray, room: float) -> list[tuple[float, float, bool]]:
+    """Where fingers closing along a direction may close on material at positions ``along``
+    (1-D): ``(lo, hi, member)`` for the whole extent (``member`` False) and, where gaps wider
+    than ``room`` split it, for each piece between them (True): a finger fits into such a gap,
+    so a frame lying flat is pinched by one of its bars, not only around the whole."""
+    ordered = np.sort(np.asarray(along, float))
+    whole = [(float(ordered[0]), float(ordered[-1]), False)]
+    cuts = np.flatnonzero(np.diff(ordered) > room)
+    if not len(cuts):
+        return whole
+    starts, ends = np.r_[0, cuts + 1], np.r_[cuts, len(ordered) - 1]
+    pieces = zip(starts, ends, strict=True)
+    return whole + [(float(ordered[a]), float(ordered[b]), True) for a, b in pieces]
 
 
 def _closing_yaws(xy: np.ndarray, samples: int) -> list[tuple[float, bool]]:
@@ -304,14 +339,16 @@ def grasp_options(
     pair's grasp is made shallower where its fingertips would go into the table at the
     place (:func:`clear_of_table`). Pairs are ranked by the tool's tilt from vertical, the
     larger of the pick's (the grasp's ``pitch``) and the place's, then aligned
-    grasps first (closing on faces squarely does not turn the part), then the deepest and the
-    narrowest, then the cup's spots nearest the centre of mass (to the mm: the least moment on
-    the lip), then the highest tool at the place (farthest from the table). A suction pair is
-    dropped where its fingers would meet the table at the place (:func:`fingertips_lowest`) or
-    the cup would not hold the part's weight there (:meth:`Grasp.peel_lever`,
-    :meth:`robots.spec.SuctionCup.holds`). At most ``budget`` pairs are tried (IK solves are
-    the cost of a hopeless goal) and the search stops at ``wanted`` options. ``none``: the
-    reason when there are no ``grasps`` at all (what their grasp model found lacking).
+    grasps first (closing on faces squarely does not turn the part), then grasps around the
+    whole part before member grasps (of these the smallest ``lever`` first, to the cm), then
+    the deepest and the narrowest, then the cup's spots nearest the centre of mass (to the
+    mm: the least moment on the lip), then the highest tool at the place (farthest from the
+    table). A suction pair is dropped where its fingers would meet the table at the place
+    (:func:`fingertips_lowest`) or the cup would not hold the part's weight there
+    (:meth:`Grasp.peel_lever`, :meth:`robots.spec.SuctionCup.holds`). At most ``budget`` pairs
+    are tried (IK solves are the cost of a hopeless goal) and the search stops at ``wanted``
+    options. ``none``: the reason when there are no ``grasps`` at all (what their grasp model
+    found lacking).
     """
     if not grasps:
         return [], none
@@ -322,7 +359,9 @@ def grasp_options(
             place = g.tool_pose(goal)
             angle = tilt(place)
             if angle <= max_place_tilt:
-                pairs.append((round(max(g.pitch, angle), 2), not g.aligned, -g.depth, g.width,
+                pairs.append((round(max(g.pitch, angle), 2), not g.aligned,
+                              (g.member, round(g.lever, 2) if g.member else 0.0, -g.depth),
+                              g.width,
                               (levers[id(g)], -round(float(place[2, 3]), 3)), g,
                               goal))  # fmt: skip
     if not pairs:
@@ -344,7 +383,7 @@ def grasp_options(
     if not pairs:
         return [], "the suction cup would not hold the part at the goal"
     lifted = [(p, clear_of_table(p[5], p[6], *table)) for p in pairs]
-    pairs = [(*p[:2], -g.depth, *p[3:5], g, p[6]) for p, g in lifted]  # depth re-ranked
+    pairs = [(*p[:2], (*p[2][:2], -g.depth), *p[3:5], g, p[6]) for p, g in lifted]  # re-ranked
     pairs.sort(key=lambda p: p[:5])
     picks: dict[int, np.ndarray | None] = {}
     options: list[GraspOption] = []

@@ -161,8 +161,11 @@ class RobotSpec:
     site's frame, along which the fingers close (perpendicular to the site's z axis, the approach);
     ``tip_offset`` is how far the closed fingertips reach beyond the site along the approach.
     ``pad_width`` (across the closing plane) and ``pad_length`` (back from the tips along the
-    approach) bound the finger pads: a grasp holds what lies between them. The grip, chosen by
-    measurement (``benchmarks/bench_execution.py``'s slip table): ``pad_contact`` sets the
+    approach) bound the finger pads: a grasp holds what lies between them; ``finger_thickness``
+    is a finger's depth along the closing axis near its tip, so that a finger goes into an
+    opening of a part that wide (and a clearance each side; :func:`robots.grasp.spans`).
+    The grip, chosen by measurement (``benchmarks/bench_execution.py``'s slip table):
+    ``pad_contact`` sets the
     contact of the finger bodies' collision geoms (:class:`PadContact`; None: the model's own),
     ``grip_squeeze`` the metres of opening the fingers are commanded past where they first
     touch the part (with the finger servos' gain, the grip force); ``past_closed``, how far
@@ -196,6 +199,7 @@ class RobotSpec:
     max_joint_velocity: float = 1.5
     pad_width: float = 0.018
     pad_length: float = 0.04
+    finger_thickness: float = 0.02
     pad_contact: PadContact | None = None
     grip_squeeze: float = 0.002
     past_closed: float = 0.0
@@ -228,7 +232,8 @@ class RobotSpec:
                 f"robot {self.name!r}: finger_sides has {len(self.finger_sides)} entries, "
                 f"expected one per finger body ({len(self.finger_bodies)})"
             )
-        for field_name in ("max_opening", "tip_offset", "pad_width", "pad_length", "grip_squeeze"):
+        for field_name in ("max_opening", "tip_offset", "pad_width", "pad_length",
+                           "finger_thickness", "grip_squeeze"):  # fmt: skip
             if not getattr(self, field_name) > 0:
                 raise RobotDefinitionError(
                     f"robot {self.name!r}: {field_name} must be > 0, got "

@@ -159,6 +159,26 @@ def test_a_strip_lying_flat_is_squeezed_with_the_grip_force_and_placed():
     env.close()
 
 
+def test_a_frame_wider_than_the_hand_is_pinched_by_one_bar_and_stood_up_on_the_table():
+    """Parts as they lie, no aid, seed 365 of the benchmark's mixed set: part 1 of a sled
+    chair is a runner, a bent frame 86 x 74 mm lying flat, wider than the hand opens (8 cm)
+    and with no face for the cup. A finger goes into its opening, the pads close on one bar
+    (until session 31 it had no reachable grasp), and it is stood up at its goal, its foot
+    on the table: placed 2 mm above it (``PLACE_HOVER``; measured 0.7 mm and 0.1 degrees off
+    its goal), not at its height, where the sideways place dragged it along the table and
+    turned it 19 degrees in the pads (5.7 mm off)."""
+    env = gym.make("GPATAssembly-v0", control_mode="plan", num_parts=(2, 12),
+                   staging_orientation="stable", grasp_assist=False)  # fmt: skip
+    env.reset(seed=365)
+    unwrapped = env.unwrapped
+    assert (unwrapped.sample.category, unwrapped.sample.part_labels[1]) == ("chair", "runner")
+    _, info = _grip_at_the_grasp(env, 1)
+    assert (info["part_grasp"][1], info["part_failure"][1]) == ("pinch", "")
+    assert info["part_position_error"][1] < 0.003
+    assert info["part_angle_error"][1] < np.radians(2.0)
+    env.close()
+
+
 def test_the_jacos_fingers_squeeze_a_leg_with_the_grip_torque_and_place_it():
     """Parts as they lie, no aid, the mixed set's seed 6: part 1 of its table, a leg 5.2 x 10.5
     x 75 mm lying down, taken by the Jaco's three fingers. Each finger servo is commanded

@@ -22,6 +22,7 @@ from robots.grasp import (
     clear_of_table,
     grasp_options,
     pinch_grasps,
+    spans,
     tilt,
 )
 from robots.ordering import TABLE, placing_sequence
@@ -91,6 +92,56 @@ def test_every_grasp_of_an_l_pinches_material_on_both_sides():
         assert grasp.width < 0.06 + 1e-6
     # the bars are 1 cm wide: the narrow grasps across a bar are among them
     assert min(g.width for g in grasps) == pytest.approx(0.01, abs=0.002)
+
+
+def _frame(outer: float, bar: float) -> tuple[np.ndarray, np.ndarray]:
+    """A square frame lying flat, ``outer`` m a side, of bars ``bar`` m square, centred on the
+    origin; (vertices, surface)."""
+    inner = 0.5 * (outer - bar)
+    bars = [
+        trimesh.creation.box(extent, trimesh.transformations.translation_matrix((x, y, 0.5 * bar)))
+        for extent, x, y in (((outer, bar, bar), 0.0, inner), ((outer, bar, bar), 0.0, -inner),
+                             ((bar, outer, bar), inner, 0.0), ((bar, outer, bar), -inner, 0.0))
+    ]  # fmt: skip
+    mesh = trimesh.util.concatenate(bars)
+    return np.asarray(mesh.vertices), np.concatenate([b.sample(3000, seed=0) for b in bars])
+
+
+def test_a_frame_wider_than_the_hand_is_pinched_by_one_bar_a_finger_in_its_opening():
+    """A 9 cm frame of 8 mm bars: no pinch closes around it (the hand opens 8 cm), but one
+    finger fits its 7.4 cm opening, so every grasp closes on one bar, 8 mm wide, with material
+    under both pads. Each grasp's lever is its closing axis's distance from the centre of mass
+    (the frame's middle): the grasps close across a bar's middle, in line with it, so 3 mm,
+    the tips' depth below it. A frame whose opening is narrower than a finger with room beside it
+    gets no such grasp."""
+    vertices, surface = _frame(0.09, 0.008)
+    middle = np.array([0.0, 0.0, 0.004])
+    grasps = pinch_grasps(vertices, np.eye(4), PANDA, 0.0, surface, centre=middle)
+    assert grasps and all(g.member for g in grasps)
+    assert all(g.width == pytest.approx(0.008, abs=0.001) for g in grasps if g.aligned)
+    tree = cKDTree(surface)
+    closing = np.asarray(PANDA.closing_axis)
+    for grasp in grasps:
+        tool = grasp.tool_pose(np.eye(4))
+        c = tool[:3, :3] @ closing
+        for side in (-1, 1):
+            contact = tool[:3, 3] + side * 0.5 * grasp.width * c
+            contact[2] = min(max(contact[2] - PANDA.tip_offset, 0.0), 0.008)
+            assert tree.query(contact)[0] < 0.004
+        tips = tool[:3, 3] + PANDA.tip_offset * tool[:3, 2]
+        off = middle - tips
+        assert grasp.lever == pytest.approx(np.linalg.norm(off - (off @ c) * c), abs=1e-9)
+    assert all(g.lever == pytest.approx(0.003, abs=0.001) for g in grasps if g.aligned)
+    narrow = 0.008 + PANDA.finger_thickness  # its opening too small for a finger and room
+    small_v, small_s = _frame(2 * 0.008 + narrow, 0.008)
+    assert not any(g.member for g in pinch_grasps(small_v, np.eye(4), PANDA, 0.0, small_s))
+
+
+def test_spans_split_at_gaps_wider_than_the_room_a_finger_needs():
+    assert spans(np.array([0.0, 0.01, 0.02]), 0.015) == [(0.0, 0.02, False)]
+    assert spans(np.array([0.03, 0.0, 0.01, 0.04, 0.05]), 0.015) == [
+        (0.0, 0.05, False), (0.0, 0.01, True), (0.03, 0.05, True)
+    ]  # fmt: skip
 
 
 def test_a_box_is_grasped_across_its_narrow_side_first():

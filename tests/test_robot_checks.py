@@ -588,7 +588,8 @@ def test_a_part_without_grasps_still_gets_its_distance(with_points):
     goal[:3, 3] = [0.5, 0.0, 0.1] if with_points else [0.6, 0.0, 0.1]
     job = PartJob(1, cube, cube, goal, points=cube if with_points else None)
     arm = SimpleNamespace(robot=PANDA, solve=lambda *_: None, joint_margin=lambda q: 0.0,
-                          model=SimpleNamespace(body_mass=np.array([0.0, 4.8])))  # fmt: skip
+                          model=SimpleNamespace(body_mass=np.array([0.0, 4.8]),
+                                                body_ipos=np.zeros((2, 3))))  # fmt: skip
     (outcome,) = execute_assembly(arm, [job], lambda k: here, lambda k: None, 0.0, np.zeros(2))
     assert (outcome.phase, outcome.reason) == (
         "grasp", "pinch: no extent fits the gripper; suction: too heavy for the suction cup"
