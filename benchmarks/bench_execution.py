@@ -111,7 +111,7 @@ def main() -> None:
     except ValueError as error:
         parser.error(str(error))
 
-    rows, tallies, slips, placements, regrasps, by_cup = [], {}, [], [], {}, {}
+    rows, tallies, slips, placements, regrasps, by_cup, retried = [], {}, [], [], {}, {}, {}
     for planner in args.planners.split(","):
         records = _episodes(planner, args.episodes, "2,12", args, args.out / planner)
         mean = lambda values: sum(values) / len(values)  # noqa: E731
@@ -135,6 +135,10 @@ def main() -> None:
         )  # fmt: skip
         counts = [n for r in records for n in r.get("part_regrasps", [])]
         regrasps[planner] = (sum(counts) / max(len(counts), 1), sum(1 for n in counts if n))
+        again = [not f for r in records
+                 for n, f in zip(r.get("part_attempts", []), r["part_failure"], strict=False)
+                 if n > 1]  # fmt: skip
+        retried[planner] = (len(again), sum(again))
         tallies[planner] = Counter(
             _reason(f) for r in records for f in r["part_failure"] if f
         ).most_common()
@@ -165,6 +169,8 @@ def main() -> None:
     for planner, (mean, parts) in regrasps.items():
         print(f"regrasps, {planner}: {mean:.3f} a part ({parts} parts put down and grasped anew)")
         print(f"built by the suction cup, {planner}: {by_cup[planner]} parts")
+        print(f"tried again after a failed try, {planner}: {retried[planner][0]} parts "
+              f"({retried[planner][1]} of them placed)")  # fmt: skip
     for planner, tally in tallies.items():
         total = sum(c for _, c in tally)
         print(f"\nfailure reasons, {planner} ({total} parts not placed):")

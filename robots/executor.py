@@ -27,7 +27,10 @@ grasp goes into; and on the way down); the best clear one is used (the least col
 none is clear). Parts are fastened where they are released, so one placed before its support
 stays where it was put. A goal is lifted so that the part's lowest point is at least
 :data:`PLACE_HOVER` above the table (:func:`on_the_table`): a part stood up on the table by a
-sideways place would otherwise be dragged along it, and turn in the pads.
+sideways place would otherwise be dragged along it, and turn in the pads. A try that fails with
+the part left lying on the table is followed by up to :data:`RETRIES` more, from where it lies
+and each with a grasp unlike those tried (:func:`alike`); :attr:`Outcome.attempts` counts
+them.
 """
 
 from __future__ import annotations
@@ -40,7 +43,7 @@ from scipy.spatial import cKDTree
 
 from robots.arm import Arm
 from robots.clearance import NOTHING, WORLD, ClearanceProbe
-from robots.grasp import GraspOption, best_option, grasp_options, pinch_grasps, retreat
+from robots.grasp import Grasp, GraspOption, best_option, grasp_options, pinch_grasps, retreat
 from robots.ordering import TABLE, assembly_order, placing_sequence
 from robots.pick_place import PRESHAPE_MARGIN, Outcome, PickPlace, pick_and_place, pose_error
 from robots.regrasp import intermediate_poses, regrasp_path
@@ -57,6 +60,8 @@ TOO_HEAVY = "too heavy for the suction cup"  # its weight over the share the cup
 TILTED_PITCHES = np.deg2rad((45.0,))  # rad a tilted pinch leans at the pick (see options_at)
 MOVED_POSITION = 0.002  # m a staged part may drift before its grasps are found anew
 MOVED_ANGLE = 0.02  # rad it may turn (1.1 degrees: 1 mm at 5 cm from its origin)
+RETRIES = 2  # more tries of a part whose pick-place failed with it left lying on the table
+RESTING = 0.003  # m above the table top a part's lowest point lies when it rests on the table
 
 
 @dataclass(frozen=True)
@@ -112,6 +117,14 @@ def descent_touched(
             if body != WORLD:
                 met[body] = max(met.get(body, 0.0), depth)
     return met
+
+
+def alike(a: Grasp, b: Grasp) -> bool:
+    """Whether two grasps take a part the same way: both by the cup or both by the fingers,
+    the tool within :data:`MOVED_POSITION` x 5 and :data:`MOVED_ANGLE` x 10 of each other in
+    the part's frame (a retry takes another way, not the one that failed)."""
+    position, angle = pose_error(a.tool_in_part, b.tool_in_part)
+    return a.suction == b.suction and position < 5 * MOVED_POSITION and angle < 10 * MOVED_ANGLE
 
 
 def on_the_table(goal: np.ndarray, vertices: np.ndarray, table_top: float) -> np.ndarray:
@@ -254,6 +267,13 @@ def execute_assembly(
                 return n, f"regrasp {n + 1}: {down.reason or 'not put down'}"
         return len(path), ""
 
+    def resting(k: int) -> bool:
+        """Whether part ``k`` lies on the table (its lowest point within :data:`RESTING` of
+        the top): where a failed try left it, it may be picked up again."""
+        pose = part_pose(k)
+        low = float((jobs[k].vertices @ pose[:3, :3].T + pose[:3, 3])[:, 2].min())
+        return low <= table_top + RESTING
+
     found = {k: options_of(k) for k in todo}
     order = bottom_up
     if probe is not None:
@@ -277,49 +297,46 @@ def execute_assembly(
             for k in todo
         }
         order = placing_sequence(bottom_up, blockers)
-    for k in order:
+    def infeasible(k: int, reason: str, regrasps: int) -> Outcome:
+        """Part ``k`` left where it lies for ``reason``, measured as pick_and_place measures."""
+        job, here = jobs[k], part_pose(k)
+        outcome = Outcome(reason=reason, phase="grasp", regrasps=regrasps)
+        outcome.position_error, outcome.angle_error = pose_error(here, job.goal)
+        outcome.distance = (
+            outcome.position_error
+            if job.points is None
+            else surface_distance(job.points, here, job.goal)
+        )
+        return outcome
+
+    def clear_first(k: int, options: list[GraspOption]) -> list[GraspOption]:
+        """The options of part ``k`` whose hand touches nothing at place and pre-place, at the
+        pick with the fingers pre-shaped, and on the way down to the pre-place, the parts as
+        they are now; none clear: the one that runs the fingers least deep into something."""
+        if probe is None:
+            return options
         job = jobs[k]
-        options, reason, pick_pose = found[k]
-        if moved_since(part_pose(k), pick_pose):  # its grasps are stale: find them anew
-            options, reason, _ = options_of(k)
-        regrasps = 0
-        if regrasp and not options and any(r in reason for r in REGRASPABLE):  # turned first
-            regrasps, stopped = regrasped(k)
-            options, reason, _ = options_of(k)
-            if stopped:
-                options, reason = [], stopped
-        if not options:
-            outcomes[k].reason, outcomes[k].phase = reason, "grasp"
-            outcomes[k].regrasps = regrasps
-            outcomes[k].position_error, outcomes[k].angle_error = pose_error(part_pose(k), job.goal)
-            outcomes[k].distance = (  # as pick_and_place measures it
-                outcomes[k].position_error
-                if job.points is None
-                else surface_distance(job.points, part_pose(k), job.goal)
+        others = {jobs[j].body: part_pose(j) for j in todo if j != k}
+        depth = [
+            max(
+                probe.deepest(o.q_place, o.grasp.width, job.body, o.grasp.suction),
+                probe.deepest(o.q_back, o.grasp.width, job.body, o.grasp.suction),
+                probe.deepest(  # the open fingers must clear the part itself too
+                    o.q_pick,
+                    o.grasp.width + PRESHAPE_MARGIN,
+                    job.body if o.grasp.suction else NOTHING,
+                    o.grasp.suction,
+                ),
+                max(descent_touched(probe, o, job.body, others, transit).values(), default=0.0),
             )
-            continue
-        if probe is not None:
-            others = {jobs[j].body: part_pose(j) for j in todo if j != k}  # as they are now
-            depth = [  # at place and pre-place, at the pick with the fingers pre-shaped, and
-                # on the way down to the pre-place
-                max(
-                    probe.deepest(o.q_place, o.grasp.width, job.body, o.grasp.suction),
-                    probe.deepest(o.q_back, o.grasp.width, job.body, o.grasp.suction),
-                    probe.deepest(  # the open fingers must clear the part itself too
-                        o.q_pick,
-                        o.grasp.width + PRESHAPE_MARGIN,
-                        job.body if o.grasp.suction else NOTHING,
-                        o.grasp.suction,
-                    ),
-                    max(descent_touched(probe, o, job.body, others, transit).values(), default=0.0),
-                )
-                for o in options
-            ]
-            clear = [o for o, d in zip(options, depth, strict=True) if d == 0.0]
-            # none clear: the option that runs the fingers least deep into something
-            options = clear or [options[int(np.argmin(depth))]]
-        option = best_option(options)
-        outcomes[k] = pick_and_place(
+            for o in options
+        ]
+        clear = [o for o, d in zip(options, depth, strict=True) if d == 0.0]
+        return clear or [options[int(np.argmin(depth))]]
+
+    def carried_out(k: int, option: GraspOption) -> Outcome:
+        job = jobs[k]
+        return pick_and_place(
             arm, job.body, lambda k=k: part_pose(k), option.grasp, option.goal, transit,
             lambda k=k: fasten(k),
             hold=None if hold is None else (lambda event, k=k: hold(k, event)),
@@ -336,5 +353,27 @@ def execute_assembly(
                 )
             ),
         )  # fmt: skip
-        outcomes[k].regrasps = regrasps
+
+    for k in order:
+        options, reason, pick_pose = found[k]
+        regrasps, tried = 0, []
+        while True:
+            if moved_since(part_pose(k), pick_pose):  # its grasps are stale: find them anew
+                options, reason, pick_pose = options_of(k)
+            options = [o for o in options if not any(alike(o.grasp, g) for g in tried)]
+            if regrasp and not tried and not options and any(r in reason for r in REGRASPABLE):
+                regrasps, stopped = regrasped(k)  # turned first
+                options, reason, pick_pose = options_of(k)
+                if stopped:
+                    options, reason = [], stopped
+            if not options:
+                if not tried:  # else the last try's outcome stands
+                    outcomes[k] = infeasible(k, reason, regrasps)
+                break
+            option = best_option(clear_first(k, options))
+            outcomes[k] = carried_out(k, option)
+            tried.append(option.grasp)
+            outcomes[k].regrasps, outcomes[k].attempts = regrasps, len(tried)
+            if outcomes[k].placed or len(tried) > RETRIES or not resting(k):
+                break
     return outcomes

@@ -118,6 +118,7 @@ class Outcome:
     slip_position: float = float("nan")  # m the part moved in the hand, lift to release
     slip_angle: float = float("nan")  # rad it turned in the hand (nan: never lifted)
     regrasps: int = 0  # times it was put down on the table to be grasped anew (robots.regrasp)
+    attempts: int = 0  # pick-places run on it: 1 + the retries after failed ones (executor)
     grasp: str = ""  # how the hand took it (grasp_kind; '' if it never tried)
 
 

@@ -7,8 +7,10 @@ from types import SimpleNamespace
 import mujoco
 import numpy as np
 import pytest
+import trimesh
 from scipy.spatial.transform import Rotation
 
+import robots.executor as executor_module
 from gpat_env.sim.layout import Layout
 from gpat_env.sim.scene import ROBOT_PREFIX, TABLE_GEOM, compose_scene
 from robots.arm import SMOOTH_PEAK, Arm, smooth_step
@@ -18,10 +20,14 @@ from robots.controller import IKController
 from robots.executor import (
     MOVED_ANGLE,
     MOVED_POSITION,
+    PLACE_HOVER,
+    RETRIES,
     PartJob,
+    alike,
     descent_touched,
     execute_assembly,
     moved_since,
+    on_the_table,
 )
 from robots.grasp import Grasp, GraspOption, fingertips_lowest, retreat
 from robots.ordering import assembly_order
@@ -31,6 +37,7 @@ from robots.pick_place import (
     HELD_LEVER,
     TIP_CLEARANCE,
     TRANSITIONS,
+    Outcome,
     Phase,
     PickPlace,
     pick_and_place,
@@ -596,6 +603,64 @@ def test_a_part_without_grasps_still_gets_its_distance(with_points):
     )
     assert outcome.angle_error == pytest.approx(np.pi / 2)
     assert outcome.distance == pytest.approx(0.0 if with_points else 0.1, abs=1e-9)
+
+
+def _cube_on_the_table(lift: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """A 3 cm cube's vertices (its frame, centred) and its pose lying on the table top z = 0
+    at x = 0.5 m, raised by ``lift``."""
+    cube = np.array([[x, y, z] for x in (-0.015, 0.015) for y in (-0.015, 0.015)
+                     for z in (-0.015, 0.015)])  # fmt: skip
+    pose = np.eye(4)
+    pose[:3, 3] = [0.5, 0.0, 0.015 + lift]
+    return cube, pose
+
+
+@pytest.mark.parametrize("left_on_the_table", [True, False])
+def test_a_part_a_failed_try_left_on_the_table_is_tried_again_another_way(
+    monkeypatch, left_on_the_table
+):
+    """Every try of a 3 cm cube fails (a stand-in for the skill: 'part slipped from the
+    hand'). Left lying where it was, it is tried 1 + RETRIES times, each with a grasp unlike
+    the ones before, and the last try's failure is reported; left off the table (on another
+    part, say), it is not tried again."""
+    cube, here = _cube_on_the_table()
+    goal = here.copy()
+    goal[:3, 3] = [0.5, 0.2, 0.015]
+    where = {"pose": here}
+    tries: list[Grasp] = []
+
+    def failing(arm, body, part_pose, grasp, goal, *args, **kwargs) -> Outcome:
+        tries.append(grasp)
+        if not left_on_the_table:
+            where["pose"] = _cube_on_the_table(lift=0.05)[1]
+        return Outcome(reason="part slipped from the hand", phase="lift")
+
+    monkeypatch.setattr(executor_module, "pick_and_place", failing)
+    arm = SimpleNamespace(robot=PANDA, solve=lambda *_, **__: np.zeros(7),
+                          joint_margin=lambda q: 0.0,
+                          model=SimpleNamespace(body_mass=np.array([0.0, 0.05]),
+                                                body_ipos=np.zeros((2, 3))))  # fmt: skip
+    job = PartJob(1, cube, trimesh.creation.box((0.03, 0.03, 0.03)).sample(3000, seed=0), goal)
+    (outcome,) = execute_assembly(arm, [job], lambda k: where["pose"], lambda k: None, 0.0,
+                                  np.zeros(2))  # fmt: skip
+    expected = 1 + RETRIES if left_on_the_table else 1
+    assert len(tries) == outcome.attempts == expected
+    assert not any(alike(a, b) for i, a in enumerate(tries) for b in tries[:i])
+    assert (outcome.phase, outcome.reason) == ("lift", "part slipped from the hand")
+
+
+def test_a_goal_into_the_table_is_lifted_onto_it_and_above_it_by_the_hover():
+    """A cube whose goal dips 1.6 mm into the table comes out with its lowest point
+    ``PLACE_HOVER`` above the top, the rotation and xy unchanged; a goal above stays."""
+    cube, on_top = _cube_on_the_table()
+    into = on_top.copy()
+    into[2, 3] -= 0.0016
+    lifted = on_the_table(into, cube, PLACE_HOVER)
+    low = (cube @ lifted[:3, :3].T + lifted[:3, 3])[:, 2].min()
+    assert low == pytest.approx(PLACE_HOVER)
+    assert np.array_equal(lifted[:3, :3], into[:3, :3]) and np.array_equal(lifted[:2, 3], into[:2, 3])
+    above = _cube_on_the_table(lift=0.01)[1]
+    assert on_the_table(above, cube, PLACE_HOVER) is above
 
 
 def test_a_joint_move_starts_and_stops_without_a_jolt():

@@ -92,6 +92,7 @@ def run_episode(
         "part_slip_position": info["part_slip_position"],
         "part_slip_angle": info["part_slip_angle"],
         "part_regrasps": info["part_regrasps"],
+        "part_attempts": info["part_attempts"],
         "part_grasp": info["part_grasp"],
         "execution_time": base.execution_time,
         "sim_time": info["sim_time"],

@@ -654,6 +654,7 @@ class GPATAssemblyEnv(gym.Env):
             "part_slip_position": finite([o.slip_position for o in outcomes]),
             "part_slip_angle": finite([o.slip_angle for o in outcomes]),
             "part_regrasps": [o.regrasps for o in outcomes],
+            "part_attempts": [o.attempts for o in outcomes],
             "part_grasp": [o.grasp for o in outcomes],
             "sim_time": round(self.arm.sim_time, 6),
         }
