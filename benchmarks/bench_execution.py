@@ -1,7 +1,7 @@
 """Executed vs planned: planners' plans built by the robot in GPATAssembly-v0.
 
     MUJOCO_GL=egl python benchmarks/bench_execution.py --planners oracle,gpat --episodes 50 \
-        --out runs/execution [--robot panda] [--staging assembly] [--no-grasp-assist] [--regrasp] \
+        --out runs/execution [--robot panda] [--staging assembly] [--no-grasp-assist] [--no-regrasp] \
         [--no-suction] [--ten-part 5] [--seed 0] [--option gpat.views=8]
 
 Episodes of mixed categories (all seven, 2-12 parts, seeds ``seed .. seed + episodes - 1``),
@@ -40,7 +40,7 @@ def _episodes(planner: str, episodes: int, parts: str, args: argparse.Namespace,
     config = RolloutConfig(
         planner=planner, planner_options=options, episodes=episodes, seed=args.seed,
         robot=args.robot, num_parts=parse_num_parts(parts), staging=args.staging, video="none",
-        grasp_assist=not args.no_grasp_assist, regrasp=args.regrasp, suction=not args.no_suction,
+        grasp_assist=not args.no_grasp_assist, regrasp=not args.no_regrasp, suction=not args.no_suction,
     )  # fmt: skip
     return run_rollouts(config, out)
 
@@ -87,8 +87,9 @@ def main() -> None:
     parser.add_argument("--staging", default="assembly", choices=["assembly", "stable"])
     parser.add_argument("--no-grasp-assist", action="store_true",
                         help="hold parts by friction alone (no grasp weld)")  # fmt: skip
-    parser.add_argument("--regrasp", action="store_true",
-                        help="put parts no grasp takes to their goal down on other faces first")  # fmt: skip
+    parser.add_argument("--no-regrasp", action="store_true",
+                        help="no regrasps (by default a part no grasp takes to its goal is put "
+                             "down on other faces first)")  # fmt: skip
     parser.add_argument("--no-suction", action="store_true",
                         help="the fingers alone (no suction cup)")  # fmt: skip
     parser.add_argument("--ten-part", type=int, default=0, help="oracle 10-part timing episodes")
@@ -148,7 +149,7 @@ def main() -> None:
     print(f"robot {args.robot} ({'fingers and suction cup' if cup else 'fingers'}), staging "
           f"{args.staging}, all categories, 2-12 parts, seeds "
           f"{args.seed}..{args.seed + args.episodes - 1}; simulation aids: "
-          f"{', '.join(aids) or 'none'}\n")  # fmt: skip
+          f"{', '.join(aids) or 'none'}; regrasps {'off' if args.no_regrasp else 'on'}\n")  # fmt: skip
     print("| planner | episodes | planned PA % | executed PA % | ratio | planned SR % | "
           "executed SR % | ratio | s per placed part |")  # fmt: skip
     print("|---|---|---|---|---|---|---|---|---|")

@@ -299,8 +299,9 @@ def _add_rollout(commands: argparse._SubParsersAction) -> None:
                          help="parts presented upright by a fixture (an aid), or as they lie")
     rollout.add_argument("--no-grasp-assist", action="store_true",
                          help="hold parts by friction alone (no grasp weld, an aid)")
-    rollout.add_argument("--regrasp", action="store_true",
-                         help="put a part no grasp takes to its goal down on other faces first")
+    rollout.add_argument("--no-regrasp", action="store_true",
+                         help="no regrasps (by default a part no grasp takes to its goal is "
+                              "put down on other faces first)")
     rollout.add_argument("--no-suction", action="store_true",
                          help="the fingers alone (no suction cup)")
     rollout.add_argument("--seed", type=int, default=0, help="seed of the first episode")
@@ -333,7 +334,7 @@ def rollout_config(args: argparse.Namespace) -> Any:
         episodes=args.episodes, seed=args.seed, robot=args.robot,
         categories=parse_categories(args.categories), num_parts=parse_num_parts(args.num_parts),
         non_exact=bool(args.non_exact), random_pose=bool(args.random_pose),
-        staging=args.staging, grasp_assist=not args.no_grasp_assist, regrasp=bool(args.regrasp),
+        staging=args.staging, grasp_assist=not args.no_grasp_assist, regrasp=not args.no_regrasp,
         suction=not args.no_suction, matching=args.matching, scan=scan_of(args),
         video=args.video,
     )  # fmt: skip

@@ -216,8 +216,8 @@ def test_the_headline_table_is_written_between_the_readme_markers(tmp_path):
 
 @pytest.mark.parametrize(
     ("flags", "expected"),
-    [([], (True, False, True)), (["--no-grasp-assist"], (False, False, True)),
-     (["--regrasp", "--no-suction"], (True, True, False))],
+    [([], (True, True, True)), (["--no-grasp-assist"], (False, True, True)),
+     (["--no-regrasp", "--no-suction"], (True, False, False))],
 )  # fmt: skip
 def test_rollout_flags_turn_the_aids_and_the_cup_off(flags, expected, tmp_path):
     """`gpat rollout`'s hand and aids reach its config, and its log's environment records

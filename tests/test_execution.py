@@ -100,7 +100,7 @@ def test_a_part_no_grasp_takes_to_its_goal_is_built_through_a_regrasp():
     put down on another face once and then placed by a pinch, and the display is built."""
     options = {"control_mode": "plan", "num_parts": (2, 3), "staging_orientation": "stable",
                "grasp_assist": False}  # fmt: skip
-    without = gym.make("GPATAssembly-v0", **options)
+    without = gym.make("GPATAssembly-v0", regrasp=False, **options)
     without.reset(seed=42)
     _, _, _, _, info = without.step(_oracle_action(without))
     sample = without.unwrapped.sample

@@ -124,7 +124,7 @@ class RolloutConfig:
     random_pose: bool = False
     staging: str = "assembly"  # the env's staging_orientation
     grasp_assist: bool = True  # the env's grasp weld (an aid); False: held by friction alone
-    regrasp: bool = False  # the env's regrasp planning (robots/regrasp.py)
+    regrasp: bool = True  # the env's regrasp planning (robots/regrasp.py)
     suction: bool = True  # the env's suction cup (robots/suction.py); False: fingers alone
     matching: str = "paper"
     scan: ScanConfig | None = None  # scanned targets (the env's target="scan")
@@ -165,7 +165,7 @@ class RolloutConfig:
             environment["scan"] = self.scan.to_dict()
         if not self.grasp_assist:  # likewise a log of friction-held episodes
             environment["grasp_assist"] = False
-        if self.regrasp:
+        if self.regrasp:  # logs from before it was the default say so when it was on
             environment["regrasp"] = True
         environment["suction"] = self.suction  # logs from before the cup have no such key
         return environment

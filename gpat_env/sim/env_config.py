@@ -102,8 +102,8 @@ class EnvConfig:
     grasp_assist: bool = True  # weld a part to the hand once both fingers touch it (an aid)
     staging_orientation: str = "assembly"  # a fixture presenting parts upright (an aid), or
     # "stable": parts lying on a stable facet
-    regrasp: bool = False  # a part no grasp takes to its goal is put down on other faces
-    # first (robots/regrasp.py): more parts built, at many IK checks a part (slow)
+    regrasp: bool = True  # a part no grasp takes to its goal is put down on other faces
+    # first (robots/regrasp.py): more parts built, at many IK checks for such a part
     suction: bool = True  # a part no pinch takes is taken by the hand's vacuum cup, where the
     # robot has one (robots/suction.py; the Panda and the Jaco); False: the fingers alone
     layout: Layout = field(default_factory=Layout)  # table, work areas and scale rule
