@@ -297,6 +297,7 @@ def execute_assembly(
             for k in todo
         }
         order = placing_sequence(bottom_up, blockers)
+
     def infeasible(k: int, reason: str, regrasps: int) -> Outcome:
         """Part ``k`` left where it lies for ``reason``, measured as pick_and_place measures."""
         job, here = jobs[k], part_pose(k)
@@ -335,6 +336,7 @@ def execute_assembly(
         return clear or [options[int(np.argmin(depth))]]
 
     def carried_out(k: int, option: GraspOption) -> Outcome:
+        """One pick-place of part ``k`` with ``option`` (:func:`pick_and_place`)."""
         job = jobs[k]
         return pick_and_place(
             arm, job.body, lambda k=k: part_pose(k), option.grasp, option.goal, transit,
