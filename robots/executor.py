@@ -61,6 +61,8 @@ TILTED_PITCHES = np.deg2rad((45.0,))  # rad a tilted pinch leans at the pick (se
 MOVED_POSITION = 0.002  # m a staged part may drift before its grasps are found anew
 MOVED_ANGLE = 0.02  # rad it may turn (1.1 degrees: 1 mm at 5 cm from its origin)
 RETRIES = 2  # more tries of a part whose pick-place failed with it left lying on the table
+ALIKE_POSITION = 0.01  # m: grasps whose tools (in the part's frame) lie closer are alike
+ALIKE_ANGLE = 0.2  # rad (11.5 degrees): and turned less from each other (see alike)
 RESTING = 0.003  # m above the table top a part's lowest point lies when it rests on the table
 
 
@@ -121,10 +123,10 @@ def descent_touched(
 
 def alike(a: Grasp, b: Grasp) -> bool:
     """Whether two grasps take a part the same way: both by the cup or both by the fingers,
-    the tool within :data:`MOVED_POSITION` x 5 and :data:`MOVED_ANGLE` x 10 of each other in
-    the part's frame (a retry takes another way, not the one that failed)."""
+    the tool within :data:`ALIKE_POSITION` and :data:`ALIKE_ANGLE` of each other in the
+    part's frame (a retry takes another way, not the one that failed)."""
     position, angle = pose_error(a.tool_in_part, b.tool_in_part)
-    return a.suction == b.suction and position < 5 * MOVED_POSITION and angle < 10 * MOVED_ANGLE
+    return a.suction == b.suction and position < ALIKE_POSITION and angle < ALIKE_ANGLE
 
 
 def on_the_table(goal: np.ndarray, vertices: np.ndarray, table_top: float) -> np.ndarray:

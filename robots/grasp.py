@@ -352,42 +352,46 @@ def grasp_options(
     """
     if not grasps:
         return [], none
-    levers = {id(g): round(g.peel_lever(g.tool_pose(pick_pose)), 3) for g in grasps}  # at the pick
-    pairs = []
+    pairs = []  # (grasp, goal, tilt of pick and place to 0.01 rad, tool height at the place)
     for g in grasps:
         for goal in goals:
             place = g.tool_pose(goal)
             angle = tilt(place)
             if angle <= max_place_tilt:
-                pairs.append((round(max(g.pitch, angle), 2), not g.aligned,
-                              (g.member, round(g.lever, 2) if g.member else 0.0, -g.depth),
-                              g.width,
-                              (levers[id(g)], -round(float(place[2, 3]), 3)), g,
-                              goal))  # fmt: skip
+                pairs.append((g, goal, round(max(g.pitch, angle), 2), round(float(place[2, 3]), 3)))
     if not pairs:
         return [], "every grasp would approach the goal from below"
     robot, table_top = table
     pairs = [
         p for p in pairs
-        if not p[5].suction
-        or fingertips_lowest(p[5].tool_pose(p[6]), p[5], robot) >= table_top + 0.001
+        if not p[0].suction
+        or fingertips_lowest(p[0].tool_pose(p[1]), p[0], robot) >= table_top + 0.001
     ]  # fmt: skip
     if not pairs:
         return [], "the fingers around the suction cup would meet the table at the goal"
     cup = robot.suction
     pairs = [
         p for p in pairs
-        if not p[5].suction or p[5].mass is None or cup is None
-        or cup.holds(p[5].mass, p[5].peel_lever(p[5].tool_pose(p[6])))
+        if not p[0].suction or p[0].mass is None or cup is None
+        or cup.holds(p[0].mass, p[0].peel_lever(p[0].tool_pose(p[1])))
     ]  # fmt: skip
     if not pairs:
         return [], "the suction cup would not hold the part at the goal"
-    lifted = [(p, clear_of_table(p[5], p[6], *table)) for p in pairs]
-    pairs = [(*p[:2], (*p[2][:2], -g.depth), *p[3:5], g, p[6]) for p, g in lifted]  # re-ranked
-    pairs.sort(key=lambda p: p[:5])
+
+    def rank(grasp: Grasp, angle: float, height: float) -> tuple:
+        """The order of the docstring; ``grasp`` as :func:`clear_of_table` made it."""
+        member_lever = round(grasp.lever, 2) if grasp.member else 0.0
+        # the cup's moment arm at the pick (a pinch has none)
+        peel = round(grasp.peel_lever(grasp.tool_pose(pick_pose)), 3) if grasp.suction else 0.0
+        return (angle, not grasp.aligned, grasp.member, member_lever, -grasp.depth, grasp.width,
+                peel, -height)  # fmt: skip
+
+    lifted = [(clear_of_table(g, goal, *table), goal, angle, height)
+              for g, goal, angle, height in pairs]  # fmt: skip
+    lifted.sort(key=lambda p: rank(p[0], p[2], p[3]))
     picks: dict[int, np.ndarray | None] = {}
     options: list[GraspOption] = []
-    for angle, unaligned, _, _, _, grasp, goal in pairs[:budget]:
+    for grasp, goal, angle, _ in lifted[:budget]:
         if len(options) >= wanted:
             break
         if id(grasp) not in picks:
@@ -403,8 +407,8 @@ def grasp_options(
         if q_place is None or q_back is None:
             continue
         options.append(
-            GraspOption(grasp, goal, (angle, unaligned), min(margin(q_place), margin(q_back)),
-                        q_place, q_back, q_pick)
+            GraspOption(grasp, goal, (angle, not grasp.aligned),
+                        min(margin(q_place), margin(q_back)), q_place, q_back, q_pick)
         )  # fmt: skip
     if not options:
         return [], "no grasp reachable by IK at both pick and place"

@@ -165,7 +165,7 @@ class RolloutConfig:
             environment["scan"] = self.scan.to_dict()
         if not self.grasp_assist:  # likewise a log of friction-held episodes
             environment["grasp_assist"] = False
-        if self.regrasp:  # logs from before it was the default say so when it was on
+        if self.regrasp:  # absent: off, as every log from before session 31 ran
             environment["regrasp"] = True
         environment["suction"] = self.suction  # logs from before the cup have no such key
         return environment
