@@ -74,12 +74,9 @@ def test_fingertips_kept_out_of_the_table_at_the_place():
     assert lowest == pytest.approx(0.001)
 
 
-def test_every_grasp_of_an_l_pinches_material_on_both_sides():
-    """The footprint's middle (3, 3) cm is empty: no grasp may close on it, and each jaw
-    contact must lie on the part."""
-    vertices, surface = _l_shape()
-    grasps = pinch_grasps(vertices, np.eye(4), PANDA, 0.0, surface)
-    assert grasps
+def _assert_jaws_on_material(grasps: list[Grasp], surface: np.ndarray, top: float) -> None:
+    """Each jaw contact of each grasp (of a part at the identity pose, ``top`` m tall) lies
+    within 4 mm of the part's surface samples."""
     tree = cKDTree(surface)
     closing = np.asarray(PANDA.closing_axis)
     for grasp in grasps:
@@ -87,9 +84,18 @@ def test_every_grasp_of_an_l_pinches_material_on_both_sides():
         c = tool[:3, :3] @ closing
         for side in (-1, 1):
             contact = tool[:3, 3] + side * 0.5 * grasp.width * c
-            contact[2] = min(max(contact[2] - PANDA.tip_offset, 0.0), 0.01)  # at the part
+            contact[2] = min(max(contact[2] - PANDA.tip_offset, 0.0), top)  # at the part
             assert tree.query(contact)[0] < 0.004
-        assert grasp.width < 0.06 + 1e-6
+
+
+def test_every_grasp_of_an_l_pinches_material_on_both_sides():
+    """The footprint's middle (3, 3) cm is empty: no grasp may close on it, and each jaw
+    contact must lie on the part."""
+    vertices, surface = _l_shape()
+    grasps = pinch_grasps(vertices, np.eye(4), PANDA, 0.0, surface)
+    assert grasps
+    _assert_jaws_on_material(grasps, surface, 0.01)
+    assert all(grasp.width < 0.06 + 1e-6 for grasp in grasps)
     # the bars are 1 cm wide: the narrow grasps across a bar are among them
     assert min(g.width for g in grasps) == pytest.approx(0.01, abs=0.002)
 
@@ -119,17 +125,11 @@ def test_a_frame_wider_than_the_hand_is_pinched_by_one_bar_a_finger_in_its_openi
     grasps = pinch_grasps(vertices, np.eye(4), PANDA, 0.0, surface, centre=middle)
     assert grasps and all(g.member for g in grasps)
     assert all(g.width == pytest.approx(0.008, abs=0.001) for g in grasps if g.aligned)
-    tree = cKDTree(surface)
-    closing = np.asarray(PANDA.closing_axis)
+    _assert_jaws_on_material(grasps, surface, 0.008)
     for grasp in grasps:
         tool = grasp.tool_pose(np.eye(4))
-        c = tool[:3, :3] @ closing
-        for side in (-1, 1):
-            contact = tool[:3, 3] + side * 0.5 * grasp.width * c
-            contact[2] = min(max(contact[2] - PANDA.tip_offset, 0.0), 0.008)
-            assert tree.query(contact)[0] < 0.004
-        tips = tool[:3, 3] + PANDA.tip_offset * tool[:3, 2]
-        off = middle - tips
+        c = tool[:3, :3] @ np.asarray(PANDA.closing_axis)
+        off = middle - (tool[:3, 3] + PANDA.tip_offset * tool[:3, 2])  # from the tips
         assert grasp.lever == pytest.approx(np.linalg.norm(off - (off @ c) * c), abs=1e-9)
     assert all(g.lever == pytest.approx(0.003, abs=0.001) for g in grasps if g.aligned)
     narrow = 0.008 + PANDA.finger_thickness  # its opening too small for a finger and room
