@@ -1,10 +1,10 @@
 """Executing a whole assembly: order the parts, choose grasps, pick and place each.
 
 A part is infeasible (and stays where it is, with a reason) when the plan does not use it, when
-its goal would put it into the table, or when neither the fingers nor the suction cup take it:
-no extent fits the gripper, no face fits the cup (or none near enough its centre of mass for
-the cup to hold it; :meth:`robots.spec.SuctionCup.holds`), the part is too heavy for the cup,
-or no grasp's pick and place poses are reachable by IK. A hand with a cup
+its goal would put most of it into the table, or when neither the fingers nor the suction cup
+take it: no extent fits the gripper, no face fits the cup (or none near enough its centre of
+mass for the cup to hold it; :meth:`robots.spec.SuctionCup.holds`), the part is too heavy for
+the cup, or no grasp's pick and place poses are reachable by IK. A hand with a cup
 (:mod:`robots.suction`) offers a flat part (:func:`robots.suction.is_flat`) to the cup first
 and the fingers second, any other part the other way round. A part neither takes, unless it is
 flat, is offered last to a *tilted pinch* (:func:`robots.grasp.pinch_grasps` leaning
@@ -49,7 +49,7 @@ from robots.pick_place import PRESHAPE_MARGIN, Outcome, PickPlace, pick_and_plac
 from robots.regrasp import intermediate_poses, regrasp_path
 from robots.suction import is_flat, suction_grasps
 
-TABLE_PENETRATION = 0.01  # m a goal may dip into the table before it is refused
+TABLE_SHARE = 0.5  # of a part's height at its goal below the table: a goal refused
 PLACE_HOVER = 0.002  # m above the table a part's lowest point is placed, at the least
 DESCENT_STEP = 0.04  # m between the hand's heights checked on its way down to a pre-place pose
 REGRASPABLE = ("no grasp reachable by IK at both pick and place",
@@ -131,9 +131,10 @@ def alike(a: Grasp, b: Grasp) -> bool:
 
 def on_the_table(goal: np.ndarray, vertices: np.ndarray, table_top: float) -> np.ndarray:
     """``goal`` raised so that no vertex of the part (``vertices``, its frame) lies below
-    ``table_top``: a goal a few millimetres into the table (up to :data:`TABLE_PENETRATION`:
-    a symmetric variant's, a mirrored twin's) is placed on it. Pushed into the table, a part
-    held by its pads turns in them."""
+    ``table_top``: a goal partly into the table (less than :data:`TABLE_SHARE` of the part's
+    height: a symmetric variant's, a mirrored twin's, a non-exact leg longer than the one it
+    stands for) is placed on it. Pushed into the table, a part held by its pads turns in
+    them."""
     low = float((np.asarray(vertices, float) @ goal[:3, :3].T + goal[:3, 3])[:, 2].min())
     if low >= table_top:
         return goal
@@ -172,7 +173,8 @@ def execute_assembly(
             outcomes[k].reason, outcomes[k].phase = "not used by the plan", "plan"
             continue
         points = job.vertices @ job.goal[:3, :3].T + job.goal[:3, 3]
-        if points[:, 2].min() < table_top - TABLE_PENETRATION:
+        low, high = float(points[:, 2].min()), float(points[:, 2].max())
+        if table_top - low > TABLE_SHARE * (high - low):  # misplanned: mostly under the table
             outcomes[k].reason, outcomes[k].phase = "goal goes into the table", "plan"
             continue
         goal_points[k] = points

@@ -329,10 +329,12 @@ def test_stable_staging_lays_parts_apart_at_rest_on_their_stable_facets():
     env.close()
 
 
-def test_every_part_fits_the_fingers_or_is_a_plate_the_cup_lifts():
-    """The scale rule on the compiled model: a part too wide for the fingers to close on, lying
-    on its broadest face, is a plate the cup holds 2 cm off its centre of mass; without the cup
-    every part fits the fingers, and the assembly is built smaller."""
+def test_no_other_scale_lets_the_robot_take_more_parts():
+    """The scale rule on the compiled model: a part is taken by the fingers when, lying on its
+    broadest face, it stands ``pinch_height`` high and shows them an extent they close on, or
+    by the cup when it is a plate whose face takes the lip and that the cup holds 2 cm off its
+    centre of mass; no scale from half to twice the one built takes more parts, with the cup
+    or without it, and the cup lets assemblies be built larger."""
     from robots.suction import is_flat
 
     with_cup = GPATAssemblyEnv(categories=("bed", "display"), **SMALL)
@@ -340,19 +342,27 @@ def test_every_part_fits_the_fingers_or_is_a_plate_the_cup_lifts():
     layout, robot = with_cup.config.layout, with_cup.robot
     fits = layout.grip_fraction * robot.max_opening
     load = robot.suction.heaviest(layout.cup_lever)  # 53 g, held 2 cm off its centre
+
+    def taken(env: GPATAssemblyEnv, factor: float) -> int:
+        """Parts takeable with the assembly scaled by ``factor`` from the one built."""
+        count = 0
+        for k, piece in enumerate(env.pieces):
+            small, middle = factor * np.sort(np.ptp(piece.mesh.vertices, axis=0))[:2]
+            mass = factor**3 * env.model.body(f"part{k}").mass[0]
+            fingers = small >= layout.pinch_height - 1e-9 and middle <= fits + 1e-9
+            cup = env.config.suction and is_flat(piece.mesh.vertices) and (
+                middle >= 2 * robot.suction.radius - 1e-9 and mass <= load + 1e-6
+            )  # fmt: skip
+            count += bool(fingers or cup)
+        return count
+
     grown = []
     for seed in range(4):
         for env in (with_cup, fingers_only):
             env.reset(seed=seed)
-        for k, piece in enumerate(with_cup.pieces):
-            middle = np.sort(np.ptp(piece.mesh.vertices, axis=0))[1]
-            mass = with_cup.model.body(f"part{k}").mass[0]
-            assert middle <= fits + 1e-9 or (
-                is_flat(piece.mesh.vertices) and mass <= load + 1e-6
-            ), (seed, k, middle, mass)
-        for piece in fingers_only.pieces:
-            assert np.sort(np.ptp(piece.mesh.vertices, axis=0))[1] <= fits + 1e-9
+            built = taken(env, 1.0)
+            assert all(taken(env, f) <= built for f in np.geomspace(0.5, 2.0, 41)), seed
         grown.append(with_cup.frame.scale / fingers_only.frame.scale)
-    assert min(grown) >= 1.0 - 1e-9 and max(grown) > 1.5, grown
+    assert max(grown) > 1.5, grown
     with_cup.close()
     fingers_only.close()

@@ -55,6 +55,26 @@ def test_a_plate_the_cup_lifts_need_not_fit_between_the_fingers():
                        np.ones(2), 0.0, 600.0))  # fmt: skip
 
 
+def test_the_scale_grows_for_thin_parts_only_where_it_takes_more_parts():
+    layout = Layout(max_object_size=1.0, grip_fraction=0.8, staging_fill=0.5, pinch_height=0.0025)
+    plate, slat = [1.0, 0.5, 0.1], [1.0, 0.01, 0.01]
+    # the plate fits the fingers up to 0.128; a slat stands 2.5 mm high from 0.25 on, and the
+    # object fits up to 0.5: the least growth that takes both slats
+    slats = np.array([plate, slat, slat])
+    assert physical_scale(2.0, slats, 0.08, 10.0, 1.0, layout) == pytest.approx(0.25)
+    # a single slat against the plate is a tie: the scale every part but the slat fits stays
+    one = np.array([plate, slat])
+    assert physical_scale(2.0, one, 0.08, 10.0, 1.0, layout) == pytest.approx(0.128)
+    # no room for the slats' scale (the object's 0.2 cap): the plate's scale
+    assert physical_scale(5.0, slats, 0.08, 10.0, 1.0, layout) == pytest.approx(0.128)
+    # slats the cup seals on (its 2 cm lip on their 0.1 units from 0.2 on) and lifts (up to
+    # the 0.33 of its load): the cup's window, nearer than the fingers'
+    wide = np.array([plate, [1.0, 0.1, 0.005], [1.0, 0.1, 0.005]])
+    cup = CupLimit(np.array([False, True, True]), np.array([0.05, 5e-4, 5e-4]), load=0.01,
+                   density=600.0, face=0.02)  # fmt: skip
+    assert physical_scale(2.0, wide, 0.08, 10.0, 0.5, layout, cup) == pytest.approx(0.2)
+
+
 def test_staging_area_is_the_ring_inside_the_box():
     area = StagingArea(np.array([-1.0, -1.0]), np.array([1.0, 0.0]), np.zeros(2), (0.5, 1.0))
     points = np.array([[0.0, -0.75], [0.0, -0.25], [0.0, 0.75], [0.9, -0.9]])

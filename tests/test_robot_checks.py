@@ -663,6 +663,37 @@ def test_a_goal_into_the_table_is_lifted_onto_it_and_above_it_by_the_hover():
     assert on_the_table(above, cube, PLACE_HOVER) is above
 
 
+@pytest.mark.parametrize(("sunk", "refused"), [(0.012, False), (0.018, True)])
+def test_a_goal_partly_into_the_table_is_placed_on_it_and_one_mostly_into_it_refused(
+    monkeypatch, sunk, refused
+):
+    """A 3 cm cube whose goal sinks 1.2 cm into the table (40 % of its height: a non-exact leg
+    longer than the one it stands for) is sent to the goal raised onto the table, PLACE_HOVER
+    above it; sunk 1.8 cm (60 %), the goal was misplanned and is refused."""
+    cube, here = _cube_on_the_table()
+    goal = here.copy()
+    goal[:3, 3] = [0.5, 0.2, 0.015 - sunk]
+    sent: list[np.ndarray] = []
+
+    def placing(arm, body, part_pose, grasp, goal, *args, **kwargs) -> Outcome:
+        sent.append(goal)
+        return Outcome(placed=True)
+
+    monkeypatch.setattr(executor_module, "pick_and_place", placing)
+    arm = SimpleNamespace(robot=PANDA, solve=lambda *_, **__: np.zeros(7),
+                          joint_margin=lambda q: 0.0,
+                          model=SimpleNamespace(body_mass=np.array([0.0, 0.05]),
+                                                body_ipos=np.zeros((2, 3))))  # fmt: skip
+    job = PartJob(1, cube, trimesh.creation.box((0.03, 0.03, 0.03)).sample(3000, seed=0), goal)
+    (outcome,) = execute_assembly(arm, [job], lambda k: here, lambda k: None, 0.0, np.zeros(2))
+    if refused:
+        assert not sent and (outcome.phase, outcome.reason) == ("plan", "goal goes into the table")
+        return
+    assert outcome.placed and len(sent) == 1
+    assert sent[0][2, 3] == pytest.approx(0.015 + PLACE_HOVER)
+    assert np.allclose(sent[0][:2, 3], goal[:2, 3])
+
+
 def test_a_joint_move_starts_and_stops_without_a_jolt():
     """smooth_step goes 0 -> 1 through 1/2, its rate and acceleration 0 at both ends (a held
     part is not jerked), its peak rate SMOOTH_PEAK times the mean, at the middle."""

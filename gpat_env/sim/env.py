@@ -409,15 +409,16 @@ class GPATAssemblyEnv(gym.Env):
                 self.data.eq_active[self._fixture[k]] = 0  # taken from the staging fixture
 
     def _cup_limit(self, sample: AssemblySample) -> CupLimit | None:
-        """What this robot's cup lifts alone, for the scale rule: plates up to the mass it
-        holds :attr:`Layout.cup_lever` off their centre of mass (none without a cup)."""
+        """What this robot's cup lifts alone, for the scale rule: plates with a face as wide as
+        its lip, up to the mass it holds :attr:`Layout.cup_lever` off their centre of mass (none
+        without a cup)."""
         cup = self.robot.suction
         if cup is None:
             return None
         volumes = np.array([piece_volume(piece) for piece in sample.meshes])
         flat = np.array([is_flat(np.asarray(piece.mesh.vertices)) for piece in sample.meshes])
         load = cup.heaviest(self.config.layout.cup_lever)
-        return CupLimit(flat & (volumes > 0), volumes, load, PART_DENSITY)
+        return CupLimit(flat & (volumes > 0), volumes, load, PART_DENSITY, face=2 * cup.radius)
 
     def _execute(self, goals: dict[int, np.ndarray | None]) -> None:
         """Pick and place the parts of ``goals`` (observed-frame poses; None = not used)."""

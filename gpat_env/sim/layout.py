@@ -56,14 +56,18 @@ class Layout:
     grip_fraction: float = 0.8
     staging_fill: float = 0.3
     cup_lever: float = 0.02  # m off its centre of mass the cup must hold a plate it takes alone
+    # the least height (m) of a part lying down that the pads take: kept 1 mm off the table and
+    # overlapping the part by 0.4 of its height (robots.grasp.pinch_grasps), they need 1.67 mm
+    pinch_height: float = 0.0025
     edge_margin: float = 0.03
 
     def __post_init__(self) -> None:
         for name in ("table_height", "table_thickness", "max_object_size"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"Layout.{name} must be > 0, got {getattr(self, name)}")
-        if not self.cup_lever > 0:
-            raise ValueError(f"Layout.cup_lever must be > 0, got {self.cup_lever}")
+        for name in ("cup_lever", "pinch_height"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"Layout.{name} must be > 0, got {getattr(self, name)}")
         for name in ("grip_fraction", "staging_fill"):
             if not 0 < getattr(self, name) <= 1:
                 raise ValueError(f"Layout.{name} must be in (0, 1], got {getattr(self, name)}")
@@ -94,12 +98,14 @@ class Layout:
 class CupLimit:
     """What a hand's suction cup lifts alone: the parts it may take instead of the fingers
     (plates, :func:`robots.suction.is_flat`), their volumes (normalised units^3), the heaviest
-    load (kg) and the parts' density (kg/m^3)."""
+    load (kg), the parts' density (kg/m^3) and the narrowest face (m) the cup seals on (its
+    lip's diameter)."""
 
     takes: np.ndarray
     volumes: np.ndarray
     load: float
     density: float
+    face: float = 0.0
 
 
 def physical_scale(
@@ -111,20 +117,29 @@ def physical_scale(
     layout: Layout,
     cup: CupLimit | None = None,
 ) -> float:
-    """Metres per normalised unit for one assembly: the smallest of three limits,
+    """Metres per normalised unit for one assembly: among the scales ``s <= s_max`` that let
+    the robot take the most parts, the nearest (in ratio) to ``s_0``, the largest at which every
+    part fits the hand or the cup's load. With
 
-    ``s = min(object_size / object_extent,
-              min_k max(grip_fraction * max_opening / mid_k, c_k),
-              sqrt(staging_fill * staging_area / sum_k big_k mid_k))``
+    ``s_max = min(object_size / object_extent,
+                  sqrt(staging_fill * staging_area / sum_k big_k mid_k))``
 
-    with ``object_extent`` the largest side of the assembled object's box (normalised units),
-    ``object_size`` the side of the assembly area (:meth:`Layout.object_size`), ``big_k >= mid_k``
-    the two largest extents of part ``k``'s canonical box (normalised units). The object then fits
-    the table, every part can be taken, and the parts' broadest faces cover at most
-    ``staging_fill`` of the staging area. A part is taken by the fingers when, lying on its
-    broadest face, it shows them a horizontal extent they close on; or, with a ``cup``, by the
-    cup alone when the cup ``takes`` it and it weighs at most the cup's load: ``c_k =
-    (load / (density V_k))^(1/3)`` for those parts (0 for the others, and without a cup).
+    the object fits the table and the parts' broadest faces cover at most ``staging_fill`` of
+    the staging area. ``object_extent`` is the largest side of the assembled object's box
+    (normalised units), ``object_size`` the side of the assembly area
+    (:meth:`Layout.object_size`), ``big_k >= mid_k >= small_k`` the extents of part ``k``'s
+    canonical box (normalised units). Part ``k`` lying on its broadest face is taken
+
+    - by the fingers for ``pinch_height / small_k <= s <= grip_fraction * max_opening / mid_k``:
+      it stands high enough for the pads and shows them an extent they close on;
+    - with a ``cup`` that ``takes`` it, by the cup alone for ``face / mid_k <= s <= c_k``: the
+      lip seals on its face and it weighs at most the cup's load, ``c_k = (load / (density
+      V_k))^(1/3)``;
+
+    ``s_0 = min(s_max, min_k max(grip_fraction * max_opening / mid_k, c_k))``. Where no part
+    is too thin at ``s_0`` that is the scale; where some are, the scale moves up only as far
+    as makes more parts takeable than it loses (a bed's slats rather than its base; a thin rod
+    against a wide plate is a tie, and the scale stays).
     """
     part_extents = np.asarray(part_extents, dtype=float)
     if part_extents.ndim != 2 or part_extents.shape[1] != 3:
@@ -135,8 +150,10 @@ def physical_scale(
         raise ValueError(f"staging_area must be > 0, got {staging_area}")
     ordered = np.sort(part_extents, axis=1)
     faces = float((ordered[:, 2] * ordered[:, 1]).sum())
-    by_fingers = layout.grip_fraction * max_opening / ordered[:, 1]
-    by_cup = np.zeros(len(ordered))
+    largest = min(object_size / object_extent, np.sqrt(layout.staging_fill * staging_area / faces))
+    grip = layout.grip_fraction * max_opening
+    with np.errstate(divide="ignore"):  # a part of no thickness is never high enough
+        windows = [(layout.pinch_height / ordered[:, 0], grip / ordered[:, 1])]
     if cup is not None:
         volumes, takes = np.asarray(cup.volumes, float), np.asarray(cup.takes, bool)
         if volumes.shape != (len(ordered),) or takes.shape != (len(ordered),):
@@ -144,16 +161,22 @@ def physical_scale(
                 f"cup.volumes and cup.takes must be ({len(ordered)},), got {volumes.shape} "
                 f"and {takes.shape}"
             )
-        if not (cup.load > 0 and cup.density > 0 and np.all(volumes[takes] > 0)):
+        if not (cup.load > 0 and cup.density > 0 and cup.face >= 0 and np.all(volumes[takes] > 0)):
             raise ValueError(
                 f"cup.load={cup.load!r}, cup.density={cup.density!r} and the volumes of the "
-                "parts the cup takes must be > 0"
+                f"parts the cup takes must be > 0, cup.face={cup.face!r} >= 0"
             )
-        by_cup[takes] = np.cbrt(cup.load / (cup.density * volumes[takes]))
-    return float(
-        min(
-            object_size / object_extent,
-            np.maximum(by_fingers, by_cup).min(),
-            np.sqrt(layout.staging_fill * staging_area / faces),
-        )
-    )
+        heaviest = np.zeros(len(ordered))  # an empty window for the parts it does not take
+        heaviest[takes] = np.cbrt(cup.load / (cup.density * volumes[takes]))
+        windows.append((cup.face / ordered[:, 1], heaviest))
+
+    def taken(s: float) -> int:
+        return int(np.any([(low <= s) & (s <= high) for low, high in windows], axis=0).sum())
+
+    preferred = min(largest, float(np.max([high for _, high in windows], axis=0).min()))  # s_0
+    ends = {largest, preferred, *(e for window in windows for e in np.concatenate(window))}
+    candidates = sorted(e for e in ends if 0 < e <= largest)
+    counts = [taken(s) for s in candidates]
+    most = max(counts)
+    return float(min((s for s, n in zip(candidates, counts, strict=True) if n == most),
+                     key=lambda s: abs(np.log(s / preferred))))  # fmt: skip
