@@ -49,7 +49,8 @@ from robots.pick_place import PRESHAPE_MARGIN, Outcome, PickPlace, pick_and_plac
 from robots.regrasp import intermediate_poses, regrasp_path
 from robots.suction import is_flat, suction_grasps
 
-TABLE_SHARE = 0.5  # of a part's height at its goal below the table: a goal refused
+TABLE_PENETRATION = 0.01  # m a goal may dip into the table before it may be refused
+TABLE_SHARE = 0.5  # and the share of the part's height at its goal: deeper than both, refused
 PLACE_HOVER = 0.002  # m above the table a part's lowest point is placed, at the least
 DESCENT_STEP = 0.04  # m between the hand's heights checked on its way down to a pre-place pose
 REGRASPABLE = ("no grasp reachable by IK at both pick and place",
@@ -131,10 +132,10 @@ def alike(a: Grasp, b: Grasp) -> bool:
 
 def on_the_table(goal: np.ndarray, vertices: np.ndarray, table_top: float) -> np.ndarray:
     """``goal`` raised so that no vertex of the part (``vertices``, its frame) lies below
-    ``table_top``: a goal partly into the table (less than :data:`TABLE_SHARE` of the part's
-    height: a symmetric variant's, a mirrored twin's, a non-exact leg longer than the one it
-    stands for) is placed on it. Pushed into the table, a part held by its pads turns in
-    them."""
+    ``table_top``: a goal partly into the table (up to :data:`TABLE_PENETRATION` or, deeper,
+    less than :data:`TABLE_SHARE` of the part's height: a symmetric variant's, a mirrored
+    twin's, a non-exact leg longer than the one it stands for) is placed on it. Pushed into
+    the table, a part held by its pads turns in them."""
     low = float((np.asarray(vertices, float) @ goal[:3, :3].T + goal[:3, 3])[:, 2].min())
     if low >= table_top:
         return goal
@@ -174,7 +175,7 @@ def execute_assembly(
             continue
         points = job.vertices @ job.goal[:3, :3].T + job.goal[:3, 3]
         low, high = float(points[:, 2].min()), float(points[:, 2].max())
-        if table_top - low > TABLE_SHARE * (high - low):  # misplanned: mostly under the table
+        if table_top - low > max(TABLE_PENETRATION, TABLE_SHARE * (high - low)):  # misplanned
             outcomes[k].reason, outcomes[k].phase = "goal goes into the table", "plan"
             continue
         goal_points[k] = points

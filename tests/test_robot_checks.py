@@ -663,16 +663,23 @@ def test_a_goal_into_the_table_is_lifted_onto_it_and_above_it_by_the_hover():
     assert on_the_table(above, cube, PLACE_HOVER) is above
 
 
-@pytest.mark.parametrize(("sunk", "refused"), [(0.012, False), (0.018, True)])
+@pytest.mark.parametrize(
+    ("height", "sunk", "refused"), [(0.03, 0.012, False), (0.03, 0.018, True), (0.004, 0.003, False)]
+)
 def test_a_goal_partly_into_the_table_is_placed_on_it_and_one_mostly_into_it_refused(
-    monkeypatch, sunk, refused
+    monkeypatch, height, sunk, refused
 ):
     """A 3 cm cube whose goal sinks 1.2 cm into the table (40 % of its height: a non-exact leg
     longer than the one it stands for) is sent to the goal raised onto the table, PLACE_HOVER
-    above it; sunk 1.8 cm (60 %), the goal was misplanned and is refused."""
-    cube, here = _cube_on_the_table()
+    above it; sunk 1.8 cm (60 %), the goal was misplanned and is refused. A 4 mm plate sunk 3
+    mm (75 %, but within TABLE_PENETRATION) is placed."""
+    half = 0.5 * height
+    part = np.array([[x, y, z] for x in (-0.015, 0.015) for y in (-0.015, 0.015)
+                     for z in (-half, half)])  # fmt: skip
+    here = np.eye(4)
+    here[:3, 3] = [0.5, 0.0, half]
     goal = here.copy()
-    goal[:3, 3] = [0.5, 0.2, 0.015 - sunk]
+    goal[:3, 3] = [0.5, 0.2, half - sunk]
     sent: list[np.ndarray] = []
 
     def placing(arm, body, part_pose, grasp, goal, *args, **kwargs) -> Outcome:
@@ -684,13 +691,14 @@ def test_a_goal_partly_into_the_table_is_placed_on_it_and_one_mostly_into_it_ref
                           joint_margin=lambda q: 0.0,
                           model=SimpleNamespace(body_mass=np.array([0.0, 0.05]),
                                                 body_ipos=np.zeros((2, 3))))  # fmt: skip
-    job = PartJob(1, cube, trimesh.creation.box((0.03, 0.03, 0.03)).sample(3000, seed=0), goal)
+    surface = trimesh.creation.box((0.03, 0.03, height)).sample(3000, seed=0)
+    job = PartJob(1, part, surface, goal)
     (outcome,) = execute_assembly(arm, [job], lambda k: here, lambda k: None, 0.0, np.zeros(2))
     if refused:
         assert not sent and (outcome.phase, outcome.reason) == ("plan", "goal goes into the table")
         return
     assert outcome.placed and len(sent) == 1
-    assert sent[0][2, 3] == pytest.approx(0.015 + PLACE_HOVER)
+    assert sent[0][2, 3] == pytest.approx(half + PLACE_HOVER)
     assert np.allclose(sent[0][:2, 3], goal[:2, 3])
 
 

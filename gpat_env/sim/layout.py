@@ -137,9 +137,9 @@ def physical_scale(
       V_k))^(1/3)``;
 
     ``s_0 = min(s_max, min_k max(grip_fraction * max_opening / mid_k, c_k))``. Where no part
-    is too thin at ``s_0`` that is the scale; where some are, the scale moves up only as far
-    as makes more parts takeable than it loses (a bed's slats rather than its base; a thin rod
-    against a wide plate is a tie, and the scale stays).
+    is too thin at ``s_0`` that is the scale; where some are, it moves only as far as makes
+    more parts takeable than it loses (a bed grows for its slats, at the cost of its base; a
+    thin rod against a wide plate is a tie, and the scale stays).
     """
     part_extents = np.asarray(part_extents, dtype=float)
     if part_extents.ndim != 2 or part_extents.shape[1] != 3:
