@@ -282,21 +282,34 @@ def fingertips(tool: np.ndarray, robot: RobotSpec) -> tuple[np.ndarray, np.ndarr
 
 
 def fingertips_lowest(
-    tool: np.ndarray, grasp: Grasp, robot: RobotSpec, finger_thickness: float = 0.01
+    tool: np.ndarray,
+    grasp: Grasp,
+    robot: RobotSpec,
+    finger_thickness: float = 0.01,
+    *,
+    any_turn: bool = False,
 ) -> float:
     """Height of the fingertips' lowest point with the tool at ``tool``: the tip centre
     ``c`` (``tip_offset`` along the approach ``z``) less the tilt of the tips' footprint, half
     the grasp's width ``w`` plus a finger thick across the closing axis ``x`` and half a pad
-    along ``y``: ``c_z - |x_z| (w/2 + t) - |y_z| p/2``. Around the suction cup the fingers, as
-    it holds them, fill a disc of the cup's ``finger_radius`` across the approach, its
-    ``fingers_above_face`` behind the face: ``c_z - r sqrt(1 - z_z^2)`` with ``c`` the disc's
-    centre."""
+    along ``y``: ``c_z - |x_z| (w/2 + t) - |y_z| p/2``. Around the suction cup, as it holds
+    them, the fingers hang its ``fingers_above_face`` behind the face and reach its
+    ``finger_radius`` ``r`` from their middle ``c``: a parallel jaw's two along ``x``, ``c_z -
+    r |x_z| - |y_z| p/2`` (a hand on its side with the closing axis level keeps them near the
+    cup's height); other hands', or with ``any_turn`` (the hand turned any way about the
+    approach), a disc, ``c_z - r sqrt(1 - z_z^2)``."""
     approach = tool[:3, 2]
     if grasp.suction and robot.suction is not None:
         cup = robot.suction
         behind = robot.tip_offset + cup.reach - cup.fingers_above_face
         centre = float(tool[2, 3] + behind * approach[2])
-        return centre - cup.finger_radius * float(np.sqrt(max(0.0, 1.0 - approach[2] ** 2)))
+        if any_turn or robot.finger_layout is not None:
+            return centre - cup.finger_radius * float(np.sqrt(max(0.0, 1.0 - approach[2] ** 2)))
+        closing = tool[:3, :3] @ np.asarray(robot.closing_axis, float)
+        other = np.cross(approach, closing)
+        return centre - cup.finger_radius * abs(float(closing[2])) - (
+            0.5 * robot.pad_width * abs(float(other[2]))
+        )  # fmt: skip
     tips, closing = fingertips(tool, robot)
     other = np.cross(approach, closing)
     return float(
@@ -311,7 +324,8 @@ class GraspOption:
 
     grasp: Grasp
     goal: np.ndarray
-    rank: tuple[float, bool]  # (larger tilt of pick and place, not aligned): lower is better
+    # (a cup's fingers low at the place, larger tilt of pick and place, not aligned): lower first
+    rank: tuple[bool, float, bool]
     margin: float  # smallest joint-limit margin at place and pre-place
     q_place: np.ndarray
     q_back: np.ndarray
@@ -343,7 +357,10 @@ def grasp_options(
     whole part before member grasps (of these the smallest ``lever`` first, to the cm), then
     the deepest and the narrowest, then the cup's spots nearest the centre of mass (to the
     mm: the least moment on the lip), then the highest tool at the place (farthest from the
-    table). A suction pair is dropped where its fingers would meet the table at the place
+    table); before all of these, a suction pair whose fingers clear the table at the place
+    turned any way about the approach comes before one that clears it only as it is turned (the
+    hand on its side, low by the table: the wrist seldom reaches that). A suction pair is
+    dropped where its fingers would meet the table at the place
     (:func:`fingertips_lowest`) or the cup would not hold the part's weight there
     (:meth:`Grasp.peel_lever`, :meth:`robots.spec.SuctionCup.holds`). At most ``budget`` pairs
     are tried (IK solves are the cost of a hopeless goal) and the search stops at ``wanted``
@@ -378,20 +395,28 @@ def grasp_options(
     if not pairs:
         return [], "the suction cup would not hold the part at the goal"
 
-    def rank(grasp: Grasp, angle: float, height: float) -> tuple:
+    def clear_only_turned(grasp: Grasp, goal: np.ndarray) -> bool:
+        """Whether a suction pair's fingers clear the table at the goal only as they are
+        turned (never a pinch's)."""
+        tool = grasp.tool_pose(goal)
+        return grasp.suction and fingertips_lowest(tool, grasp, robot, any_turn=True) < (
+            table_top + 0.001
+        )  # fmt: skip
+
+    def rank(grasp: Grasp, angle: float, height: float, fingers_low: bool) -> tuple:
         """The order of the docstring; ``grasp`` as :func:`clear_of_table` made it."""
         member_lever = round(grasp.lever, 2) if grasp.member else 0.0
         # the cup's moment arm at the pick (a pinch has none)
         peel = round(grasp.peel_lever(grasp.tool_pose(pick_pose)), 3) if grasp.suction else 0.0
-        return (angle, not grasp.aligned, grasp.member, member_lever, -grasp.depth, grasp.width,
-                peel, -height)  # fmt: skip
+        return (fingers_low, angle, not grasp.aligned, grasp.member, member_lever, -grasp.depth,
+                grasp.width, peel, -height)  # fmt: skip
 
-    lifted = [(clear_of_table(g, goal, *table), goal, angle, height)
+    lifted = [(clear_of_table(g, goal, *table), goal, angle, height, clear_only_turned(g, goal))
               for g, goal, angle, height in pairs]  # fmt: skip
-    lifted.sort(key=lambda p: rank(p[0], p[2], p[3]))
+    lifted.sort(key=lambda p: rank(p[0], p[2], p[3], p[4]))
     picks: dict[int, np.ndarray | None] = {}
     options: list[GraspOption] = []
-    for grasp, goal, angle, _ in lifted[:budget]:
+    for grasp, goal, angle, _, fingers_low in lifted[:budget]:
         if len(options) >= wanted:
             break
         if id(grasp) not in picks:
@@ -407,7 +432,7 @@ def grasp_options(
         if q_place is None or q_back is None:
             continue
         options.append(
-            GraspOption(grasp, goal, (angle, not grasp.aligned),
+            GraspOption(grasp, goal, (fingers_low, angle, not grasp.aligned),
                         min(margin(q_place), margin(q_back)), q_place, q_back, q_pick)
         )  # fmt: skip
     if not options:

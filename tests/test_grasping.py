@@ -252,13 +252,14 @@ def test_gripper_joint_positions_invert_the_opening(opening, robot):
     assert robot.gripper_opening(robot.gripper_joint_positions(opening)) == pytest.approx(opening)
 
 
-def _option(rank: tuple[float, bool], margin: float) -> GraspOption:
+def _option(rank: tuple[bool, float, bool], margin: float) -> GraspOption:
     q = np.zeros(7)
     return GraspOption(None, np.eye(4), rank, margin, q, q, q)  # type: ignore[arg-type]
 
 
 def test_the_best_option_keeps_most_margin_within_the_best_rank():
-    options = [_option((0.0, False), 0.1), _option((0.0, False), 0.3), _option((0.2, False), 0.9)]
+    options = [_option((False, 0.0, False), 0.1), _option((False, 0.0, False), 0.3),
+               _option((False, 0.2, False), 0.9), _option((True, 0.0, False), 0.9)]  # fmt: skip
     assert best_option(options) is options[1]
     assert best_option([]) is None
 

@@ -282,7 +282,7 @@ def test_the_way_down_to_the_pre_place_meets_what_hangs_over_it_not_what_lies_be
     tool[2, 3] = 0.0
     goal = np.eye(4)
     goal[2, 3] = 0.3
-    option = GraspOption(Grasp(tool, 0.02), goal, (0.0, False), 1.0, np.zeros(9), np.zeros(9),
+    option = GraspOption(Grasp(tool, 0.02), goal, (False, 0.0, False), 1.0, np.zeros(9), np.zeros(9),
                          np.zeros(9))  # fmt: skip
     top, leg, carried = np.eye(4), np.eye(4), np.eye(4)
     top[2, 3], leg[2, 3], carried[2, 3] = 0.51, 0.2, 0.6

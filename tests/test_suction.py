@@ -148,35 +148,55 @@ def test_a_plate_is_flat_a_cube_and_a_stick_are_not(extents, flat):
 @pytest.mark.parametrize("robot", [PANDA, JACO])
 def test_a_suction_grasp_stays_on_its_face_and_its_fingers_are_measured_apart(robot):
     """The table check of a tilted place never moves the cup off its face; the fingers' lowest
-    point counts them as they are around the cup: a disc of the cup's ``finger_radius``
-    across the approach, ``fingers_above_face`` behind its face. A plate stood on its edge
-    turns the approach horizontal: that disc's lowest point is ``finger_radius`` below its
-    centre (the Panda's fingers, apart around the cup, 4.5 cm)."""
+    point counts them as they are around the cup, ``fingers_above_face`` behind its face. A
+    plate stood on its edge turns the approach horizontal: the Panda's two fingers, apart
+    around the cup along the closing axis, reach ``finger_radius`` (4.5 cm) below the cup's
+    centre with that axis vertical and half a pad with it level; the Jaco's three, and any
+    hand turned any way about the approach, fill a disc of ``finger_radius``."""
     vertices, surface = _solid(((0.08, 0.06, 0.003), (0.0, 0.0, 0.0015)))
-    grasp = suction_grasps(vertices, np.eye(4), robot, surface)[0]
+    grasps = suction_grasps(vertices, np.eye(4), robot, surface)
     upright = trimesh.transformations.rotation_matrix(np.pi / 2, [1, 0, 0])
     upright[2, 3] = 0.03
-    assert clear_of_table(grasp, upright, robot, 0.0) is grasp
-    tool = grasp.tool_pose(upright)
-    assert abs(tool[2, 2]) < 1e-9  # the approach horizontal
     cup = robot.suction
-    face = tool[:3, 3] + (robot.tip_offset + cup.reach - 0.002) * tool[:3, 2]
-    assert face[2] == pytest.approx(tool[2, 3])  # the disc's centre is level with the face
-    assert fingertips_lowest(tool, grasp, robot) == pytest.approx(tool[2, 3] - cup.finger_radius)
+    for grasp in grasps[:8]:  # one spot, its eight turns about the approach
+        assert clear_of_table(grasp, upright, robot, 0.0) is grasp
+        tool = grasp.tool_pose(upright)
+        assert abs(tool[2, 2]) < 1e-9  # the approach horizontal
+        face = tool[:3, 3] + (robot.tip_offset + cup.reach - 0.002) * tool[:3, 2]
+        assert face[2] == pytest.approx(tool[2, 3])  # the fingers' middle is level with the face
+        closing = tool[:3, :3] @ np.asarray(robot.closing_axis, float)
+        disc = tool[2, 3] - cup.finger_radius
+        expected = (
+            tool[2, 3] - cup.finger_radius * abs(closing[2])
+            - 0.5 * robot.pad_width * np.sqrt(1.0 - closing[2] ** 2)
+            if robot is PANDA else disc
+        )  # fmt: skip
+        assert fingertips_lowest(tool, grasp, robot) == pytest.approx(expected)
+        assert fingertips_lowest(tool, grasp, robot, any_turn=True) == pytest.approx(disc)
 
 
 def test_a_plate_stood_on_its_edge_is_taken_high_on_its_face_where_the_fingers_clear_the_table():
     """A 7.3 x 6.8 cm plate 2.7 mm thick lying flat, its goal standing on its edge on the
-    table: the spots nearest its centre would put the fingers, 4.5 cm around the cup, into the
-    table (the centre is 3.4 cm up); spots spread over the face reach one high enough."""
+    table: at the spots nearest its centre (3.4 cm up) the fingers, 4.5 cm around the cup,
+    would meet the table with the closing axis vertical (and the Jaco's, 5.6 cm, any way);
+    there the Panda takes it on its side, the closing axis level, ranked after every pair
+    whose fingers clear the table turned any way; spots spread over the face reach such
+    pairs."""
     vertices, surface = _solid(((0.073, 0.068, 0.0027), (0.0, 0.0, 0.00135)))
     standing = trimesh.transformations.rotation_matrix(np.pi / 2, [1, 0, 0])
     standing[:3, 3] = [0.5, 0.0, 0.034]
     reach = lambda pose: np.zeros(7)  # noqa: E731
-    near = suction_grasps(vertices, np.eye(4), PANDA, surface, mass=0.008, spread=0)
-    options, why = grasp_options(near, np.eye(4), [standing], reach, table=(PANDA, 0.0))
+    near = suction_grasps(vertices, np.eye(4), JACO, surface, mass=0.008, spread=0)
+    options, why = grasp_options(near, np.eye(4), [standing], reach, table=(JACO, 0.0))
     assert options == []
     assert why == "the fingers around the suction cup would meet the table at the goal"
+    near = suction_grasps(vertices, np.eye(4), PANDA, surface, mass=0.008, spread=0)
+    options, why = grasp_options(near, np.eye(4), [standing], reach, table=(PANDA, 0.0))
+    assert options and why == "" and all(option.rank[0] for option in options)
+    for option in options:
+        tool = option.grasp.tool_pose(option.goal)
+        closing = tool[:3, :3] @ np.asarray(PANDA.closing_axis, float)
+        assert abs(closing[2]) < 0.75 and fingertips_lowest(tool, option.grasp, PANDA) >= 0.001
     spread = suction_grasps(vertices, np.eye(4), PANDA, surface, mass=0.008)
     assert len(spread) > len(near)
     faces = _faces(spread)
@@ -184,10 +204,9 @@ def test_a_plate_stood_on_its_edge_is_taken_high_on_its_face_where_the_fingers_c
     assert np.all(np.abs(faces[:, 0]) <= 0.0365 - CUP.radius + 1e-3)
     assert np.all(np.abs(faces[:, 1]) <= 0.034 - CUP.radius + 1e-3)
     options, why = grasp_options(spread, np.eye(4), [standing], reach, table=(PANDA, 0.0))
-    assert options and why == ""
-    for option in options:
-        tool = option.grasp.tool_pose(option.goal)
-        assert fingertips_lowest(tool, option.grasp, PANDA) >= 0.001
+    assert options and why == "" and not options[0].rank[0]  # one clear any way comes first
+    tool = options[0].grasp.tool_pose(options[0].goal)
+    assert fingertips_lowest(tool, options[0].grasp, PANDA, any_turn=True) >= 0.001
 
 
 def test_the_spread_spots_keep_a_lip_inside_the_face_and_need_room_for_it():
