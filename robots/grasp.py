@@ -369,20 +369,20 @@ def grasp_options(
     """
     if not grasps:
         return [], none
-    pairs = []  # (grasp, goal, tilt of pick and place to 0.01 rad, tool height at the place)
+    pairs = []  # (grasp, goal, tool at the place, tilt of pick and place to 0.01 rad)
     for g in grasps:
         for goal in goals:
             place = g.tool_pose(goal)
             angle = tilt(place)
             if angle <= max_place_tilt:
-                pairs.append((g, goal, round(max(g.pitch, angle), 2), round(float(place[2, 3]), 3)))
+                pairs.append((g, goal, place, round(max(g.pitch, angle), 2)))
     if not pairs:
         return [], "every grasp would approach the goal from below"
     robot, table_top = table
     pairs = [
         p for p in pairs
         if not p[0].suction
-        or fingertips_lowest(p[0].tool_pose(p[1]), p[0], robot) >= table_top + 0.001
+        or fingertips_lowest(p[2], p[0], robot) >= table_top + 0.001
     ]  # fmt: skip
     if not pairs:
         return [], "the fingers around the suction cup would meet the table at the goal"
@@ -390,16 +390,15 @@ def grasp_options(
     pairs = [
         p for p in pairs
         if not p[0].suction or p[0].mass is None or cup is None
-        or cup.holds(p[0].mass, p[0].peel_lever(p[0].tool_pose(p[1])))
+        or cup.holds(p[0].mass, p[0].peel_lever(p[2]))
     ]  # fmt: skip
     if not pairs:
         return [], "the suction cup would not hold the part at the goal"
 
-    def clear_only_turned(grasp: Grasp, goal: np.ndarray) -> bool:
-        """Whether a suction pair's fingers clear the table at the goal only as they are
-        turned (never a pinch's)."""
-        tool = grasp.tool_pose(goal)
-        return grasp.suction and fingertips_lowest(tool, grasp, robot, any_turn=True) < (
+    def clear_only_turned(grasp: Grasp, place: np.ndarray) -> bool:
+        """Whether a suction pair's fingers clear the table with the tool at ``place`` only
+        as they are turned (never a pinch's)."""
+        return grasp.suction and fingertips_lowest(place, grasp, robot, any_turn=True) < (
             table_top + 0.001
         )  # fmt: skip
 
@@ -411,8 +410,9 @@ def grasp_options(
         return (fingers_low, angle, not grasp.aligned, grasp.member, member_lever, -grasp.depth,
                 grasp.width, peel, -height)  # fmt: skip
 
-    lifted = [(clear_of_table(g, goal, *table), goal, angle, height, clear_only_turned(g, goal))
-              for g, goal, angle, height in pairs]  # fmt: skip
+    lifted = [(clear_of_table(g, goal, *table), goal, angle, round(float(place[2, 3]), 3),
+               clear_only_turned(g, place))
+              for g, goal, place, angle in pairs]  # fmt: skip
     lifted.sort(key=lambda p: rank(p[0], p[2], p[3], p[4]))
     picks: dict[int, np.ndarray | None] = {}
     options: list[GraspOption] = []
