@@ -1,7 +1,7 @@
 """Executed vs planned: planners' plans built by the robot in GPATAssembly-v0.
 
     MUJOCO_GL=egl python benchmarks/bench_execution.py --planners oracle,gpat --episodes 50 \
-        --out runs/execution [--robot panda] [--staging assembly] [--no-grasp-assist] [--no-regrasp] \
+        --out runs/execution [--robot panda] [--staging fixture] [--grasp-assist] [--no-regrasp] \
         [--no-suction] [--ten-part 5] [--seed 0] [--option gpat.views=8]
 
 Episodes of mixed categories (all seven, 2-12 parts, seeds ``seed .. seed + episodes - 1``),
@@ -15,9 +15,9 @@ planned from its pose in the hand) and the release (or the moment it was found l
 and 95th percentile, and the same of the placed parts' error at their goals; with
 ``--ten-part N`` also the median wall time of N oracle assemblies of exactly 10 parts. The
 first line says which simulation aids were on (the kitting fixture of ``--staging
-assembly``, the grasp weld unless ``--no-grasp-assist``) and the hand (the fingers, and the
-suction cup unless ``--no-suction`` or on a robot without one); the parts built by the cup are
-counted.
+fixture``, the grasp weld of ``--grasp-assist``; both off by default) and the hand (the
+fingers, and the suction cup unless ``--no-suction`` or on a robot without one); the parts
+built by the cup are counted.
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ import statistics
 from collections import Counter
 from pathlib import Path
 
-from gpat_env.cli import parse_num_parts, parse_planner_options
+from gpat_env.cli import add_aid_flags, parse_num_parts, parse_planner_options
 from gpat_env.evaluation.rollout import RolloutConfig, run_rollouts
 from robots.catalog import get_robot
 
@@ -40,7 +40,7 @@ def _episodes(planner: str, episodes: int, parts: str, args: argparse.Namespace,
     config = RolloutConfig(
         planner=planner, planner_options=options, episodes=episodes, seed=args.seed,
         robot=args.robot, num_parts=parse_num_parts(parts), staging=args.staging, video="none",
-        grasp_assist=not args.no_grasp_assist, regrasp=not args.no_regrasp, suction=not args.no_suction,
+        grasp_assist=args.grasp_assist, regrasp=not args.no_regrasp, suction=not args.no_suction,
     )  # fmt: skip
     return run_rollouts(config, out)
 
@@ -84,9 +84,7 @@ def main() -> None:
     parser.add_argument("--planners", default="oracle")
     parser.add_argument("--episodes", type=int, default=50)
     parser.add_argument("--robot", default="panda")
-    parser.add_argument("--staging", default="assembly", choices=["assembly", "stable"])
-    parser.add_argument("--no-grasp-assist", action="store_true",
-                        help="hold parts by friction alone (no grasp weld)")  # fmt: skip
+    add_aid_flags(parser)
     parser.add_argument("--no-regrasp", action="store_true",
                         help="no regrasps (by default a part no grasp takes to its goal is put "
                              "down on other faces first)")  # fmt: skip
@@ -143,8 +141,8 @@ def main() -> None:
         tallies[planner] = Counter(
             _reason(f) for r in records for f in r["part_failure"] if f
         ).most_common()
-    aids = [a for a, on in (("kitting fixture", args.staging == "assembly"),
-                            ("grasp weld", not args.no_grasp_assist)) if on]  # fmt: skip
+    aids = [a for a, on in (("kitting fixture", args.staging == "fixture"),
+                            ("grasp weld", args.grasp_assist)) if on]  # fmt: skip
     cup = get_robot(args.robot).suction is not None and not args.no_suction
     print(f"robot {args.robot} ({'fingers and suction cup' if cup else 'fingers'}), staging "
           f"{args.staging}, all categories, 2-12 parts, seeds "

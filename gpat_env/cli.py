@@ -148,6 +148,7 @@ def _add_demo(commands: argparse._SubParsersAction) -> None:
     demo.add_argument("--robot", default="panda")
     demo.add_argument("--seed", type=int, default=0)
     demo.add_argument("--video", default="mp4", choices=["mp4", "gif", "none"])
+    add_aid_flags(demo)
     demo.set_defaults(run=_demo, writes="directory")
 
 
@@ -161,7 +162,8 @@ def _demo(args: argparse.Namespace) -> int:
     rollout = RolloutConfig(
         planner=args.planner, episodes=1, seed=args.seed, robot=args.robot,
         categories=parse_categories(args.categories), num_parts=parse_num_parts(args.num_parts),
-        video=args.video, cameras=("work", "assembly"),  # the overview and the build up close
+        staging=args.staging, grasp_assist=args.grasp_assist, video=args.video,
+        cameras=("work", "assembly"),  # the overview and the build up close
     )  # fmt: skip
     (args.out / "episodes.jsonl").unlink(missing_ok=True)  # a demo replaces its outputs
 
@@ -172,8 +174,10 @@ def _demo(args: argparse.Namespace) -> int:
     record = run_rollouts(rollout, args.out, on_plan=keep)[0]
     planned, executed = record["planned"], record["executed"]
     placed = sum(1 for f in record["part_failure"] if not f)
+    aids = [a for a, on in (("kitting fixture", args.staging == "fixture"),
+                            ("grasp weld", args.grasp_assist)) if on]  # fmt: skip
     print(f"{record['category']} with {record['num_parts']} parts, planner {args.planner}, "
-          f"robot {args.robot}")  # fmt: skip
+          f"robot {args.robot}, simulation aids: {', '.join(aids) or 'none'}")  # fmt: skip
     print(f"{'':>9} {'CD x1000':>9} {'PA %':>6} {'success':>8}")
     for name, m in (("planned", planned), ("executed", executed)):
         print(f"{name:>9} {1000 * m['cd']:>9.2f} {100 * m['pa']:>6.1f} {int(m['success']):>8}")
@@ -295,10 +299,7 @@ def _add_rollout(commands: argparse._SubParsersAction) -> None:
     rollout.add_argument("--num-parts", default="2,12", help="LOW,HIGH parts per assembly")
     rollout.add_argument("--non-exact", action="store_true")
     rollout.add_argument("--random-pose", action="store_true")
-    rollout.add_argument("--staging", default="assembly", choices=["assembly", "stable"],
-                         help="parts presented upright by a fixture (an aid), or as they lie")
-    rollout.add_argument("--no-grasp-assist", action="store_true",
-                         help="hold parts by friction alone (no grasp weld, an aid)")
+    add_aid_flags(rollout)
     rollout.add_argument("--no-regrasp", action="store_true",
                          help="no regrasps (by default a part no grasp takes to its goal is "
                               "put down on other faces first)")
@@ -312,6 +313,16 @@ def _add_rollout(commands: argparse._SubParsersAction) -> None:
     add_target_flags(rollout)
     rollout.add_argument("--out", type=Path, required=True, help="output directory")
     rollout.set_defaults(run=_rollout, writes="directory")
+
+
+def add_aid_flags(parser: argparse.ArgumentParser) -> None:
+    """``--staging`` and ``--grasp-assist``: the env's simulation aids, off by default."""
+    parser.add_argument("--staging", default="table", choices=["table", "fixture"],
+                        help="parts as they lie on the table (default), or presented upright "
+                             "by a kitting fixture (an aid)")  # fmt: skip
+    parser.add_argument("--grasp-assist", action="store_true",
+                        help="weld a part to the hand once both fingers touch it (an aid; by "
+                             "default the fingers hold it by friction alone)")  # fmt: skip
 
 
 def parse_num_parts(text: str) -> tuple[int, int]:
@@ -334,7 +345,7 @@ def rollout_config(args: argparse.Namespace) -> Any:
         episodes=args.episodes, seed=args.seed, robot=args.robot,
         categories=parse_categories(args.categories), num_parts=parse_num_parts(args.num_parts),
         non_exact=bool(args.non_exact), random_pose=bool(args.random_pose),
-        staging=args.staging, grasp_assist=not args.no_grasp_assist, regrasp=not args.no_regrasp,
+        staging=args.staging, grasp_assist=args.grasp_assist, regrasp=not args.no_regrasp,
         suction=not args.no_suction, matching=args.matching, scan=scan_of(args),
         video=args.video,
     )  # fmt: skip

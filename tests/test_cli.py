@@ -216,16 +216,18 @@ def test_the_headline_table_is_written_between_the_readme_markers(tmp_path):
 
 @pytest.mark.parametrize(
     ("flags", "expected"),
-    [([], (True, True, True)), (["--no-grasp-assist"], (False, True, True)),
-     (["--no-regrasp", "--no-suction"], (True, False, False))],
+    [([], ("table", False, True, True)),
+     (["--staging", "fixture", "--grasp-assist"], ("fixture", True, True, True)),
+     (["--no-regrasp", "--no-suction"], ("table", False, False, False))],
 )  # fmt: skip
-def test_rollout_flags_turn_the_aids_and_the_cup_off(flags, expected, tmp_path):
-    """`gpat rollout`'s hand and aids reach its config, and its log's environment records
-    them (a log is refused for episodes of another environment)."""
+def test_rollout_flags_turn_the_aids_on_and_the_cup_off(flags, expected, tmp_path):
+    """`gpat rollout`'s aids (off by default) and hand reach its config, and its log's
+    environment records them (a log is refused for episodes of another environment)."""
     from gpat_env.cli import build_parser, rollout_config
 
     args = build_parser().parse_args(["rollout", "--out", str(tmp_path), *flags])
     config = rollout_config(args)
-    assert (config.grasp_assist, config.regrasp, config.suction) == expected
-    assert config.environment()["suction"] is expected[2]
-    assert ("grasp_assist" in config.environment()) is (not expected[0])
+    assert (config.staging, config.grasp_assist, config.regrasp, config.suction) == expected
+    environment = config.environment()
+    assert (environment["staging"], environment["grasp_assist"]) == expected[:2]
+    assert environment["suction"] is expected[3]

@@ -295,7 +295,7 @@ def _lowest_collision_point(env, k: int) -> float:
 def test_stable_staging_lays_parts_apart_at_rest_on_their_stable_facets():
     from gpat_env.sim.spawn import footprint, polygons_apart, rest_rotation
 
-    env = GPATAssemblyEnv(staging_orientation="stable", **SMALL)
+    env = GPATAssemblyEnv(staging="table", **SMALL)
     top = env.config.layout.table_top
     for seed in range(3):
         env.reset(seed=seed)

@@ -74,12 +74,13 @@ def test_an_unreachable_goal_is_reported_not_raised(env):
 
 
 def test_parts_held_by_friction_alone_keep_their_pose_in_the_hand():
-    """No grasp weld, no suction cup: a five-part bed (the mixed set's seed 100) is built with
-    every part held by the pads' friction alone; from the lift to the release each moved under 6 mm and turned
-    under 4 degrees in the hand (measured 0.3-4.5 mm, 0.3-2.9 degrees), and a part the plan
-    does not use was never lifted, so it has no slip."""
+    """No grasp weld, no suction cup, the parts presented by the fixture: a five-part bed (the
+    mixed set's seed 100) is built with every part held by the pads' friction alone; from the
+    lift to the release each moved under 6 mm and turned under 4 degrees in the hand
+    (measured 0.3-4.5 mm, 0.3-2.9 degrees), and a part the plan does not use was never
+    lifted, so it has no slip."""
     friction = gym.make("GPATAssembly-v0", control_mode="plan", num_parts=(2, 12),
-                        grasp_assist=False, suction=False)  # fmt: skip
+                        staging="fixture", grasp_assist=False, suction=False)  # fmt: skip
     friction.reset(seed=100)
     action = _oracle_action(friction)
     _, _, _, _, info = friction.step(action)
@@ -98,7 +99,7 @@ def test_a_part_no_grasp_takes_to_its_goal_is_built_through_a_regrasp():
     """Parts as they lie, no aid, seed 42 of the mixed set of 2-3 parts, a three-part display:
     its part 0 lies so that every grasp would reach its goal from below; with regrasps it is
     put down on another face once and then placed by a pinch, and the display is built."""
-    options = {"control_mode": "plan", "num_parts": (2, 3), "staging_orientation": "stable",
+    options = {"control_mode": "plan", "num_parts": (2, 3), "staging": "table",
                "grasp_assist": False}  # fmt: skip
     without = gym.make("GPATAssembly-v0", regrasp=False, **options)
     without.reset(seed=42)
@@ -147,7 +148,7 @@ def test_a_strip_lying_flat_is_squeezed_with_the_grip_force_and_placed():
     past the strip's side, 5 N at its 500 N/m (the model's range, stopping at closed, allowed
     0.6 N: ``past_closed``), and the strip is placed by friction alone."""
     env = gym.make("GPATAssembly-v0", control_mode="plan", num_parts=(2, 12),
-                   staging_orientation="stable", grasp_assist=False)  # fmt: skip
+                   staging="table", grasp_assist=False)  # fmt: skip
     env.reset(seed=1)
     unwrapped = env.unwrapped
     assert unwrapped.sample.category == "table"
@@ -168,7 +169,7 @@ def test_a_frame_wider_than_the_hand_is_pinched_by_one_bar_and_stood_up_on_the_t
     its goal), not at its height, where the sideways place dragged it along the table and
     turned it 19 degrees in the pads (5.7 mm off)."""
     env = gym.make("GPATAssembly-v0", control_mode="plan", num_parts=(2, 12),
-                   staging_orientation="stable", grasp_assist=False)  # fmt: skip
+                   staging="table", grasp_assist=False)  # fmt: skip
     env.reset(seed=365)
     unwrapped = env.unwrapped
     assert (unwrapped.sample.category, unwrapped.sample.part_labels[1]) == ("chair", "runner")
@@ -187,7 +188,7 @@ def test_the_jacos_fingers_squeeze_a_leg_with_the_grip_torque_and_place_it():
     before session 27's scale; before session 26 0.024 rad, with the range stopping at
     closed), and the leg is placed by friction alone."""
     env = gym.make("GPATAssembly-v0", control_mode="plan", num_parts=(2, 12), robot="jaco",
-                   staging_orientation="stable", grasp_assist=False)  # fmt: skip
+                   staging="table", grasp_assist=False)  # fmt: skip
     env.reset(seed=6)
     assert env.unwrapped.sample.category == "table"
     torques, info = _grip_at_the_grasp(env, 1)
@@ -205,7 +206,7 @@ def test_a_plate_lying_flat_is_picked_by_suction_and_placed_on_its_edge(robot, s
     the Panda, 4.7 with the Jaco), having moved under 12 mm in the hand (measured 2.8 and 10.1
     mm). Without the cup it is reported infeasible, where it lay."""
     env = gym.make("GPATAssembly-v0", control_mode="plan", num_parts=(2, 12), robot=robot,
-                   staging_orientation="stable", grasp_assist=False, suction=suction)  # fmt: skip
+                   staging="table", grasp_assist=False, suction=suction)  # fmt: skip
     env.reset(seed=20)
     assert env.unwrapped.sample.category == "storage_furniture"
     assert _thin_axis_height(env, 4) > 0.99
@@ -232,7 +233,7 @@ def _collides(model, geoms_a, geoms_b) -> bool:
 
 @pytest.mark.parametrize("robot", ["panda", "jaco"])
 def test_a_held_part_meets_the_table_and_free_parts_but_not_the_hand(robot):
-    base = GPATAssemblyEnv(control_mode="plan", robot=robot, **SMALL)
+    base = GPATAssemblyEnv(control_mode="plan", robot=robot, grasp_assist=True, **SMALL)
     base.reset(seed=BUILT_SEED)
     model = base.model
     hand = np.flatnonzero(base._robot_body[model.geom_bodyid])

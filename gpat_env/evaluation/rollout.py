@@ -106,7 +106,6 @@ def run_episode(
 
 
 VIDEO_KINDS = ("mp4", "gif", "none")
-STAGINGS = ("assembly", "stable")
 
 
 @dataclass(frozen=True)
@@ -122,8 +121,8 @@ class RolloutConfig:
     num_parts: tuple[int, int] = (2, 12)
     non_exact: bool = False
     random_pose: bool = False
-    staging: str = "assembly"  # the env's staging_orientation
-    grasp_assist: bool = True  # the env's grasp weld (an aid); False: held by friction alone
+    staging: str = "table"  # the env's staging: "table" (as they lie) or "fixture" (an aid)
+    grasp_assist: bool = False  # the env's grasp weld (an aid); False: held by friction alone
     regrasp: bool = True  # the env's regrasp planning (robots/regrasp.py)
     suction: bool = True  # the env's suction cup (robots/suction.py); False: fingers alone
     matching: str = "paper"
@@ -141,12 +140,12 @@ class RolloutConfig:
                 raise ValueError(f"{name}={getattr(self, name)!r}: expected True or False")
         object.__setattr__(self, "categories", parse_categories(self.categories))
         check_matching(self.matching)
+        from gpat_env.sim.env_config import CAMERAS, STAGINGS
+
         for name, value, kinds in (("video", self.video, VIDEO_KINDS),
                                    ("staging", self.staging, STAGINGS)):  # fmt: skip
             if value not in kinds:
                 raise ValueError(f"{name}={value!r}: expected one of {', '.join(kinds)}")
-        from gpat_env.sim.env_config import CAMERAS
-
         object.__setattr__(self, "cameras", tuple(self.cameras))
         if not self.cameras or any(c not in CAMERAS for c in self.cameras):
             raise ValueError(f"cameras={self.cameras!r}: expected some of {', '.join(CAMERAS)}")
@@ -163,8 +162,7 @@ class RolloutConfig:
         }  # fmt: skip
         if self.scan is not None:  # a log of scanned episodes says so (complete ones as before)
             environment["scan"] = self.scan.to_dict()
-        if not self.grasp_assist:  # likewise a log of friction-held episodes
-            environment["grasp_assist"] = False
+        environment["grasp_assist"] = self.grasp_assist
         if self.regrasp:  # absent: off, as every log from before session 31 ran
             environment["regrasp"] = True
         environment["suction"] = self.suction  # logs from before the cup have no such key
@@ -222,7 +220,7 @@ def run_rollouts(
     env = gym.make(
         "GPATAssembly-v0", control_mode="plan", robot=config.robot,
         categories=config.categories, num_parts=config.num_parts, non_exact=config.non_exact,
-        random_pose=config.random_pose, staging_orientation=config.staging,
+        random_pose=config.random_pose, staging=config.staging,
         grasp_assist=config.grasp_assist, regrasp=config.regrasp, suction=config.suction,
         matching=config.matching, render_mode="rgb_array", camera=config.cameras[0], width=480,
         height=360, **scan,

@@ -242,7 +242,7 @@ class GPATAssemblyEnv(gym.Env):
             Piece(p.mesh.scaled(scale), tuple(np.asarray(h, float) * scale for h in p.hulls))
             for p in sample.meshes
         ]
-        kitted = cfg.staging_orientation == "assembly"
+        kitted = cfg.staging == "fixture"
         rotations = None
         if kitted:  # the fixture presents each part as it sits in the upright assembly
             rotations = self.frame.poses_to_world(sample.gt_poses.astype(float))[:, :3, :3]

@@ -16,7 +16,7 @@ PHYSICS_TIMESTEP = 0.002  # s: MuJoCo's step (gpat_env/sim/scene.py); control_dt
 
 CONTROL_MODES = ("ee", "plan", "part")
 CAMERAS = ("front", "overhead", "side", "work", "assembly")
-STAGING_ORIENTATIONS = ("assembly", "stable")
+STAGINGS = ("table", "fixture")  # parts as they lie, or presented upright (an aid)
 MAX_EPISODE_STEPS = 500
 _FLAGS = (
     "non_exact",
@@ -30,7 +30,7 @@ _FLAGS = (
 _COUNTS = ("max_parts", "target_points", "part_points", "ghost_points", "max_steps", "width",
            "height")  # fmt: skip
 _LENGTHS = ("control_dt", "max_translation", "max_rotation", "settle_time", "cd_weight")
-_NAMES = ("robot", "control_mode", "split", "staging_orientation", "camera", "matching",
+_NAMES = ("robot", "control_mode", "split", "staging", "camera", "matching",
           "target")  # fmt: skip
 _GENERATOR = ("categories", "split", "non_exact", "random_pose", "target")  # the generator's
 TARGETS = ("complete", "scan")
@@ -99,9 +99,10 @@ class EnvConfig:
 
     # the simulation and its aids (docs/environment.md says which tables used which)
     settle_time: float = 0.3  # s the parts settle after spawning
-    grasp_assist: bool = True  # weld a part to the hand once both fingers touch it (an aid)
-    staging_orientation: str = "assembly"  # a fixture presenting parts upright (an aid), or
-    # "stable": parts lying on a stable facet
+    staging: str = "table"  # parts lying on the table on a stable facet, free bodies; or
+    # "fixture": a kitting fixture presenting each part upright, held until grasped (an aid)
+    grasp_assist: bool = False  # weld a part to the hand once both fingers touch it (an aid);
+    # False: the fingers hold it by friction alone
     regrasp: bool = True  # a part no grasp takes to its goal is put down on other faces
     # first (robots/regrasp.py): more parts built, at many IK checks for such a part
     suction: bool = True  # a part no pinch takes is taken by the hand's vacuum cup, where the
@@ -130,11 +131,8 @@ class EnvConfig:
             raise ValueError(
                 f"unknown control_mode {self.control_mode!r}; expected one of {CONTROL_MODES}"
             )
-        if self.staging_orientation not in STAGING_ORIENTATIONS:
-            raise ValueError(
-                f"unknown staging_orientation {self.staging_orientation!r}; expected one of "
-                f"{STAGING_ORIENTATIONS}"
-            )
+        if self.staging not in STAGINGS:
+            raise ValueError(f"unknown staging {self.staging!r}; expected one of {STAGINGS}")
         check_matching(self.matching)
         if self.target not in TARGETS:
             raise ValueError(f"target={self.target!r}: expected one of {', '.join(TARGETS)}")
