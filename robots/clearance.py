@@ -11,7 +11,9 @@ spaced configurations along it. A body is touched when a robot geom penetrates i
 ``PENETRATION``. The body being carried, which the fingers are meant to touch, never counts;
 along a transport path it moves with the hand, and its own collisions (with the table and the
 parts still staged; the physics lets it pass through fastened parts) count as well. The table
-and the floor are body 0, the world.
+and the floor are body 0, the world. A query may pad the robot (``clearance``): MuJoCo's
+margins of its geoms and bodies raised for that one collision call, so that a part nearer than
+the padding counts too (a path the arm will stray from by millimetres).
 """
 
 from __future__ import annotations
@@ -35,7 +37,8 @@ class ClearanceProbe:
     def __init__(self, arm: Arm, robot_bodies: np.ndarray) -> None:
         self.arm = arm
         self.scratch = mujoco.MjData(arm.model)
-        self.robot_geom = np.asarray(robot_bodies, bool)[arm.model.geom_bodyid]
+        self.robot_body = np.asarray(robot_bodies, bool)
+        self.robot_geom = self.robot_body[arm.model.geom_bodyid]
         self.arm_joints = len(arm.robot.arm_joints)
 
     def touched(
@@ -47,12 +50,14 @@ class ClearanceProbe:
         poses: Mapping[int, np.ndarray] | None = None,
         in_hand: np.ndarray | None = None,
         suction: bool = False,
+        clearance: float = 0.0,
     ) -> dict[int, float]:
         """{body: deepest penetration m} of what the robot (and, with ``in_hand``, the part
         ``carried`` at that pose in the end-effector frame) touches in the IK-model
         configuration ``q``, fingers opened to ``width`` m (with ``suction``, the suction cup
         out and the fingers apart around it; else the cup drawn back); ``poses`` moves free
-        bodies ({body: (4, 4) world pose}) first."""
+        bodies ({body: (4, 4) world pose}) first. With ``clearance`` the robot is padded by
+        that much: a body nearer than ``clearance`` counts, by ``clearance - distance``."""
         arm, model, scratch = self.arm, self.arm.model, self.scratch
         scratch.qpos[:] = arm.data.qpos
         for body, pose in (poses or {}).items():
@@ -74,11 +79,11 @@ class ClearanceProbe:
             hand[:3, 3] = scratch.site_xpos[site]
             self._place(carried, hand @ in_hand)
             mujoco.mj_kinematics(model, scratch)
-        mujoco.mj_collision(model, scratch)
+        self._collide(clearance)
         found: dict[int, float] = {}
         body_of = model.geom_bodyid
         for contact in scratch.contact[: scratch.ncon]:
-            if contact.dist >= -PENETRATION:
+            if clearance - contact.dist <= PENETRATION:
                 continue
             b1, b2 = int(body_of[contact.geom1]), int(body_of[contact.geom2])
             moving1 = self.robot_geom[contact.geom1] or (in_hand is not None and b1 == carried)
@@ -87,8 +92,25 @@ class ClearanceProbe:
                 continue  # robot with itself or what it holds, or the world with itself
             other = b2 if moving1 else b1
             if other != carried:
-                found[other] = max(found.get(other, 0.0), float(-contact.dist))
+                found[other] = max(found.get(other, 0.0), float(clearance - contact.dist))
         return found
+
+    def _collide(self, clearance: float) -> None:
+        """MuJoCo's collision detection on the scratch state, the robot's geoms padded by
+        ``clearance`` m: their margins and their bodies' (which the broad phase reads), set
+        for the call and restored after, so the simulation never sees them."""
+        model = self.arm.model
+        if clearance <= 0.0:
+            mujoco.mj_collision(model, self.scratch)
+            return
+        geoms, bodies = self.robot_geom, self.robot_body
+        saved = model.geom_margin[geoms].copy(), model.body_margin[bodies].copy()
+        model.geom_margin[geoms] = np.maximum(saved[0], clearance)
+        model.body_margin[bodies] = np.maximum(saved[1], clearance)
+        try:
+            mujoco.mj_collision(model, self.scratch)
+        finally:
+            model.geom_margin[geoms], model.body_margin[bodies] = saved
 
     def _place(self, body: int, pose: np.ndarray) -> None:
         """Set the free joint of ``body`` in the scratch state to the world ``pose``."""
@@ -105,9 +127,14 @@ class ClearanceProbe:
         mujoco.mju_mat2Quat(quat, np.ascontiguousarray(pose[:3, :3]).ravel())
         self.scratch.qpos[adr + 3 : adr + 7] = quat
 
-    def deepest(self, q: np.ndarray, width: float, carried: int, suction: bool = False) -> float:
-        """The deepest penetration (m, 0 when clear) of configuration ``q`` into anything."""
-        return max(self.touched(q, width, carried, suction=suction).values(), default=0.0)
+    def deepest(
+        self, q: np.ndarray, width: float, carried: int, suction: bool = False,
+        clearance: float = 0.0,
+    ) -> float:  # fmt: skip
+        """The deepest penetration (m, 0 when clear) of configuration ``q`` into anything,
+        the robot padded by ``clearance``."""
+        touched = self.touched(q, width, carried, suction=suction, clearance=clearance)
+        return max(touched.values(), default=0.0)
 
     def path_clear(
         self,
@@ -118,14 +145,19 @@ class ClearanceProbe:
         in_hand: np.ndarray | None = None,
         samples: int = 12,
         suction: bool = False,
+        clearance: float = 0.0,
     ) -> bool:
         """Whether the straight joint-space path ``start`` -> ``goal`` (IK-model order) is
         clear, carrying ``carried`` at ``in_hand`` if given, at ``samples`` evenly spaced
-        configurations, both ends included."""
+        configurations, both ends included: nothing touched, and nothing but the table
+        nearer than ``clearance``."""
         start, goal = np.asarray(start, float), np.asarray(goal, float)
-        return all(
-            not self.touched(
-                start + t * (goal - start), width, carried, in_hand=in_hand, suction=suction
-            )
-            for t in np.linspace(0.0, 1.0, samples)
-        )
+        for t in np.linspace(0.0, 1.0, samples):
+            q = start + t * (goal - start)
+            if self.touched(q, width, carried, in_hand=in_hand, suction=suction):
+                return False
+            near = self.touched(q, width, carried, in_hand=in_hand, suction=suction,
+                                clearance=clearance) if clearance > 0.0 else {}  # fmt: skip
+            if set(near) - {WORLD}:
+                return False
+        return True

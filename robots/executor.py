@@ -24,13 +24,15 @@ is left without a clear grasp by a part placed before it
 against the parts as actually fastened (and, at the pick, with the fingers pre-shaped, against
 the staged neighbours, the table and the part itself, whose opening a finger of a member
 grasp goes into; and on the way down); the best clear one is used (the least colliding one if
-none is clear). Parts are fastened where they are released, so one placed before its support
-stays where it was put. A goal is lifted so that the part's lowest point is at least
-:data:`PLACE_HOVER` above the table (:func:`on_the_table`): a part stood up on the table by a
-sideways place would otherwise be dragged along it, and turn in the pads. A try that fails with
-the part left lying on the table is followed by up to :data:`RETRIES` more, from where it lies
-and each with a grasp unlike those tried (:func:`alike`); :attr:`Outcome.attempts` counts
-them.
+none is clear). A joint-space move with the part in the hand (the transport's, the align's)
+counts as clear only where the robot keeps :data:`PATH_CLEARANCE` from every part on the way
+(the table apart); else the hand goes in a straight line. Parts are fastened where they are
+released, so one placed before its support stays where it was put. A goal is lifted so that
+the part's lowest point is at least :data:`PLACE_HOVER` above the table (:func:`on_the_table`):
+a part stood up on the table by a sideways place would otherwise be dragged along it, and turn
+in the pads. A try that fails with the part left lying on the table is followed by up to
+:data:`RETRIES` more, from where it lies and each with a grasp unlike those tried
+(:func:`alike`); :attr:`Outcome.attempts` counts them.
 """
 
 from __future__ import annotations
@@ -53,6 +55,8 @@ TABLE_PENETRATION = 0.01  # m a goal may dip into the table before it may be ref
 TABLE_SHARE = 0.5  # and the share of the part's height at its goal: deeper than both, refused
 PLACE_HOVER = 0.002  # m above the table a part's lowest point is placed, at the least
 DESCENT_STEP = 0.04  # m between the hand's heights checked on its way down to a pre-place pose
+PATH_CLEARANCE = 0.008  # m the hand's joint-space paths keep from the parts (the arm strays from
+# them by millimetres); a path nearer is left for a straight line
 REGRASPABLE = ("no grasp reachable by IK at both pick and place",
                "every grasp would approach the goal from below")  # a regrasp may mend these
 NO_GRASPS = {"pinch": "no extent fits the gripper", "suction": "no face the suction cup fits",
@@ -356,7 +360,8 @@ def execute_assembly(
             table_top=table_top,
             path_clear=None if probe is None else (
                 lambda a, b, in_hand, grasp=option.grasp, body=job.body: probe.path_clear(
-                    a, b, grasp.width, body, in_hand, suction=grasp.suction
+                    a, b, grasp.width, body, in_hand, suction=grasp.suction,
+                    clearance=PATH_CLEARANCE,
                 )
             ),
         )  # fmt: skip

@@ -320,6 +320,53 @@ def test_the_probe_sees_the_fingers_in_the_table_and_in_a_part(env):
     assert np.array_equal(env.data.qpos, before)
 
 
+def test_the_padded_probe_counts_what_is_nearer_than_its_clearance(env):
+    """Fingertips 5 mm above the table touch nothing; padded by 8 mm they touch the table by
+    3 mm (the padding less the gap); by 4 mm, nothing. The simulation's margins are as before."""
+    arm, probe = env.arm, env.execution_geometry()[0]
+    down = arm.controller.ee_pose()
+    down[2, 3] = env.config.layout.table_top + arm.robot.tip_offset + 0.005
+    q = arm.solve(down)
+    assert q is not None
+    margins = env.model.geom_margin.copy(), env.model.body_margin.copy()
+    assert WORLD not in probe.touched(q, 0.02, carried=-1)
+    assert probe.touched(q, 0.02, carried=-1, clearance=0.008)[WORLD] == pytest.approx(
+        0.003, abs=0.001
+    )
+    assert WORLD not in probe.touched(q, 0.02, carried=-1, clearance=0.004)
+    assert np.array_equal(env.model.geom_margin, margins[0])
+    assert np.array_equal(env.model.body_margin, margins[1])
+
+
+def test_a_path_passing_a_part_nearer_than_the_clearance_is_not_clear(env):
+    """The hand held still 10 cm above the table, the widest part moved (in the simulation's
+    state) to lie 5 mm under its fingertips: clear as the fingers touch nothing, not clear with
+    8 mm of clearance, clear with 4 mm; the table 5 mm under the fingertips never counts
+    against the clearance, only if touched."""
+    arm, probe = env.arm, env.execution_geometry()[0]
+    top = env.config.layout.table_top
+    hand = arm.controller.ee_pose()
+    hand[2, 3] = top + arm.robot.tip_offset + 0.10
+    q = arm.solve(hand)
+    assert q is not None
+    k = int(np.argmax([np.ptp(p.mesh.vertices[:, :2], axis=0).min() for p in env.pieces]))
+    vertices = env.pieces[k].mesh.vertices
+    adr = env._part_qpos[k]
+    saved = env.data.qpos.copy()
+    env.data.qpos[adr : adr + 3] = [*hand[:2, 3], top + 0.10 - 0.005 - vertices[:, 2].max()]
+    env.data.qpos[adr + 3 : adr + 7] = [1.0, 0.0, 0.0, 0.0]
+    try:
+        assert probe.path_clear(q, q, 0.02, carried=-1)
+        assert not probe.path_clear(q, q, 0.02, carried=-1, clearance=0.008)
+        assert probe.path_clear(q, q, 0.02, carried=-1, clearance=0.004)
+    finally:
+        env.data.qpos[:] = saved
+    low = hand.copy()
+    low[2, 3] = top + arm.robot.tip_offset + 0.005
+    q_low = arm.solve(low)
+    assert q_low is not None and probe.path_clear(q_low, q_low, 0.02, -1, clearance=0.008)
+
+
 def test_a_tight_target_is_reached_despite_the_posture_pull(env):
     """The IK's posture term alone leaves its end effector 1.5 mm short of this target (the
     tool turned 150 degrees); the settle phase integrates that error away, and the arm follows."""
