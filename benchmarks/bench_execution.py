@@ -28,7 +28,7 @@ import statistics
 from collections import Counter
 from pathlib import Path
 
-from gpat_env.cli import add_aid_flags, parse_num_parts, parse_planner_options
+from gpat_env.cli import add_aid_flags, aids_named, parse_num_parts, parse_planner_options
 from gpat_env.evaluation.rollout import RolloutConfig, run_rollouts
 from robots.catalog import get_robot
 
@@ -141,13 +141,11 @@ def main() -> None:
         tallies[planner] = Counter(
             _reason(f) for r in records for f in r["part_failure"] if f
         ).most_common()
-    aids = [a for a, on in (("kitting fixture", args.staging == "fixture"),
-                            ("grasp weld", args.grasp_assist)) if on]  # fmt: skip
     cup = get_robot(args.robot).suction is not None and not args.no_suction
     print(f"robot {args.robot} ({'fingers and suction cup' if cup else 'fingers'}), staging "
           f"{args.staging}, all categories, 2-12 parts, seeds "
           f"{args.seed}..{args.seed + args.episodes - 1}; simulation aids: "
-          f"{', '.join(aids) or 'none'}; regrasps {'off' if args.no_regrasp else 'on'}\n")  # fmt: skip
+          f"{aids_named(args)}; regrasps {'off' if args.no_regrasp else 'on'}\n")  # fmt: skip
     print("| planner | episodes | planned PA % | executed PA % | ratio | planned SR % | "
           "executed SR % | ratio | s per placed part |")  # fmt: skip
     print("|---|---|---|---|---|---|---|---|---|")

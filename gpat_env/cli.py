@@ -174,10 +174,8 @@ def _demo(args: argparse.Namespace) -> int:
     record = run_rollouts(rollout, args.out, on_plan=keep)[0]
     planned, executed = record["planned"], record["executed"]
     placed = sum(1 for f in record["part_failure"] if not f)
-    aids = [a for a, on in (("kitting fixture", args.staging == "fixture"),
-                            ("grasp weld", args.grasp_assist)) if on]  # fmt: skip
     print(f"{record['category']} with {record['num_parts']} parts, planner {args.planner}, "
-          f"robot {args.robot}, simulation aids: {', '.join(aids) or 'none'}")  # fmt: skip
+          f"robot {args.robot}, simulation aids: {aids_named(args)}")  # fmt: skip
     print(f"{'':>9} {'CD x1000':>9} {'PA %':>6} {'success':>8}")
     for name, m in (("planned", planned), ("executed", executed)):
         print(f"{name:>9} {1000 * m['cd']:>9.2f} {100 * m['pa']:>6.1f} {int(m['success']):>8}")
@@ -323,6 +321,13 @@ def add_aid_flags(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--grasp-assist", action="store_true",
                         help="weld a part to the hand once both fingers touch it (an aid; by "
                              "default the fingers hold it by friction alone)")  # fmt: skip
+
+
+def aids_named(args: argparse.Namespace) -> str:
+    """The simulation aids ``add_aid_flags``' flags turned on, named: e.g. ``"none"``."""
+    aids = [a for a, on in (("kitting fixture", args.staging == "fixture"),
+                            ("grasp weld", args.grasp_assist)) if on]  # fmt: skip
+    return ", ".join(aids) or "none"
 
 
 def parse_num_parts(text: str) -> tuple[int, int]:

@@ -231,3 +231,16 @@ def test_rollout_flags_turn_the_aids_on_and_the_cup_off(flags, expected, tmp_pat
     environment = config.environment()
     assert (environment["staging"], environment["grasp_assist"]) == expected[:2]
     assert environment["suction"] is expected[3]
+
+
+@pytest.mark.parametrize(
+    ("flags", "named"),
+    [([], "none"), (["--grasp-assist"], "grasp weld"),
+     (["--staging", "fixture", "--grasp-assist"], "kitting fixture, grasp weld")],
+)  # fmt: skip
+def test_the_aids_turned_on_are_named(flags, named, tmp_path):
+    """What `gpat demo` and the execution benchmark print as the simulation aids."""
+    from gpat_env.cli import aids_named, build_parser
+
+    args = build_parser().parse_args(["demo", "--out", str(tmp_path), *flags])
+    assert aids_named(args) == named
