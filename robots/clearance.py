@@ -127,14 +127,9 @@ class ClearanceProbe:
         mujoco.mju_mat2Quat(quat, np.ascontiguousarray(pose[:3, :3]).ravel())
         self.scratch.qpos[adr + 3 : adr + 7] = quat
 
-    def deepest(
-        self, q: np.ndarray, width: float, carried: int, suction: bool = False,
-        clearance: float = 0.0,
-    ) -> float:  # fmt: skip
-        """The deepest penetration (m, 0 when clear) of configuration ``q`` into anything,
-        the robot padded by ``clearance``."""
-        touched = self.touched(q, width, carried, suction=suction, clearance=clearance)
-        return max(touched.values(), default=0.0)
+    def deepest(self, q: np.ndarray, width: float, carried: int, suction: bool = False) -> float:
+        """The deepest penetration (m, 0 when clear) of configuration ``q`` into anything."""
+        return max(self.touched(q, width, carried, suction=suction).values(), default=0.0)
 
     def path_clear(
         self,
@@ -149,15 +144,13 @@ class ClearanceProbe:
     ) -> bool:
         """Whether the straight joint-space path ``start`` -> ``goal`` (IK-model order) is
         clear, carrying ``carried`` at ``in_hand`` if given, at ``samples`` evenly spaced
-        configurations, both ends included: nothing touched, and nothing but the table
-        nearer than ``clearance``."""
+        configurations, both ends included: nothing but the table nearer than ``clearance``,
+        and the table not touched (one padded query: it is touched where its padded depth
+        exceeds ``clearance``)."""
         start, goal = np.asarray(start, float), np.asarray(goal, float)
         for t in np.linspace(0.0, 1.0, samples):
-            q = start + t * (goal - start)
-            if self.touched(q, width, carried, in_hand=in_hand, suction=suction):
-                return False
-            near = self.touched(q, width, carried, in_hand=in_hand, suction=suction,
-                                clearance=clearance) if clearance > 0.0 else {}  # fmt: skip
-            if set(near) - {WORLD}:
+            near = self.touched(start + t * (goal - start), width, carried, in_hand=in_hand,
+                                suction=suction, clearance=clearance)  # fmt: skip
+            if set(near) - {WORLD} or near.get(WORLD, 0.0) > clearance + PENETRATION:
                 return False
         return True

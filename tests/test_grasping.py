@@ -365,6 +365,12 @@ def test_a_path_passing_a_part_nearer_than_the_clearance_is_not_clear(env):
     low[2, 3] = top + arm.robot.tip_offset + 0.005
     q_low = arm.solve(low)
     assert q_low is not None and probe.path_clear(q_low, q_low, 0.02, -1, clearance=0.008)
+    into = hand.copy()
+    into[2, 3] = top + arm.robot.tip_offset - 0.01  # the fingertips 1 cm into the table
+    q_into = arm.solve(into)
+    assert q_into is not None
+    for clearance in (0.0, 0.008):
+        assert not probe.path_clear(q_into, q_into, 0.02, -1, clearance=clearance)
 
 
 def test_a_tight_target_is_reached_despite_the_posture_pull(env):
