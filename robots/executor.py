@@ -62,6 +62,8 @@ REGRASPABLE = ("no grasp reachable by IK at both pick and place",
 NO_GRASPS = {"pinch": "no extent fits the gripper", "suction": "no face the suction cup fits",
              "tilted pinch": "no extent fits the gripper"}  # fmt: skip
 TOO_HEAVY = "too heavy for the suction cup"  # its weight over the share the cup may hold
+OPTION_BUDGET = 96  # (grasp, goal) pairs whose IK a part's options may try (grasp_options);
+# 48 left parts untaken whose first pairs by rank all miss the IK (a runner frame to stand up)
 TILTED_PITCHES = np.deg2rad((45.0,))  # rad a tilted pinch leans at the pick (see options_at)
 MOVED_POSITION = 0.002  # m a staged part may drift before its grasps are found anew
 MOVED_ANGLE = 0.02  # rad it may turn (1.1 degrees: 1 mm at 5 cm from its origin)
@@ -231,7 +233,8 @@ def execute_assembly(
         for way in order:
             options, reasons[way] = grasp_options(ways[way](), pose, targets, arm.solve,
                                                   arm.joint_margin, table=(robot, table_top),
-                                                  none=lacking[way], **search)  # fmt: skip
+                                                  none=lacking[way],
+                                                  **({"budget": OPTION_BUDGET} | search))  # fmt: skip
             if options:
                 return options, ""
         if reasons.get("tilted pinch") == reasons["pinch"]:  # the same lack, whichever lean
