@@ -20,7 +20,10 @@ option's fingers would run into at the place and pre-place with all parts at the
 what the hand would meet on its way straight down to the pre-place (:func:`descent_touched`).
 The order is bottom-up (:func:`robots.ordering.assembly_order`), reordered so that no part
 is left without a clear grasp by a part placed before it
-(:func:`robots.ordering.placing_sequence`). At each part's turn the options are checked again
+(:func:`robots.ordering.placing_sequence`); where that leaves a choice, a part whose hand
+would come down nearer than :data:`NEAR_CLEARANCE` to another part goes in first (the arm
+strays from its planned path by millimetres: a finger catches on a part it was planned to
+pass). At each part's turn the options are checked again
 against the parts as actually fastened (and, at the pick, with the fingers pre-shaped, against
 the staged neighbours, the table and the part itself, whose opening a finger of a member
 grasp goes into; and on the way down); the best clear one is used (the least colliding one if
@@ -55,6 +58,8 @@ TABLE_PENETRATION = 0.01  # m a goal may dip into the table before it may be ref
 TABLE_SHARE = 0.5  # and the share of the part's height at its goal: deeper than both, refused
 PLACE_HOVER = 0.002  # m above the table a part's lowest point is placed, at the least
 DESCENT_STEP = 0.04  # m between the hand's heights checked on its way down to a pre-place pose
+NEAR_STEP = 0.02  # m between them where the hand's near passes are counted too
+NEAR_CLEARANCE = 0.008  # m: a placed part nearer the hand than this on its way down is a near pass
 PATH_CLEARANCE = 0.008  # m the hand's joint-space paths keep from the parts (the arm strays from
 # them by millimetres); a path nearer is left for a straight line
 REGRASPABLE = ("no grasp reachable by IK at both pick and place",
@@ -109,19 +114,23 @@ def descent_touched(
     poses: dict[int, np.ndarray],
     transit: float,
     approach_distance: float = PickPlace.approach_distance,
+    clearance: float = 0.0,
 ) -> dict[int, float]:
     """{body: deepest penetration m} of what the hand would meet coming straight down from
     ``transit`` height to the option's pre-place pose (the align), the parts at ``poses``
     (world poses of free bodies): checked every ``DESCENT_STEP`` of the way by lowering those
     parts instead of raising the hand (the same relative pose, no IK) at the pre-place
-    configuration. The table is not counted. A table top placed before its legs leaves the
-    legs no way down to their pre-place under it."""
+    configuration; with ``clearance`` the hand is padded by that much and checked every
+    ``NEAR_STEP`` from the pre-place itself up: what it passes nearer than that, by how much
+    nearer. The table is not counted. A table top placed before its legs leaves the legs no
+    way down to their pre-place under it."""
     low = float(retreat(option.grasp.tool_pose(option.goal), approach_distance)[2, 3])
     met: dict[int, float] = {}
-    for rise in np.arange(DESCENT_STEP, transit - low, DESCENT_STEP):
+    first, step = (0.0, NEAR_STEP) if clearance > 0.0 else (DESCENT_STEP, DESCENT_STEP)
+    for rise in np.arange(first, transit - low, step):
         lowered = {body: _lowered(pose, rise) for body, pose in poses.items()}
         touched = probe.touched(option.q_back, option.grasp.width, carried, poses=lowered,
-                                suction=option.grasp.suction)  # fmt: skip
+                                suction=option.grasp.suction, clearance=clearance)  # fmt: skip
         for body, depth in touched.items():
             if body != WORLD:
                 met[body] = max(met.get(body, 0.0), depth)
@@ -229,12 +238,11 @@ def execute_assembly(
         lacking = dict(NO_GRASPS)
         if robot.suction is not None and not robot.suction.holds(mass):
             lacking["suction"] = TOO_HEAVY
-        reasons = {}
+        reasons, budget = {}, {"budget": OPTION_BUDGET} | search
         for way in order:
             options, reasons[way] = grasp_options(ways[way](), pose, targets, arm.solve,
                                                   arm.joint_margin, table=(robot, table_top),
-                                                  none=lacking[way],
-                                                  **({"budget": OPTION_BUDGET} | search))  # fmt: skip
+                                                  none=lacking[way], **budget)  # fmt: skip
             if options:
                 return options, ""
         if reasons.get("tilted pinch") == reasons["pinch"]:  # the same lack, whichever lean
@@ -308,7 +316,19 @@ def execute_assembly(
             ]
             for k in todo
         }
-        order = placing_sequence(bottom_up, blockers)
+        near = {
+            k: [
+                frozenset(
+                    part_of[body]
+                    for body in descent_touched(probe, option, jobs[k].body, at_goals, transit,
+                                                clearance=NEAR_CLEARANCE)
+                    if body in part_of and part_of[body] != TABLE
+                )
+                for option in found[k][0]
+            ]
+            for k in todo
+        }
+        order = placing_sequence(bottom_up, blockers, near)
 
     def infeasible(k: int, reason: str, regrasps: int) -> Outcome:
         """Part ``k`` left where it lies for ``reason``, measured as pick_and_place measures."""

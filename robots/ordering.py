@@ -5,7 +5,9 @@ before it), ties (within ``layer`` metres) broken far-to-near from the robot bas
 does not reach over parts it has just placed (:func:`assembly_order`). Then the fingers:
 :func:`placing_sequence` moves a part ahead when a part placed before it would leave it no
 grasp whose fingers clear the assembly (a shelf goes in before the second side panel, the legs
-of a table before its top), counting how many placed parts the best grasp of each would meet.
+of a table before its top), counting how many placed parts the best grasp of each would meet;
+where that leaves a choice, a part the others' hands would pass near on their way down waits
+for them.
 """
 
 from __future__ import annotations
@@ -35,7 +37,9 @@ def assembly_order(
 
 
 def placing_sequence(
-    bottom_up: list[int], blockers: Mapping[int, list[frozenset[int]]]
+    bottom_up: list[int],
+    blockers: Mapping[int, list[frozenset[int]]],
+    near: Mapping[int, list[frozenset[int]]] | None = None,
 ) -> list[int]:
     """The order to place parts in, from the bottom-up order and what blocks each grasp.
 
@@ -50,22 +54,29 @@ def placing_sequence(
     for it (a shelf goes in before the second side panel, table legs before the top), and a
     part that is blocked anyway does not let a worse blocker in ahead of it. A part without
     options never blocks the sequence.
+
+    ``near[k]``, given, lists for the same options the parts its hand would pass nearer than
+    a clearance on its way down (:func:`robots.executor.descent_touched`): the same two costs
+    counted on them break the ties the blockers leave, before the bottom-up order.
     """
     usable = {  # the table does not depend on the order: options it blocks are a last resort
         k: [b for b in options if TABLE not in b] or [b - {TABLE} for b in options]
         for k, options in blockers.items()
     }
 
-    def cost(part: int, done: set[int]) -> int:
-        return min((len(blocked & done) for blocked in usable.get(part) or []), default=0)
+    def cost(part: int, done: set[int], sets: Mapping[int, list[frozenset[int]]] = usable) -> int:
+        return min((len(blocked & done) for blocked in sets.get(part) or []), default=0)
 
+    passes = near or {}
     placed: set[int] = set()
     remaining, order = list(bottom_up), []
     while remaining:
 
-        def key(k: int) -> tuple[int, int, int]:
+        def key(k: int) -> tuple[int, int, int, int, int]:
             added = sum(cost(r, placed | {k}) - cost(r, placed) for r in remaining if r != k)
-            return added, cost(k, placed), remaining.index(k)
+            close = sum(cost(r, placed | {k}, passes) - cost(r, placed, passes)
+                        for r in remaining if r != k)  # fmt: skip
+            return added, cost(k, placed), close, cost(k, placed, passes), remaining.index(k)
 
         choice = min(remaining, key=key)
         order.append(choice)

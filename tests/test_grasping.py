@@ -281,6 +281,20 @@ def test_the_table_does_not_reorder_and_a_cycle_keeps_bottom_up():
     assert placing_sequence([0, 1], cycle) == [0, 1]
 
 
+def test_near_passes_break_the_ties_the_blockers_leave():
+    # no grasp of either is blocked; part 1's hand comes down within the clearance of part 0
+    free = {0: [frozenset()], 1: [frozenset()]}
+    near = {0: [frozenset()], 1: [frozenset({0})]}
+    assert placing_sequence([0, 1], free, near) == [1, 0]
+    assert placing_sequence([0, 1], free) == [0, 1]
+    # a real blocker outweighs a near pass: part 0 blocks part 1, part 1 only passes near 0
+    blocked = {0: [frozenset()], 1: [frozenset({0})]}
+    assert placing_sequence([0, 1], blocked, {0: [frozenset({1})], 1: [frozenset()]}) == [1, 0]
+    # an option free of near passes is enough: part 1's second option passes nothing
+    either = {0: [frozenset()], 1: [frozenset({0}), frozenset()]}
+    assert placing_sequence([0, 1], free | {1: [frozenset(), frozenset()]}, either) == [0, 1]
+
+
 def test_a_part_blocked_anyway_does_not_let_a_worse_blocker_ahead():
     # a table: legs 1 and 2 block each other's grasps, the top 0 blocks every grasp of both
     blockers = {0: [frozenset()], 1: [frozenset({0, 2})], 2: [frozenset({0, 1})]}

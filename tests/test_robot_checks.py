@@ -262,15 +262,18 @@ def test_the_probe_moves_a_free_body_to_its_pose():
 
 class _HandSpan:
     """A probe for :func:`descent_touched`: the hand at the pre-place configuration fills the
-    heights ``low`` to ``low + 0.1`` m; a body is touched where its (lowered) pose's height
-    falls there, the world always."""
+    heights ``low`` to ``low + 0.1`` m (padded by ``clearance``); a body is touched where its
+    (lowered) pose's height falls there, the world always."""
 
     def __init__(self, low: float) -> None:
         self.low = low
 
-    def touched(self, q, width, carried, *, poses, suction=False) -> dict[int, float]:
+    def touched(
+        self, q, width, carried, *, poses, suction=False, clearance=0.0
+    ) -> dict[int, float]:
+        low, high = self.low - clearance, self.low + 0.1 + clearance
         met = {body: 0.002 for body, pose in poses.items()
-               if self.low <= pose[2, 3] <= self.low + 0.1 and body != carried}  # fmt: skip
+               if low <= pose[2, 3] <= high and body != carried}  # fmt: skip
         return met | {WORLD: 0.001}
 
 
@@ -290,6 +293,26 @@ def test_the_way_down_to_the_pre_place_meets_what_hangs_over_it_not_what_lies_be
     met = descent_touched(probe, option, 3, {1: top, 2: leg, 3: carried}, transit=0.8)  # type: ignore[arg-type]
     assert set(met) == {1}
     assert descent_touched(probe, option, 3, {1: top}, transit=0.4) == {}  # type: ignore[arg-type]
+
+
+def test_a_near_pass_on_the_way_down_counts_only_with_a_clearance():
+    """A part 5 mm under the hand at its pre-place pose (0.36 m) is passed, not met; with 8 mm
+    of clearance it is a near pass, found at the pre-place itself (the first height checked
+    then), and with 4 mm it is not."""
+    tool = DOWN_TOOL.copy()
+    tool[2, 3] = 0.0
+    goal = np.eye(4)
+    goal[2, 3] = 0.3
+    option = GraspOption(Grasp(tool, 0.02), goal, (False, 0.0, False), 1.0, np.zeros(9), np.zeros(9),
+                         np.zeros(9))  # fmt: skip
+    under = np.eye(4)
+    under[2, 3] = 0.355
+    probe = _HandSpan(low=0.36)
+    parts = {1: under}
+    assert descent_touched(probe, option, 3, parts, transit=0.8) == {}  # type: ignore[arg-type]
+    near = descent_touched(probe, option, 3, parts, transit=0.8, clearance=0.008)  # type: ignore[arg-type]
+    assert set(near) == {1}
+    assert descent_touched(probe, option, 3, parts, transit=0.8, clearance=0.004) == {}  # type: ignore[arg-type]
 
 
 # ------------------------------------------------------------------ assembly order
