@@ -277,16 +277,21 @@ class _HandSpan:
         return met | {WORLD: 0.001}
 
 
+def _placing_at(height: float) -> GraspOption:
+    """An option placing the tool pointing down at ``height`` m (its pre-place 6 cm above)."""
+    tool = DOWN_TOOL.copy()
+    tool[2, 3] = 0.0
+    goal = np.eye(4)
+    goal[2, 3] = height
+    return GraspOption(Grasp(tool, 0.02), goal, (False, 0.0, False), 1.0, np.zeros(9),
+                       np.zeros(9), np.zeros(9))  # fmt: skip
+
+
 def test_the_way_down_to_the_pre_place_meets_what_hangs_over_it_not_what_lies_below():
     """Coming down from transit height (0.8 m) to a pre-place pose at 0.36 m, the hand passes
     a table top placed 0.15 m above that pose; a leg beside it, lower, and the table are not
     met (the parts are lowered instead of the hand raised: the same relative pose)."""
-    tool = DOWN_TOOL.copy()
-    tool[2, 3] = 0.0
-    goal = np.eye(4)
-    goal[2, 3] = 0.3
-    option = GraspOption(Grasp(tool, 0.02), goal, (False, 0.0, False), 1.0, np.zeros(9), np.zeros(9),
-                         np.zeros(9))  # fmt: skip
+    option = _placing_at(0.3)
     top, leg, carried = np.eye(4), np.eye(4), np.eye(4)
     top[2, 3], leg[2, 3], carried[2, 3] = 0.51, 0.2, 0.6
     probe = _HandSpan(low=0.36)  # the pre-place: 6 cm back up the approach from 0.3
@@ -299,12 +304,7 @@ def test_a_near_pass_on_the_way_down_counts_only_with_a_clearance():
     """A part 5 mm under the hand at its pre-place pose (0.36 m) is passed, not met; with 8 mm
     of clearance it is a near pass, found at the pre-place itself (the first height checked
     then), and with 4 mm it is not."""
-    tool = DOWN_TOOL.copy()
-    tool[2, 3] = 0.0
-    goal = np.eye(4)
-    goal[2, 3] = 0.3
-    option = GraspOption(Grasp(tool, 0.02), goal, (False, 0.0, False), 1.0, np.zeros(9), np.zeros(9),
-                         np.zeros(9))  # fmt: skip
+    option = _placing_at(0.3)
     under = np.eye(4)
     under[2, 3] = 0.355
     probe = _HandSpan(low=0.36)
