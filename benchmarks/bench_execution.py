@@ -127,10 +127,10 @@ def main() -> None:
                      statistics.median(per_part) if per_part else float("nan")))  # fmt: skip
         slips.append(slip_row(planner, records))
         placements.append(placement_row(planner, records))
-        by_cup[planner] = sum(
-            1 for r in records
+        by_cup[planner] = Counter(
+            g for r in records
             for f, g in zip(r["part_failure"], r.get("part_grasp", []), strict=False)
-            if not f and g == "suction"
+            if not f
         )  # fmt: skip
         counts = [n for r in records for n in r.get("part_regrasps", [])]
         regrasps[planner] = (sum(counts) / max(len(counts), 1), sum(1 for n in counts if n))
@@ -165,7 +165,9 @@ def main() -> None:
     print()
     for planner, (mean, parts) in regrasps.items():
         print(f"regrasps, {planner}: {mean:.3f} a part ({parts} parts put down and grasped anew)")
-        print(f"built by the suction cup, {planner}: {by_cup[planner]} parts")
+        kinds = ", ".join(f"{kind} {n}" for kind, n in sorted(by_cup[planner].items()))
+        print(f"built by the suction cup, {planner}: {by_cup[planner]['suction']} parts "
+              f"(placed parts by how the hand took them: {kinds})")  # fmt: skip
         print(f"tried again after a failed try, {planner}: {retried[planner][0]} parts "
               f"({retried[planner][1]} of them placed)")  # fmt: skip
     for planner, tally in tallies.items():

@@ -17,14 +17,16 @@ does not move in the hand, the tool pose at the place is ``T_goal G``: its tilt 
 is fixed by the grasp. A part lying down whose goal stands it up turns the tool by a right
 angle between pick and place: straight down at the pick, horizontal at the place, where the
 hand meets the table beside a short part; a grasp leaning 45 degrees at the pick leans 45 at
-the place. So the (grasp, goal) pairs are ranked by the larger of the two tilts (to 0.01 rad),
-then aligned grasps first, then grasps around the whole part before member grasps (those
-nearest the centre of mass first), then the deepest (after :func:`clear_of_table`), then the
-narrowest, then the highest tool at the place; up to ``wanted`` options whose pick,
-pre-pick, place and pre-place poses the IK reaches are collected (:func:`grasp_options`).
-The executor keeps those whose fingers clear the parts already placed (the least colliding
-one if none does), and :func:`best_option` takes, among the first few of the best (tilt,
-aligned) rank, the one with the most joint-limit margin.
+the place. So the (grasp, goal) pairs are ranked by the hand's grip (the whole hand's before
+its others: the Jaco's thumb against one finger, a narrow part's), then by the larger of the
+two tilts (to 0.01 rad), then aligned grasps first, then grasps around the whole part before
+member grasps (those nearest the centre of mass first), then the deepest (after
+:func:`clear_of_table`), then the narrowest, then the highest tool at the place; up to
+``wanted`` options whose pick, pre-pick, place and pre-place poses the IK reaches are
+collected (:func:`grasp_options`). The executor keeps those whose fingers clear the parts
+already placed (the least colliding one if none does), and :func:`best_option` takes, among
+the first few of the best (grip, tilt, aligned) rank, the one with the most joint-limit
+margin.
 """
 
 from __future__ import annotations
@@ -52,6 +54,7 @@ class Grasp:
     pitch: float = 0.0  # rad the approach leans from straight down at the pick (pinch_grasps)
     member: bool = False  # closing on one piece of the part, a finger in an opening beside it
     lever: float = 0.0  # m of the part's centre of mass off the pads' closing axis (pinches)
+    grip: int = 0  # which of the hand's grips (RobotSpec.grips): 0 the whole hand
     mass: float | None = None  # kg of the part where known (suction: the cup must hold it)
     centre: np.ndarray | None = None  # its centre of mass from the cup's face centre, tool frame
 
@@ -110,15 +113,18 @@ def pinch_grasps(
     points, or, where the band has openings a finger fits into (:func:`spans`, the robot's
     ``finger_thickness`` and ``clearance`` each side), on those of one piece of it: a
     *member* grasp, a bar of a frame lying flat that is wider than the hand. The grasp is
-    kept only if every pad of either side (:meth:`RobotSpec.pads`: a
+    kept only if every pad of either side of a grip (:meth:`RobotSpec.grips`: a
     parallel jaw's one pad of ``pad_width`` a side, the Jaco's thumb against two fingers) has
     such a point (within ``contact_tolerance``) on it (across, and within ``pad_length`` of
     the tips): a frame with a hole in the middle or a curved pipe is held where it has
-    material, and a part narrower than the gap between the Jaco's two fingers is not held at
-    all. Positions ``a``: the middle of the footprint across ``c`` and, on wide parts, half a
-    pad in from either end; leaning, of the material within the deepest grip of the top: a
-    leaning approach meets the part's top end first, so its grasps hold that end, and a leg
-    lying down taken at 45 degrees by its end stands up with the tool leaning 45 degrees.
+    material, and a part narrower than the gap between the Jaco's two fingers is not held by
+    its whole hand, but by its thumb against one finger, no wider than that grip's
+    ``max_width``, the part's middle at the grip's ``centre`` (:class:`FingerLayout`).
+    Positions ``a`` (of the grip's centre): the middle of the footprint across ``c`` and, on
+    wide parts, half a pad in from either end; leaning, of the material within the deepest
+    grip of the top: a leaning approach meets the part's top end first, so its grasps hold
+    that end, and a leg lying down taken at 45 degrees by its end stands up with the tool
+    leaning 45 degrees.
     With the part's ``centre`` of mass (its frame), each grasp records its ``lever``: the
     centre's distance from the pads' closing axis through the tips, the arm of the weight
     that turns the part in the pads (:func:`grasp_options` ranks member grasps by it).
@@ -137,8 +143,8 @@ def pinch_grasps(
     inverse = np.linalg.inv(part_pose)
     half_pad = 0.5 * robot.pad_width
     room = robot.finger_thickness + 2 * clearance  # an opening a finger goes into
-    pads = robot.pads()
-    sweep = max(robot.pad_width, pads.reach)  # what the fingers come down around, across
+    grips = robot.grips()
+    sweep = max(robot.pad_width, *(g.reach for g in grips))  # what the fingers come down around
     cos_p, sin_p = float(np.cos(pitch)), float(np.sin(pitch))
     grasps = []
     for yaw, aligned in _closing_yaws(world[:, :2], yaw_samples):
@@ -158,7 +164,8 @@ def pinch_grasps(
         positions = [0.5 * (low + high)]
         if high - low > 3 * robot.pad_width:
             positions += [low + half_pad, high - half_pad]
-        for position in positions:
+        for grip, pads, position in ((k, p, a + p.centre) for k, p in enumerate(grips)
+                                     for a in positions):
             site_y = position - across  # the site's y is -e (tool_rotation)
             # the tips' centre is at z = position sin(p) + tips cos(p); their lowest edge is the
             # pads' reach across lower
@@ -171,7 +178,7 @@ def pinch_grasps(
                     continue
                 for lo, hi, member in spans(along[swept], room):
                     width = hi - lo
-                    if width + 2 * clearance > robot.max_opening or width < 0.001:
+                    if width < 0.001 or not pads.takes(width, robot.max_opening, clearance):
                         continue
                     held = swept & (along >= lo) & (along <= hi)  # the span's material
                     reached = held & (height <= tips + robot.pad_length)
@@ -192,7 +199,7 @@ def pinch_grasps(
                         off = mass_at - (0.5 * (lo + hi) * c + position * e - tips * approach)
                         lever = float(np.linalg.norm(off - (off @ c) * c))
                     grasps.append(Grasp(inverse @ tool, width, aligned, top - tips, pitch=pitch,
-                                        member=member, lever=lever))  # fmt: skip
+                                        member=member, lever=lever, grip=grip))  # fmt: skip
     return grasps
 
 
@@ -324,8 +331,9 @@ class GraspOption:
 
     grasp: Grasp
     goal: np.ndarray
-    # (a cup's fingers low at the place, larger tilt of pick and place, not aligned): lower first
-    rank: tuple[bool, float, bool]
+    # (a cup's fingers low at the place, the hand's grip, larger tilt of pick and place, not
+    # aligned): lower first
+    rank: tuple[bool, int, float, bool]
     margin: float  # smallest joint-limit margin at place and pre-place
     q_place: np.ndarray
     q_back: np.ndarray
@@ -351,7 +359,8 @@ def grasp_options(
     ``goals`` are equivalent world goals of the part (its symmetric variants); ``solve`` returns
     the IK configuration of a tool pose or None. ``table`` (the robot, the table top): each
     pair's grasp is made shallower where its fingertips would go into the table at the
-    place (:func:`clear_of_table`). Pairs are ranked by the tool's tilt from vertical, the
+    place (:func:`clear_of_table`). Pairs are ranked by the hand's grip (the whole hand's
+    before its others, :meth:`RobotSpec.grips`), then by the tool's tilt from vertical, the
     larger of the pick's (the grasp's ``pitch``) and the place's, then aligned
     grasps first (closing on faces squarely does not turn the part), then grasps around the
     whole part before member grasps (of these the smallest ``lever`` first, to the cm), then
@@ -407,8 +416,8 @@ def grasp_options(
         member_lever = round(grasp.lever, 2) if grasp.member else 0.0
         # the cup's moment arm at the pick (a pinch has none)
         peel = round(grasp.peel_lever(grasp.tool_pose(pick_pose)), 3) if grasp.suction else 0.0
-        return (fingers_low, angle, not grasp.aligned, grasp.member, member_lever, -grasp.depth,
-                grasp.width, peel, -height)  # fmt: skip
+        return (fingers_low, grasp.grip, angle, not grasp.aligned, grasp.member, member_lever,
+                -grasp.depth, grasp.width, peel, -height)  # fmt: skip
 
     lifted = [(clear_of_table(g, goal, *table), goal, angle, round(float(place[2, 3]), 3),
                clear_only_turned(g, place))
@@ -432,7 +441,7 @@ def grasp_options(
         if q_place is None or q_back is None:
             continue
         options.append(
-            GraspOption(grasp, goal, (fingers_low, angle, not grasp.aligned),
+            GraspOption(grasp, goal, (fingers_low, grasp.grip, angle, not grasp.aligned),
                         min(margin(q_place), margin(q_back)), q_place, q_back, q_pick)
         )  # fmt: skip
     if not options:

@@ -123,9 +123,13 @@ class Outcome:
 
 
 def grasp_kind(grasp: Grasp) -> str:
-    """How ``grasp`` holds: ``"suction"``, ``"pinch"`` (the tool straight down at the pick)
-    or ``"tilted pinch"`` (leaning by its pitch)."""
-    return "suction" if grasp.suction else "tilted pinch" if grasp.pitch else "pinch"
+    """How ``grasp`` holds: ``"suction"``, ``"pinch"`` (the whole hand, the tool straight down
+    at the pick), ``"side pinch"`` (another of the hand's grips, beside the middle: the Jaco's
+    thumb against one finger), and either ``"tilted ..."`` (leaning by its pitch)."""
+    if grasp.suction:
+        return "suction"
+    kind = "side pinch" if grasp.grip else "pinch"
+    return f"tilted {kind}" if grasp.pitch else kind
 
 
 def pose_error(pose: np.ndarray, goal: np.ndarray) -> tuple[float, float]:

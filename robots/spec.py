@@ -50,10 +50,16 @@ class FingerLayout:
     points away from (``minus``, the fingers there close along ``+x``) and the side it points to
     (``plus``), the spans of the site's ``y`` each pad covers. A parallel jaw has one pad a side,
     ``(-w/2, w/2)``; the Jaco's three-finger hand a thumb on one side and two fingers 4.4 cm apart
-    on the other, with a gap between them that a narrow part slips through."""
+    on the other, with a gap between them that a narrow part slips through. A hand may have
+    other grips (:attr:`RobotSpec.pinch_layouts`): the Jaco's thumb against one finger alone,
+    beside the middle, for a part narrower than that gap. ``centre`` is the site's ``y`` where
+    the part's middle goes (0 for a grip about the middle), ``max_width`` the widest part the
+    grip takes (m; None: as wide as the hand opens)."""
 
     minus: tuple[Span, ...]
     plus: tuple[Span, ...]
+    centre: float = 0.0
+    max_width: float | None = None
 
     def __post_init__(self) -> None:
         for side in (self.minus, self.plus):
@@ -62,6 +68,16 @@ class FingerLayout:
                     f"finger layout: each side needs spans (low, high) with low < high, got "
                     f"{self.minus} and {self.plus}"
                 )
+        if self.max_width is not None and not self.max_width > 0:
+            raise RobotDefinitionError(
+                f"finger layout: max_width must be > 0 or None, got {self.max_width}"
+            )
+
+    def takes(self, width: float, opening: float, clearance: float) -> bool:
+        """Whether the grip closes on a part ``width`` m wide: no wider than its ``max_width``,
+        and with ``clearance`` m each side within the hand's ``opening``."""
+        return width + 2 * clearance <= opening and (self.max_width is None
+                                                     or width <= self.max_width)  # fmt: skip
 
     @property
     def reach(self) -> float:
@@ -175,7 +191,8 @@ class RobotSpec:
     pads lie across the closing plane (:class:`FingerLayout`; None: a parallel jaw's one pad of
     ``pad_width`` a side). ``finger_sides`` labels each finger body with the side of the grip
     it closes from; a grasp is detected when fingers of two sides touch the part (empty: each
-    body its own side, as a parallel jaw's two fingers are). ``suction``: the hand's
+    body its own side, as a parallel jaw's two fingers are). ``pinch_layouts``: the hand's
+    other grips, tried after the whole hand's (:meth:`grips`). ``suction``: the hand's
     vacuum cup (:class:`SuctionCup`), or None for fingers alone.
     """
 
@@ -206,6 +223,7 @@ class RobotSpec:
     suction: SuctionCup | None = None
     finger_layout: FingerLayout | None = None
     finger_sides: tuple[int, ...] = ()
+    pinch_layouts: tuple[FingerLayout, ...] = ()
 
     def __post_init__(self) -> None:
         pairs = {
@@ -226,6 +244,11 @@ class RobotSpec:
             raise RobotDefinitionError(
                 f"robot {self.name!r}: reach must be (min, max) with 0 < min < max, got "
                 f"{self.reach}"
+            )
+        if not all(isinstance(layout, FingerLayout) for layout in self.pinch_layouts):
+            raise RobotDefinitionError(
+                f"robot {self.name!r}: pinch_layouts must be FingerLayouts, got "
+                f"{self.pinch_layouts!r}"
             )
         if self.finger_sides and len(self.finger_sides) != len(self.finger_bodies):
             raise RobotDefinitionError(
@@ -295,6 +318,10 @@ class RobotSpec:
                     f"[{low}, {high}], but past_closed={self.past_closed} commands {control}; "
                     "MuJoCo would clamp the grip"
                 )
+
+    def grips(self) -> tuple[FingerLayout, ...]:
+        """The hand's grips: its whole :meth:`pads` first, then its ``pinch_layouts``."""
+        return (self.pads(), *self.pinch_layouts)
 
     def pads(self) -> FingerLayout:
         """The finger layout, a parallel jaw's where none is given."""

@@ -182,18 +182,41 @@ def test_a_frame_wider_than_the_hand_is_pinched_by_one_bar_and_stood_up_on_the_t
 
 def test_the_jacos_fingers_squeeze_a_leg_with_the_grip_torque_and_place_it():
     """Parts as they lie, no aid, the mixed set's seed 6: part 1 of its table, a leg 5.2 x 10.5
-    x 75 mm lying down, taken by the Jaco's three fingers. Each finger servo is commanded
-    ``grip_squeeze`` of opening (0.048 rad) past where the fingers touched, 0.24 N m at its
-    5 N m / rad (measured 0.17-0.20 at the grasp, 0.20-0.24 on the 4.4 mm leg of this seed
-    before session 27's scale; before session 26 0.024 rad, with the range stopping at
-    closed), and the leg is placed by friction alone."""
+    x 75 mm lying down, taken by the Jaco's fingers. Each finger servo is commanded
+    ``grip_squeeze`` of opening (0.048 rad a finger) past where the fingers touched, 0.24 N m
+    at its 5 N m / rad (measured 0.17-0.20 at the grasp, 0.20-0.24 on the 4.4 mm leg of this
+    seed before session 27's scale; before session 26 0.024 rad, with the range stopping at
+    closed), and the leg is placed by friction alone. Since session 35 the thumb and finger 3
+    take it beside the middle, across its 10.5 mm (a side pinch, 0.17 and 0.19 N m): the whole
+    hand's options all touch something on the way (the clearance probe), this one nothing."""
     env = gym.make("GPATAssembly-v0", control_mode="plan", num_parts=(2, 12), robot="jaco",
                    staging="table", grasp_assist=False)  # fmt: skip
     env.reset(seed=6)
     assert env.unwrapped.sample.category == "table"
     torques, info = _grip_at_the_grasp(env, 1)
-    assert len(torques) == 1 and np.all((np.abs(torques[0]) > 0.15) & (np.abs(torques[0]) < 0.3))
-    assert (info["part_grasp"][1], info["part_failure"][1]) == ("pinch", "")
+    thumb_and_third = np.abs(torques[0][[0, 2]]) if len(torques) == 1 else np.zeros(2)
+    assert np.all((thumb_and_third > 0.15) & (thumb_and_third < 0.3))
+    assert (info["part_grasp"][1], info["part_failure"][1]) == ("side pinch", "")
+    env.close()
+
+
+def test_the_jacos_thumb_and_one_finger_pinch_a_part_narrower_than_its_hand_and_place_it():
+    """Parts as they lie, no aid, the mixed set's seed 8: part 5 of its lamp is 6.8 x 6.8 x 9.2
+    mm, narrower than the gap between the Jaco's two fingers and without a face for the cup
+    (before session 35 it was never tried). The thumb and finger 3 pinch it beside the
+    middle (``JACO.pinch_layouts``, ``part_grasp`` "side pinch"), and it is placed by friction
+    alone."""
+    env = gym.make("GPATAssembly-v0", control_mode="plan", num_parts=(2, 12), robot="jaco",
+                   staging="table", grasp_assist=False)  # fmt: skip
+    env.reset(seed=8)
+    unwrapped = env.unwrapped
+    assert unwrapped.sample.category == "lamp"
+    extent = np.sort(np.ptp(unwrapped.pieces[5].mesh.vertices, axis=0))
+    assert extent == pytest.approx([0.0068, 0.0068, 0.0092], abs=2e-4)
+    _, info = _grip_at_the_grasp(env, 5)
+    assert (info["part_grasp"][5], info["part_failure"][5]) == ("side pinch", "")
+    assert info["part_position_error"][5] < 0.002  # measured 0.6 mm and 0.6 degrees
+    assert info["part_angle_error"][5] < np.radians(2.0)
     env.close()
 
 

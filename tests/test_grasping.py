@@ -157,23 +157,34 @@ def test_a_box_is_grasped_across_its_narrow_side_first():
     assert centres and all(np.linalg.norm(xy) < 0.002 for xy in centres)
 
 
-def test_the_jaco_holds_a_stick_across_its_two_fingers_and_not_a_peg_between_them():
+def test_the_jaco_holds_a_stick_across_its_two_fingers_and_a_peg_by_its_thumb_and_one():
     """The Jaco's thumb closes against two fingers 2.2 cm either side of the middle: a 1 x 8
     cm stick lying flat is taken across its width, its length across the two fingers (every
-    grasp closes within 10 degrees of the stick's narrow axis); a 7 mm peg, which the parallel
-    jaw takes, slips between the Jaco's fingers and gets no grasp."""
+    whole-hand grasp closes within 10 degrees of the stick's narrow axis). A 7 mm peg slips
+    between the two fingers: it is taken by the thumb against finger 3 alone, its middle 17 mm
+    beside the closing plane's, where they meet; a 2 cm cube, too narrow for the whole hand
+    and wider than that pinch's 12 mm, by neither."""
     stick = trimesh.creation.box((0.08, 0.01, 0.01))
     stick.apply_translation((0.0, 0.0, 0.005))
     grasps = pinch_grasps(stick.vertices, np.eye(4), JACO, 0.0, stick.sample(4000, seed=0))
-    assert grasps
-    for grasp in grasps:
+    whole = [g for g in grasps if g.grip == 0]
+    assert whole
+    for grasp in whole:
         closing = grasp.tool_pose(np.eye(4))[:3, :3] @ np.asarray(JACO.closing_axis)
         assert abs(closing[1]) > np.cos(np.radians(10.0))  # along the stick's 1 cm
     peg = trimesh.creation.box((0.007, 0.007, 0.015))
     peg.apply_translation((0.0, 0.0, 0.0075))
     surface = peg.sample(4000, seed=0)
     assert pinch_grasps(peg.vertices, np.eye(4), PANDA, 0.0, surface)
-    assert pinch_grasps(peg.vertices, np.eye(4), JACO, 0.0, surface) == []
+    grasps = pinch_grasps(peg.vertices, np.eye(4), JACO, 0.0, surface)
+    assert grasps and {g.grip for g in grasps} == {1}
+    for grasp in grasps:  # the peg's axis in the tool frame: on the closing plane, y 17 mm
+        middle = np.linalg.inv(grasp.tool_in_part) @ np.array([0.0, 0.0, 0.0075, 1.0])
+        assert middle[1] == pytest.approx(JACO.pinch_layouts[0].centre, abs=1e-4)
+        assert abs(middle[0]) < 1e-4  # (the middle of the surface samples)
+    cube = trimesh.creation.box((0.02, 0.02, 0.02))
+    cube.apply_translation((0.0, 0.0, 0.01))
+    assert pinch_grasps(cube.vertices, np.eye(4), JACO, 0.0, cube.sample(4000, seed=0)) == []
 
 
 def test_a_tilted_pinch_takes_a_lying_stick_by_its_end_and_stands_it_up_leaning_as_much():
@@ -234,6 +245,13 @@ def test_a_finger_layout_needs_spans_on_both_sides():
         FingerLayout(minus=(), plus=((-0.01, 0.01),))
     with pytest.raises(RobotDefinitionError, match="low < high"):
         FingerLayout(minus=((0.01, -0.01),), plus=((-0.01, 0.01),))
+    with pytest.raises(RobotDefinitionError, match="max_width must be > 0 or None, got 0.0"):
+        FingerLayout(minus=((-0.01, 0.01),), plus=((-0.01, 0.01),), max_width=0.0)
+    with pytest.raises(RobotDefinitionError, match="pinch_layouts must be FingerLayouts"):
+        replace(JACO, pinch_layouts=(((0.0, 0.01),),))
+    pinch = JACO.pinch_layouts[0]  # 12 mm at most, and 4 mm of clearance each side in 10 cm
+    assert pinch.takes(0.012, 0.1, 0.004) and not pinch.takes(0.0121, 0.1, 0.004)
+    assert JACO.pads().takes(0.092, 0.1, 0.004) and not JACO.pads().takes(0.0921, 0.1, 0.004)
 
 
 def test_a_grasp_never_puts_the_fingertips_below_the_table():
@@ -252,15 +270,16 @@ def test_gripper_joint_positions_invert_the_opening(opening, robot):
     assert robot.gripper_opening(robot.gripper_joint_positions(opening)) == pytest.approx(opening)
 
 
-def _option(rank: tuple[bool, float, bool], margin: float) -> GraspOption:
+def _option(rank: tuple[bool, int, float, bool], margin: float) -> GraspOption:
     q = np.zeros(7)
     return GraspOption(None, np.eye(4), rank, margin, q, q, q)  # type: ignore[arg-type]
 
 
 def test_the_best_option_keeps_most_margin_within_the_best_rank():
-    options = [_option((False, 0.0, False), 0.1), _option((False, 0.0, False), 0.3),
-               _option((False, 0.2, False), 0.9), _option((True, 0.0, False), 0.9)]  # fmt: skip
-    assert best_option(options) is options[1]
+    options = [_option((False, 0, 0.0, False), 0.1), _option((False, 0, 0.0, False), 0.3),
+               _option((False, 0, 0.2, False), 0.9), _option((True, 0, 0.0, False), 0.9),
+               _option((False, 1, 0.0, False), 0.9)]  # fmt: skip
+    assert best_option(options) is options[1]  # not another grip's, nor another tilt's
     assert best_option([]) is None
 
 

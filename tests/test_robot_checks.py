@@ -210,6 +210,49 @@ def test_the_jacos_cup_ends_where_its_grasp_model_puts_it_and_its_fingers_clear_
     assert along - offsets[cup.retracted][2] >= 0.05
 
 
+@pytest.mark.parametrize("width", [0.002, 0.005, 0.008])
+def test_the_jacos_thumb_and_third_finger_meet_a_narrow_part_where_its_pinch_says(width):
+    """Each finger of the Jaco closed (on its own joint, by bisection) until its tip's leading
+    face reaches a part ``width`` wide about the closing plane; the tip's vertices within 1.5
+    mm of that face are where it meets the part. The thumb's lie within the pinch layout's
+    thumb span, finger 3's within its finger span (1 mm either way), and the two patches
+    adjoin (at most 2.5 mm apart: the grip's ``centre`` lies between them): the thumb goes
+    beside finger 3, not against it, so the pinch needs the part to reach over both."""
+    from robots.models import load_jaco
+
+    model = load_jaco().compile()
+    data = mujoco.MjData(model)
+    site = model.site(JACO.ee_site).id
+    layout = JACO.pinch_layouts[0]
+
+    def tip(k: int, angle: float) -> np.ndarray:  # the tip's vertices, the site's frame
+        data.qpos[model.joint(JACO.gripper_joints[k - 1]).qposadr[0]] = angle
+        mujoco.mj_kinematics(model, data)
+        geom = model.geom(f"hand/finger_tip_{k}").id
+        mesh = model.geom_dataid[geom]
+        start, count = model.mesh_vertadr[mesh], model.mesh_vertnum[mesh]
+        world = (model.mesh_vert[start:start + count] @ data.geom_xmat[geom].reshape(3, 3).T
+                 + data.geom_xpos[geom])  # fmt: skip
+        return (world - data.site_xpos[site]) @ data.site_xmat[site].reshape(3, 3)
+
+    def patch(k: int, side: float) -> tuple[float, float]:  # side +1: closes along -x
+        low, high = JACO.gripper_joint_open[k - 1], JACO.gripper_joint_closed[k - 1] + 0.5
+        for _ in range(40):
+            angle = 0.5 * (low + high)
+            lead = side * tip(k, angle)[:, 0]
+            low, high = (angle, high) if lead.min() > 0.5 * width else (low, angle)
+        lead = side * tip(k, angle)[:, 0]
+        near = tip(k, angle)[lead - lead.min() < 0.0015]
+        return float(near[:, 1].min()), float(near[:, 1].max())
+
+    thumb, finger = patch(1, 1.0), patch(3, -1.0)
+    (thumb_low, thumb_high), (finger_low, finger_high) = layout.plus[0], layout.minus[0]
+    assert thumb_low - 0.001 <= thumb[0] and thumb[1] <= thumb_high + 0.001
+    assert finger_low - 0.001 <= finger[0] and finger[1] <= finger_high + 0.001
+    assert 0.0 <= finger[0] - thumb[1] <= 0.0025
+    assert thumb[1] <= layout.centre <= finger[0]
+
+
 def test_joint_margin_counts_the_arm_joints_only(panda_scene):
     arm = _arm(panda_scene, 0.04)
     home = arm.controller.home_q.copy()
