@@ -48,7 +48,14 @@ from scipy.spatial import cKDTree
 
 from robots.arm import Arm
 from robots.clearance import NOTHING, WORLD, ClearanceProbe
-from robots.grasp import Grasp, GraspOption, best_option, grasp_options, pinch_grasps, retreat
+from robots.grasp import (
+    Grasp,
+    GraspOption,
+    best_option,
+    grasp_options,
+    pinch_grasps,
+    pre_place,
+)
 from robots.ordering import TABLE, assembly_order, placing_sequence
 from robots.pick_place import PRESHAPE_MARGIN, Outcome, PickPlace, pick_and_place, pose_error
 from robots.regrasp import intermediate_poses, regrasp_path
@@ -124,7 +131,7 @@ def descent_touched(
     ``NEAR_STEP`` from the pre-place itself up: what it passes nearer than that, by how much
     nearer. The table is not counted. A table top placed before its legs leaves the legs no
     way down to their pre-place under it."""
-    low = float(retreat(option.grasp.tool_pose(option.goal), approach_distance)[2, 3])
+    low = float(pre_place(option.grasp.tool_pose(option.goal), approach_distance)[2, 3])
     met: dict[int, float] = {}
     first, step = (0.0, NEAR_STEP) if clearance > 0.0 else (DESCENT_STEP, DESCENT_STEP)
     for rise in np.arange(first, transit - low, step):

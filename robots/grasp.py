@@ -40,6 +40,7 @@ from scipy.spatial.transform import Rotation
 from robots.spec import RobotSpec
 
 DOWN = np.array([0.0, 0.0, -1.0])
+PRE_PLACE_RISE = 0.01  # m the pre-place is above the place at the least (pre_place)
 
 
 @dataclass(frozen=True)
@@ -79,6 +80,19 @@ def retreat(tool_pose: np.ndarray, distance: float) -> np.ndarray:
     """``tool_pose`` moved back by ``distance`` along its approach axis."""
     moved = tool_pose.copy()
     moved[:3, 3] -= distance * tool_pose[:3, 2]
+    return moved
+
+
+def pre_place(place: np.ndarray, distance: float, rise: float = PRE_PLACE_RISE) -> np.ndarray:
+    """The pose the hand comes to ``place`` from: ``distance`` back along its approach ``a``,
+    and raised so that it is at least ``rise`` above the place, by ``max(0, rise + distance
+    a_z)``: a part carried with the tool level (stood up on the table) comes down onto its goal
+    on a slant, not along the table with its foot at the table's height, where the arm's lag
+    under the load dragged it on the table and turned it off the cup (the Jaco's cabinet
+    sides, seed 18). A tool pointing down within 80 degrees of vertical is raised by the
+    retreat alone."""
+    moved = retreat(place, distance)
+    moved[2, 3] += max(0.0, rise + distance * float(place[2, 2]))
     return moved
 
 
@@ -437,7 +451,7 @@ def grasp_options(
         if q_pick is None:
             continue
         place = grasp.tool_pose(goal)
-        q_place, q_back = solve(place), solve(retreat(place, approach_distance))
+        q_place, q_back = solve(place), solve(pre_place(place, approach_distance))
         if q_place is None or q_back is None:
             continue
         options.append(

@@ -59,7 +59,7 @@ import numpy as np
 
 from robots.arm import Arm
 from robots.controller import rotation_angle
-from robots.grasp import Grasp, fingertips, fingertips_lowest, retreat
+from robots.grasp import Grasp, fingertips, fingertips_lowest, pre_place, retreat
 
 FASTEN_DISTANCE = 0.012  # m, mean surface distance to the goal for fastening
 PRESHAPE_MARGIN = 0.016  # m of opening beyond the grasp width on the way down
@@ -246,10 +246,10 @@ class PickPlace:
         arm, near, in_hand = self.arm, self.near, self.lifted_in_hand
         place = self._place_for(in_hand)  # closing may have moved the part in the hand
         if (arm.solve(place, near) is None
-                or arm.solve(retreat(place, self.approach_distance), near) is None):  # fmt: skip
+                or arm.solve(pre_place(place, self.approach_distance), near) is None):  # fmt: skip
             place = self.grasp.tool_pose(self.goal)  # reachable (checked): lands off by that move
         self.place_pose = place
-        self.pre_place = retreat(place, self.approach_distance)
+        self.pre_place = pre_place(place, self.approach_distance)
         above = self.pre_place.copy()
         above[2, 3] = max(self.transit_height, self.pre_place[2, 3])
         # a via point on the pre-place configuration's branch: the joint-space move down from

@@ -11,17 +11,21 @@ import trimesh
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial import cKDTree
+from scipy.spatial.transform import Rotation
 
 import gpat_env  # noqa: F401  (registers the env)
 from robots.catalog import JACO, PANDA
 from robots.clearance import WORLD
 from robots.grasp import (
+    PRE_PLACE_RISE,
     Grasp,
     GraspOption,
     best_option,
     clear_of_table,
     grasp_options,
     pinch_grasps,
+    pre_place,
+    retreat,
     spans,
     tilt,
 )
@@ -254,6 +258,27 @@ def test_a_finger_layout_needs_spans_on_both_sides():
     assert JACO.pads().takes(0.092, 0.1, 0.004) and not JACO.pads().takes(0.0921, 0.1, 0.004)
 
 
+@given(st.floats(0.0, 90.0), st.floats(0.0, 360.0))
+@settings(max_examples=40, deadline=None)
+def test_the_pre_place_is_back_along_the_approach_and_at_least_a_rise_above_the_place(
+    tilt_degrees, yaw_degrees
+):
+    """6 cm back along the approach, raised only as far as that leaves it below ``rise`` (1
+    cm) above the place: the tool level, by 1 cm; pointing down, by nothing."""
+    place = np.eye(4)
+    place[:3, :3] = Rotation.from_euler(
+        "zy", [yaw_degrees, 180.0 - tilt_degrees], degrees=True
+    ).as_matrix()  # approach (z) from straight down to level
+    place[:3, 3] = (0.4, 0.1, 0.3)
+    before = pre_place(place, 0.06)
+    back = retreat(place, 0.06)
+    assert np.allclose(before[:3, :3], place[:3, :3])
+    assert np.allclose(before[:2, 3], back[:2, 3])
+    assert before[2, 3] - place[2, 3] >= PRE_PLACE_RISE - 1e-12
+    assert before[2, 3] == pytest.approx(max(back[2, 3], place[2, 3] + PRE_PLACE_RISE))
+    assert tilt(place) == pytest.approx(np.radians(tilt_degrees), abs=1e-6)
+
+
 def test_a_grasp_never_puts_the_fingertips_below_the_table():
     vertices, surface = _l_shape()
     lifted = np.eye(4)
@@ -409,7 +434,6 @@ def test_a_path_passing_a_part_nearer_than_the_clearance_is_not_clear(env):
 def test_a_tight_target_is_reached_despite_the_posture_pull(env):
     """The IK's posture term alone leaves its end effector 1.5 mm short of this target (the
     tool turned 150 degrees); the settle phase integrates that error away, and the arm follows."""
-    from scipy.spatial.transform import Rotation
 
     env.reset(seed=3)
     arm, layout = env.arm, env.config.layout
