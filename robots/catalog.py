@@ -91,16 +91,11 @@ JACO = RobotSpec(
     finger_sides=(0, 1, 1, 0, 1, 1),  # the thumb's tip and knuckle, against the two fingers'
     # a narrow part, beside the middle, between the thumb and finger 3: the thumb's tip meets a
     # part 2-8 mm wide over y 3.4-16.3 mm, finger 3's over 17.6-29.4 (the vertices within 1.5
-    # mm of where each meets it, a test measures them); the squeeze closes the 1.3-2.4 mm between
-    # them, and the part's middle goes to their edge. Not wider than 12 mm: at 12 mm the
-    # finger's patch begins at 25 mm (though within 3 mm of its face, the squeeze, it still
-    # overlaps the thumb's by 4 mm), and an 11.6 mm cube was built (docs/environment.md, "The
-    # Jaco's pinch")
-    pinch_layouts=(
-        FingerLayout(
-            minus=((0.018, 0.029),), plus=((0.004, 0.016),), centre=0.017, max_width=0.012
-        ),
-    ),
+    # mm of where each meets it, a test measures them); the squeeze closes the 1.3-2.4 mm
+    # between them, and the part's middle goes to their edge. No width limit: one of 12 mm
+    # (where the finger's patch begins at 25 mm) lost more parts than it saved
+    # (docs/environment.md, "The Jaco's side pinch")
+    pinch_layouts=(FingerLayout(minus=((0.018, 0.029),), plus=((0.004, 0.016),), centre=0.017),),
     # the Panda's rubber on every finger, and a squeeze of 4 mm of opening (0.048 rad a finger,
     # 0.24 N m at the servos' 5 N m / rad): chosen by the physical setting's table
     # (docs/environment.md, "The Jaco's cup and grip")

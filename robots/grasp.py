@@ -17,16 +17,15 @@ does not move in the hand, the tool pose at the place is ``T_goal G``: its tilt 
 is fixed by the grasp. A part lying down whose goal stands it up turns the tool by a right
 angle between pick and place: straight down at the pick, horizontal at the place, where the
 hand meets the table beside a short part; a grasp leaning 45 degrees at the pick leans 45 at
-the place. So the (grasp, goal) pairs are ranked by the hand's grip (the whole hand's before
-its others: the Jaco's thumb against one finger, a narrow part's), then by the larger of the
-two tilts (to 0.01 rad), then aligned grasps first, then grasps around the whole part before
-member grasps (those nearest the centre of mass first), then the deepest (after
-:func:`clear_of_table`), then the narrowest, then the highest tool at the place; up to
-``wanted`` options whose pick, pre-pick, place and pre-place poses the IK reaches are
-collected (:func:`grasp_options`). The executor keeps those whose fingers clear the parts
-already placed (the least colliding one if none does), and :func:`best_option` takes, among
-the first few of the best (grip, tilt, aligned) rank, the one with the most joint-limit
-margin.
+the place. So the (grasp, goal) pairs are ranked by the larger of the two tilts (to 0.01 rad),
+then aligned grasps first, then the whole hand's grip before its others (the Jaco's thumb
+against one finger), then grasps around the whole part before member grasps (those nearest the
+centre of mass first), then the deepest (after :func:`clear_of_table`), then the narrowest,
+then the highest tool at the place; up to ``wanted`` options whose pick, pre-pick, place and
+pre-place poses the IK reaches are collected (:func:`grasp_options`). The executor keeps those
+whose fingers clear the parts already placed (the least colliding one if none does), and
+:func:`best_option` takes, among the first few of the best (tilt, aligned, grip) rank, the one
+with the most joint-limit margin.
 """
 
 from __future__ import annotations
@@ -132,8 +131,8 @@ def pinch_grasps(
     such a point (within ``contact_tolerance``) on it (across, and within ``pad_length`` of
     the tips): a frame with a hole in the middle or a curved pipe is held where it has
     material, and a part narrower than the gap between the Jaco's two fingers is not held by
-    its whole hand, but by its thumb against one finger, no wider than that grip's
-    ``max_width``, the part's middle at the grip's ``centre`` (:class:`FingerLayout`).
+    its whole hand, but by its thumb against one finger, the part's middle at that grip's
+    ``centre`` (:class:`FingerLayout`).
     Positions ``a`` (of the grip's centre): the middle of the footprint across ``c`` and, on
     wide parts, half a pad in from either end; leaning, of the material within the deepest
     grip of the top: a leaning approach meets the part's top end first, so its grasps hold
@@ -192,7 +191,7 @@ def pinch_grasps(
                     continue
                 for lo, hi, member in spans(along[swept], room):
                     width = hi - lo
-                    if width < 0.001 or not pads.takes(width, robot.max_opening, clearance):
+                    if width + 2 * clearance > robot.max_opening or width < 0.001:
                         continue
                     held = swept & (along >= lo) & (along <= hi)  # the span's material
                     reached = held & (height <= tips + robot.pad_length)
@@ -345,9 +344,9 @@ class GraspOption:
 
     grasp: Grasp
     goal: np.ndarray
-    # (a cup's fingers low at the place, the hand's grip, larger tilt of pick and place, not
-    # aligned): lower first
-    rank: tuple[bool, int, float, bool]
+    # (a cup's fingers low at the place, larger tilt of pick and place, not aligned, the
+    # hand's grip): lower first
+    rank: tuple[bool, float, bool, int]
     margin: float  # smallest joint-limit margin at place and pre-place
     q_place: np.ndarray
     q_back: np.ndarray
@@ -373,10 +372,10 @@ def grasp_options(
     ``goals`` are equivalent world goals of the part (its symmetric variants); ``solve`` returns
     the IK configuration of a tool pose or None. ``table`` (the robot, the table top): each
     pair's grasp is made shallower where its fingertips would go into the table at the
-    place (:func:`clear_of_table`). Pairs are ranked by the hand's grip (the whole hand's
-    before its others, :meth:`RobotSpec.grips`), then by the tool's tilt from vertical, the
+    place (:func:`clear_of_table`). Pairs are ranked by the tool's tilt from vertical, the
     larger of the pick's (the grasp's ``pitch``) and the place's, then aligned
-    grasps first (closing on faces squarely does not turn the part), then grasps around the
+    grasps first (closing on faces squarely does not turn the part), then the whole hand's
+    grip before its others (:meth:`RobotSpec.grips`), then grasps around the
     whole part before member grasps (of these the smallest ``lever`` first, to the cm), then
     the deepest and the narrowest, then the cup's spots nearest the centre of mass (to the
     mm: the least moment on the lip), then the highest tool at the place (farthest from the
@@ -430,7 +429,7 @@ def grasp_options(
         member_lever = round(grasp.lever, 2) if grasp.member else 0.0
         # the cup's moment arm at the pick (a pinch has none)
         peel = round(grasp.peel_lever(grasp.tool_pose(pick_pose)), 3) if grasp.suction else 0.0
-        return (fingers_low, grasp.grip, angle, not grasp.aligned, grasp.member, member_lever,
+        return (fingers_low, angle, not grasp.aligned, grasp.grip, grasp.member, member_lever,
                 -grasp.depth, grasp.width, peel, -height)  # fmt: skip
 
     lifted = [(clear_of_table(g, goal, *table), goal, angle, round(float(place[2, 3]), 3),
@@ -455,7 +454,7 @@ def grasp_options(
         if q_place is None or q_back is None:
             continue
         options.append(
-            GraspOption(grasp, goal, (fingers_low, grasp.grip, angle, not grasp.aligned),
+            GraspOption(grasp, goal, (fingers_low, angle, not grasp.aligned, grasp.grip),
                         min(margin(q_place), margin(q_back)), q_place, q_back, q_pick)
         )  # fmt: skip
     if not options:

@@ -53,13 +53,11 @@ class FingerLayout:
     on the other, with a gap between them that a narrow part slips through. A hand may have
     other grips (:attr:`RobotSpec.pinch_layouts`): the Jaco's thumb against one finger alone,
     beside the middle, for a part narrower than that gap. ``centre`` is the site's ``y`` where
-    the part's middle goes (0 for a grip about the middle), ``max_width`` the widest part the
-    grip takes (m; None: as wide as the hand opens)."""
+    the part's middle goes (0 for a grip about the middle)."""
 
     minus: tuple[Span, ...]
     plus: tuple[Span, ...]
     centre: float = 0.0
-    max_width: float | None = None
 
     def __post_init__(self) -> None:
         for side in (self.minus, self.plus):
@@ -68,16 +66,6 @@ class FingerLayout:
                     f"finger layout: each side needs spans (low, high) with low < high, got "
                     f"{self.minus} and {self.plus}"
                 )
-        if self.max_width is not None and not self.max_width > 0:
-            raise RobotDefinitionError(
-                f"finger layout: max_width must be > 0 or None, got {self.max_width}"
-            )
-
-    def takes(self, width: float, opening: float, clearance: float) -> bool:
-        """Whether the grip closes on a part ``width`` m wide: no wider than its ``max_width``,
-        and with ``clearance`` m each side within the hand's ``opening``."""
-        return width + 2 * clearance <= opening and (self.max_width is None
-                                                     or width <= self.max_width)  # fmt: skip
 
     @property
     def reach(self) -> float:

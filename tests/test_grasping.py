@@ -166,8 +166,7 @@ def test_the_jaco_holds_a_stick_across_its_two_fingers_and_a_peg_by_its_thumb_an
     cm stick lying flat is taken across its width, its length across the two fingers (every
     whole-hand grasp closes within 10 degrees of the stick's narrow axis). A 7 mm peg slips
     between the two fingers: it is taken by the thumb against finger 3 alone, its middle 17 mm
-    beside the closing plane's, where they meet; a 2 cm cube, too narrow for the whole hand
-    and wider than that pinch's 12 mm, by neither."""
+    beside the closing plane's, where they meet."""
     stick = trimesh.creation.box((0.08, 0.01, 0.01))
     stick.apply_translation((0.0, 0.0, 0.005))
     grasps = pinch_grasps(stick.vertices, np.eye(4), JACO, 0.0, stick.sample(4000, seed=0))
@@ -186,9 +185,6 @@ def test_the_jaco_holds_a_stick_across_its_two_fingers_and_a_peg_by_its_thumb_an
         middle = np.linalg.inv(grasp.tool_in_part) @ np.array([0.0, 0.0, 0.0075, 1.0])
         assert middle[1] == pytest.approx(JACO.pinch_layouts[0].centre, abs=1e-4)
         assert abs(middle[0]) < 1e-4  # (the middle of the surface samples)
-    cube = trimesh.creation.box((0.02, 0.02, 0.02))
-    cube.apply_translation((0.0, 0.0, 0.01))
-    assert pinch_grasps(cube.vertices, np.eye(4), JACO, 0.0, cube.sample(4000, seed=0)) == []
 
 
 def test_a_tilted_pinch_takes_a_lying_stick_by_its_end_and_stands_it_up_leaning_as_much():
@@ -249,13 +245,8 @@ def test_a_finger_layout_needs_spans_on_both_sides():
         FingerLayout(minus=(), plus=((-0.01, 0.01),))
     with pytest.raises(RobotDefinitionError, match="low < high"):
         FingerLayout(minus=((0.01, -0.01),), plus=((-0.01, 0.01),))
-    with pytest.raises(RobotDefinitionError, match="max_width must be > 0 or None, got 0.0"):
-        FingerLayout(minus=((-0.01, 0.01),), plus=((-0.01, 0.01),), max_width=0.0)
     with pytest.raises(RobotDefinitionError, match="pinch_layouts must be FingerLayouts"):
         replace(JACO, pinch_layouts=(((0.0, 0.01),),))
-    pinch = JACO.pinch_layouts[0]  # 12 mm at most, and 4 mm of clearance each side in 10 cm
-    assert pinch.takes(0.012, 0.1, 0.004) and not pinch.takes(0.0121, 0.1, 0.004)
-    assert JACO.pads().takes(0.092, 0.1, 0.004) and not JACO.pads().takes(0.0921, 0.1, 0.004)
 
 
 @given(st.floats(0.0, 90.0), st.floats(0.0, 360.0))
@@ -295,15 +286,15 @@ def test_gripper_joint_positions_invert_the_opening(opening, robot):
     assert robot.gripper_opening(robot.gripper_joint_positions(opening)) == pytest.approx(opening)
 
 
-def _option(rank: tuple[bool, int, float, bool], margin: float) -> GraspOption:
+def _option(rank: tuple[bool, float, bool, int], margin: float) -> GraspOption:
     q = np.zeros(7)
     return GraspOption(None, np.eye(4), rank, margin, q, q, q)  # type: ignore[arg-type]
 
 
 def test_the_best_option_keeps_most_margin_within_the_best_rank():
-    options = [_option((False, 0, 0.0, False), 0.1), _option((False, 0, 0.0, False), 0.3),
-               _option((False, 0, 0.2, False), 0.9), _option((True, 0, 0.0, False), 0.9),
-               _option((False, 1, 0.0, False), 0.9)]  # fmt: skip
+    options = [_option((False, 0.0, False, 0), 0.1), _option((False, 0.0, False, 0), 0.3),
+               _option((False, 0.2, False, 0), 0.9), _option((True, 0.0, False, 0), 0.9),
+               _option((False, 0.0, False, 1), 0.9)]  # fmt: skip
     assert best_option(options) is options[1]  # not another grip's, nor another tilt's
     assert best_option([]) is None
 
