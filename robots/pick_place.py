@@ -17,8 +17,9 @@ via point has no IK solution on the pre-place branch, in a straight line; the pa
 be in the hand; a part pinched more than ``HELD_LEVER`` off its centre of mass, across the
 pads' axis, is carried at ``HELD_LEVER / lever`` of the speeds, here and in the align),
 ``align`` (to the pre-place pose, ``approach_distance`` back along the
-approach axis, through joint space or, where that path is not clear, in a straight line;
-within ``ALIGN_SLACK`` of it counts), ``place`` (the place pose found anew from
+approach axis and at least 1 cm above the place, :func:`robots.grasp.pre_place`, through
+joint space or, where that path is not clear, in a straight line; within ``ALIGN_SLACK`` of
+it counts), ``place`` (the place pose found anew from
 the part's pose in the hand there, at rest: it turns on the cup and in the pads as the hand
 turns on the way; wherever the place is found from the part in the hand, it is raised so that
 no fingertip goes into the table, ``table_top``; to the goal, then up to

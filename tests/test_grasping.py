@@ -240,6 +240,38 @@ def test_options_alike_in_all_else_come_highest_at_the_place_first():
         assert reason == "" and [o.grasp for o in options] == [high, low]
 
 
+@pytest.mark.parametrize("budget", [5, 48, 96])
+def test_the_search_tries_the_ik_of_at_most_its_budget_of_pairs(budget):
+    """40 pinch grasps of a part to 3 goal variants (120 pairs), every place out of reach: the
+    search solves the place and the pre-place of the first ``budget`` pairs by rank and no
+    more (the executor's is ``OPTION_BUDGET``, 96: 48 left a chair's runner frame untaken), then
+    says none reach; the pick of each grasp is solved once."""
+    grasps = []
+    for k in range(40):
+        tool = np.eye(4)
+        tool[:3, :3] = Rotation.from_euler("xz", [180.0, 9.0 * k], degrees=True).as_matrix()
+        tool[2, 3] = 0.02
+        grasps.append(Grasp(tool, 0.01 + 0.001 * k, aligned=True, depth=0.01))
+    goals = []
+    for yaw in (0.0, 120.0, 240.0):
+        goal = np.eye(4)
+        goal[:3, :3] = Rotation.from_euler("z", yaw, degrees=True).as_matrix()
+        goal[:3, 3] = (1.0, 0.0, 0.3)
+        goals.append(goal)
+    calls = {"pick": 0, "place": 0}
+
+    def solve(pose: np.ndarray) -> np.ndarray | None:
+        at_goal = pose[0, 3] > 0.5
+        calls["place" if at_goal else "pick"] += 1
+        return None if at_goal else np.zeros(7)
+
+    options, reason = grasp_options(grasps, np.eye(4), goals, solve, budget=budget,
+                                    table=(PANDA, -1.0))  # fmt: skip
+    assert options == [] and reason == "no grasp reachable by IK at both pick and place"
+    assert calls["place"] == 2 * budget
+    assert calls["pick"] <= 2 * min(budget, len(grasps))  # the pick and the pre-pick, once
+
+
 def test_a_finger_layout_needs_spans_on_both_sides():
     with pytest.raises(RobotDefinitionError, match="each side needs spans"):
         FingerLayout(minus=(), plus=((-0.01, 0.01),))
