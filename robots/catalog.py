@@ -96,6 +96,19 @@ JACO = RobotSpec(
     # (where the finger's patch begins at 25 mm) lost more parts than it saved
     # (docs/environment.md, "The Jaco's side pinch")
     pinch_layouts=(FingerLayout(minus=((0.018, 0.029),), plus=((0.004, 0.016),), centre=0.017),),
+    # the tips' real gap along the closing axis (their leading faces within 2 cm of their end)
+    # by the opening: 1.7 times max_opening's near closed (a test measures them)
+    finger_gaps=(
+        (0.0, -0.0022),
+        (0.1, 0.0165),
+        (0.2, 0.0342),
+        (0.3, 0.0518),
+        (0.4, 0.0691),
+        (0.5, 0.0841),
+        (0.6, 0.0981),
+        (0.7, 0.1100),
+        (0.8, 0.1197),
+    ),
     # the Panda's rubber on every finger, and a squeeze of 4 mm of opening (0.048 rad a finger,
     # 0.24 N m at the servos' 5 N m / rad): chosen by the physical setting's table
     # (docs/environment.md, "The Jaco's cup and grip")

@@ -64,7 +64,7 @@ class ClearanceProbe:
             self._place(body, pose)
         n = self.arm_joints
         scratch.qpos[arm.qpos[:n]] = q[arm.ik_index[:n]]
-        opening = min((width + FINGER_SLACK) / arm.robot.max_opening, 1.0)
+        opening = arm.robot.opening_for(width + FINGER_SLACK)
         cup = arm.robot.suction
         if cup is not None:
             scratch.qpos[arm.cup_slide_qpos] = cup.extended if suction else cup.retracted

@@ -188,9 +188,7 @@ class PickPlace:
         if self.grasp.suction:  # the cup out past the fingertips, the fingers apart around it
             arm.closure = 1.0 - arm.robot.suction.opening
         else:  # pre-shape: open just wider than the grasp, not to knock over neighbours
-            arm.closure = max(
-                0.0, 1.0 - (self.grasp.width + PRESHAPE_MARGIN) / arm.robot.max_opening
-            )
+            arm.closure = 1.0 - arm.robot.opening_for(self.grasp.width + PRESHAPE_MARGIN)
         arm.extend_cup(self.grasp.suction)
         here = arm.controller.ee_pose()
         if here[2, 3] < high[2, 3] - 1e-3:

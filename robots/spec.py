@@ -180,7 +180,9 @@ class RobotSpec:
     ``pad_width`` a side). ``finger_sides`` labels each finger body with the side of the grip
     it closes from; a grasp is detected when fingers of two sides touch the part (empty: each
     body its own side, as a parallel jaw's two fingers are). ``pinch_layouts``: the hand's
-    other grips, tried after the whole hand's (:meth:`grips`). ``suction``: the hand's
+    other grips, tried after the whole hand's (:meth:`grips`). ``finger_gaps``: (opening,
+    gap m) pairs where the fingers' real gap is not ``max_opening`` times the opening
+    (:meth:`opening_for`, for the pre-shape and the clearance probe). ``suction``: the hand's
     vacuum cup (:class:`SuctionCup`), or None for fingers alone.
     """
 
@@ -212,6 +214,7 @@ class RobotSpec:
     finger_layout: FingerLayout | None = None
     finger_sides: tuple[int, ...] = ()
     pinch_layouts: tuple[FingerLayout, ...] = ()
+    finger_gaps: tuple[tuple[float, float], ...] = ()
 
     def __post_init__(self) -> None:
         pairs = {
@@ -238,6 +241,15 @@ class RobotSpec:
                 f"robot {self.name!r}: pinch_layouts must be FingerLayouts, got "
                 f"{self.pinch_layouts!r}"
             )
+        if self.finger_gaps:
+            table = np.asarray(self.finger_gaps, dtype=float)
+            if table.ndim != 2 or table.shape[1] != 2 or len(table) < 2 or not (
+                np.all(np.diff(table, axis=0) > 0)
+            ):
+                raise RobotDefinitionError(
+                    f"robot {self.name!r}: finger_gaps must be (opening, gap m) pairs, both "
+                    f"increasing, got {self.finger_gaps}"
+                )
         if self.finger_sides and len(self.finger_sides) != len(self.finger_bodies):
             raise RobotDefinitionError(
                 f"robot {self.name!r}: finger_sides has {len(self.finger_sides)} entries, "
@@ -315,6 +327,15 @@ class RobotSpec:
         """The finger layout, a parallel jaw's where none is given."""
         half = 0.5 * self.pad_width
         return self.finger_layout or FingerLayout(((-half, half),), ((-half, half),))
+
+    def opening_for(self, gap: float) -> float:
+        """The opening in [0, 1] at which the fingers stand ``gap`` m apart: interpolated in
+        ``finger_gaps`` (the fingers' real gap, measured, at openings where the joints are
+        not linear in it: the Jaco's curling fingers), else ``gap / max_opening``."""
+        if not self.finger_gaps:
+            return float(np.clip(gap / self.max_opening, 0.0, 1.0))
+        openings, gaps = np.asarray(self.finger_gaps, dtype=float).T
+        return float(np.clip(np.interp(gap, gaps, openings), 0.0, 1.0))
 
     def gripper_command(self, closure: float) -> np.ndarray:
         """Actuator controls for ``closure`` in [0, 1 + past_closed] (0 open, 1 closed)."""

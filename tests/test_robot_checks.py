@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from types import SimpleNamespace
 
 import mujoco
@@ -208,6 +209,44 @@ def test_the_jacos_cup_ends_where_its_grasp_model_puts_it_and_its_fingers_clear_
     data.qpos[fingers] = 0.5 * (closed + opened)
     along = fingers_reach()[0]  # half closed, as a pinch holds: 5 cm or more ahead of the cup
     assert along - offsets[cup.retracted][2] >= 0.05
+
+
+def test_the_jacos_finger_gaps_are_its_tips_real_gaps_and_the_pandas_are_linear():
+    """The Jaco's ``finger_gaps``: at each listed opening (every finger joint at that share of
+    its travel) the gap along the closing axis between the thumb tip's leading face and the
+    two finger tips' (their vertices within 2 cm of the tips' end), within 0.5 mm; near closed
+    1.7 times ``max_opening``'s share, so the pre-shape and the probe ask for less opening
+    than the linear rule. ``opening_for`` inverts the table; the Panda's is linear."""
+    from robots.models import load_jaco
+
+    model = load_jaco().compile()
+    data = mujoco.MjData(model)
+    site = model.site(JACO.ee_site).id
+
+    def tip(k: int) -> np.ndarray:
+        geom = model.geom(f"hand/finger_tip_{k}").id
+        mesh = model.geom_dataid[geom]
+        start, count = model.mesh_vertadr[mesh], model.mesh_vertnum[mesh]
+        world = (model.mesh_vert[start:start + count] @ data.geom_xmat[geom].reshape(3, 3).T
+                 + data.geom_xpos[geom])  # fmt: skip
+        return (world - data.site_xpos[site]) @ data.site_xmat[site].reshape(3, 3)
+
+    for opening, gap in JACO.finger_gaps:
+        angles = JACO.gripper_joint_positions(opening)
+        for name, angle in zip(JACO.gripper_joints, angles, strict=True):
+            data.qpos[model.joint(name).qposadr[0]] = angle
+        mujoco.mj_kinematics(model, data)
+        tips = [tip(k) for k in (1, 2, 3)]
+        end = max(t[:, 2].max() for t in tips)
+        near = [t[t[:, 2] >= end - 0.02] for t in tips]
+        measured = near[0][:, 0].min() - max(t[:, 0].max() for t in near[1:])
+        assert measured == pytest.approx(gap, abs=5e-4)
+        assert JACO.opening_for(gap) == pytest.approx(opening, abs=1e-9)
+    assert JACO.opening_for(0.02) < 0.7 * 0.02 / JACO.max_opening  # 0.12 against 0.2
+    assert PANDA.opening_for(0.02) == pytest.approx(0.02 / PANDA.max_opening)
+    assert PANDA.opening_for(1.0) == 1.0 and JACO.opening_for(-1.0) == 0.0
+    with pytest.raises(RobotDefinitionError, match="finger_gaps must be"):
+        replace(JACO, finger_gaps=((0.0, 0.01), (0.1, 0.005)))
 
 
 @pytest.mark.parametrize("width", [0.002, 0.005, 0.008])
