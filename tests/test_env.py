@@ -67,6 +67,7 @@ def test_bad_options_are_refused_before_anything_is_built(options, message):
 
 
 def test_check_env_passes(env):
+    env.reset(seed=0)  # check_env's first reset takes no seed: from here, the same every run
     check_env(env, skip_render_check=False)
 
 

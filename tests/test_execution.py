@@ -302,6 +302,7 @@ def test_a_part_against_a_pad_meets_the_mean_of_its_contact_and_the_pads():
 @pytest.mark.parametrize("mode", ["plan", "part"])
 def test_plan_and_part_modes_pass_check_env(mode):
     env = GPATAssemblyEnv(control_mode=mode, max_steps=3, **SMALL)
+    env.reset(seed=0)  # check_env's first reset takes no seed: from here, the same every run
     check_env(env, skip_render_check=True)
     env.close()
 

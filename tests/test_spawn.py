@@ -61,3 +61,27 @@ def test_an_overfull_staging_area_is_a_clear_error(rng):
     with pytest.raises(SpawnError, match="no free place in the staging area"):
         area = StagingArea(np.zeros(2), np.full(2, 0.2), np.zeros(2), (0.0, 1.0))
         spawn_poses(pieces, area, 0.6, rng, attempts=50)
+
+
+def test_a_layout_that_paints_itself_into_a_corner_starts_over():
+    """Two 9 cm squares in a 30 x 20 cm area, one try each: the second often lands on the
+    first and the layout fails (15 of 20 seeds); started over (``restarts``), every seed finds
+    a layout, the footprints apart. The first layout's draws are as before, so a seed that
+    never failed spawns where it did."""
+    pieces = [box((0.09, 0.09, 0.02))] * 2
+    area = StagingArea(np.zeros(2), np.array([0.3, 0.2]), np.zeros(2), (0.0, 1.0))
+    failed = 0
+    for seed in range(20):
+        poses = spawn_poses(pieces, area, 0.6, np.random.default_rng(seed), attempts=1,
+                            restarts=60)  # fmt: skip
+        assert np.hypot(*(poses[0][:2, 3] - poses[1][:2, 3])) >= 0.09
+        try:
+            first = spawn_poses(pieces, area, 0.6, np.random.default_rng(seed), attempts=1,
+                                restarts=0)  # fmt: skip
+        except SpawnError:
+            failed += 1
+        else:
+            assert np.array_equal(first, poses)
+    assert failed > 0
+    with pytest.raises(ValueError, match="restarts=-1: expected an integer >= 0"):
+        spawn_poses(pieces, area, 0.6, np.random.default_rng(0), restarts=-1)

@@ -6,8 +6,10 @@ mass is taken (the broadest, flattest way to lie), unless the caller holds the p
 orientations (the env's kitting fixture). Either way each part is then turned by a random yaw
 and placed by rejection sampling: its footprint (the convex polygon of its vertices seen from
 above) must lie inside the staging area (vertices and edge midpoints) and keep ``gap`` from
-every footprint placed before (separating axis test). Larger footprints are placed first. After
-a bounded number of attempts per part the placement fails with :class:`SpawnError`.
+every footprint placed before (separating axis test). Larger footprints are placed first. A
+part that finds no place in ``attempts`` tries starts the whole layout over (the parts placed
+before it may have left the room in pieces), up to ``restarts`` times; then the placement fails
+with :class:`SpawnError`.
 """
 
 from __future__ import annotations
@@ -72,6 +74,7 @@ def spawn_poses(
     *,
     gap: float = 0.015,
     attempts: int = 300,
+    restarts: int = 5,
     lift: float = 0.001,
     rotations: Sequence[np.ndarray] | None = None,
 ) -> np.ndarray:
@@ -82,32 +85,49 @@ def spawn_poses(
     for k, piece in enumerate(pieces):
         rotation = rest_rotation(piece) if rotations is None else np.asarray(rotations[k])
         rested.append((rotation, np.asarray(piece.mesh.vertices, float) @ rotation.T))
+    if not (isinstance(restarts, int) and restarts >= 0):
+        raise ValueError(f"restarts={restarts!r}: expected an integer >= 0")
     areas = [ConvexHull(v[:, :2]).volume for _, v in rested]
-    poses = np.zeros((len(pieces), 4, 4))
-    placed: list[np.ndarray] = []
-    for k in np.argsort(areas)[::-1]:
-        rotation, vertices = rested[k]
-        for _ in range(attempts):
-            yaw = rotation_about("z", float(rng.uniform(-np.pi, np.pi)))
-            turned = vertices @ yaw.T
-            shape = footprint(turned)
-            room_low, room_high = area.low - shape.min(axis=0), area.high - shape.max(axis=0)
-            if np.any(room_low > room_high):
-                continue  # this yaw does not fit the area; another may
-            candidate = shape + rng.uniform(room_low, room_high)
-            outline = np.concatenate([candidate, 0.5 * (candidate + np.roll(candidate, 1, 0))])
-            if not area.contains(outline).all():
-                continue
-            if all(polygons_apart(candidate, other, gap) for other in placed):
-                placed.append(candidate)
-                offset = candidate[0] - shape[0]
-                z = table_top + lift - turned[:, 2].min()
-                poses[k] = make_pose(yaw @ rotation, np.array([offset[0], offset[1], z]))
+    order = np.argsort(areas)[::-1]
+    for _ in range(restarts + 1):
+        poses = np.zeros((len(pieces), 4, 4))
+        placed: list[np.ndarray] = []
+        for k in order:
+            if not _place_one(rested[k], area, table_top, rng, placed, poses[k], gap, attempts,
+                              lift):  # fmt: skip
                 break
         else:
-            size = np.ptp(footprint(vertices), axis=0).round(3).tolist()
-            raise SpawnError(
-                f"part {k} of {len(pieces)} (footprint {size} m): no free place in the staging "
-                f"area ({area.area():.3f} m^2) after {attempts} attempts"
-            )
-    return poses
+            return poses
+    size = np.ptp(footprint(rested[k][1]), axis=0).round(3).tolist()
+    raise SpawnError(
+        f"part {k} of {len(pieces)} (footprint {size} m): no free place in the staging area "
+        f"({area.area():.3f} m^2) after {attempts} attempts, in each of {restarts + 1} layouts"
+    )
+
+
+def _place_one(
+    rested: tuple[np.ndarray, np.ndarray], area: StagingArea, table_top: float,
+    rng: np.random.Generator, placed: list[np.ndarray], pose: np.ndarray, gap: float,
+    attempts: int, lift: float,
+) -> bool:  # fmt: skip
+    """Place one part (its rest rotation and rotated vertices) by rejection sampling: write its
+    world pose into ``pose`` and its footprint into ``placed``; False if ``attempts`` fail."""
+    rotation, vertices = rested
+    for _ in range(attempts):
+        yaw = rotation_about("z", float(rng.uniform(-np.pi, np.pi)))
+        turned = vertices @ yaw.T
+        shape = footprint(turned)
+        room_low, room_high = area.low - shape.min(axis=0), area.high - shape.max(axis=0)
+        if np.any(room_low > room_high):
+            continue  # this yaw does not fit the area; another may
+        candidate = shape + rng.uniform(room_low, room_high)
+        outline = np.concatenate([candidate, 0.5 * (candidate + np.roll(candidate, 1, 0))])
+        if not area.contains(outline).all():
+            continue
+        if all(polygons_apart(candidate, other, gap) for other in placed):
+            placed.append(candidate)
+            offset = candidate[0] - shape[0]
+            z = table_top + lift - turned[:, 2].min()
+            pose[:] = make_pose(yaw @ rotation, np.array([offset[0], offset[1], z]))
+            return True
+    return False
