@@ -138,6 +138,17 @@ def _farthest_along(model: mujoco.MjModel, data: mujoco.MjData, geom: int, axis,
     return float(abs(rotation[:, 2] @ axis) * size[1] + size[0] + (centre - origin) @ axis)
 
 
+def _mesh_in_site_frame(model: mujoco.MjModel, data: mujoco.MjData, geom: int,
+                        site: int) -> np.ndarray:  # fmt: skip
+    """(V, 3) vertices of mesh ``geom`` in the frame of ``site``, as ``data``'s kinematics
+    put them."""
+    mesh = model.geom_dataid[geom]
+    start, count = model.mesh_vertadr[mesh], model.mesh_vertnum[mesh]
+    world = (model.mesh_vert[start:start + count] @ data.geom_xmat[geom].reshape(3, 3).T
+             + data.geom_xpos[geom])  # fmt: skip
+    return (world - data.site_xpos[site]) @ data.site_xmat[site].reshape(3, 3)
+
+
 def test_the_pandas_fingertips_and_cup_end_where_its_grasp_model_puts_them(panda_scene):
     """Grasps put the fingertips ``tip_offset`` past the tool site along the approach and the
     cup's face, pushed out, ``reach`` past them: the fingers' colliding geoms (capsules and
@@ -194,11 +205,7 @@ def test_the_jacos_cup_ends_where_its_grasp_model_puts_it_and_its_fingers_clear_
         for g in range(model.ngeom):
             if model.geom_bodyid[g] not in finger_bodies or model.geom_dataid[g] < 0:
                 continue
-            mesh = model.geom_dataid[g]
-            start, count = model.mesh_vertadr[mesh], model.mesh_vertnum[mesh]
-            world = (model.mesh_vert[start:start + count] @ data.geom_xmat[g].reshape(3, 3).T
-                     + data.geom_xpos[g])  # fmt: skip
-            local = (world - origin) @ axes
+            local = _mesh_in_site_frame(model, data, g, site)
             along.append(local[:, 2].max())
             across.append(np.linalg.norm(local[:, :2], axis=1).max())
         return max(along), max(across)
@@ -224,12 +231,7 @@ def test_the_jacos_finger_gaps_are_its_tips_real_gaps_and_the_pandas_are_linear(
     site = model.site(JACO.ee_site).id
 
     def tip(k: int) -> np.ndarray:
-        geom = model.geom(f"hand/finger_tip_{k}").id
-        mesh = model.geom_dataid[geom]
-        start, count = model.mesh_vertadr[mesh], model.mesh_vertnum[mesh]
-        world = (model.mesh_vert[start:start + count] @ data.geom_xmat[geom].reshape(3, 3).T
-                 + data.geom_xpos[geom])  # fmt: skip
-        return (world - data.site_xpos[site]) @ data.site_xmat[site].reshape(3, 3)
+        return _mesh_in_site_frame(model, data, model.geom(f"hand/finger_tip_{k}").id, site)
 
     for opening, gap in JACO.finger_gaps:
         angles = JACO.gripper_joint_positions(opening)
@@ -267,12 +269,7 @@ def test_the_jacos_thumb_and_third_finger_meet_a_narrow_part_where_its_pinch_say
     def tip(k: int, angle: float) -> np.ndarray:  # the tip's vertices, the site's frame
         data.qpos[model.joint(JACO.gripper_joints[k - 1]).qposadr[0]] = angle
         mujoco.mj_kinematics(model, data)
-        geom = model.geom(f"hand/finger_tip_{k}").id
-        mesh = model.geom_dataid[geom]
-        start, count = model.mesh_vertadr[mesh], model.mesh_vertnum[mesh]
-        world = (model.mesh_vert[start:start + count] @ data.geom_xmat[geom].reshape(3, 3).T
-                 + data.geom_xpos[geom])  # fmt: skip
-        return (world - data.site_xpos[site]) @ data.site_xmat[site].reshape(3, 3)
+        return _mesh_in_site_frame(model, data, model.geom(f"hand/finger_tip_{k}").id, site)
 
     def patch(k: int, side: float) -> tuple[float, float]:  # side +1: closes along -x
         low, high = JACO.gripper_joint_open[k - 1], JACO.gripper_joint_closed[k - 1] + 0.5
