@@ -91,11 +91,13 @@ def spawn_poses(
     order = np.argsort(areas)[::-1]
     for _ in range(restarts + 1):
         poses = np.zeros((len(pieces), 4, 4))
-        placed: list[np.ndarray] = []
+        placed: list[np.ndarray] = []  # the footprints laid so far
         for k in order:
-            if not _place_one(rested[k], area, table_top, rng, placed, poses[k], gap, attempts,
-                              lift):  # fmt: skip
+            found = _place_one(*rested[k], area, table_top, rng, placed, gap, attempts, lift)
+            if found is None:
                 break
+            poses[k], outline = found
+            placed.append(outline)
         else:
             return poses
     size = np.ptp(footprint(rested[k][1]), axis=0).round(3).tolist()
@@ -106,13 +108,12 @@ def spawn_poses(
 
 
 def _place_one(
-    rested: tuple[np.ndarray, np.ndarray], area: StagingArea, table_top: float,
-    rng: np.random.Generator, placed: list[np.ndarray], pose: np.ndarray, gap: float,
-    attempts: int, lift: float,
-) -> bool:  # fmt: skip
-    """Place one part (its rest rotation and rotated vertices) by rejection sampling: write its
-    world pose into ``pose`` and its footprint into ``placed``; False if ``attempts`` fail."""
-    rotation, vertices = rested
+    rotation: np.ndarray, vertices: np.ndarray, area: StagingArea, table_top: float,
+    rng: np.random.Generator, placed: list[np.ndarray], gap: float, attempts: int, lift: float,
+) -> tuple[np.ndarray, np.ndarray] | None:  # fmt: skip
+    """One part (its rest ``rotation`` and the ``vertices`` so rotated) by rejection sampling,
+    ``gap`` from the footprints ``placed``: its world pose and footprint; None if ``attempts``
+    fail."""
     for _ in range(attempts):
         yaw = rotation_about("z", float(rng.uniform(-np.pi, np.pi)))
         turned = vertices @ yaw.T
@@ -125,9 +126,7 @@ def _place_one(
         if not area.contains(outline).all():
             continue
         if all(polygons_apart(candidate, other, gap) for other in placed):
-            placed.append(candidate)
             offset = candidate[0] - shape[0]
             z = table_top + lift - turned[:, 2].min()
-            pose[:] = make_pose(yaw @ rotation, np.array([offset[0], offset[1], z]))
-            return True
-    return False
+            return make_pose(yaw @ rotation, np.array([offset[0], offset[1], z])), candidate
+    return None
