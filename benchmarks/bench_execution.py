@@ -110,7 +110,7 @@ def main() -> None:
     except ValueError as error:
         parser.error(str(error))
 
-    rows, tallies, slips, placements, regrasps, by_cup, retried = [], {}, [], [], {}, {}, {}
+    rows, tallies, slips, placements, regrasps, by_kind, retried = [], {}, [], [], {}, {}, {}
     for planner in args.planners.split(","):
         records = _episodes(planner, args.episodes, "2,12", args, args.out / planner)
         mean = lambda values: sum(values) / len(values)  # noqa: E731
@@ -127,7 +127,7 @@ def main() -> None:
                      statistics.median(per_part) if per_part else float("nan")))  # fmt: skip
         slips.append(slip_row(planner, records))
         placements.append(placement_row(planner, records))
-        by_cup[planner] = Counter(
+        by_kind[planner] = Counter(
             g for r in records
             for f, g in zip(r["part_failure"], r.get("part_grasp", []), strict=False)
             if not f
@@ -165,8 +165,8 @@ def main() -> None:
     print()
     for planner, (mean, parts) in regrasps.items():
         print(f"regrasps, {planner}: {mean:.3f} a part ({parts} parts put down and grasped anew)")
-        kinds = ", ".join(f"{kind} {n}" for kind, n in sorted(by_cup[planner].items()))
-        print(f"built by the suction cup, {planner}: {by_cup[planner]['suction']} parts "
+        kinds = ", ".join(f"{kind} {n}" for kind, n in sorted(by_kind[planner].items()))
+        print(f"built by the suction cup, {planner}: {by_kind[planner]['suction']} parts "
               f"(placed parts by how the hand took them: {kinds})")  # fmt: skip
         print(f"tried again after a failed try, {planner}: {retried[planner][0]} parts "
               f"({retried[planner][1]} of them placed)")  # fmt: skip

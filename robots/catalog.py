@@ -93,8 +93,9 @@ JACO = RobotSpec(
     # part 2-8 mm wide over y 3.4-16.3 mm, finger 3's over 17.6-29.4 (the vertices within 1.5
     # mm of where each meets it, a test measures them); the squeeze closes the 1.3-2.4 mm
     # between them, and the part's middle goes to their edge. No width limit: one of 12 mm
-    # (where the finger's patch begins at 25 mm) lost more parts than it saved
-    # (docs/environment.md, "The Jaco's side pinch")
+    # (where the finger's patch begins at 25 mm), tried together with the whole hand ranked
+    # before the tilt, built 55.5 % against 64.9 % (docs/environment.md, "The Jaco's side
+    # pinch")
     pinch_layouts=(FingerLayout(minus=((0.018, 0.029),), plus=((0.004, 0.016),), centre=0.017),),
     # the tips' real gap along the closing axis (their leading faces within 2 cm of their end)
     # by the opening: 1.7 times max_opening's near closed (a test measures them)
