@@ -7,11 +7,9 @@ every point it saw crossed empty space. Space carving (Kutulakos and Seitz, "A T
 by Space Carving", IJCV 2000) on a grid of cubic voxels over the target's box, grown by a
 voxel on every side, ``resolution`` voxels along its longest side:
 
-- each camera's points are binned by direction (their pinhole coordinates about the camera's
-  line of sight to the target's centre), bins ``bin_spacings`` median point spacings wide at
-  the centre's distance, so that a bin inside the object's silhouette is rarely empty;
-- a voxel is *seen empty* by a camera when the nearest point of its bin lies more than a voxel
-  beyond it (``|v - c| < d_bin - h``), or the camera saw nothing in its direction;
+- a voxel is *seen empty* when the nearest point a camera saw in its direction lies more than a
+  voxel beyond it (``|v - c| < d_bin - h``; :class:`planner.free_space.SeenDepths`, bins two
+  median point spacings wide), or that camera saw nothing in its direction;
 - the *hidden space* is every voxel no camera saw empty: what lies behind the seen surface.
   Its largest 26-connected piece is where a hidden part most likely is (a lamp's shade and
   what lies behind it, a cabinet's carcass).
@@ -33,7 +31,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy import ndimage
 
-from planner.nearest import neighbour_gaps
+from planner.free_space import SeenDepths
 from planner.plan import Plan, check_count, is_real
 from planner.pose_estimation import estimate_pose
 
@@ -63,38 +61,6 @@ def _grid(points: np.ndarray, resolution: int) -> tuple[np.ndarray, float, tuple
     return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3), side, shape
 
 
-def _seen_empty(
-    voxels: np.ndarray, points: np.ndarray, camera: np.ndarray, centre: np.ndarray,
-    bin_width: float, margin: float,
-) -> np.ndarray:  # fmt: skip
-    """(V,) whether ``camera`` saw empty space at each voxel (see the module docstring)."""
-    forward = centre - camera
-    forward = forward / np.linalg.norm(forward)
-    helper = np.eye(3)[int(np.argmin(np.abs(forward)))]
-    right = np.cross(forward, helper)
-    right /= np.linalg.norm(right)
-    up = np.cross(right, forward)
-
-    def bins(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        v = x - camera
-        z = np.maximum(v @ forward, 1e-9)
-        scale = float(np.linalg.norm(centre - camera)) / bin_width
-        i = np.floor((v @ right) / z * scale).astype(np.int64)
-        j = np.floor((v @ up) / z * scale).astype(np.int64)
-        return i, j, np.linalg.norm(v, axis=1), v @ forward > 0
-
-    pi, pj, pd, _ = bins(points)
-    i0, j0 = pi.min(), pj.min()
-    nearest = np.full((pi.max() - i0 + 1, pj.max() - j0 + 1), np.inf)
-    np.minimum.at(nearest, (pi - i0, pj - j0), pd)
-    vi, vj, vd, ahead = bins(voxels)
-    vi, vj = vi - i0, vj - j0
-    inside = ahead & (vi >= 0) & (vi < nearest.shape[0]) & (vj >= 0) & (vj < nearest.shape[1])
-    depth = np.full(len(voxels), np.inf)  # nothing seen that way: empty all along
-    depth[inside] = nearest[vi[inside], vj[inside]]
-    return vd < depth - margin
-
-
 def hidden_space(
     target_points: np.ndarray, viewpoints: np.ndarray, config: HiddenSpaceConfig | None = None
 ) -> np.ndarray:
@@ -107,13 +73,7 @@ def hidden_space(
     if cameras.ndim != 2 or cameras.shape[1] != 3 or len(cameras) == 0:
         raise ValueError(f"viewpoints: expected a non-empty (K, 3) array, got {cameras.shape}")
     voxels, side, shape = _grid(points, config.resolution)
-    centre = 0.5 * (points.min(axis=0) + points.max(axis=0))
-    distinct = np.unique(points, axis=0)  # a scan that saw fewer points repeats them
-    spacing = float(np.median(neighbour_gaps(distinct))) if len(distinct) > 1 else side
-    bin_width = config.bin_spacings * max(spacing, 1e-3 * side)
-    empty = np.zeros(len(voxels), dtype=bool)
-    for camera in cameras:
-        empty |= _seen_empty(voxels, points, camera, centre, bin_width, side)
+    empty = SeenDepths(points, cameras, config.bin_spacings).in_front(voxels, side) > 0
     pieces, count = ndimage.label((~empty).reshape(shape), np.ones((3, 3, 3)))
     if count == 0:
         return np.zeros((0, 3))
