@@ -136,6 +136,21 @@ def _boxes(points: np.ndarray, mask: np.ndarray) -> Boxes:
 _PERMUTATIONS = np.array(list(itertools.permutations(range(3))))  # (6, 3) axis orders
 
 
+def oriented_box(points: np.ndarray) -> Boxes:
+    """The box of one cloud (M, 3) as step 2 finds it, after the outlier filter of step 1
+    (a :class:`Boxes` of one)."""
+    coordinates, mask = _padded([np.asarray(points, dtype=float)])
+    return _boxes(coordinates, _inliers(coordinates, mask))
+
+
+def box_rotations(part_axes: np.ndarray, segment_axes: np.ndarray) -> np.ndarray:
+    """(24, 3, 3) every proper rotation taking the columns of ``part_axes`` (3, 3) onto those
+    of ``segment_axes``, in any order and either sign."""
+    signed = segment_axes[:, _PERMUTATIONS].transpose(1, 0, 2)[:, None] * _SIGNS[None, :, None]
+    rotations = (signed @ part_axes.T).reshape(-1, 3, 3)
+    return rotations[np.linalg.det(rotations) > 0]
+
+
 def _allowed_orders(a: np.ndarray, b: np.ndarray, rtol: float) -> np.ndarray:
     """(B, 6) which of :data:`_PERMUTATIONS` keep both extent rankings (B, 3) up to ``rtol``
     ties: each axis k goes to itself or to an axis whose extent is within ``rtol``."""

@@ -195,3 +195,15 @@ def test_the_float32_scores_are_the_chamfer_distances_of_the_real_points(rng):
         real = segments[b][:, mask[b]].T
         expected = chamfer_distance(posed[b], real)  # mean squared, both ways
         assert scores[b] == pytest.approx(expected, rel=1e-4)
+
+
+def test_the_box_rotations_are_the_24_turns_of_one_box_onto_another():
+    """Every proper rotation taking one frame's axes onto another's in any order and sign:
+    24 distinct rotations, each mapping every axis onto plus or minus an axis."""
+    part, segment = (Rotation.random(random_state=k).as_matrix() for k in (1, 2))
+    rotations = pose_estimation.box_rotations(part, segment)
+    assert rotations.shape == (24, 3, 3)
+    np.testing.assert_allclose(np.linalg.det(rotations), 1.0)
+    mapped = np.abs(segment.T @ rotations @ part)  # each a permutation matrix
+    np.testing.assert_allclose(mapped, np.round(mapped), atol=1e-9)
+    assert len({tuple(r.round(6).ravel()) for r in rotations}) == 24
