@@ -209,6 +209,9 @@ def _add_bench(commands: argparse._SubParsersAction) -> None:
     bench.add_argument("--no-hidden-parts", action="store_true",
                        help="on scans, leave the parts a plan does not use unused instead of "
                             "placing them where no camera saw (planner/hidden.py)")  # fmt: skip
+    bench.add_argument("--no-scan-fit", action="store_true",
+                       help="on scans, keep the planner's box poses instead of fitting them to "
+                            "what the cameras saw (planner/scan_fit.py)")  # fmt: skip
     bench.add_argument("--matching", default="paper", choices=MATCHINGS,
                        help="how predicted parts are matched to the truth: the paper's least "
                             "summed part CD, or the variant that counts accurate parts "
@@ -267,6 +270,7 @@ def _bench(args: argparse.Namespace) -> int:
         matching=args.matching,
         scan=scan_of(args),
         hidden_parts=not args.no_hidden_parts,
+        scan_fit=not args.no_scan_fit,
     )
     if args.target == "scan":
         _headless()

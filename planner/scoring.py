@@ -11,15 +11,21 @@ from gpat_env.data.metrics import assembly_metrics, segmentation_accuracy
 from gpat_env.data.sample import AssemblySample
 from planner.hidden import place_hidden
 from planner.plan import Plan
+from planner.scan_fit import fit_to_scan
 
 
 def evaluate_plan(
-    planner: Any, sample: AssemblySample, matching: str = "paper", hidden_parts: bool = True
+    planner: Any,
+    sample: AssemblySample,
+    matching: str = "paper",
+    hidden_parts: bool = True,
+    scan_fit: bool = True,
 ) -> tuple[dict[str, Any], Plan]:
     """Run one planner on one sample: the metrics of its plan (scored with ``matching``) and
-    planning time, and the plan. On a scan that records its cameras, ``hidden_parts`` places
-    the parts the plan leaves unused in the space no camera saw (:mod:`planner.hidden`), in
-    the planning time."""
+    planning time, and the plan. On a scan that records its cameras, ``scan_fit`` refits the
+    poses of the parts the plan segmented to what the cameras saw (:mod:`planner.scan_fit`),
+    then ``hidden_parts`` places the parts it leaves unused in the space no camera saw
+    (:mod:`planner.hidden`), both in the planning time."""
     kwargs = (
         {"target_labels": sample.target_labels}
         if getattr(planner, "needs_ground_truth", False)
@@ -27,6 +33,8 @@ def evaluate_plan(
     )
     start = time.perf_counter()
     plan = planner.plan(sample.target_points, sample.part_points, **kwargs)
+    if scan_fit and sample.viewpoints is not None:
+        plan = fit_to_scan(plan, sample.target_points, sample.part_points, sample.viewpoints)
     if hidden_parts and sample.viewpoints is not None:
         plan = place_hidden(plan, sample.target_points, sample.part_points, sample.viewpoints)
     plan_ms = (time.perf_counter() - start) * 1000

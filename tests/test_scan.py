@@ -157,6 +157,19 @@ def test_generate_bench_and_env_run_on_scanned_targets(tmp_path, capsys):
             "unseen_instance_canonical_exact"]["pa"]  # fmt: skip
     assert "parts no camera saw left unused" in (tmp_path / "unused" / "results.md").read_text()
     assert placed_pa["placed"] > placed_pa["unused"]
+    # a bed's and a cabinet's boards seen in part: fit to what the cameras saw, more are right
+    fit_pa = {}
+    for flags, name in (([], "fit"), (["--no-scan-fit"], "boxes")):
+        assert main(["bench", "--planners", "oracle", "--num", "4", "--scenarios",
+                     "unseen_category_random_nonexact", "--target", "scan", *flags,
+                     "--out", str(tmp_path / name)]) == 0  # fmt: skip
+        run = json.loads((tmp_path / name / "results.json").read_text())
+        assert run["config"]["scan_fit"] is (name == "fit")
+        fit_pa[name] = run["planners"]["oracle"]["scenarios"][
+            "unseen_category_random_nonexact"]["pa"]  # fmt: skip
+    assert "poses fit to what the cameras saw" in (tmp_path / "fit" / "results.md").read_text()
+    assert "box poses, not fit" in (tmp_path / "boxes" / "results.md").read_text()
+    assert fit_pa["fit"] > fit_pa["boxes"]
     import gymnasium as gym
 
     env = gym.make("GPATAssembly-v0", control_mode="plan", target="scan", num_parts=(2, 4),

@@ -114,6 +114,7 @@ class BenchmarkConfig:
     matching: str = "paper"  # gpat_env.data.metrics.MATCHINGS
     scan: ScanConfig | None = None  # scanned targets of the scenarios' samples (gpat_env.data.scan)
     hidden_parts: bool = True  # on scans: unused parts placed where no camera saw (hidden.py)
+    scan_fit: bool = True  # on scans: poses refit to what the cameras saw (planner/scan_fit.py)
 
     def __post_init__(self) -> None:
         """Every option checked here, before a sample is made or a file written (the planner
@@ -161,6 +162,7 @@ class _Job:
     matching: str = "paper"
     sample_id: str | None = None  # a file's content hash; None for a generated sample
     hidden_parts: bool = True
+    scan_fit: bool = True
 
 
 def sample_file_id(path: str | Path) -> str:
@@ -202,7 +204,7 @@ def _run_job(job: _Job) -> list[dict[str, Any]]:
     records = []
     for name in job.planners:
         planner = _planner(name, job.planner_options.get(name, {}))
-        record, plan = evaluate_plan(planner, sample, job.matching, job.hidden_parts)
+        record, plan = evaluate_plan(planner, sample, job.matching, job.hidden_parts, job.scan_fit)
         if job.execute:
             from gpat_env.sim.execute import execute_sample  # MuJoCo only when executing
 
@@ -237,13 +239,14 @@ def _jobs(config: BenchmarkConfig) -> list[_Job]:
             jobs.append(_Job(DATA_SCENARIO, j, str(path), config.planners, config.planner_options,
                              config.execute, config.execute_options,
                              config.matching, sample_file_id(path),
-                             config.hidden_parts))  # fmt: skip
+                             config.hidden_parts, config.scan_fit))  # fmt: skip
         return jobs
     for scenario in config.scenarios:
         for j, spec in enumerate(scenario_specs(scenario, config.num, config.seed, config.scan)):
             jobs.append(_Job(scenario, j, spec, config.planners, config.planner_options,
                              config.execute, config.execute_options,
-                             config.matching, hidden_parts=config.hidden_parts))  # fmt: skip
+                             config.matching, hidden_parts=config.hidden_parts,
+                             scan_fit=config.scan_fit))  # fmt: skip
     return jobs
 
 
@@ -342,6 +345,9 @@ def format_table(results: dict[str, Any]) -> str:
         hidden = results["config"].get("hidden_parts", False)  # runs from before: left unused
         targets += ("; parts no camera saw placed in the space it could not see into"
                     if hidden else "; parts no camera saw left unused")  # fmt: skip
+        fit = results["config"].get("scan_fit", False)  # runs from before: box poses only
+        targets += ("; poses fit to what the cameras saw" if fit
+                    else "; box poses, not fit to what the cameras saw")  # fmt: skip
     lines = [targets, "", "CD x1000 / PA % / SR %", "", head, rule]
     lines += _rows(planners, scenarios, lambda b, s: _metrics_cell(b["scenarios"].get(s)))
 
@@ -413,7 +419,7 @@ def run_benchmark(
             for k, v in asdict(config).items()
             if k not in ("planners", "planner_options", "execute", "execute_options")
             and not (k == "scan" and v is None)
-            and not (k == "hidden_parts" and config.scan is None)  # it acts on scans
+            and not (k in ("hidden_parts", "scan_fit") and config.scan is None)  # on scans only
         },
         sort_keys=True,
     )
