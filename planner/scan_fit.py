@@ -48,6 +48,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from planner.free_space import SeenDepths
 from planner.plan import Plan, check_count, is_real
@@ -57,6 +58,7 @@ from planner.scale import planner_unit
 _CHUNK = 512  # candidates scored at once: (512, 128, 128) float32 distances, 32 MiB
 _DIRECTIONS = np.vstack([np.eye(3), -np.eye(3)])
 REFINE_ANGLE = 8.0  # degrees: the pattern search's first turn
+_MOST_MOVES = 64  # moves of the pattern search at one step size
 
 
 @dataclass(frozen=True)
@@ -162,13 +164,9 @@ def _candidates(
 
 
 def _turns(angle: float) -> np.ndarray:
-    """(6, 3, 3) rotations by ``angle`` about each axis, both ways."""
-    turns = np.tile(np.eye(3), (6, 1, 1))
-    for k, (axis, sign) in enumerate([(a, s) for s in (1, -1) for a in range(3)]):
-        i, j = [b for b in range(3) if b != axis]
-        c, s_ = np.cos(sign * angle), np.sin(sign * angle)
-        turns[k, i, i], turns[k, i, j], turns[k, j, i], turns[k, j, j] = c, -s_, s_, c
-    return turns
+    """(6, 3, 3) rotations by ``angle`` about x, y and z, then by ``-angle`` (about y the
+    other way round: the order the search was measured with)."""
+    return Rotation.from_rotvec(angle * _DIRECTIONS * [1.0, -1.0, 1.0]).as_matrix()
 
 
 def _refine(
@@ -180,7 +178,7 @@ def _refine(
     angle = np.radians(REFINE_ANGLE)
     for _ in range(levels):
         turns = _turns(angle)
-        while True:
+        for _ in range(_MOST_MOVES):
             moved = np.tile(pose, (12, 1, 1))
             moved[:6, :3, 3] += step * _DIRECTIONS
             at = pose[:3, :3] @ centre + pose[:3, 3]  # the part's centre, posed
