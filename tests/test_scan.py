@@ -201,8 +201,9 @@ def test_the_side_by_side_table_gives_each_scenarios_ratio():
 
 
 def test_a_rollout_on_a_scan_places_the_part_no_camera_saw():
-    """The env gives the scan's cameras in ``info``; the rollout hands the plan's unused part
-    (this lamp's bulb, inside its shade) to planner/hidden.py, which places it."""
+    """The env gives the scan's cameras in ``info``; the rollout fits the seen parts' poses to
+    the scan and hands the plan's unused part (this lamp's bulb, inside its shade) to
+    planner/hidden.py, which places it."""
     import gymnasium as gym
 
     from gpat_env.evaluation.rollout import run_episode
@@ -216,4 +217,7 @@ def test_a_rollout_on_a_scan_places_the_part_no_camera_saw():
     hidden = seen["plan"].info["hidden_parts"]
     assert hidden and all(np.sum(sample.target_labels == k) < 3 for k in hidden)
     assert seen["plan"].used.all() and record["num_parts"] == sample.num_parts
+    # the parts the cameras saw were fit to the scan first (planner/scan_fit.py)
+    seen_parts = [k for k in range(sample.num_parts) if k not in hidden]
+    assert seen["plan"].info["scan_fit_parts"] == seen_parts
     env.close()
