@@ -25,15 +25,13 @@ from planner.plan import is_real
 
 
 @dataclass(frozen=True)
-class _View:
-    """One camera's direction bins: its frame, the bins' scale and first index, the nearest
-    seen depth of each bin (infinite where it saw nothing)."""
+class _Pinhole:
+    """One camera's direction bins: its position, frame (rows forward, right, up) and the
+    bins per unit of pinhole coordinate."""
 
     camera: np.ndarray
-    frame: np.ndarray  # (3, 3) rows: forward, right, up
+    frame: np.ndarray
     scale: float
-    first: tuple[int, int]
-    nearest: np.ndarray
 
     def bins(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Bin indices (i, j), distances from the camera and whether ahead of it, of (V, 3)."""
@@ -44,9 +42,19 @@ class _View:
         j = np.floor(up / z * self.scale).astype(np.int64)
         return i, j, np.linalg.norm(v, axis=1), forward > 0
 
+
+@dataclass(frozen=True)
+class _View:
+    """A camera's bins, the first bin's index and the nearest seen depth of each bin
+    (infinite where it saw nothing)."""
+
+    pinhole: _Pinhole
+    first: tuple[int, int]
+    nearest: np.ndarray
+
     def seen_depth(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(V,) the nearest seen depth in the bin of each of ``x`` (V, 3) and its distance."""
-        i, j, distance, ahead = self.bins(x)
+        i, j, distance, ahead = self.pinhole.bins(x)
         i, j = i - self.first[0], j - self.first[1]
         shape = self.nearest.shape
         inside = ahead & (i >= 0) & (i < shape[0]) & (j >= 0) & (j < shape[1])
@@ -89,13 +97,12 @@ class SeenDepths:
         width = bin_spacings * max(self.spacing, 1e-6 * extent)
         self.views = []
         for camera in cameras:
-            frame = _frame(camera, self.centre)
             scale = float(np.linalg.norm(self.centre - camera)) / width
-            view = _View(camera, frame, scale, (0, 0), np.zeros((0, 0)))
-            i, j, distance, _ = view.bins(points)
+            pinhole = _Pinhole(camera, _frame(camera, self.centre), scale)
+            i, j, distance, _ = pinhole.bins(points)
             nearest = np.full((i.max() - i.min() + 1, j.max() - j.min() + 1), np.inf)
             np.minimum.at(nearest, (i - i.min(), j - j.min()), distance)
-            self.views.append(_View(camera, frame, scale, (int(i.min()), int(j.min())), nearest))
+            self.views.append(_View(pinhole, (int(i.min()), int(j.min())), nearest))
 
     def gaps(self, x: np.ndarray) -> np.ndarray:
         """(K, ...) for each camera, the nearest seen depth in the direction of each of ``x``

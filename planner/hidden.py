@@ -69,11 +69,9 @@ def hidden_space(
     than ``min_voxels``."""
     config = config or HiddenSpaceConfig()
     points = np.asarray(target_points, dtype=float)
-    cameras = np.asarray(viewpoints, dtype=float)
-    if cameras.ndim != 2 or cameras.shape[1] != 3 or len(cameras) == 0:
-        raise ValueError(f"viewpoints: expected a non-empty (K, 3) array, got {cameras.shape}")
     voxels, side, shape = _grid(points, config.resolution)
-    empty = SeenDepths(points, cameras, config.bin_spacings).in_front(voxels, side) > 0
+    seen = SeenDepths(points, viewpoints, config.bin_spacings)  # checks the viewpoints
+    empty = seen.in_front(voxels, side) > 0
     pieces, count = ndimage.label((~empty).reshape(shape), np.ones((3, 3, 3)))
     if count == 0:
         return np.zeros((0, 3))
