@@ -51,6 +51,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from planner.free_space import SeenDepths
+from planner.hidden import place_hidden
 from planner.plan import Plan, check_count, is_real
 from planner.pose_estimation import box_rotations, oriented_box
 from planner.scale import planner_unit
@@ -110,11 +111,15 @@ class _Scorer:
     unit: float
     config: ScanFitConfig
 
-    def __call__(self, poses: np.ndarray) -> np.ndarray:
-        """(C,) scores of poses (C, 4, 4)."""
-        config, unit = self.config, self.unit
+    def __post_init__(self) -> None:
+        # the segment's side of |a - b|^2 = [a, |a|^2, 1] . [-2 b, 1, |b|^2], made once
         right = np.empty((5, len(self.segment)), dtype=np.float32)
         right[:3], right[3], right[4] = -2.0 * self.segment.T, 1.0, (self.segment**2).sum(1)
+        object.__setattr__(self, "_right", right)
+
+    def __call__(self, poses: np.ndarray) -> np.ndarray:
+        """(C,) scores of poses (C, 4, 4)."""
+        config, unit, right = self.config, self.unit, self._right
         scores = np.empty(len(poses))
         for start in range(0, len(poses), _CHUNK):
             chunk = poses[start : start + _CHUNK]
@@ -252,3 +257,22 @@ def fit_to_scan(
         poses[k] = fit_part(segment, parts[k], seen, plan.poses[k], unit, config)
         refit.append(int(k))
     return replace(plan, poses=poses, info={**plan.info, "scan_fit_parts": refit})
+
+
+def adapt_to_scan(
+    plan: Plan,
+    target_points: np.ndarray,
+    part_points: np.ndarray,
+    viewpoints: np.ndarray,
+    *,
+    fit: bool = True,
+    hidden: bool = True,
+) -> Plan:
+    """``plan`` made for a scan taken from ``viewpoints`` (K, 3): the poses of its segmented
+    parts fit to what the cameras saw (``fit``, :func:`fit_to_scan`), then the parts it leaves
+    unused placed where no camera saw (``hidden``, :func:`planner.hidden.place_hidden`)."""
+    if fit:
+        plan = fit_to_scan(plan, target_points, part_points, viewpoints)
+    if hidden:
+        plan = place_hidden(plan, target_points, part_points, viewpoints)
+    return plan

@@ -9,9 +9,8 @@ from typing import Any
 
 from gpat_env.data.metrics import assembly_metrics, segmentation_accuracy
 from gpat_env.data.sample import AssemblySample
-from planner.hidden import place_hidden
 from planner.plan import Plan
-from planner.scan_fit import fit_to_scan
+from planner.scan_fit import adapt_to_scan
 
 
 def evaluate_plan(
@@ -33,10 +32,9 @@ def evaluate_plan(
     )
     start = time.perf_counter()
     plan = planner.plan(sample.target_points, sample.part_points, **kwargs)
-    if scan_fit and sample.viewpoints is not None:
-        plan = fit_to_scan(plan, sample.target_points, sample.part_points, sample.viewpoints)
-    if hidden_parts and sample.viewpoints is not None:
-        plan = place_hidden(plan, sample.target_points, sample.part_points, sample.viewpoints)
+    if sample.viewpoints is not None:
+        plan = adapt_to_scan(plan, sample.target_points, sample.part_points, sample.viewpoints,
+                             fit=scan_fit, hidden=hidden_parts)  # fmt: skip
     plan_ms = (time.perf_counter() - start) * 1000
     metrics = assembly_metrics(sample.part_points, plan.poses, sample.gt_poses, sample.equiv,
                                sample.shape_points, plan.used, matching)  # fmt: skip

@@ -27,8 +27,7 @@ from gpat_env.data.metrics import check_matching
 from gpat_env.data.records import keep_records, read_records
 from gpat_env.data.scan import ScanConfig
 from gpat_env.sim.pose_rows import plan_to_action
-from planner.hidden import place_hidden
-from planner.scan_fit import fit_to_scan
+from planner.scan_fit import adapt_to_scan
 
 VIDEO_FPS = 25
 
@@ -69,10 +68,8 @@ def run_episode(
     plan = planner.plan(obs["target_points"], obs["part_points"][:n], **kwargs)
     if "viewpoints" in reset_info:  # a scan: poses fit to what the cameras saw, and the parts
         # no camera saw where it could not see
-        plan = fit_to_scan(plan, obs["target_points"], obs["part_points"][:n],
-                           reset_info["viewpoints"])  # fmt: skip
-        plan = place_hidden(plan, obs["target_points"], obs["part_points"][:n],
-                            reset_info["viewpoints"])  # fmt: skip
+        plan = adapt_to_scan(plan, obs["target_points"], obs["part_points"][:n],
+                             reset_info["viewpoints"])  # fmt: skip
     plan_ms = 1000 * (time.perf_counter() - start)
     if on_plan is not None:
         on_plan(sample, plan)
