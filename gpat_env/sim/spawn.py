@@ -81,12 +81,12 @@ def spawn_poses(
     """(N, 4, 4) world poses of ``pieces``, non-overlapping, inside ``area``, lowest points
     ``lift`` above the table. Each part lies on its most stable facet (:func:`rest_rotation`),
     or, with ``rotations``, is held in the given orientation (then turned by a random yaw)."""
+    if not (isinstance(restarts, int) and restarts >= 0):
+        raise ValueError(f"restarts={restarts!r}: expected an integer >= 0")
     rested = []
     for k, piece in enumerate(pieces):
         rotation = rest_rotation(piece) if rotations is None else np.asarray(rotations[k])
         rested.append((rotation, np.asarray(piece.mesh.vertices, float) @ rotation.T))
-    if not (isinstance(restarts, int) and restarts >= 0):
-        raise ValueError(f"restarts={restarts!r}: expected an integer >= 0")
     areas = [ConvexHull(v[:, :2]).volume for _, v in rested]
     order = np.argsort(areas)[::-1]
     for _ in range(restarts + 1):
