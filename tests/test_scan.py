@@ -127,6 +127,15 @@ def test_a_scan_sample_is_its_complete_twin_with_another_target(tmp_path, small_
     assert (tmp_path / "scan.png").stat().st_size > 10_000
 
 
+def _scan_bench(out, scenario: str, num: int, flags: list[str]) -> dict:
+    """``gpat bench`` of the oracle on ``num`` scans of ``scenario`` with ``flags``: its
+    results' config, and the scenario's PA as ``pa``."""
+    assert main(["bench", "--planners", "oracle", "--num", str(num), "--scenarios", scenario,
+                 "--target", "scan", *flags, "--out", str(out)]) == 0  # fmt: skip
+    run = json.loads((out / "results.json").read_text())
+    return {"config": run["config"], "pa": run["planners"]["oracle"]["scenarios"][scenario]["pa"]}
+
+
 def test_generate_bench_and_env_run_on_scanned_targets(tmp_path, capsys):
     out = tmp_path / "data"
     assert main(["dataset", "generate", "--categories", "table", "--num", "1", "--split", "test",
@@ -146,30 +155,20 @@ def test_generate_bench_and_env_run_on_scanned_targets(tmp_path, capsys):
     table = (tmp_path / "bench" / "results.md").read_text()
     assert "targets: scans (3 views" in table and "parts no camera saw placed" in table
     # a chair and a lamp whose bulb no camera sees: placed, it is accurate; left, it is not
-    placed_pa = {}
-    for flags, name in (([], "placed"), (["--no-hidden-parts"], "unused")):
-        assert main(["bench", "--planners", "oracle", "--num", "2", "--scenarios",
-                     "unseen_instance_canonical_exact", "--target", "scan", *flags,
-                     "--out", str(tmp_path / name)]) == 0  # fmt: skip
-        run = json.loads((tmp_path / name / "results.json").read_text())
-        assert run["config"]["hidden_parts"] is (name == "placed")
-        placed_pa[name] = run["planners"]["oracle"]["scenarios"][
-            "unseen_instance_canonical_exact"]["pa"]  # fmt: skip
+    hidden = _scan_bench(tmp_path / "placed", "unseen_instance_canonical_exact", 2, [])
+    unused = _scan_bench(tmp_path / "unused", "unseen_instance_canonical_exact", 2,
+                         ["--no-hidden-parts"])  # fmt: skip
+    assert hidden["config"]["hidden_parts"] is True and unused["config"]["hidden_parts"] is False
     assert "parts no camera saw left unused" in (tmp_path / "unused" / "results.md").read_text()
-    assert placed_pa["placed"] > placed_pa["unused"]
+    assert hidden["pa"] > unused["pa"]
     # a bed's and a cabinet's boards seen in part: fit to what the cameras saw, more are right
-    fit_pa = {}
-    for flags, name in (([], "fit"), (["--no-scan-fit"], "boxes")):
-        assert main(["bench", "--planners", "oracle", "--num", "4", "--scenarios",
-                     "unseen_category_random_nonexact", "--target", "scan", *flags,
-                     "--out", str(tmp_path / name)]) == 0  # fmt: skip
-        run = json.loads((tmp_path / name / "results.json").read_text())
-        assert run["config"]["scan_fit"] is (name == "fit")
-        fit_pa[name] = run["planners"]["oracle"]["scenarios"][
-            "unseen_category_random_nonexact"]["pa"]  # fmt: skip
+    fit = _scan_bench(tmp_path / "fit", "unseen_category_random_nonexact", 4, [])
+    boxes = _scan_bench(tmp_path / "boxes", "unseen_category_random_nonexact", 4,
+                        ["--no-scan-fit"])  # fmt: skip
+    assert fit["config"]["scan_fit"] is True and boxes["config"]["scan_fit"] is False
     assert "poses fit to what the cameras saw" in (tmp_path / "fit" / "results.md").read_text()
     assert "box poses, not fit" in (tmp_path / "boxes" / "results.md").read_text()
-    assert fit_pa["fit"] > fit_pa["boxes"]
+    assert fit["pa"] > boxes["pa"]
     import gymnasium as gym
 
     env = gym.make("GPATAssembly-v0", control_mode="plan", target="scan", num_parts=(2, 4),
